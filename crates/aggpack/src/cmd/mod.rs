@@ -1,0 +1,3 @@
+//! Subcommand modules, one per command.
+
+pub mod demo;

@@ -1,0 +1,38 @@
+//! `aggpack`: one binary, subcommands that grow with the crates.
+//!
+//! Exit codes: 0 success, 1 bad input or failed computation (message on stderr naming the
+//! file, field and value), 2 usage error (clap). The binary never panics on user data.
+//!
+//! Each subcommand lives in its own module under `cmd/` with an `Args` struct and a
+//! `run(args) -> anyhow::Result<()>`; this file only dispatches.
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// aggpack: aggregate packing, gradation design and gyratory-compaction simulation for asphalt mixtures.
+#[derive(Parser)]
+#[command(name = "aggpack", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
+    Demo(cmd::demo::Args),
+    // -- subcommands: one line per module, keep this list sorted by crate layer --
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => cmd::demo::run(cmd::demo::Args::default()),
+        Some(Command::Demo(a)) => cmd::demo::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

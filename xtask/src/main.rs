@@ -1,0 +1,33 @@
+//! `cargo xtask`: developer tasks (the rust-analyzer xtask pattern).
+//!
+//! * `reproduce-tables [--only ID] [--json] [--check]`: every computable table of the
+//!   dissertation, published vs ours, with error, tolerance, status and run time.
+//! * `convergence <packing|dem|sgc>`: error against run time for a knob.
+//! * further tasks are added by the crates that need them (bench-peers, bench-voronoi, ...).
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+mod fixtures;
+mod tables;
+
+#[derive(Parser)]
+#[command(name = "xtask")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Regenerate the dissertation's tables and compare them with the published values.
+    ReproduceTables(tables::ReproduceArgs),
+    // -- further tasks: one line per module --
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::ReproduceTables(a) => tables::reproduce(a),
+    }
+}
