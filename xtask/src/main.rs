@@ -8,6 +8,7 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+mod bench_peers;
 mod fixtures;
 mod tables;
 
@@ -22,6 +23,8 @@ struct Cli {
 enum Command {
     /// Regenerate the dissertation's tables and compare them with the published values.
     ReproduceTables(tables::ReproduceArgs),
+    /// Settle scene in LIGGGHTS, LAMMPS, YADE and dem-core: particle-steps/s, packing fraction, Z.
+    BenchPeers(bench_peers::BenchPeersArgs),
     // -- further tasks: one line per module --
 }
 
@@ -29,5 +32,6 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::ReproduceTables(a) => tables::reproduce(a),
+        Command::BenchPeers(a) => bench_peers::bench_peers(a),
     }
 }

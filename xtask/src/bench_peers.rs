@@ -1,0 +1,315 @@
+//! `cargo xtask bench-peers [--quick] [--json]`: the settle scene in LIGGGHTS, LAMMPS, YADE and
+//! dem-core, on 1 and 2 workers, in one run.
+//!
+//! The scene (see [`scene`]) is generated here from its specification (RSA cloud, Pcg64 seed
+//! 12345) or read from a directory of `cloud_N.txt` files (`--cloud-dir`); every code starts
+//! from the same positions. The peers run from the project's own inputs in `xtask/peers/`
+//! (install them with `scripts/install-peers.sh`; a missing peer is reported and skipped).
+//! The figure compared is particle-steps per second, N x steps / loop wall time, in segment 2
+//! ("dense": the resting bed), start-up excluded. The physics check is code-independent
+//! ([`analysis`]): mean coordination number and the solid fraction of a central box, computed
+//! from each code's final positions by the same Rust code.
+//!
+//! The machine is shared: the 1-minute load average is recorded before every run; compare
+//! ratios measured in one invocation only.
+
+pub mod analysis;
+pub mod peers;
+pub mod scene;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use peers::Peer;
+use scene::SettleScene;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Arguments of `cargo xtask bench-peers`.
+#[derive(Args, Debug)]
+pub struct BenchPeersArgs {
+    /// Only the 1,000 and 5,000 sphere scenes (a check of a few minutes).
+    #[arg(long)]
+    pub quick: bool,
+    /// Print the runs as JSON (a list of runs) instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Scene sizes (overrides the default 1000,5000,20000 and --quick).
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Vec<usize>,
+    /// Codes to run: liggghts, lammps, yade, dem-core (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub codes: Vec<String>,
+    /// Worker counts (default 1,2).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
+    pub threads: Vec<usize>,
+    /// Repeats of every run.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
+    /// Read `cloud_N.txt` (x y z r) from this directory instead of generating the cloud.
+    #[arg(long)]
+    pub cloud_dir: Option<PathBuf>,
+    /// Seed of the generated RSA cloud.
+    #[arg(long, default_value_t = 12345)]
+    pub seed: u64,
+    /// Override the settle segment's step count (default 10,000).
+    #[arg(long)]
+    pub settle_steps: Option<u64>,
+    /// Override the dense segment's step count (default 40,000 / 5,000 / 2,000 by N).
+    #[arg(long)]
+    pub dense_steps: Option<u64>,
+    /// Directory for the run folders (default target/bench-peers).
+    #[arg(long)]
+    pub work_dir: Option<PathBuf>,
+}
+
+/// One run of one code.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    /// `liggghts`, `lammps`, `yade` or `dem-core`.
+    pub code: String,
+    /// Workers (MPI ranks for LIGGGHTS/LAMMPS, threads for YADE and dem-core).
+    pub threads: usize,
+    /// Number of spheres.
+    pub n: usize,
+    /// Repeat index.
+    pub rep: usize,
+    /// Steps of the settle segment.
+    pub settle_steps: u64,
+    /// Steps of the dense segment.
+    pub dense_steps: u64,
+    /// Loop wall time of the settle segment (s).
+    pub settle_s: f64,
+    /// Loop wall time of the dense segment (s).
+    pub dense_s: f64,
+    /// Particle-steps per second in the dense segment (the compared figure).
+    pub particle_steps_per_s: f64,
+    /// Particle-steps per second in the settle segment.
+    pub settle_particle_steps_per_s: f64,
+    /// Solid fraction of the central box.
+    pub packing_fraction: f64,
+    /// Mean sphere-sphere coordination number.
+    pub coordination_number: f64,
+    /// Bed height (m).
+    pub bed_height_m: f64,
+    /// Largest overlap over the diameter.
+    pub max_overlap_over_d: f64,
+    /// 1-minute load average just before the run.
+    pub load1_before: f64,
+}
+
+fn load1() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
+        .unwrap_or(f64::NAN)
+}
+
+/// A code of the benchmark.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Code {
+    Peer(Peer),
+    DemCore,
+}
+
+impl Code {
+    fn name(self) -> &'static str {
+        match self {
+            Code::Peer(p) => p.name(),
+            Code::DemCore => "dem-core",
+        }
+    }
+    fn parse(s: &str) -> Result<Self> {
+        Ok(match s {
+            "liggghts" => Code::Peer(Peer::Liggghts),
+            "lammps" => Code::Peer(Peer::Lammps),
+            "yade" => Code::Peer(Peer::Yade),
+            "dem-core" | "dem_core" | "aggpack" => Code::DemCore,
+            _ => bail!("unknown code {s:?}: expected liggghts, lammps, yade or dem-core"),
+        })
+    }
+}
+
+/// Entry point of `cargo xtask bench-peers`.
+pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
+    let sizes = if !a.sizes.is_empty() {
+        a.sizes.clone()
+    } else if a.quick {
+        vec![1000, 5000]
+    } else {
+        vec![1000, 5000, 20000]
+    };
+    let codes: Vec<Code> = if a.codes.is_empty() {
+        vec![Code::Peer(Peer::Liggghts), Code::Peer(Peer::Lammps), Code::Peer(Peer::Yade), Code::DemCore]
+    } else {
+        a.codes.iter().map(|s| Code::parse(s)).collect::<Result<_>>()?
+    };
+    if a.threads.contains(&0) {
+        bail!("--threads: worker counts must be positive");
+    }
+    let work = a.work_dir.clone().unwrap_or_else(|| crate::fixtures::workspace_root().join("target/bench-peers"));
+    let mut runs: Vec<Run> = Vec::new();
+    let mut skipped: Vec<String> = Vec::new();
+    for &n in &sizes {
+        let sc = match &a.cloud_dir {
+            Some(d) => SettleScene::read_cloud(&d.join(format!("cloud_{n}.txt")))?,
+            None => SettleScene::generate(n, a.seed)?,
+        };
+        let s1 = a.settle_steps.unwrap_or(scene::SETTLE_STEPS);
+        let s2 = a.dense_steps.unwrap_or_else(|| scene::dense_steps(n));
+        if s1 == 0 || s2 == 0 {
+            bail!("segment step counts must be positive (settle {s1}, dense {s2})");
+        }
+        if !a.json {
+            eprintln!(
+                "scene N={n}: L={:.3} mm, H_box={:.2} mm, dt={:.4e} s, {s1}+{s2} steps, cloud {}",
+                sc.box_side_m * 1e3,
+                sc.box_height_m * 1e3,
+                sc.dt_s,
+                sc.origin
+            );
+        }
+        for rep in 0..a.repeats {
+            for &code in &codes {
+                for &t in &a.threads {
+                    let tag = format!("{}-N{n}-t{t}-r{rep}", code.name());
+                    let load = load1();
+                    let result = match code {
+                        Code::Peer(p) => {
+                            if !p.available(t) {
+                                let why = format!("{tag}: `{}` not on PATH (run scripts/install-peers.sh)", p.binary());
+                                if !skipped.contains(&why) {
+                                    skipped.push(why);
+                                }
+                                continue;
+                            }
+                            peers::run(p, &sc, t, s1, s2, &work.join(&tag))
+                                .map(|r| (r.settle_s, r.dense_s, r.final_spheres))
+                        }
+                        Code::DemCore => ours::run(&sc, t, s1, s2),
+                    };
+                    let (settle_s, dense_s, fin) = match result {
+                        Ok(r) => r,
+                        Err(e) => {
+                            eprintln!("{tag}: FAILED: {e:#}");
+                            skipped.push(format!("{tag}: failed"));
+                            continue;
+                        }
+                    };
+                    let rep_ = analysis::analyse(&fin, sc.box_side_m).with_context(|| format!("analysing {tag}"))?;
+                    let run = Run {
+                        code: code.name().to_string(),
+                        threads: t,
+                        n,
+                        rep,
+                        settle_steps: s1,
+                        dense_steps: s2,
+                        settle_s,
+                        dense_s,
+                        particle_steps_per_s: n as f64 * s2 as f64 / dense_s,
+                        settle_particle_steps_per_s: n as f64 * s1 as f64 / settle_s,
+                        packing_fraction: rep_.packing_fraction,
+                        coordination_number: rep_.coordination_number,
+                        bed_height_m: rep_.bed_height_m,
+                        max_overlap_over_d: rep_.max_overlap_over_d,
+                        load1_before: load,
+                    };
+                    if !a.json {
+                        eprintln!(
+                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}",
+                            dense_s, run.particle_steps_per_s, settle_s, run.packing_fraction,
+                            run.coordination_number, load
+                        );
+                    }
+                    runs.push(run);
+                }
+            }
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&runs)?);
+    } else {
+        print!("{}", report(&runs));
+        for s in &skipped {
+            println!("skipped: {s}");
+        }
+    }
+    Ok(())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len();
+    if m == 0 {
+        f64::NAN
+    } else if m % 2 == 1 {
+        v[m / 2]
+    } else {
+        0.5 * (v[m / 2 - 1] + v[m / 2])
+    }
+}
+
+/// The Markdown tables: every run, then dem-core's ratio to each peer (medians over repeats).
+pub fn report(runs: &[Run]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ =
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | settle psps | phi_central | Z | load1 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for r in runs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.3} | {:.2} |",
+            r.n,
+            r.code,
+            r.threads,
+            r.rep,
+            r.particle_steps_per_s,
+            r.particle_steps_per_s / r.threads as f64,
+            r.settle_particle_steps_per_s,
+            r.packing_fraction,
+            r.coordination_number,
+            r.load1_before
+        );
+    }
+    let med = |code: &str, n: usize, t: usize| {
+        median(
+            runs.iter()
+                .filter(|r| r.code == code && r.n == n && r.threads == t)
+                .map(|r| r.particle_steps_per_s)
+                .collect(),
+        )
+    };
+    let mut keys: Vec<(usize, usize)> = runs.iter().map(|r| (r.n, r.threads)).collect();
+    keys.sort();
+    keys.dedup();
+    if runs.iter().any(|r| r.code == "dem-core") {
+        let _ = writeln!(
+            s,
+            "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up 2 vs 1 |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        for &(n, t) in &keys {
+            let ours = med("dem-core", n, t);
+            let ratio = |p: &str| {
+                let v = ours / med(p, n, t);
+                if v.is_finite() {
+                    format!("{v:.2}")
+                } else {
+                    "-".into()
+                }
+            };
+            let su = ours / med("dem-core", n, 1);
+            let _ = writeln!(
+                s,
+                "| {n} | {t} | {ours:.3e} | {} | {} | {} | {} |",
+                ratio("liggghts"),
+                ratio("lammps"),
+                ratio("yade"),
+                if t > 1 && su.is_finite() { format!("{su:.2}") } else { "-".into() }
+            );
+        }
+    }
+    s
+}
+
+mod ours;

@@ -1,0 +1,227 @@
+//! Running the peer codes (LIGGGHTS, LAMMPS, YADE) on the settle scene.
+//!
+//! Inputs are the project's own templates in `xtask/peers/` with `{{field}}` placeholders
+//! filled here from the scene. Each run gets a fresh directory holding the cloud, the input,
+//! the log and the final positions. The timed figure is each code's own loop time of the
+//! dense segment: LIGGGHTS/LAMMPS "Loop time of T on P procs for S steps" (the second `run`),
+//! YADE the `time.time()` difference around `O.run(S2, True)`, printed by our script. Start-up
+//! (reading the input, importing Python) is excluded for every code.
+
+use super::scene::{self, SettleScene};
+use anyhow::{bail, Context, Result};
+use std::path::Path;
+use std::process::Command;
+
+/// A peer code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Peer {
+    /// LIGGGHTS-PUBLIC (`liggghts`), `pair_style gran model hertz tangential history`.
+    Liggghts,
+    /// LAMMPS (`lmp`), `pair_style granular` hertz/material + Tsuji damping + Mindlin.
+    Lammps,
+    /// YADE (`yade`), Hertz-Mindlin.
+    Yade,
+}
+
+impl Peer {
+    /// Name used in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Peer::Liggghts => "liggghts",
+            Peer::Lammps => "lammps",
+            Peer::Yade => "yade",
+        }
+    }
+    /// Executable looked up on PATH.
+    pub fn binary(self) -> &'static str {
+        match self {
+            Peer::Liggghts => "liggghts",
+            Peer::Lammps => "lmp",
+            Peer::Yade => "yade",
+        }
+    }
+    fn template(self) -> &'static str {
+        match self {
+            Peer::Liggghts => include_str!("../../peers/settle.liggghts.in"),
+            Peer::Lammps => include_str!("../../peers/settle.lammps.in"),
+            Peer::Yade => include_str!("../../peers/settle_yade.py"),
+        }
+    }
+    /// Whether the executable is on PATH (and, for two workers, `mpirun` too).
+    pub fn available(self, threads: usize) -> bool {
+        on_path(self.binary()) && (threads == 1 || self == Peer::Yade || on_path("mpirun"))
+    }
+}
+
+/// Whether `bin` is an executable on PATH.
+pub fn on_path(bin: &str) -> bool {
+    std::env::var_os("PATH").map(|p| std::env::split_paths(&p).any(|d| d.join(bin).is_file())).unwrap_or(false)
+}
+
+/// Timings and output of one peer run.
+#[derive(Debug, Clone)]
+pub struct PeerRun {
+    /// Loop wall time of segment 1 (s).
+    pub settle_s: f64,
+    /// Loop wall time of segment 2 (s).
+    pub dense_s: f64,
+    /// Final spheres `[x, y, z, r]`.
+    pub final_spheres: Vec<[f64; 4]>,
+}
+
+/// Fills `{{key}}` placeholders; fails on any placeholder left unfilled.
+pub fn fill(template: &str, fields: &[(&str, String)]) -> Result<String> {
+    let mut s = template.to_string();
+    for (k, v) in fields {
+        s = s.replace(&format!("{{{{{k}}}}}"), v);
+    }
+    if let Some(i) = s.find("{{") {
+        let end = s[i..].find("}}").map_or(s.len(), |e| i + e + 2);
+        bail!("template field {} has no value", &s[i..end]);
+    }
+    Ok(s)
+}
+
+/// The fields every template uses.
+pub fn fields(sc: &SettleScene, threads: usize, settle_steps: u64, dense_steps: u64) -> Vec<(&'static str, String)> {
+    vec![
+        ("ranks", threads.to_string()),
+        ("youngs_pa", format!("{:e}", scene::YOUNGS_MODULUS_PA)),
+        ("poisson", format!("{}", scene::POISSON_RATIO)),
+        ("density", format!("{}", scene::DENSITY_KG_M3)),
+        ("restitution", format!("{}", scene::RESTITUTION)),
+        ("friction", format!("{}", scene::FRICTION)),
+        ("gravity", format!("{}", scene::GRAVITY_M_S2)),
+        ("dt_s", format!("{:e}", sc.dt_s)),
+        ("side_m", format!("{:e}", sc.box_side_m)),
+        ("height_m", format!("{:e}", sc.box_height_m)),
+        ("settle_steps", settle_steps.to_string()),
+        ("dense_steps", dense_steps.to_string()),
+    ]
+}
+
+/// Parses the "Loop time of T on P procs for S steps" lines of a LAMMPS/LIGGGHTS log.
+pub fn loop_times(log: &str) -> Vec<(f64, u64)> {
+    log.lines()
+        .filter_map(|l| {
+            let rest = l.trim().strip_prefix("Loop time of ")?;
+            let mut w = rest.split_whitespace();
+            let t: f64 = w.next()?.parse().ok()?;
+            let steps: u64 = w.nth(4)?.parse().ok()?; // "on P procs for S steps"
+            Some((t, steps))
+        })
+        .collect()
+}
+
+/// Runs `peer` on the scene with `threads` workers in `dir` (created fresh).
+pub fn run(
+    peer: Peer,
+    sc: &SettleScene,
+    threads: usize,
+    settle_steps: u64,
+    dense_steps: u64,
+    dir: &Path,
+) -> Result<PeerRun> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let input = fill(peer.template(), &fields(sc, threads, settle_steps, dense_steps))?;
+    let mpi = |cmd: &mut Command| {
+        // Open MPI refuses root without these; harmless otherwise.
+        cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    };
+    let mut cmd = match peer {
+        Peer::Liggghts | Peer::Lammps => {
+            std::fs::write(dir.join("cloud.data"), sc.to_lammps_data())?;
+            std::fs::write(dir.join("in.settle"), input)?;
+            let mut c = if threads > 1 {
+                let mut c = Command::new("mpirun");
+                c.args(["-np", &threads.to_string(), "--bind-to", "core", peer.binary()]);
+                mpi(&mut c);
+                c
+            } else {
+                Command::new(peer.binary())
+            };
+            c.args(["-in", "in.settle", "-log", "log.txt", "-screen", "none"]);
+            c
+        }
+        Peer::Yade => {
+            std::fs::write(dir.join("cloud.txt"), sc.to_xyzr())?;
+            std::fs::write(dir.join("settle_yade.py"), input)?;
+            let mut c = Command::new("yade");
+            c.args(["-n", "-x"]);
+            if threads > 1 {
+                c.arg(format!("-j{threads}"));
+            }
+            c.arg("settle_yade.py");
+            c
+        }
+    };
+    let out = cmd.current_dir(dir).output().with_context(|| format!("starting {}", peer.binary()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    std::fs::write(dir.join("stdout.txt"), stdout.as_bytes())?;
+    std::fs::write(dir.join("stderr.txt"), stderr.as_bytes())?;
+    let tail = |s: &str| s.chars().rev().take(1500).collect::<String>().chars().rev().collect::<String>();
+    let (settle_s, dense_s) = match peer {
+        Peer::Liggghts | Peer::Lammps => {
+            let log = std::fs::read_to_string(dir.join("log.txt")).unwrap_or_default();
+            let lt = loop_times(&log);
+            let seg: Vec<_> = lt.iter().filter(|(_, s)| *s > 0).collect();
+            if seg.len() < 2 {
+                bail!(
+                    "{} did not finish both segments (status {}); see {}\n{}{}",
+                    peer.name(),
+                    out.status,
+                    dir.display(),
+                    tail(&log),
+                    tail(&stderr)
+                );
+            }
+            if seg[0].1 != settle_steps || seg[1].1 != dense_steps {
+                bail!("{}: log has segments of {} and {} steps", peer.name(), seg[0].1, seg[1].1);
+            }
+            (seg[0].0, seg[1].0)
+        }
+        Peer::Yade => {
+            let line = stdout
+                .lines()
+                .find_map(|l| l.strip_prefix("AGGPACK_TIMING "))
+                .with_context(|| format!("yade printed no timing (status {}); {}", out.status, tail(&stderr)))?;
+            let v: serde_json::Value = serde_json::from_str(line)?;
+            let get = |k: &str| v[k].as_f64().with_context(|| format!("yade timing lacks {k}"));
+            (get("settle_s")?, get("dense_s")?)
+        }
+    };
+    let text = std::fs::read_to_string(dir.join("final.txt"))
+        .with_context(|| format!("{}: no final positions in {}", peer.name(), dir.display()))?;
+    let final_spheres = scene::parse_xyzr(&text)?;
+    if final_spheres.len() != sc.n {
+        bail!("{}: final file has {} spheres, the scene {} (particles lost?)", peer.name(), final_spheres.len(), sc.n);
+    }
+    Ok(PeerRun { settle_s, dense_s, final_spheres })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn templates_fill_completely() {
+        let sc = SettleScene::generate(50, 1).unwrap();
+        for p in [Peer::Liggghts, Peer::Lammps, Peer::Yade] {
+            let s = fill(p.template(), &fields(&sc, 2, 10, 20)).unwrap();
+            assert!(!s.contains("{{"), "{}", p.name());
+            assert!(s.contains(&format!("{:e}", sc.dt_s)));
+        }
+        assert!(fill("a {{missing}} b", &[]).unwrap_err().to_string().contains("{{missing}}"));
+    }
+
+    #[test]
+    fn parses_loop_times() {
+        let log = "run 10\nLoop time of 6.55 on 1 procs for 10000 steps with 1000 atoms\n\
+                   Loop time of 1.5e-3 on 2 procs for 0 steps with 1000 atoms\n";
+        assert_eq!(loop_times(log), vec![(6.55, 10000), (1.5e-3, 0)]);
+    }
+}

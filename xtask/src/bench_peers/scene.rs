@@ -1,0 +1,298 @@
+//! The "settle" benchmark scene, generated from its specification.
+//!
+//! N monodisperse spheres (d = 2 mm, density 2600 kg/m3, E = 5e7 Pa, Poisson 0.3, mu = 0.7,
+//! normal restitution 0.5) in a rigid box of six planes x, y in [0, L], z in [0, H_box], with
+//! L = sqrt(N v / (0.6 * 0.020)) so that the settled bed is about 20 mm high. The initial cloud
+//! is built by random sequential addition (RSA) at solid fraction 0.30 of the volume accessible
+//! to the centres, at rest, with a `Pcg64` seeded explicitly (12345 by default). The time step
+//! is 0.3 times the Rayleigh time step (LIGGGHTS `fix check/timestep/gran`):
+//! dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)).
+
+use anyhow::{bail, Context, Result};
+use rand::Rng;
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Particle diameter of the scene (m).
+pub const DIAMETER_M: f64 = 2e-3;
+/// Particle density (kg/m3).
+pub const DENSITY_KG_M3: f64 = 2600.0;
+/// Young's modulus (Pa).
+pub const YOUNGS_MODULUS_PA: f64 = 5e7;
+/// Poisson's ratio.
+pub const POISSON_RATIO: f64 = 0.3;
+/// Coulomb friction coefficient, sphere-sphere and sphere-wall (tan 35 deg).
+pub const FRICTION: f64 = 0.7;
+/// Normal coefficient of restitution.
+pub const RESTITUTION: f64 = 0.5;
+/// Gravity along -z (m/s2).
+pub const GRAVITY_M_S2: f64 = 9.81;
+/// Target settled bed height (m).
+const BED_HEIGHT_M: f64 = 20e-3;
+/// Solid fraction assumed for the settled bed when sizing the box.
+const BED_SOLID_FRACTION: f64 = 0.6;
+/// Solid fraction of the initial cloud (of the volume accessible to the centres).
+const CLOUD_SOLID_FRACTION: f64 = 0.30;
+/// dt as a fraction of the Rayleigh time step.
+pub const DT_FRACTION_OF_RAYLEIGH: f64 = 0.3;
+/// Steps of segment 1 ("settle").
+pub const SETTLE_STEPS: u64 = 10_000;
+
+/// Rayleigh time step (s) of a sphere of radius `radius_m` (LIGGGHTS `fix check/timestep/gran`).
+pub fn rayleigh_dt_s(radius_m: f64, density_kg_m3: f64, youngs_modulus_pa: f64, poisson: f64) -> f64 {
+    let shear_modulus_pa = youngs_modulus_pa / (2.0 * (1.0 + poisson));
+    std::f64::consts::PI * radius_m * (density_kg_m3 / shear_modulus_pa).sqrt() / (0.1631 * poisson + 0.8766)
+}
+
+/// Steps of segment 2 ("dense") for a scene of `n` spheres, per the scene specification.
+pub fn dense_steps(n: usize) -> u64 {
+    match n {
+        0..=1000 => 40_000,
+        1001..=5000 => 5_000,
+        _ => 2_000,
+    }
+}
+
+/// One settle scene: box, time step and the initial sphere centres.
+#[derive(Debug, Clone)]
+pub struct SettleScene {
+    /// Number of spheres.
+    pub n: usize,
+    /// Box side in x and y (m).
+    pub box_side_m: f64,
+    /// Height of the top wall (m).
+    pub box_height_m: f64,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Sphere radius (m).
+    pub radius_m: f64,
+    /// Initial centres (m).
+    pub centres_m: Vec<[f64; 3]>,
+    /// Where the cloud came from (seed or file), for the report.
+    pub origin: String,
+}
+
+impl SettleScene {
+    fn dimensions(n: usize) -> (f64, f64, f64) {
+        let sphere_volume_m3 = std::f64::consts::PI / 6.0 * DIAMETER_M.powi(3);
+        let side = (n as f64 * sphere_volume_m3 / (BED_SOLID_FRACTION * BED_HEIGHT_M)).sqrt();
+        let cloud_height =
+            n as f64 * sphere_volume_m3 / (CLOUD_SOLID_FRACTION * (side - DIAMETER_M).powi(2)) + DIAMETER_M;
+        (side, cloud_height, cloud_height + 2.0 * DIAMETER_M)
+    }
+
+    fn dt() -> f64 {
+        DT_FRACTION_OF_RAYLEIGH * rayleigh_dt_s(DIAMETER_M / 2.0, DENSITY_KG_M3, YOUNGS_MODULUS_PA, POISSON_RATIO)
+    }
+
+    /// Builds the scene by random sequential addition with `Pcg64::seed_from_u64(seed)`.
+    ///
+    /// A trial centre is uniform in the accessible box and accepted when no accepted centre is
+    /// closer than `1.0001 d`; a cell grid of side >= d keeps each trial O(1). Fails after
+    /// `200 n` trials (cannot happen at solid fraction 0.30).
+    pub fn generate(n: usize, seed: u64) -> Result<Self> {
+        if n == 0 {
+            bail!("settle scene: n must be positive, got 0");
+        }
+        let (side, cloud_height, box_height) = Self::dimensions(n);
+        let r = DIAMETER_M / 2.0;
+        let min_dist2 = (DIAMETER_M * 1.0001).powi(2);
+        let ext = [side, side, cloud_height];
+        let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / DIAMETER_M).floor() as usize).max(1));
+        let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let mut pts: Vec<[f64; 3]> = Vec::with_capacity(n);
+        let mut tries = 0usize;
+        while pts.len() < n {
+            tries += 1;
+            if tries > 200 * n {
+                bail!("settle scene: RSA failed after {tries} trials for n = {n}");
+            }
+            let p: [f64; 3] = std::array::from_fn(|k| r + rng.random::<f64>() * (ext[k] - 2.0 * r));
+            let c: [usize; 3] = std::array::from_fn(|k| ((p[k] / cs[k]) as usize).min(nc[k] - 1));
+            let mut ok = true;
+            'search: for i in c[0].saturating_sub(1)..=(c[0] + 1).min(nc[0] - 1) {
+                for j in c[1].saturating_sub(1)..=(c[1] + 1).min(nc[1] - 1) {
+                    for k in c[2].saturating_sub(1)..=(c[2] + 1).min(nc[2] - 1) {
+                        for &q in &cells[(i * nc[1] + j) * nc[2] + k] {
+                            let o = pts[q as usize];
+                            let d2 = (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2);
+                            if d2 < min_dist2 {
+                                ok = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            if ok {
+                cells[(c[0] * nc[1] + c[1]) * nc[2] + c[2]].push(pts.len() as u32);
+                pts.push(p);
+            }
+        }
+        Ok(SettleScene {
+            n,
+            box_side_m: side,
+            box_height_m: box_height,
+            dt_s: Self::dt(),
+            radius_m: r,
+            centres_m: pts,
+            origin: format!("RSA, Pcg64 seed {seed}, {tries} trials"),
+        })
+    }
+
+    /// Reads a cloud of `x y z r` lines (metres; `#` lines are comments), such as the shared
+    /// `scenes/cloud_N.txt`. The box follows from N as in [`SettleScene::generate`]; every
+    /// radius must be the scene's 1 mm and every centre inside the box.
+    pub fn read_cloud(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading cloud {}", path.display()))?;
+        let spheres = parse_xyzr(&text).with_context(|| format!("parsing cloud {}", path.display()))?;
+        let n = spheres.len();
+        if n == 0 {
+            bail!("cloud {}: no spheres", path.display());
+        }
+        let (side, _, box_height) = Self::dimensions(n);
+        let r = DIAMETER_M / 2.0;
+        for (i, s) in spheres.iter().enumerate() {
+            if (s[3] - r).abs() > 1e-9 {
+                bail!("cloud {}: sphere {i} has radius {} m, the scene needs {r} m", path.display(), s[3]);
+            }
+            if s[0] < 0.0 || s[0] > side || s[1] < 0.0 || s[1] > side || s[2] < 0.0 || s[2] > box_height {
+                bail!("cloud {}: sphere {i} at {:?} lies outside the box", path.display(), &s[..3]);
+            }
+        }
+        Ok(SettleScene {
+            n,
+            box_side_m: side,
+            box_height_m: box_height,
+            dt_s: Self::dt(),
+            radius_m: r,
+            centres_m: spheres.iter().map(|s| [s[0], s[1], s[2]]).collect(),
+            origin: format!("read from {}", path.display()),
+        })
+    }
+
+    /// The cloud as `x y z r` lines (the format of the shared clouds and of `aggpack dem run`).
+    pub fn to_xyzr(&self) -> String {
+        let mut s =
+            format!("# L={:.9e} H_BOX={:.9e} N={} {}\n", self.box_side_m, self.box_height_m, self.n, self.origin);
+        for p in &self.centres_m {
+            let _ = writeln!(s, "{:.9e} {:.9e} {:.9e} {:.9e}", p[0], p[1], p[2], self.radius_m);
+        }
+        s
+    }
+
+    /// The cloud as a LAMMPS/LIGGGHTS data file (`atom_style granular`/`sphere`: id type diameter density x y z).
+    pub fn to_lammps_data(&self) -> String {
+        let mut s = format!(
+            "aggpack settle scene N={}\n\n{} atoms\n1 atom types\n\n0.0 {:.9e} xlo xhi\n0.0 {:.9e} ylo yhi\n0.0 {:.9e} zlo zhi\n\nAtoms\n\n",
+            self.n, self.n, self.box_side_m, self.box_side_m, self.box_height_m
+        );
+        for (i, p) in self.centres_m.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{} 1 {:.9e} {:.6} {:.9e} {:.9e} {:.9e}",
+                i + 1,
+                2.0 * self.radius_m,
+                DENSITY_KG_M3,
+                p[0],
+                p[1],
+                p[2]
+            );
+        }
+        s
+    }
+}
+
+/// Parses `x y z r` rows (first four numbers of each line; `#` lines and blank lines skipped).
+/// Also accepts a LAMMPS/LIGGGHTS text dump whose atom columns are `x y z radius`.
+pub fn parse_xyzr(text: &str) -> Result<Vec<[f64; 4]>> {
+    let mut lines: Vec<&str> = text.lines().collect();
+    if lines.first().is_some_and(|l| l.starts_with("ITEM:")) {
+        // Keep only the last snapshot of a dump.
+        let start = lines.iter().rposition(|l| l.starts_with("ITEM: ATOMS")).context("dump without ITEM: ATOMS")?;
+        lines = lines.split_off(start + 1);
+    }
+    let mut out = Vec::new();
+    for (k, l) in lines.iter().enumerate() {
+        let l = l.trim();
+        if l.is_empty() || l.starts_with('#') || l.starts_with("ITEM") {
+            continue;
+        }
+        let v: Vec<f64> = l
+            .split_whitespace()
+            .take(4)
+            .map(|t| t.parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .with_context(|| format!("line {}: {l:?} is not 'x y z r'", k + 1))?;
+        if v.len() < 4 || v.iter().any(|x| !x.is_finite()) {
+            bail!("line {}: {l:?} is not four finite numbers 'x y z r'", k + 1);
+        }
+        out.push([v[0], v[1], v[2], v[3]]);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rayleigh_step_of_the_scene() {
+        // pi * 1e-3 * sqrt(2600 / (5e7 / 2.6)) / (0.1631 * 0.3 + 0.8766), computed by hand: 3.9468e-5 s.
+        let dt = rayleigh_dt_s(1e-3, DENSITY_KG_M3, YOUNGS_MODULUS_PA, POISSON_RATIO);
+        let g: f64 = 5e7 / 2.6;
+        let expect = std::f64::consts::PI * 1e-3 * (2600.0f64 / g).sqrt() / (0.1631 * 0.3 + 0.8766);
+        assert!((dt - expect).abs() <= 4.0 * f64::EPSILON * expect);
+        assert!((dt - 3.9468e-5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rsa_cloud_is_deterministic_and_non_overlapping() {
+        let a = SettleScene::generate(300, 12345).unwrap();
+        let b = SettleScene::generate(300, 12345).unwrap();
+        assert_eq!(a.centres_m.len(), 300);
+        for (p, q) in a.centres_m.iter().zip(&b.centres_m) {
+            assert_eq!(p.map(f64::to_bits), q.map(f64::to_bits));
+        }
+        let d2min = (DIAMETER_M * 1.0001).powi(2);
+        for i in 0..a.n {
+            for j in 0..i {
+                let (p, q) = (a.centres_m[i], a.centres_m[j]);
+                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                assert!(d2 >= d2min, "spheres {i} and {j} overlap");
+            }
+            let p = a.centres_m[i];
+            assert!(p[0] >= a.radius_m && p[0] <= a.box_side_m - a.radius_m);
+            assert!(p[2] >= a.radius_m && p[2] <= a.box_height_m - 2.0 * DIAMETER_M - a.radius_m + 1e-12);
+        }
+        let c = SettleScene::generate(300, 1).unwrap();
+        assert_ne!(a.centres_m[0], c.centres_m[0]);
+    }
+
+    #[test]
+    fn box_of_the_1000_sphere_scene() {
+        // L = sqrt(1000 * (pi/6) 8e-9 / (0.6 * 0.02)) = 18.683 mm.
+        let (side, _, _) = SettleScene::dimensions(1000);
+        let expect = (1000.0 * std::f64::consts::PI / 6.0 * 8e-9 / 0.012f64).sqrt();
+        assert!((side - expect).abs() < 1e-15);
+        assert!((side - 18.683e-3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn xyzr_round_trip_and_bad_rows() {
+        let s = SettleScene::generate(20, 7).unwrap();
+        let rows = parse_xyzr(&s.to_xyzr()).unwrap();
+        assert_eq!(rows.len(), 20);
+        assert!((rows[3][0] - s.centres_m[3][0]).abs() < 1e-11);
+        let err = parse_xyzr("1 2 3\n").unwrap_err();
+        assert!(format!("{err:#}").contains("line 1"));
+        assert!(parse_xyzr("1 2 x 4\n").is_err());
+        assert!(parse_xyzr("1 2 NaN 4\n").is_err());
+        let dump = "ITEM: TIMESTEP\n0\nITEM: ATOMS x y z radius\n1 1 1 1\nITEM: TIMESTEP\n5\nITEM: ATOMS x y z radius\n2 2 2 1\n";
+        assert_eq!(parse_xyzr(dump).unwrap(), vec![[2.0, 2.0, 2.0, 1.0]]);
+    }
+}
