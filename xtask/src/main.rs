@@ -9,6 +9,8 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 
 mod bench_peers;
+mod convergence;
+mod convergence_dem;
 mod fixtures;
 mod tables;
 
@@ -25,6 +27,8 @@ enum Command {
     ReproduceTables(tables::ReproduceArgs),
     /// Settle scene in LIGGGHTS, LAMMPS, YADE and dem-core: particle-steps/s, packing fraction, Z.
     BenchPeers(bench_peers::BenchPeersArgs),
+    /// Error against run time as a knob is turned (packing, dem, sgc).
+    Convergence(convergence::ConvergenceArgs),
     // -- further tasks: one line per module --
 }
 
@@ -33,5 +37,6 @@ fn main() -> Result<()> {
     match cli.command {
         Command::ReproduceTables(a) => tables::reproduce(a),
         Command::BenchPeers(a) => bench_peers::bench_peers(a),
+        Command::Convergence(a) => convergence::run(a),
     }
 }
