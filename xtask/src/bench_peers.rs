@@ -95,6 +95,8 @@ pub struct Run {
     pub max_overlap_over_d: f64,
     /// 1-minute load average just before the run.
     pub load1_before: f64,
+    /// CPU seconds the whole run used (all workers, start-up included).
+    pub cpu_s: f64,
 }
 
 fn load1() -> f64 {
@@ -102,6 +104,22 @@ fn load1() -> f64 {
         .ok()
         .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
         .unwrap_or(f64::NAN)
+}
+
+/// CPU seconds (user + system) of this process and of its waited-for children, from
+/// `/proc/self/stat` (fields utime, stime, cutime, cstime; clock ticks of 1/100 s on Linux).
+/// The difference around a run is the CPU time the run consumed, start-up included: a run
+/// whose wall time is far above its CPU time per worker lost time to other processes.
+fn cpu_s() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return f64::NAN };
+    // The command name may hold spaces: fields are counted after the closing parenthesis.
+    let Some(rest) = stat.rsplit(')').next() else { return f64::NAN };
+    let f: Vec<f64> = rest.split_whitespace().map(|v| v.parse().unwrap_or(f64::NAN)).collect();
+    // rest[0] is field 3 (state); utime..cstime are fields 14..17.
+    if f.len() < 15 {
+        return f64::NAN;
+    }
+    (f[11] + f[12] + f[13] + f[14]) / 100.0
 }
 
 /// A code of the benchmark.
@@ -173,6 +191,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                 for &t in &a.threads {
                     let tag = format!("{}-N{n}-t{t}-r{rep}", code.name());
                     let load = load1();
+                    let cpu0 = cpu_s();
                     let result = match code {
                         Code::Peer(p) => {
                             if !p.available(t) {
@@ -195,6 +214,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                             continue;
                         }
                     };
+                    let cpu = cpu_s() - cpu0;
                     let rep_ = analysis::analyse(&fin, sc.box_side_m).with_context(|| format!("analysing {tag}"))?;
                     let run = Run {
                         code: code.name().to_string(),
@@ -212,11 +232,12 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         bed_height_m: rep_.bed_height_m,
                         max_overlap_over_d: rep_.max_overlap_over_d,
                         load1_before: load,
+                        cpu_s: cpu,
                     };
                     if !a.json {
                         eprintln!(
-                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}",
-                            dense_s, run.particle_steps_per_s, settle_s, run.packing_fraction,
+                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}",
+                            dense_s, run.particle_steps_per_s, settle_s, cpu, run.packing_fraction,
                             run.coordination_number, load
                         );
                     }
@@ -253,12 +274,12 @@ pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | settle psps | phi_central | Z | load1 |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | settle psps | wall s / cpu s | phi_central | Z | load1 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.3} | {:.2} |",
+            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} |",
             r.n,
             r.code,
             r.threads,
@@ -266,6 +287,8 @@ pub fn report(runs: &[Run]) -> String {
             r.particle_steps_per_s,
             r.particle_steps_per_s / r.threads as f64,
             r.settle_particle_steps_per_s,
+            r.settle_s + r.dense_s,
+            r.cpu_s,
             r.packing_fraction,
             r.coordination_number,
             r.load1_before
