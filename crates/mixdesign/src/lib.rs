@@ -11,7 +11,9 @@
 #![warn(missing_docs)]
 
 pub mod compaction;
+pub mod design_loop;
 pub mod error;
+pub mod models;
 pub mod spec;
 pub mod stats;
 pub mod volumetrics;

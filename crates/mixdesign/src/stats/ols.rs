@@ -237,3 +237,61 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod longley {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    struct Certified {
+        coefficients: Vec<f64>,
+        std_errors: Vec<f64>,
+        residual_sd: f64,
+        r_squared: f64,
+        model_df: usize,
+        model_ss: f64,
+        model_ms: f64,
+        f_value: f64,
+        error_df: usize,
+        error_ss: f64,
+        error_ms: f64,
+    }
+
+    /// NIST StRD Longley (higher difficulty): every certified statistic, including the ANOVA table.
+    /// Tolerance 1e-8 relative: NIST expects a good solver to reach 7-9 digits on this ill-conditioned
+    /// problem (condition number of X'X about 1e16 unscaled); QR on scaled columns gets about 1e-10.
+    #[test]
+    fn longley_nist_strd() {
+        let csv = include_str!("../../../../fixtures/examples/nist_longley.csv");
+        let cert: Certified =
+            toml::from_str(include_str!("../../../../fixtures/examples/nist_longley_certified.toml")).unwrap();
+        let rows: Vec<Vec<f64>> = csv
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with('y'))
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 16);
+        let y: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        let cols: Vec<Vec<f64>> = (1..7).map(|j| rows.iter().map(|r| r[j]).collect()).collect();
+        let f = ols(&["x1", "x2", "x3", "x4", "x5", "x6"], &cols, &y).unwrap();
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        let tol = 1e-8;
+        for (c, (&b, &se)) in f.coefficients.iter().zip(cert.coefficients.iter().zip(&cert.std_errors)) {
+            assert!(rel(c.estimate, b) < tol, "{} {} vs {b}", c.name, c.estimate);
+            assert!(rel(c.std_error, se) < tol, "{} se {} vs {se}", c.name, c.std_error);
+        }
+        assert!(rel(f.root_mse, cert.residual_sd) < tol);
+        assert!(rel(f.r2, cert.r_squared) < tol);
+        assert_eq!((f.anova.model_df, f.anova.error_df), (cert.model_df, cert.error_df));
+        assert!(rel(f.anova.model_ss, cert.model_ss) < tol);
+        assert!(rel(f.anova.model_ms, cert.model_ms) < tol);
+        assert!(rel(f.anova.error_ss, cert.error_ss) < tol);
+        assert!(rel(f.anova.error_ms, cert.error_ms) < tol);
+        assert!(rel(f.anova.f_value, cert.f_value) < tol);
+        // F(6, 9) = 330.285 has p = 4.984e-10 and t = 4.016 (year) with 9 df has two-sided p = 0.0030368, both
+        // from an independent quadrature of the regularised incomplete beta function.
+        assert!(rel(f.anova.p_value, 4.984030528e-10) < 1e-6, "{}", f.anova.p_value);
+        assert!(rel(f.coefficients[6].p_value, 0.0030368033) < 1e-6, "{}", f.coefficients[6].p_value);
+    }
+}
