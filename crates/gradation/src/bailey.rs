@@ -1,0 +1,400 @@
+//! The Bailey method (Vavrik, Pine, Carpenter, TRB Circular E-C044, 2002; Pine 2016), as used
+//! in the dissertation (sections 2.2.3, 4.2; Eqs 2.12-2.13, 3.15; Table 4.7).
+//!
+//! * Control sieves: half sieve (HCS) closest to `0.5 NMAS`, primary (PCS) closest to
+//!   `0.22 NMAS`, secondary (SCS) closest to `0.22 PCS`, tertiary (TCS) closest to `0.22 SCS`.
+//!   By default each factor applies to the sieve found before it ([`ControlSieveChain::FromSieve`],
+//!   which reproduces Table 4.7 for every NMAS); the literal reading `0.22^2 NMAS`,
+//!   `0.22^3 NMAS` is [`ControlSieveChain::FromNmas`] (it differs at NMAS 37.5: TCS 0.3 instead of 0.6).
+//!   The HCS may be the quarter-inch sieve, whose size is a parameter (6.25 mm as Table 4.7
+//!   prints, 6.3 in ASTM E11, 6.35 exact); PCS/SCS/TCS come from the Superpave series.
+//! * Ratios (coarse-graded): `CA = (P_HCS - P_PCS) / (100 - P_HCS)`, `FAc = P_SCS / P_PCS`,
+//!   `FAf = P_TCS / P_SCS`. Fine-graded mixtures use the same ratios on the minus-PCS fraction:
+//!   the PCS becomes the new "NMAS" (notes-standards section 2.5).
+//! * Volumetric blend design from a chosen unit weight (CUW, % of the coarse aggregate's loose
+//!   unit weight), the fine aggregate's rodded unit weight, and mineral filler, with the PCS
+//!   correction of E-C044 (notes-ch2 section 2; reproduces Table 2.3): see [`design_blend`].
+
+use crate::blend::{blend, BLEND_SUM_TOL_PCT};
+use crate::curve::Gradation;
+use crate::error::GradationError;
+use crate::superpave::SUPERPAVE_SERIES_MM;
+use serde::Serialize;
+use units_and_materials::WaterDensity;
+
+/// The Bailey ratio factor (average 2-D void-size factor, E-C044).
+pub const BAILEY_FACTOR: f64 = 0.22;
+
+/// The four Bailey control sieves, in mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ControlSieves {
+    /// The NMAS they derive from.
+    pub nmas_mm: f64,
+    /// Half sieve, closest to `0.5 NMAS`.
+    pub hcs_mm: f64,
+    /// Primary control sieve, closest to `0.22 NMAS`.
+    pub pcs_mm: f64,
+    /// Secondary control sieve, closest to `0.22 PCS`.
+    pub scs_mm: f64,
+    /// Tertiary control sieve, closest to `0.22 SCS`.
+    pub tcs_mm: f64,
+}
+
+/// How SCS and TCS are derived.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub enum ControlSieveChain {
+    /// `SCS ~ 0.22 PCS`, `TCS ~ 0.22 SCS` from the sieves found (Pine; Table 4.7).
+    #[default]
+    FromSieve,
+    /// `SCS ~ 0.22^2 NMAS`, `TCS ~ 0.22^3 NMAS`.
+    FromNmas,
+}
+
+/// Options for [`control_sieves`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ControlSieveOptions {
+    /// Size used for the quarter-inch sieve in the half-sieve search (Table 4.7: 6.25 mm).
+    pub quarter_inch_mm: f64,
+    /// Derivation of SCS and TCS.
+    pub chain: ControlSieveChain,
+}
+
+impl Default for ControlSieveOptions {
+    fn default() -> Self {
+        Self { quarter_inch_mm: 6.25, chain: ControlSieveChain::FromSieve }
+    }
+}
+
+fn closest(series: &[f64], target: f64) -> f64 {
+    let mut best = series[0];
+    for &s in series {
+        if (s - target).abs() < (best - target).abs() {
+            best = s;
+        }
+    }
+    best
+}
+
+/// Bailey control sieves for an NMAS (closest sieve in absolute size; ties to the larger).
+pub fn control_sieves(nmas_mm: f64, opts: ControlSieveOptions) -> Result<ControlSieves, GradationError> {
+    if !nmas_mm.is_finite() || nmas_mm <= 0.0 {
+        return Err(GradationError::InvalidParameter { field: "nmas_mm", value: nmas_mm, range: "finite and > 0" });
+    }
+    if !opts.quarter_inch_mm.is_finite() || !(6.0..=6.5).contains(&opts.quarter_inch_mm) {
+        return Err(GradationError::InvalidParameter {
+            field: "quarter_inch_mm",
+            value: opts.quarter_inch_mm,
+            range: "in [6.0, 6.5]",
+        });
+    }
+    let mut half_series: Vec<f64> = SUPERPAVE_SERIES_MM.to_vec();
+    half_series.push(opts.quarter_inch_mm);
+    half_series.sort_by(|a, b| b.total_cmp(a));
+    let hcs_mm = closest(&half_series, 0.5 * nmas_mm);
+    let pcs_mm = closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR * nmas_mm);
+    let (scs_mm, tcs_mm) = match opts.chain {
+        ControlSieveChain::FromSieve => {
+            let scs = closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR * pcs_mm);
+            (scs, closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR * scs))
+        }
+        ControlSieveChain::FromNmas => (
+            closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR.powi(2) * nmas_mm),
+            closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR.powi(3) * nmas_mm),
+        ),
+    };
+    Ok(ControlSieves { nmas_mm, hcs_mm, pcs_mm, scs_mm, tcs_mm })
+}
+
+/// Control sieves of a fine-graded mixture: the PCS plays the role of the NMAS, so the new half
+/// sieve is closest to `0.5 PCS`, the new PCS is the SCS, the new SCS the TCS and the new TCS is
+/// closest to `0.22 TCS` (notes-standards section 2.5; for 12.5 mm: 1.18, 0.6, 0.15, 0.075).
+pub fn fine_graded_control_sieves(cs: &ControlSieves) -> ControlSieves {
+    let hcs = closest(&SUPERPAVE_SERIES_MM, 0.5 * cs.pcs_mm);
+    ControlSieves {
+        nmas_mm: cs.pcs_mm,
+        hcs_mm: hcs,
+        pcs_mm: cs.scs_mm,
+        scs_mm: cs.tcs_mm,
+        tcs_mm: closest(&SUPERPAVE_SERIES_MM, BAILEY_FACTOR * cs.tcs_mm),
+    }
+}
+
+/// The three Bailey ratios.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BaileyRatios {
+    /// Percent passing on HCS, PCS, SCS, TCS (interpolated where the sieve is missing).
+    pub passing_at_control_sieves: [f64; 4],
+    /// Coarse-aggregate ratio `(P_HCS - P_PCS) / (100 - P_HCS)`.
+    pub ca_ratio: f64,
+    /// Coarse portion of the fine aggregate `P_SCS / P_PCS`.
+    pub fac_ratio: f64,
+    /// Fine portion of the fine aggregate `P_TCS / P_SCS`.
+    pub faf_ratio: f64,
+}
+
+/// Bailey ratios of a gradation on the given control sieves. For a fine-graded mixture pass
+/// [`fine_graded_control_sieves`]; the ratios are then those of the minus-PCS fraction
+/// renormalised to `P / P_PCS * 100` (the renormalisation cancels in FAc and FAf).
+pub fn ratios(g: &Gradation, cs: &ControlSieves) -> Result<BaileyRatios, GradationError> {
+    let top = if cs.nmas_mm < g.coarsest_mm() { g.passing_at(cs.nmas_mm)? } else { 100.0 };
+    let scale = if top > 0.0 { 100.0 / top } else { 0.0 };
+    let p = |s: f64| g.passing_at(s).map(|v| v * scale);
+    let (h, pc, sc, tc) = (p(cs.hcs_mm)?, p(cs.pcs_mm)?, p(cs.scs_mm)?, p(cs.tcs_mm)?);
+    let div = |num: f64, den: f64, field: &'static str| -> Result<f64, GradationError> {
+        if den <= 1e-12 {
+            Err(GradationError::InvalidParameter { field, value: den, range: "> 0 (ratio denominator)" })
+        } else {
+            Ok(num / den)
+        }
+    };
+    Ok(BaileyRatios {
+        passing_at_control_sieves: [h, pc, sc, tc],
+        ca_ratio: div(h - pc, 100.0 - h, "100 - P_HCS")?,
+        fac_ratio: div(sc, pc, "P_PCS")?,
+        faf_ratio: div(tc, sc, "P_SCS")?,
+    })
+}
+
+/// A coarse stockpile in a Bailey blend.
+#[derive(Debug, Clone, Copy)]
+pub struct CoarseStockpile<'a> {
+    /// Name (for reports).
+    pub name: &'a str,
+    /// Gradation.
+    pub gradation: &'a Gradation,
+    /// Share of the coarse blend, % by volume (all coarse shares sum to 100).
+    pub share_pct: f64,
+    /// Loose unit weight, kg/m3 (AASHTO T 19 shovelling).
+    pub loose_unit_weight_kg_m3: f64,
+    /// Bulk specific gravity.
+    pub bulk_specific_gravity: f64,
+}
+
+/// A fine stockpile in a Bailey blend.
+#[derive(Debug, Clone, Copy)]
+pub struct FineStockpile<'a> {
+    /// Name.
+    pub name: &'a str,
+    /// Gradation.
+    pub gradation: &'a Gradation,
+    /// Share of the fine blend, % by volume (all fine shares sum to 100).
+    pub share_pct: f64,
+    /// Dry-rodded unit weight, kg/m3.
+    pub rodded_unit_weight_kg_m3: f64,
+    /// Bulk specific gravity.
+    pub bulk_specific_gravity: f64,
+}
+
+/// Mineral filler added to a Bailey blend.
+#[derive(Debug, Clone, Copy)]
+pub struct FillerAddition<'a> {
+    /// Name.
+    pub name: &'a str,
+    /// Gradation.
+    pub gradation: &'a Gradation,
+    /// Filler in % of the total aggregate mass, taken from the fine aggregate.
+    pub mass_pct: f64,
+}
+
+/// The correction at the PCS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub enum PcsCorrection {
+    /// TRB E-C044: `FA <- FA - CA P_CA(PCS)/100 + FA (100 - P_FA(PCS))/100`, `CA = 100 - FA`
+    /// (the fine material in the coarse stockpile counts as fine aggregate and vice versa;
+    /// notes-ch2 section 2, reproduces Table 2.3).
+    #[default]
+    Ec044,
+    /// No correction (the proportions from the unit weights alone).
+    None,
+}
+
+/// Inputs of the Bailey volumetric blend design.
+#[derive(Debug, Clone)]
+pub struct BaileyDesign<'a> {
+    /// Chosen unit weight in % of the coarse loose unit weight (90-110 in the dissertation;
+    /// < 90 is a fine-graded mixture).
+    pub cuw_pct_of_luw: f64,
+    /// Coarse stockpiles.
+    pub coarse: Vec<CoarseStockpile<'a>>,
+    /// Fine stockpiles.
+    pub fine: Vec<FineStockpile<'a>>,
+    /// Optional mineral filler.
+    pub filler: Option<FillerAddition<'a>>,
+    /// The primary control sieve at which the correction is made (2.36 mm for the Vavrik mixes).
+    pub pcs_mm: f64,
+    /// PCS correction.
+    pub correction: PcsCorrection,
+    /// Water density (the dissertation: 1000 kg/m3).
+    pub water: WaterDensity,
+}
+
+/// Result of the Bailey volumetric blend design.
+#[derive(Debug, Clone, Serialize)]
+pub struct BaileyBlend {
+    /// Coarse aggregate, % of aggregate mass (after correction and filler).
+    pub coarse_pct: f64,
+    /// Fine aggregate, % of aggregate mass.
+    pub fine_pct: f64,
+    /// Filler, % of aggregate mass.
+    pub filler_pct: f64,
+    /// Coarse % before the PCS correction.
+    pub coarse_pct_uncorrected: f64,
+    /// Mass % of each stockpile, in the order coarse..., fine..., filler.
+    pub stockpile_mass_pct: Vec<(String, f64)>,
+    /// Coarse packing density `CUW / (G_sb rho_w)` (Eq 2.11a with the CUW, Table 2.3).
+    pub coarse_packing_density: f64,
+    /// Fine packing density `RUW / (G_sb rho_w)` (Eq 2.11b).
+    pub fine_packing_density: f64,
+    /// Voids in the coarse aggregate at the CUW, fraction.
+    pub voids_in_coarse: f64,
+    /// The blended gradation (mass basis).
+    pub gradation: Gradation,
+}
+
+fn check_shares(shares: &[f64], what: &'static str) -> Result<(), GradationError> {
+    let s: f64 = shares.iter().sum();
+    for (index, &v) in shares.iter().enumerate() {
+        if !v.is_finite() || !(0.0..=100.0 + BLEND_SUM_TOL_PCT).contains(&v) {
+            return Err(GradationError::BlendProportion { index, name: what.into(), value: v });
+        }
+    }
+    if shares.is_empty() {
+        return Err(GradationError::EmptyBlend);
+    }
+    if (s - 100.0).abs() > crate::blend::BLEND_SUM_TOL_PCT {
+        return Err(GradationError::BlendSum { sum_pct: s, tolerance_pct: crate::blend::BLEND_SUM_TOL_PCT });
+    }
+    Ok(())
+}
+
+/// Bailey volumetric blend design (E-C044; dissertation section 2.2.3, Eq 2.11; procedure of
+/// notes-ch2 section 2):
+/// 1. `CUW_i = cuw% LUW_i`; coarse mass per unit volume `M_c = sum s_i CUW_i`; voids in the
+///    coarse aggregate `VCA = 1 - sum s_i CUW_i / (G_i rho_w)`.
+/// 2. The fine aggregate fills the voids at its rodded unit weight: `M_f = VCA sum t_j RUW_j`.
+///    `CA% = 100 M_c / (M_c + M_f)`.
+/// 3. PCS correction ([`PcsCorrection`]).
+/// 4. Filler: `FA% <- FA% - filler%`.
+///
+/// Errors: shares not summing to 100, non-positive unit weights or gravities, a CUW leaving no
+/// voids, filler exceeding the fine aggregate.
+pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError> {
+    if !d.cuw_pct_of_luw.is_finite() || d.cuw_pct_of_luw <= 0.0 || d.cuw_pct_of_luw > 200.0 {
+        return Err(GradationError::InvalidParameter {
+            field: "cuw_pct_of_luw",
+            value: d.cuw_pct_of_luw,
+            range: "in (0, 200]",
+        });
+    }
+    check_shares(&d.coarse.iter().map(|c| c.share_pct).collect::<Vec<_>>(), "coarse share_pct")?;
+    check_shares(&d.fine.iter().map(|c| c.share_pct).collect::<Vec<_>>(), "fine share_pct")?;
+    let rho_w = d.water.kg_per_m3();
+    let pos = |field: &'static str, v: f64| -> Result<f64, GradationError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(GradationError::InvalidParameter { field, value: v, range: "finite and > 0" })
+        }
+    };
+    pos("water_density_kg_m3", rho_w)?;
+    pos("pcs_mm", d.pcs_mm)?;
+    let mut coarse_mass = Vec::new();
+    let mut solid = 0.0;
+    for c in &d.coarse {
+        let cuw = d.cuw_pct_of_luw / 100.0 * pos("loose_unit_weight_kg_m3", c.loose_unit_weight_kg_m3)?;
+        let m = c.share_pct / 100.0 * cuw;
+        solid += m / (pos("bulk_specific_gravity", c.bulk_specific_gravity)? * rho_w);
+        coarse_mass.push(m);
+    }
+    let vca = 1.0 - solid;
+    if vca <= 0.0 {
+        return Err(GradationError::InvalidParameter {
+            field: "cuw_pct_of_luw",
+            value: d.cuw_pct_of_luw,
+            range: "low enough to leave voids in the coarse aggregate",
+        });
+    }
+    let mut fine_mass = Vec::new();
+    let mut fine_solid = 0.0;
+    for f in &d.fine {
+        let ruw = pos("rodded_unit_weight_kg_m3", f.rodded_unit_weight_kg_m3)?;
+        fine_mass.push(vca * f.share_pct / 100.0 * ruw);
+        fine_solid += f.share_pct / 100.0 * ruw / (pos("bulk_specific_gravity", f.bulk_specific_gravity)? * rho_w);
+    }
+    let mc: f64 = coarse_mass.iter().sum();
+    let mf: f64 = fine_mass.iter().sum();
+    let ca0 = 100.0 * mc / (mc + mf);
+    let fa0 = 100.0 - ca0;
+    // combined coarse and fine gradations (mass-weighted within each group)
+    let cg = blend(&d.coarse.iter().zip(&coarse_mass).map(|(c, m)| (c.gradation, 100.0 * m / mc)).collect::<Vec<_>>())?;
+    let fg = blend(&d.fine.iter().zip(&fine_mass).map(|(f, m)| (f.gradation, 100.0 * m / mf)).collect::<Vec<_>>())?;
+    let mut fa = match d.correction {
+        PcsCorrection::Ec044 => {
+            let pc = cg.passing_at(d.pcs_mm)?;
+            let pf = fg.passing_at(d.pcs_mm)?;
+            fa0 - ca0 * pc / 100.0 + fa0 * (100.0 - pf) / 100.0
+        }
+        PcsCorrection::None => fa0,
+    };
+    let ca = 100.0 - fa;
+    let filler_pct = match &d.filler {
+        Some(f) => {
+            if !f.mass_pct.is_finite() || f.mass_pct < 0.0 || f.mass_pct >= fa {
+                return Err(GradationError::InvalidParameter {
+                    field: "filler mass_pct",
+                    value: f.mass_pct,
+                    range: "in [0, fine aggregate %)",
+                });
+            }
+            f.mass_pct
+        }
+        None => 0.0,
+    };
+    fa -= filler_pct;
+    let mut parts: Vec<(String, f64)> = Vec::new();
+    let mut comps: Vec<(&Gradation, f64)> = Vec::new();
+    for (c, m) in d.coarse.iter().zip(&coarse_mass) {
+        let w = ca * m / mc;
+        parts.push((c.name.to_string(), w));
+        comps.push((c.gradation, w));
+    }
+    for (f, m) in d.fine.iter().zip(&fine_mass) {
+        let w = fa * m / mf;
+        parts.push((f.name.to_string(), w));
+        comps.push((f.gradation, w));
+    }
+    if let Some(f) = &d.filler {
+        parts.push((f.name.to_string(), filler_pct));
+        comps.push((f.gradation, filler_pct));
+    }
+    let gradation = blend(&comps)?;
+    Ok(BaileyBlend {
+        coarse_pct: ca,
+        fine_pct: fa,
+        filler_pct,
+        coarse_pct_uncorrected: ca0,
+        stockpile_mass_pct: parts,
+        coarse_packing_density: solid,
+        fine_packing_density: fine_solid,
+        voids_in_coarse: vca,
+        gradation,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_4_7_nmas_12_5() {
+        let cs = control_sieves(12.5, ControlSieveOptions::default()).unwrap();
+        assert_eq!((cs.hcs_mm, cs.pcs_mm, cs.scs_mm, cs.tcs_mm), (6.25, 2.36, 0.6, 0.15));
+        let f = fine_graded_control_sieves(&cs);
+        assert_eq!((f.hcs_mm, f.pcs_mm, f.scs_mm, f.tcs_mm), (1.18, 0.6, 0.15, 0.075));
+        let lit =
+            control_sieves(37.5, ControlSieveOptions { chain: ControlSieveChain::FromNmas, ..Default::default() })
+                .unwrap();
+        assert_eq!(lit.tcs_mm, 0.3);
+        assert!(control_sieves(-1.0, ControlSieveOptions::default()).is_err());
+    }
+}

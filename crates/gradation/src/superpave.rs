@@ -1,0 +1,268 @@
+//! Superpave gradation rules: NMAS and maximum size, the 0.45-power maximum density line (MDL),
+//! and the AASHTO M 323 control points kept as data.
+//!
+//! * NMAS: one sieve larger than the first sieve that retains more than `threshold_pct` of the
+//!   aggregate (retained on that sieve alone). Superpave (AASHTO M 323) uses 10 %; the Bailey
+//!   method since 2006 uses 15 % (Pine 2016, cited in the dissertation section 4.2;
+//!   notes-standards section 2.5).
+//! * Maximum size: one sieve larger than the NMAS (M 323).
+//! * MDL: `P(d) = 100 (d / D)^0.45` (dissertation Eq 4.13 with `D` = NMAS; Superpave/FHWA draw it
+//!   to the maximum size). The anchor `D` is a parameter ([`MdlAnchor`]), default the maximum size.
+
+use crate::curve::{Gradation, PASSING_EPS_PCT};
+use crate::error::GradationError;
+use serde::{Deserialize, Serialize};
+
+/// NMAS threshold of Superpave / AASHTO M 323 (percent retained on one sieve).
+pub const SUPERPAVE_NMAS_THRESHOLD_PCT: f64 = 10.0;
+/// NMAS threshold of the Bailey method since 2006 (Pine 2016).
+pub const BAILEY_NMAS_THRESHOLD_PCT: f64 = 15.0;
+
+/// The Superpave sieve series used when the maximum size lies above the gradation's top sieve.
+pub const SUPERPAVE_SERIES_MM: [f64; 13] = [50.0, 37.5, 25.0, 19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
+
+fn check_threshold(threshold_pct: f64) -> Result<(), GradationError> {
+    if !threshold_pct.is_finite() || !(0.0..100.0).contains(&threshold_pct) {
+        return Err(GradationError::InvalidParameter {
+            field: "nmas_threshold_pct",
+            value: threshold_pct,
+            range: "in [0, 100)",
+        });
+    }
+    Ok(())
+}
+
+/// Index of the NMAS sieve in `g.sieves_mm()`.
+fn nmas_index(g: &Gradation, threshold_pct: f64) -> Result<usize, GradationError> {
+    check_threshold(threshold_pct)?;
+    let r = g.retained_per_fraction();
+    let first = r
+        .iter()
+        .position(|&x| x > threshold_pct + PASSING_EPS_PCT)
+        .ok_or(GradationError::NmasUndefined { threshold_pct })?;
+    if first == 0 {
+        return Err(GradationError::NmasAboveTopSieve {
+            sieve_mm: g.sieves_mm()[0],
+            retained_pct: r[0],
+            threshold_pct,
+        });
+    }
+    Ok(first - 1)
+}
+
+/// Nominal maximum aggregate size (mm): one sieve larger than the first sieve retaining more
+/// than `threshold_pct` % ([`SUPERPAVE_NMAS_THRESHOLD_PCT`] or [`BAILEY_NMAS_THRESHOLD_PCT`]).
+/// "One sieve larger" is the next coarser sieve of the gradation itself.
+pub fn nmas_mm(g: &Gradation, threshold_pct: f64) -> Result<f64, GradationError> {
+    Ok(g.sieves_mm()[nmas_index(g, threshold_pct)?])
+}
+
+/// Maximum size (mm): one sieve larger than the NMAS, from the gradation's sieves or, when the
+/// NMAS is its top sieve, from [`SUPERPAVE_SERIES_MM`].
+pub fn max_size_mm(g: &Gradation, threshold_pct: f64) -> Result<f64, GradationError> {
+    let i = nmas_index(g, threshold_pct)?;
+    if i > 0 {
+        return Ok(g.sieves_mm()[i - 1]);
+    }
+    let nmas = g.sieves_mm()[0];
+    SUPERPAVE_SERIES_MM.iter().rev().copied().find(|&s| s > nmas * 1.0001).ok_or(GradationError::InvalidParameter {
+        field: "nmas_mm",
+        value: nmas,
+        range: "below 50 mm",
+    })
+}
+
+/// Where the 0.45-power maximum density line reaches 100 %.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MdlAnchor {
+    /// At the maximum size (Superpave/FHWA practice; default).
+    #[default]
+    MaximumSize,
+    /// At the NMAS (dissertation Eq 4.13).
+    Nmas,
+}
+
+/// Percent passing of the maximum density line `100 (d / D)^0.45`, capped at 100 above `D`
+/// (dissertation Eq 4.13; Fuller-Thompson with exponent 0.45, FHWA 1962).
+pub fn mdl_percent_passing(size_mm: f64, anchor_mm: f64) -> Result<f64, GradationError> {
+    for (field, v) in [("size_mm", size_mm), ("mdl_anchor_mm", anchor_mm)] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(GradationError::InvalidParameter { field, value: v, range: "finite and > 0" });
+        }
+    }
+    Ok((100.0 * (size_mm / anchor_mm).powf(0.45)).min(100.0))
+}
+
+/// Resolves an [`MdlAnchor`] for a gradation (with the NMAS threshold used).
+pub fn mdl_anchor_mm(g: &Gradation, anchor: MdlAnchor, threshold_pct: f64) -> Result<f64, GradationError> {
+    match anchor {
+        MdlAnchor::MaximumSize => max_size_mm(g, threshold_pct),
+        MdlAnchor::Nmas => nmas_mm(g, threshold_pct),
+    }
+}
+
+/// One control point: the passing on `sieve_mm` must lie in `[min, max]` (either may be open).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControlPoint {
+    /// Sieve in mm.
+    pub sieve_mm: f64,
+    /// Lower limit (% passing), if any.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Upper limit (% passing), if any.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Whether the number was checked against a public source (`false` = [K], unverified).
+    #[serde(default)]
+    pub verified: bool,
+}
+
+impl ControlPoint {
+    /// Whether a passing value satisfies this point.
+    pub fn contains(&self, percent_passing: f64) -> bool {
+        let above_min = match self.min {
+            Some(m) => percent_passing >= m - 1e-9,
+            None => true,
+        };
+        let below_max = match self.max {
+            Some(m) => percent_passing <= m + 1e-9,
+            None => true,
+        };
+        above_min && below_max
+    }
+}
+
+/// Control points for one NMAS.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NmasControlPoints {
+    /// The NMAS in mm.
+    pub nmas_mm: f64,
+    /// The points, coarse to fine.
+    pub points: Vec<ControlPoint>,
+}
+
+/// A table of control points per NMAS, read from TOML (the format of
+/// `data/aashto_m323_control_points.toml`, shipped with the crate).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControlPointTable {
+    /// Where the numbers come from.
+    pub source: String,
+    /// One entry per NMAS.
+    pub nmas: Vec<NmasControlPoints>,
+}
+
+/// The shipped AASHTO M 323 table (see the file's header for which numbers are unverified).
+pub const AASHTO_M323_TOML: &str = include_str!("../data/aashto_m323_control_points.toml");
+
+impl ControlPointTable {
+    /// The shipped AASHTO M 323 table.
+    pub fn aashto_m323() -> ControlPointTable {
+        // The shipped file is tested (`shipped_table_parses`); a failure here is a build defect.
+        Self::from_toml_str(AASHTO_M323_TOML, "aashto_m323_control_points.toml")
+            .unwrap_or_else(|e| panic!("shipped control-point table is invalid: {e}"))
+    }
+
+    /// Parses and validates a user table (`context` names the file in errors).
+    pub fn from_toml_str(s: &str, context: &str) -> Result<ControlPointTable, GradationError> {
+        let t: ControlPointTable =
+            toml::from_str(s).map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+        for n in &t.nmas {
+            if !n.nmas_mm.is_finite() || n.nmas_mm <= 0.0 {
+                return Err(GradationError::Parse {
+                    context: context.into(),
+                    message: format!("nmas_mm must be > 0, got {}", n.nmas_mm),
+                });
+            }
+            for p in &n.points {
+                for v in [Some(p.sieve_mm), p.min, p.max].into_iter().flatten() {
+                    if !v.is_finite() || v < 0.0 {
+                        return Err(GradationError::Parse {
+                            context: format!("{context}: NMAS {} mm, sieve {} mm", n.nmas_mm, p.sieve_mm),
+                            message: format!("limit must be finite and >= 0, got {v}"),
+                        });
+                    }
+                }
+                if let (Some(a), Some(b)) = (p.min, p.max) {
+                    if a > b || b > 100.0 {
+                        return Err(GradationError::Parse {
+                            context: format!("{context}: NMAS {} mm, sieve {} mm", n.nmas_mm, p.sieve_mm),
+                            message: format!("need min <= max <= 100, got min {a} max {b}"),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(t)
+    }
+
+    /// The control points for an NMAS (matched within 1 %), if the table has them.
+    pub fn for_nmas(&self, nmas_mm: f64) -> Option<&NmasControlPoints> {
+        self.nmas.iter().find(|n| ((n.nmas_mm - nmas_mm) / nmas_mm).abs() < 0.01)
+    }
+}
+
+/// Result of checking one control point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ControlPointCheck {
+    /// The point.
+    pub point: ControlPoint,
+    /// The gradation's passing there (interpolated if the sieve is missing).
+    pub percent_passing: f64,
+    /// Whether it is inside the limits.
+    pub pass: bool,
+}
+
+/// Checks a gradation against control points (sizes outside its sieve range are skipped).
+pub fn check_control_points(g: &Gradation, points: &NmasControlPoints) -> Vec<ControlPointCheck> {
+    points
+        .points
+        .iter()
+        .filter_map(|p| {
+            g.passing_at(p.sieve_mm).ok().map(|pp| ControlPointCheck {
+                point: *p,
+                percent_passing: pp,
+                pass: p.contains(pp),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nmas_rules() {
+        // 12.5 mm mix: 9.5 retains 8 %, 4.75 retains 30 %
+        let g = Gradation::new(vec![19.0, 12.5, 9.5, 4.75, 2.36], vec![100.0, 96.0, 88.0, 58.0, 40.0]).unwrap();
+        assert_eq!(nmas_mm(&g, 10.0).unwrap(), 9.5);
+        assert_eq!(max_size_mm(&g, 10.0).unwrap(), 12.5);
+        assert_eq!(nmas_mm(&g, 5.0).unwrap(), 12.5);
+        assert_eq!(max_size_mm(&g, 5.0).unwrap(), 19.0);
+        assert_eq!(nmas_mm(&g, 3.0).unwrap(), 19.0);
+        let over = Gradation::new(vec![19.0, 12.5], vec![95.0, 60.0]).unwrap();
+        assert!(matches!(nmas_mm(&over, 3.0), Err(GradationError::NmasAboveTopSieve { .. })));
+        let top = Gradation::new(vec![12.5, 9.5, 4.75], vec![100.0, 97.0, 30.0]).unwrap();
+        assert_eq!(nmas_mm(&top, 10.0).unwrap(), 9.5);
+        let f = Gradation::new(vec![0.6, 0.3, 0.15, 0.075], vec![100.0, 99.4, 97.8, 94.6]).unwrap();
+        assert!(matches!(nmas_mm(&f, 10.0), Err(GradationError::NmasUndefined { .. })));
+        assert!(nmas_mm(&g, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn shipped_table_parses() {
+        let t = ControlPointTable::aashto_m323();
+        assert_eq!(t.nmas.len(), 6);
+        let p = t.for_nmas(12.5).unwrap();
+        assert!(p.points.iter().any(|p| p.sieve_mm == 2.36 && p.min == Some(28.0)));
+        assert!(ControlPointTable::from_toml_str("source = 1", "x").is_err());
+    }
+
+    #[test]
+    fn mdl() {
+        assert_eq!(mdl_percent_passing(12.5, 12.5).unwrap(), 100.0);
+        assert!((mdl_percent_passing(2.36, 12.5).unwrap() - 100.0 * (2.36f64 / 12.5).powf(0.45)).abs() < 1e-12);
+        assert!(mdl_percent_passing(1.0, 0.0).is_err());
+    }
+}
