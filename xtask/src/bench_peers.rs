@@ -335,4 +335,4 @@ pub fn report(runs: &[Run]) -> String {
     s
 }
 
-mod ours;
+pub mod ours;

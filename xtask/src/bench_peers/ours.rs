@@ -1,9 +1,71 @@
-//! dem-core on the settle scene.
+//! dem-core on the settle scene: the same cloud, material, walls, dt and skin as the peers.
+//!
+//! Hertz-Mindlin with tangential history as LIGGGHTS formulates it ([`dem_core::law::HertzMindlin`]),
+//! restitution 0.5, mu 0.7 sphere-sphere and sphere-wall, six plane walls with inward normals,
+//! gravity -z, no Cundall damping, a 0.5 mm Verlet skin (the peers' `neighbor 0.0005 bin`).
+//! The two segments are timed with [`std::time::Instant`] around `Scene::run`, scene building
+//! excluded (as the peers' start-up is).
 
-use super::scene::SettleScene;
+use super::scene::{self, SettleScene};
 use anyhow::{bail, Result};
+use dem_core::law::HertzMindlin;
+use dem_core::{ContactLaw, Material, Scene, SceneBuilder, Wall};
+use std::time::Instant;
 
-/// Runs dem-core; returns (settle loop s, dense loop s, final spheres).
-pub fn run(_sc: &SettleScene, _threads: usize, _s1: u64, _s2: u64) -> Result<(f64, f64, Vec<[f64; 4]>)> {
-    bail!("dem-core is not linked into xtask yet")
+/// Verlet skin of every code in the benchmark (m): a quarter diameter.
+pub const SKIN_M: f64 = 0.5e-3;
+
+/// The scene's material as a dem-core [`Material`].
+pub fn material() -> Material {
+    Material {
+        density_kg_m3: scene::DENSITY_KG_M3,
+        youngs_modulus_pa: scene::YOUNGS_MODULUS_PA,
+        poisson_ratio: scene::POISSON_RATIO,
+        friction_coefficient: scene::FRICTION,
+        restitution: scene::RESTITUTION,
+        rolling_friction: 0.0,
+    }
+}
+
+/// A builder holding the settle scene (cloud, six walls, gravity, dt, skin) on `threads` threads.
+pub fn builder(sc: &SettleScene, threads: usize) -> SceneBuilder {
+    let mut b = SceneBuilder::new();
+    let m = b.material(material());
+    b.dt_s(sc.dt_s).gravity_m_s2([0.0, 0.0, -scene::GRAVITY_M_S2]).cundall_damping(0.0).skin_m(SKIN_M).threads(threads);
+    let cloud: Vec<[f64; 4]> = sc.centres_m.iter().map(|p| [p[0], p[1], p[2], sc.radius_m]).collect();
+    b.cloud(&cloud, m);
+    let (l, h) = (sc.box_side_m, sc.box_height_m);
+    for (point, normal) in [
+        ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ([l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, l, 0.0], [0.0, -1.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, 0.0, h], [0.0, 0.0, -1.0]),
+    ] {
+        b.wall(Wall::plane(point, normal).with_material(m));
+    }
+    b
+}
+
+/// Runs both segments of a built scene; returns (settle s, dense s, final spheres).
+pub fn run_segments<L: ContactLaw>(s: &mut Scene<L>, s1: u64, s2: u64) -> Result<(f64, f64, Vec<[f64; 4]>)> {
+    let t0 = Instant::now();
+    let r1 = s.run(s1);
+    let t1 = Instant::now();
+    let r2 = s.run(s2);
+    let t2 = Instant::now();
+    if let Some(stop) = r1.stop.or(r2.stop) {
+        bail!("dem-core stopped: {stop:?}");
+    }
+    let sp = s.spheres();
+    let fin = sp.pos.iter().zip(&sp.radius).map(|(p, r)| [p[0], p[1], p[2], *r]).collect();
+    Ok(((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), fin))
+}
+
+/// Runs dem-core (Hertz-Mindlin) on the settle scene; returns (settle s, dense s, final spheres).
+pub fn run(sc: &SettleScene, threads: usize, s1: u64, s2: u64) -> Result<(f64, f64, Vec<[f64; 4]>)> {
+    let law = HertzMindlin::from_materials(&[material()]);
+    let mut s = builder(sc, threads).build(law)?;
+    run_segments(&mut s, s1, s2)
 }
