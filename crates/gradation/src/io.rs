@@ -284,3 +284,261 @@ pub fn from_str_by_name(s: &str, file_name: &str) -> Result<GradationFile, Grada
         from_toml_str(s, file_name)
     }
 }
+
+/// One component of a blend file: a stockpile and its mass percentage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlendComponent {
+    /// The stockpile.
+    pub stockpile: GradationFile,
+    /// Mass % of the blend.
+    pub mass_pct: f64,
+}
+
+fn get_table<'a>(v: &'a toml::Value, context: &str, field: &str) -> Result<&'a toml::Table, GradationError> {
+    v.as_table().ok_or_else(|| GradationError::WrongType {
+        context: context.into(),
+        field: field.into(),
+        expected: "a table",
+        found: type_name(v),
+    })
+}
+
+fn req_number(t: &toml::Table, key: &str, context: &str) -> Result<f64, GradationError> {
+    opt_number(t, key, context)?
+        .ok_or_else(|| GradationError::MissingField { context: context.into(), field: key.into() })
+}
+
+/// A stockpile given inline (`sieves`, `percent_passing`, ...) or by `file = "..."`, which
+/// `load` resolves (the CLI reads it relative to the blend file).
+fn stockpile_entry(
+    t: &toml::Table,
+    context: &str,
+    load: &mut dyn FnMut(&str) -> Result<GradationFile, GradationError>,
+) -> Result<GradationFile, GradationError> {
+    match t.get("file") {
+        Some(toml::Value::String(f)) => {
+            let mut g = load(f)?;
+            // properties given next to `file` override the file's
+            for (key, slot) in [
+                ("bulk_specific_gravity", &mut g.bulk_specific_gravity),
+                ("loose_unit_weight_kg_m3", &mut g.loose_unit_weight_kg_m3),
+                ("rodded_unit_weight_kg_m3", &mut g.rodded_unit_weight_kg_m3),
+            ] {
+                if let Some(v) = opt_number(t, key, context)? {
+                    *slot = Some(v);
+                }
+            }
+            if let Some(toml::Value::String(n)) = t.get("name") {
+                g.name = Some(n.clone());
+            }
+            Ok(g)
+        }
+        Some(v) => Err(GradationError::WrongType {
+            context: context.into(),
+            field: "file".into(),
+            expected: "a string",
+            found: type_name(v),
+        }),
+        None => from_toml_table(t, context),
+    }
+}
+
+/// Parses a mass-blend file: `[[stockpile]]` entries with `mass_pct` and either `file` or an
+/// inline gradation. The proportions are checked by [`crate::blend::blend`].
+pub fn blend_from_toml_str(
+    s: &str,
+    context: &str,
+    load: &mut dyn FnMut(&str) -> Result<GradationFile, GradationError>,
+) -> Result<Vec<BlendComponent>, GradationError> {
+    let t: toml::Table = s
+        .parse()
+        .map_err(|e: toml::de::Error| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+    let arr = match t.get("stockpile") {
+        None => return Err(GradationError::MissingField { context: context.into(), field: "stockpile".into() }),
+        Some(toml::Value::Array(a)) => a,
+        Some(v) => {
+            return Err(GradationError::WrongType {
+                context: context.into(),
+                field: "stockpile".into(),
+                expected: "an array of tables ([[stockpile]])",
+                found: type_name(v),
+            })
+        }
+    };
+    let mut out = Vec::new();
+    for (i, v) in arr.iter().enumerate() {
+        let ctx = format!("{context}: stockpile[{i}]");
+        let e = get_table(v, &ctx, "stockpile")?;
+        let mass_pct = req_number(e, "mass_pct", &ctx)?;
+        out.push(BlendComponent { stockpile: stockpile_entry(e, &ctx, load)?, mass_pct });
+    }
+    Ok(out)
+}
+
+/// An owned Bailey design read from TOML (see `fixtures/examples/bailey_block1_luw.toml`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaileyDesignFile {
+    /// CUW in % of the coarse LUW.
+    pub cuw_pct_of_luw: f64,
+    /// PCS at which the correction is made; `None` = from the coarse blend's NMAS (Bailey 15 %).
+    pub pcs_mm: Option<f64>,
+    /// Correction.
+    pub correction: crate::bailey::PcsCorrection,
+    /// Water density (kg/m3).
+    pub water_density_kg_m3: f64,
+    /// Coarse stockpiles with their volume share (%).
+    pub coarse: Vec<(GradationFile, f64)>,
+    /// Fine stockpiles with their volume share (%).
+    pub fine: Vec<(GradationFile, f64)>,
+    /// Filler and its mass %.
+    pub filler: Option<(GradationFile, f64)>,
+}
+
+/// Parses a Bailey design file.
+pub fn bailey_from_toml_str(
+    s: &str,
+    context: &str,
+    load: &mut dyn FnMut(&str) -> Result<GradationFile, GradationError>,
+) -> Result<BaileyDesignFile, GradationError> {
+    let t: toml::Table = s
+        .parse()
+        .map_err(|e: toml::de::Error| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+    let cuw = req_number(&t, "cuw_pct_of_luw", context)?;
+    let pcs = opt_number(&t, "pcs_mm", context)?;
+    let water = opt_number(&t, "water_density_kg_m3", context)?.unwrap_or(1000.0);
+    let correction = match t.get("correction") {
+        None => crate::bailey::PcsCorrection::Ec044,
+        Some(toml::Value::String(c)) => match c.to_ascii_lowercase().as_str() {
+            "ec044" | "e-c044" => crate::bailey::PcsCorrection::Ec044,
+            "none" => crate::bailey::PcsCorrection::None,
+            _ => {
+                return Err(GradationError::Parse {
+                    context: format!("{context}: field \"correction\""),
+                    message: format!("expected \"ec044\" or \"none\", got \"{c}\""),
+                })
+            }
+        },
+        Some(v) => {
+            return Err(GradationError::WrongType {
+                context: context.into(),
+                field: "correction".into(),
+                expected: "a string",
+                found: type_name(v),
+            })
+        }
+    };
+    let mut group = |key: &str, need: &'static str| -> Result<Vec<(GradationFile, f64)>, GradationError> {
+        let arr = match t.get(key) {
+            None => return Err(GradationError::MissingField { context: context.into(), field: key.into() }),
+            Some(toml::Value::Array(a)) => a,
+            Some(v) => {
+                return Err(GradationError::WrongType {
+                    context: context.into(),
+                    field: key.into(),
+                    expected: "an array of tables",
+                    found: type_name(v),
+                })
+            }
+        };
+        let mut out = Vec::new();
+        for (i, v) in arr.iter().enumerate() {
+            let ctx = format!("{context}: {key}[{i}]");
+            let e = get_table(v, &ctx, key)?;
+            let share = opt_number(e, "share_pct", &ctx)?.unwrap_or(100.0);
+            let g = stockpile_entry(e, &ctx, load)?;
+            let missing = |f: &str| GradationError::MissingField { context: ctx.clone(), field: f.into() };
+            if g.bulk_specific_gravity.is_none() {
+                return Err(missing("bulk_specific_gravity"));
+            }
+            let uw = if need == "loose" { g.loose_unit_weight_kg_m3 } else { g.rodded_unit_weight_kg_m3 };
+            if uw.is_none() {
+                return Err(missing(if need == "loose" {
+                    "loose_unit_weight_kg_m3"
+                } else {
+                    "rodded_unit_weight_kg_m3"
+                }));
+            }
+            out.push((g, share));
+        }
+        Ok(out)
+    };
+    let coarse = group("coarse", "loose")?;
+    let fine = group("fine", "rodded")?;
+    let filler = match t.get("filler") {
+        None => None,
+        Some(v) => {
+            let ctx = format!("{context}: filler");
+            let e = get_table(v, &ctx, "filler")?;
+            let pct = req_number(e, "mass_pct", &ctx)?;
+            Some((stockpile_entry(e, &ctx, load)?, pct))
+        }
+    };
+    Ok(BaileyDesignFile {
+        cuw_pct_of_luw: cuw,
+        pcs_mm: pcs,
+        correction,
+        water_density_kg_m3: water,
+        coarse,
+        fine,
+        filler,
+    })
+}
+
+impl BaileyDesignFile {
+    /// Runs [`crate::bailey::design_blend`] on this design. Without `pcs_mm`, the PCS is that of
+    /// the coarse blend's NMAS (15 % rule).
+    pub fn design(&self) -> Result<crate::bailey::BaileyBlend, GradationError> {
+        use crate::bailey::*;
+        let name = |g: &GradationFile, d: &str| g.name.clone().unwrap_or_else(|| d.to_string());
+        let cn: Vec<String> =
+            self.coarse.iter().enumerate().map(|(i, (g, _))| name(g, &format!("coarse {i}"))).collect();
+        let fname: Vec<String> =
+            self.fine.iter().enumerate().map(|(i, (g, _))| name(g, &format!("fine {i}"))).collect();
+        let filler_name = self.filler.as_ref().map(|(g, _)| name(g, "filler")).unwrap_or_default();
+        let pcs_mm = match self.pcs_mm {
+            Some(p) => p,
+            None => {
+                let cg = crate::blend::blend(&self.coarse.iter().map(|(g, s)| (&g.gradation, *s)).collect::<Vec<_>>())?;
+                let mix = cg; // the coarse blend defines the mixture's NMAS
+                let nmas = crate::superpave::nmas_mm(&mix, crate::superpave::BAILEY_NMAS_THRESHOLD_PCT)?;
+                control_sieves(nmas, ControlSieveOptions::default())?.pcs_mm
+            }
+        };
+        let d = BaileyDesign {
+            cuw_pct_of_luw: self.cuw_pct_of_luw,
+            coarse: self
+                .coarse
+                .iter()
+                .zip(&cn)
+                .map(|((g, s), n)| CoarseStockpile {
+                    name: n,
+                    gradation: &g.gradation,
+                    share_pct: *s,
+                    loose_unit_weight_kg_m3: g.loose_unit_weight_kg_m3.unwrap_or(f64::NAN),
+                    bulk_specific_gravity: g.bulk_specific_gravity.unwrap_or(f64::NAN),
+                })
+                .collect(),
+            fine: self
+                .fine
+                .iter()
+                .zip(&fname)
+                .map(|((g, s), n)| FineStockpile {
+                    name: n,
+                    gradation: &g.gradation,
+                    share_pct: *s,
+                    rodded_unit_weight_kg_m3: g.rodded_unit_weight_kg_m3.unwrap_or(f64::NAN),
+                    bulk_specific_gravity: g.bulk_specific_gravity.unwrap_or(f64::NAN),
+                })
+                .collect(),
+            filler: self.filler.as_ref().map(|(g, p)| FillerAddition {
+                name: &filler_name,
+                gradation: &g.gradation,
+                mass_pct: *p,
+            }),
+            pcs_mm,
+            correction: self.correction,
+            water: units_and_materials::WaterDensity(self.water_density_kg_m3),
+        };
+        design_blend(&d)
+    }
+}

@@ -48,6 +48,7 @@ pub mod error;
 pub mod io;
 pub mod particles;
 pub mod rdpi;
+pub mod report;
 pub mod representative;
 pub mod rrsb;
 pub mod superpave;

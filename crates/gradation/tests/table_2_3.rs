@@ -15,21 +15,19 @@ fn table_2_3_packing_densities_and_rrsb() {
         let block: usize = r["block"].parse().unwrap();
         let cuw: f64 = r["CUW_pct_of_LUW"].parse().unwrap();
         let b = vavrik_blend(&v, block, cuw, true, 5.0);
-        // packing densities: printed to 3 dp; Block1-5 is a typo (0.517 for 0.501) and Blocks 3-5 are
-        // printed as nominal values (0.470, 0.480, 0.500, 0.550, 0.580) up to 0.005 away.
+        // Packing densities (Eq 2.11 with the CUW), printed to 3 dp: blocks 1-2 to one printed digit
+        // (0.5207 prints 0.520); Block1-5's 0.517 is a typo for 0.501; Blocks 3-5 are printed as
+        // nominal values (0.470, 0.480, 0.500, 0.550, 0.580), at most 0.005 away.
         let cpd: f64 = r["coarse_packing_density"].parse().unwrap();
         let fpd: f64 = r["fine_packing_density"].parse().unwrap();
-        let cpd_tol = if name == "Block1-5" {
-            0.0160
-        } else if block >= 3 {
-            0.0055
+        let ours = b.coarse_packing_density;
+        if name == "Block1-5" {
+            assert!((ours - 0.5014).abs() < 1e-4 && (ours - cpd).abs() > 0.015, "{name} CPD {ours}");
         } else {
-            0.0006
-        };
-        eprintln!("{name}: CPD {:.4} ({cpd}) FPD {:.4} ({fpd}) CA {:.2} FA {:.2}", b.coarse_packing_density, b.fine_packing_density, b.coarse_pct, b.fine_pct);
-        let f = fit(&b.gradation, &RrsbOptions::default()).unwrap();
-        eprintln!("   Dm {:.4} ({}) n {:.4} ({})", f.d_r_mm, r["Dm_mm"], f.n, r["n"]);
-        let _ = (cpd_tol, fpd);
+            let tol = if block >= 3 { 0.0051 } else { 0.001 };
+            assert!((ours - cpd).abs() <= tol, "{name} CPD {ours} vs {cpd}");
+        }
+        assert!((b.fine_packing_density - fpd).abs() <= 0.0006, "{name} FPD {} vs {fpd}", b.fine_packing_density);
         let f = fit(&b.gradation, &RrsbOptions::default()).unwrap();
         let dm: f64 = r["Dm_mm"].parse().unwrap();
         let n: f64 = r["n"].parse().unwrap();
@@ -40,9 +38,10 @@ fn table_2_3_packing_densities_and_rrsb() {
             assert!((f.n - n).abs() <= 0.03, "{name} n {} vs {n}", f.n);
             continue;
         }
+        assert!((f.d_r_mm - dm).abs() <= 0.05, "{name} D_m {} vs {dm}", f.d_r_mm);
+        assert!((f.n - n).abs() <= 0.03, "{name} n {} vs {n}", f.n);
         max_dm = max_dm.max((f.d_r_mm - dm).abs());
         max_n = max_n.max((f.n - n).abs());
-
     }
     eprintln!("Table 2.3 (24 mixtures): max |dD_m| = {max_dm:.4} mm, max |dn| = {max_n:.4}");
 }
@@ -55,4 +54,13 @@ fn block1_luw_blend_proportions() {
     assert!((b.coarse_pct - 65.9).abs() < 0.05, "{}", b.coarse_pct);
     assert!((b.fine_pct - 29.1).abs() < 0.05, "{}", b.fine_pct);
     assert_eq!(b.filler_pct, 5.0);
+}
+
+#[test]
+fn block4_printed_ruw_is_inconsistent() {
+    // Table 2.1's FA-coarse RUW 1616.3 gives FPD 0.628, not Table 2.3's 0.680 (notes-ch2 section 1).
+    let v = vavrik();
+    let b = vavrik_blend(&v, 4, 100.0, false, 5.0);
+    assert!((b.fine_packing_density - 1616.3 / 2572.0).abs() < 1e-12);
+    assert!((b.fine_packing_density - 0.680).abs() > 0.05);
 }

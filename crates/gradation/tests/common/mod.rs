@@ -16,7 +16,9 @@ pub fn fixture(name: &str) -> PathBuf {
 pub fn read_csv(name: &str) -> Rows {
     let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_path(fixture(name)).unwrap();
     let h = rdr.headers().unwrap().clone();
-    rdr.records().map(|r| h.iter().zip(r.unwrap().iter()).map(|(a, b)| (a.to_string(), b.to_string())).collect()).collect()
+    rdr.records()
+        .map(|r| h.iter().zip(r.unwrap().iter()).map(|(a, b)| (a.to_string(), b.to_string())).collect())
+        .collect()
 }
 
 /// Printed 2.38 and 0.08 mm are the standard 2.36 and 0.075 mm sieves (tables/NOTES.md).
@@ -34,17 +36,19 @@ pub fn standard_sieve(printed: f64) -> f64 {
 pub fn column(rows: &Rows, col: &str) -> Gradation {
     let mut s = Vec::new();
     let mut p = Vec::new();
+    let mut seen_value = false;
     for r in rows {
         let Ok(size) = r["sieve_mm"].parse::<f64>() else { continue };
         s.push(standard_sieve(size));
         let v = r[col].as_str();
         p.push(if v.is_empty() {
-            if p.is_empty() {
-                100.0
-            } else {
+            if seen_value {
                 0.0
+            } else {
+                100.0
             }
         } else {
+            seen_value = true;
             v.parse().unwrap()
         });
     }
@@ -64,9 +68,8 @@ pub struct Vavrik {
 pub fn vavrik() -> Vavrik {
     let g = read_csv("table_2_1_gradation.csv");
     let p = read_csv("table_2_1_properties.csv");
-    let prop = |name: &str, col: &str| -> f64 {
-        p.iter().find(|r| r["property"] == name).unwrap()[col].parse().unwrap()
-    };
+    let prop =
+        |name: &str, col: &str| -> f64 { p.iter().find(|r| r["property"] == name).unwrap()[col].parse().unwrap() };
     let names = ["coarse", "medium", "fine"];
     let f = read_csv("suppl_table_4_14_filler.csv");
     Vavrik {
@@ -121,4 +124,44 @@ pub fn vavrik_blend(v: &Vavrik, block: usize, cuw_pct: f64, fix_block4_ruw: bool
         water: WaterDensity::DISSERTATION,
     };
     bailey::design_blend(&d).unwrap()
+}
+
+/// The chapter-4 blends of Table 4.8 (notes-ch3-5 section 2):
+/// `(1-f) [(1-p_f) 0.5 (LS + slag) + p_f sand] + f filler`, `p_f` the % fine of the corrected
+/// Table 4.2 and `f` the % filler of Table 4.6 (whose CDP k labels are reversed, as Table 4.2's).
+pub fn chapter4_blends() -> Vec<(String, gradation::Gradation)> {
+    let t41 = read_csv("table_4_1_stockpiles.csv");
+    let ls = column(&t41, "limestone_pct_passing");
+    let sl = column(&t41, "bf_slag_pct_passing");
+    let sand = column(&t41, "natural_sand_pct_passing");
+    let mf = column(&t41, "mineral_filler_pct_passing");
+    let coarse = gradation::blend(&[(&ls, 50.0), (&sl, 50.0)]).unwrap();
+    let t42 = read_csv("table_4_2_gradation_info.csv");
+    let t46 = read_csv("table_4_6_final_design.csv");
+    let t48 = read_csv("table_4_8_gradation_parameters.csv");
+    let mut out = Vec::new();
+    for r in &t48 {
+        let name = r["mixture"].clone();
+        // CDP: Table 4.8 carries the true k; Tables 4.2/4.6 print the reversed label.
+        let (pf, filler) = if let Some(k) = name.strip_prefix("CDP-8 (k=").and_then(|x| x.strip_suffix(')')) {
+            let printed = match k {
+                "0.150" => "0.600",
+                "0.600" => "0.150",
+                other => other,
+            };
+            let r42 = t42.iter().find(|x| x["mixture_id"] == format!("CDP-8 (k={printed})")).unwrap();
+            let r46 = t46.iter().find(|x| x["mixture"] == format!("CDP (k={printed})")).unwrap();
+            (r42["pct_fine"].parse::<f64>().unwrap(), r46["percent_filler"].parse::<f64>().unwrap())
+        } else {
+            let r42 = t42.iter().find(|x| x["mixture_id"] == name).unwrap();
+            let r46 =
+                t46.iter().find(|x| x["mixture"] == name || x["mixture"].ends_with(&format!("(={name})"))).unwrap();
+            (r42["pct_fine"].parse::<f64>().unwrap(), r46["percent_filler"].parse::<f64>().unwrap())
+        };
+        let agg = 100.0 - filler;
+        let g = gradation::blend(&[(&coarse, agg * (100.0 - pf) / 100.0), (&sand, agg * pf / 100.0), (&mf, filler)])
+            .unwrap();
+        out.push((name, g));
+    }
+    out
 }

@@ -1,0 +1,340 @@
+//! The gradation report printed by `aggpack gradation` (text and JSON; the JSON schema is
+//! documented in `docs/gradation-json-schema.md`).
+
+use crate::bailey::{self, BaileyRatios, ControlSieveOptions, ControlSieves};
+use crate::curve::Gradation;
+use crate::error::GradationError;
+use crate::rdpi::{self, DiffSign};
+use crate::rrsb::{self, RrsbOptions};
+use crate::superpave::{self, ControlPointTable, MdlAnchor, BAILEY_NMAS_THRESHOLD_PCT, SUPERPAVE_NMAS_THRESHOLD_PCT};
+use serde::Serialize;
+use std::fmt::Write as _;
+use units_and_materials::sieves::label_for_size;
+
+/// Options of [`GradationReport::build`].
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// NMAS threshold for `nmas_mm` / `max_size_mm` (default 10 %, Superpave).
+    pub nmas_threshold_pct: f64,
+    /// NMAS threshold of the Bailey analysis (default 15 %).
+    pub bailey_nmas_threshold_pct: f64,
+    /// MDL anchor (default maximum size).
+    pub mdl_anchor: MdlAnchor,
+    /// `D` of the RDPI's maximum density line (Eq 4.13); `None` = the Bailey NMAS, as printed.
+    pub rdpi_mdl_nmas_mm: Option<f64>,
+    /// RRSB fit options.
+    pub rrsb: RrsbOptions,
+    /// Control-point table.
+    pub control_points: ControlPointTable,
+    /// Control sieve options.
+    pub control_sieves: ControlSieveOptions,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        Self {
+            nmas_threshold_pct: SUPERPAVE_NMAS_THRESHOLD_PCT,
+            bailey_nmas_threshold_pct: BAILEY_NMAS_THRESHOLD_PCT,
+            mdl_anchor: MdlAnchor::MaximumSize,
+            rdpi_mdl_nmas_mm: None,
+            rrsb: RrsbOptions::default(),
+            control_points: ControlPointTable::aashto_m323(),
+            control_sieves: ControlSieveOptions::default(),
+        }
+    }
+}
+
+/// One line of the sieve table.
+#[derive(Debug, Clone, Serialize)]
+pub struct SieveRow {
+    /// Sieve (mm).
+    pub sieve_mm: f64,
+    /// Label, e.g. `"#8 (2.36 mm)"`.
+    pub label: String,
+    /// Cumulative % passing.
+    pub percent_passing: f64,
+    /// % retained on this sieve alone.
+    pub percent_retained: f64,
+    /// MDL % passing (null when no anchor).
+    pub mdl_percent_passing: Option<f64>,
+    /// Control point lower limit at this sieve, if any.
+    pub control_min: Option<f64>,
+    /// Control point upper limit, if any.
+    pub control_max: Option<f64>,
+    /// Whether the passing satisfies the control point (null when none).
+    pub control_pass: Option<bool>,
+}
+
+/// Bailey part of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct BaileyReport {
+    /// NMAS by the Bailey threshold.
+    pub nmas_mm: f64,
+    /// Half sieve.
+    pub hcs_mm: f64,
+    /// Primary control sieve.
+    pub pcs_mm: f64,
+    /// Secondary control sieve.
+    pub scs_mm: f64,
+    /// Tertiary control sieve.
+    pub tcs_mm: f64,
+    /// CA ratio.
+    pub ca_ratio: Option<f64>,
+    /// FAc ratio.
+    pub fac_ratio: Option<f64>,
+    /// FAf ratio.
+    pub faf_ratio: Option<f64>,
+    /// Ratios of the minus-PCS fraction (fine-graded mixtures): `{hcs_mm,.., ca_ratio, ..}`.
+    pub fine_graded: Option<FineGradedReport>,
+}
+
+/// Fine-graded ("new") Bailey ratios.
+#[derive(Debug, Clone, Serialize)]
+pub struct FineGradedReport {
+    /// Control sieves of the minus-PCS fraction.
+    pub hcs_mm: f64,
+    /// New PCS.
+    pub pcs_mm: f64,
+    /// New SCS.
+    pub scs_mm: f64,
+    /// New TCS.
+    pub tcs_mm: f64,
+    /// New CA ratio.
+    pub ca_ratio: f64,
+    /// New FAc ratio.
+    pub fac_ratio: f64,
+    /// New FAf ratio.
+    pub faf_ratio: f64,
+}
+
+/// RRSB part.
+#[derive(Debug, Clone, Serialize)]
+pub struct RrsbReport {
+    /// Size parameter (mm).
+    pub dr_mm: f64,
+    /// Spread.
+    pub n: f64,
+    /// RMS residual (percentage points).
+    pub rms_residual_pct: f64,
+    /// Sieves fitted.
+    pub n_points: usize,
+}
+
+/// The full report.
+#[derive(Debug, Clone, Serialize)]
+pub struct GradationReport {
+    /// Name of the gradation, if known.
+    pub name: Option<String>,
+    /// NMAS (mm) by `nmas_threshold_pct`.
+    pub nmas_mm: Option<f64>,
+    /// Maximum size (mm).
+    pub max_size_mm: Option<f64>,
+    /// The threshold used.
+    pub nmas_threshold_pct: f64,
+    /// MDL anchor size (mm).
+    pub mdl_anchor_mm: Option<f64>,
+    /// Control-point NMAS used (when the table has the NMAS).
+    pub control_points_nmas_mm: Option<f64>,
+    /// Sieve table.
+    pub sieves: Vec<SieveRow>,
+    /// Bailey analysis.
+    pub bailey: Option<BaileyReport>,
+    /// RRSB fit.
+    pub rrsb: Option<RrsbReport>,
+    /// RDPI (Eqs 4.11-4.13, corrected sign).
+    pub rdpi: Option<f64>,
+    /// MDL size used for the RDPI.
+    pub rdpi_mdl_nmas_mm: Option<f64>,
+    /// Why a section is missing (each an error message).
+    pub notes: Vec<String>,
+}
+
+impl GradationReport {
+    /// Builds the report; sections that cannot be computed are `None` with the reason in `notes`
+    /// (a bad option value is an error).
+    pub fn build(g: &Gradation, name: Option<String>, o: &ReportOptions) -> Result<GradationReport, GradationError> {
+        let mut notes = Vec::new();
+        let mut keep = |r: Result<f64, GradationError>, what: &str| match r {
+            Ok(v) => Some(v),
+            Err(e) => {
+                notes.push(format!("{what}: {e}"));
+                None
+            }
+        };
+        let nmas = keep(superpave::nmas_mm(g, o.nmas_threshold_pct), "NMAS");
+        let max_size = keep(superpave::max_size_mm(g, o.nmas_threshold_pct), "maximum size");
+        let anchor = match o.mdl_anchor {
+            MdlAnchor::MaximumSize => max_size,
+            MdlAnchor::Nmas => nmas,
+        };
+        let cp = nmas.and_then(|n| o.control_points.for_nmas(n));
+        let mut sieves = Vec::new();
+        for ((&s, &p), &r) in g.sieves_mm().iter().zip(g.percent_passing()).zip(&g.retained_per_fraction()) {
+            let point = cp.and_then(|c| c.points.iter().find(|q| (q.sieve_mm - s).abs() < 1e-6 * s));
+            sieves.push(SieveRow {
+                sieve_mm: s,
+                label: label_for_size(s),
+                percent_passing: p,
+                percent_retained: r,
+                mdl_percent_passing: anchor.map(|a| superpave::mdl_percent_passing(s, a)).transpose()?,
+                control_min: point.and_then(|q| q.min),
+                control_max: point.and_then(|q| q.max),
+                control_pass: point.map(|q| q.contains(p)),
+            });
+        }
+        let mut notes2 = Vec::new();
+        let bailey_nmas = match superpave::nmas_mm(g, o.bailey_nmas_threshold_pct) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                notes2.push(format!("Bailey NMAS: {e}"));
+                None
+            }
+        };
+        let mut rdpi_value = None;
+        let mut rdpi_d = None;
+        let bailey = match bailey_nmas {
+            None => None,
+            Some(bn) => {
+                let cs: ControlSieves = bailey::control_sieves(bn, o.control_sieves)?;
+                let ratios: Option<BaileyRatios> = match bailey::ratios(g, &cs) {
+                    Ok(r) => Some(r),
+                    Err(e) => {
+                        notes2.push(format!("Bailey ratios: {e}"));
+                        None
+                    }
+                };
+                let fcs = bailey::fine_graded_control_sieves(&cs);
+                let fine_graded = bailey::ratios(g, &fcs).ok().map(|r| FineGradedReport {
+                    hcs_mm: fcs.hcs_mm,
+                    pcs_mm: fcs.pcs_mm,
+                    scs_mm: fcs.scs_mm,
+                    tcs_mm: fcs.tcs_mm,
+                    ca_ratio: r.ca_ratio,
+                    fac_ratio: r.fac_ratio,
+                    faf_ratio: r.faf_ratio,
+                });
+                let d = o.rdpi_mdl_nmas_mm.unwrap_or(bn);
+                match rdpi::rdpi(g, &cs, d, DiffSign::Corrected) {
+                    Ok(r) => {
+                        rdpi_value = Some(r.rdpi);
+                        rdpi_d = Some(d);
+                    }
+                    Err(e) => notes2.push(format!("RDPI: {e}")),
+                }
+                Some(BaileyReport {
+                    nmas_mm: bn,
+                    hcs_mm: cs.hcs_mm,
+                    pcs_mm: cs.pcs_mm,
+                    scs_mm: cs.scs_mm,
+                    tcs_mm: cs.tcs_mm,
+                    ca_ratio: ratios.map(|r| r.ca_ratio),
+                    fac_ratio: ratios.map(|r| r.fac_ratio),
+                    faf_ratio: ratios.map(|r| r.faf_ratio),
+                    fine_graded,
+                })
+            }
+        };
+        let rrsb = match rrsb::fit(g, &o.rrsb) {
+            Ok(f) => {
+                Some(RrsbReport { dr_mm: f.d_r_mm, n: f.n, rms_residual_pct: f.rms_residual, n_points: f.n_points })
+            }
+            Err(e) => {
+                notes2.push(format!("RRSB fit: {e}"));
+                None
+            }
+        };
+        notes.extend(notes2);
+        Ok(GradationReport {
+            name,
+            nmas_mm: nmas,
+            max_size_mm: max_size,
+            nmas_threshold_pct: o.nmas_threshold_pct,
+            mdl_anchor_mm: anchor,
+            control_points_nmas_mm: cp.map(|c| c.nmas_mm),
+            sieves,
+            bailey,
+            rrsb,
+            rdpi: rdpi_value,
+            rdpi_mdl_nmas_mm: rdpi_d,
+            notes,
+        })
+    }
+
+    /// Human-readable text.
+    pub fn to_text(&self) -> String {
+        let mut s = String::new();
+        let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
+        if let Some(n) = &self.name {
+            let _ = writeln!(s, "Gradation: {n}");
+        }
+        let _ =
+            writeln!(s, "{:<22} {:>9} {:>10} {:>8} {:>13}", "sieve", "passing %", "retained %", "MDL %", "control pts");
+        for r in &self.sieves {
+            let cp = match (r.control_min, r.control_max) {
+                (None, None) => String::new(),
+                (a, b) => format!(
+                    "{}-{} {}",
+                    a.map(|x| format!("{x:.0}")).unwrap_or_default(),
+                    b.map(|x| format!("{x:.0}")).unwrap_or_default(),
+                    if r.control_pass == Some(true) { "ok" } else { "OUT" }
+                ),
+            };
+            let _ = writeln!(
+                s,
+                "{:<22} {:>9.1} {:>10.1} {:>8} {:>13}",
+                r.label,
+                r.percent_passing,
+                r.percent_retained,
+                f(r.mdl_percent_passing, 1),
+                cp
+            );
+        }
+        let _ = writeln!(
+            s,
+            "NMAS ({:.0} % rule): {} mm; maximum size: {} mm; MDL anchored at {} mm{}",
+            self.nmas_threshold_pct,
+            f(self.nmas_mm, 2),
+            f(self.max_size_mm, 2),
+            f(self.mdl_anchor_mm, 2),
+            match self.control_points_nmas_mm {
+                Some(n) => format!("; control points for NMAS {n} mm"),
+                None => "; no control points for this NMAS".into(),
+            }
+        );
+        if let Some(b) = &self.bailey {
+            let _ = writeln!(
+                s,
+                "Bailey (NMAS {} mm): HCS {} PCS {} SCS {} TCS {} mm; CA {} FAc {} FAf {}",
+                b.nmas_mm,
+                b.hcs_mm,
+                b.pcs_mm,
+                b.scs_mm,
+                b.tcs_mm,
+                f(b.ca_ratio, 3),
+                f(b.fac_ratio, 3),
+                f(b.faf_ratio, 3)
+            );
+            if let Some(fg) = &b.fine_graded {
+                let _ = writeln!(
+                    s,
+                    "  fine-graded ratios (minus-PCS on {}/{}/{}/{} mm): CA {:.3} FAc {:.3} FAf {:.3}",
+                    fg.hcs_mm, fg.pcs_mm, fg.scs_mm, fg.tcs_mm, fg.ca_ratio, fg.fac_ratio, fg.faf_ratio
+                );
+            }
+        }
+        if let Some(r) = &self.rrsb {
+            let _ = writeln!(
+                s,
+                "RRSB fit: d_r = {:.4} mm, n = {:.4} (rms residual {:.2} % over {} sieves)",
+                r.dr_mm, r.n, r.rms_residual_pct, r.n_points
+            );
+        }
+        if let Some(r) = self.rdpi {
+            let _ = writeln!(s, "RDPI (Eq 4.12, corrected sign, MDL D = {} mm): {:.2}", f(self.rdpi_mdl_nmas_mm, 2), r);
+        }
+        for n in &self.notes {
+            let _ = writeln!(s, "note: {n}");
+        }
+        s
+    }
+}
