@@ -171,6 +171,24 @@ fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
+/// Spread of the settle outputs over initial clouds (the noise floor of the settle "errors").
+#[derive(Debug, Clone, Serialize)]
+pub struct SeedSpread {
+    /// Seeds used.
+    pub seeds: Vec<u64>,
+    /// Sample standard deviation of the packing fraction.
+    pub packing_fraction_std: f64,
+    /// Sample standard deviation of the coordination number.
+    pub coordination_number_std: f64,
+    /// Sample standard deviation of the floor load over its mean.
+    pub floor_load_rel_std: f64,
+}
+
+fn std_dev(v: &[f64]) -> f64 {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)).sqrt()
+}
+
 /// Everything the study prints.
 #[derive(Debug, Serialize)]
 pub struct Study {
@@ -186,6 +204,9 @@ pub struct Study {
     pub settle_reference: Option<SettleRun>,
     /// Settle sweep.
     pub settle: Vec<SettleRun>,
+    /// The statistical floor: the same settle at dt_b from RSA clouds of other seeds
+    /// (standard deviation of phi and Z over them, and the seeds' runs).
+    pub seed_spread: Option<SeedSpread>,
     /// 1-minute load average at the start.
     pub load1: f64,
 }
@@ -213,7 +234,7 @@ pub fn run(a: DemArgs) -> Result<()> {
             break;
         }
     }
-    let (mut settle_reference, mut set) = (None, Vec::new());
+    let (mut settle_reference, mut set, mut seed_spread) = (None, Vec::new(), None);
     if !a.impact_only {
         let sc = scene::SettleScene::generate(1000, 12345)?;
         let sim_time = scene::SETTLE_STEPS as f64 * dt_b;
@@ -233,6 +254,21 @@ pub fn run(a: DemArgs) -> Result<()> {
                 break;
             }
         }
+        let seeds: Vec<u64> = (1..=5).collect();
+        let mut runs = Vec::new();
+        for &seed in &seeds {
+            let sc = scene::SettleScene::generate(1000, seed)?;
+            runs.push(settle(&sc, dt_b, dt_b, sim_time, a.threads)?);
+        }
+        let col = |f: fn(&SettleRun) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
+        let loads = col(|r| r.floor_load_n);
+        let mean_load = loads.iter().sum::<f64>() / loads.len() as f64;
+        seed_spread = Some(SeedSpread {
+            seeds,
+            packing_fraction_std: std_dev(&col(|r| r.packing_fraction)),
+            coordination_number_std: std_dev(&col(|r| r.coordination_number)),
+            floor_load_rel_std: std_dev(&loads) / mean_load,
+        });
     }
     let study = Study {
         benchmark_dt_s: dt_b,
@@ -241,6 +277,7 @@ pub fn run(a: DemArgs) -> Result<()> {
         impact: imp,
         settle_reference,
         settle: set,
+        seed_spread,
         load1,
     };
     if a.json {
@@ -273,7 +310,7 @@ pub fn report(s: &Study) -> String {
     for r in &s.impact {
         let _ = writeln!(
             o,
-            "| {} | {:.3e} | {} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} |",
+            "| {:.3} | {:.3e} | {} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} |",
             r.dt_over_benchmark,
             r.dt_s,
             r.steps,
@@ -304,7 +341,7 @@ pub fn report(s: &Study) -> String {
         for r in &s.settle {
             let _ = writeln!(
                 o,
-                "| {} | {:.3e} | {} | {:.2} | {:.4} | {:.4} | {:.3} | {:.2e} | {} |",
+                "| {:.3} | {:.3e} | {} | {:.2} | {:.4} | {:.4} | {:.3} | {:.2e} | {} |",
                 r.dt_over_benchmark,
                 r.dt_s,
                 r.steps,
@@ -316,6 +353,14 @@ pub fn report(s: &Study) -> String {
                 r.stopped.as_deref().unwrap_or("-")
             );
         }
+    }
+    if let Some(sp) = &s.seed_spread {
+        let _ = writeln!(
+            o,
+            "\nNoise floor of the settle outputs: over RSA seeds {:?} at dt_b, std(phi) = {:.4}, std(Z) = {:.3}, \
+             std(floor load)/mean = {:.2e}. Settle errors at or below these are trajectory divergence, not dt error.",
+            sp.seeds, sp.packing_fraction_std, sp.coordination_number_std, sp.floor_load_rel_std
+        );
     }
     o
 }
