@@ -20,6 +20,8 @@ pub struct ConvergenceArgs {
 pub enum Study {
     /// DEM time step: impact and small settle, error vs a dt/64 reference and wall time up to the stability limit.
     Dem(crate::convergence_dem::DemArgs),
+    /// Continuous linear-mixture model: VMA error vs a converged quadrature and run time, as the points grow.
+    Packing(crate::convergence_packing::PackingArgs),
     // -- convergence studies: one variant per study --
 }
 
@@ -27,6 +29,7 @@ pub enum Study {
 pub fn run(a: ConvergenceArgs) -> Result<()> {
     match a.study {
         Study::Dem(x) => crate::convergence_dem::run(x),
+        Study::Packing(x) => crate::convergence_packing::run(x),
         // -- convergence dispatch: one arm per study --
     }
 }

@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod bench_peers;
 mod convergence;
 mod convergence_dem;
+mod convergence_packing;
 mod fixtures;
 mod tables;
 
