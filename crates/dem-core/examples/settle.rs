@@ -1,0 +1,72 @@
+//! Development timing of the shared settle scene (not a benchmark; the criterion benches live in `benches/`).
+//! `cargo run --release -p dem-core --example settle -- /work/shared/peers/scenes/cloud_1000.txt 10000 40000 1`
+use dem_core::{law::HertzMindlin, Material, SceneBuilder, Wall};
+use std::time::Instant;
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let path = std::path::PathBuf::from(&a[1]);
+    let s1: u64 = a[2].parse().unwrap();
+    let s2: u64 = a[3].parse().unwrap();
+    let threads: usize = a[4].parse().unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let head = text.lines().next().unwrap();
+    let get = |k: &str| -> f64 {
+        head.split_whitespace().find_map(|t| t.strip_prefix(&format!("{k}="))).unwrap().parse().unwrap()
+    };
+    let (l, h) = (get("L"), get("H_BOX"));
+    let cloud = dem_core::io::read_cloud(&path).unwrap();
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::settle_benchmark());
+    b.cloud(&cloud, m)
+        .dt_s(1.184047084419039e-05)
+        .gravity_m_s2([0.0, 0.0, -9.81])
+        .cundall_damping(0.0)
+        .skin_m(0.0005)
+        .threads(threads);
+    for (p, n) in [
+        ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ([l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, l, 0.0], [0.0, -1.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, 0.0, h], [0.0, 0.0, -1.0]),
+    ] {
+        b.wall(Wall::plane(p, n));
+    }
+    let mut sc = b.build(HertzMindlin::from_materials(&[Material::settle_benchmark()])).unwrap();
+    if std::env::var("DBG").is_ok() {
+        for _ in 0..20 {
+            let r = sc.run(100);
+            let e = sc.energy();
+            println!(
+                "{} ke {:.4e} contacts {} wc {} ratio {:.3e} | {:?}",
+                r.step, r.kinetic_j, r.contacts, r.wall_contacts, r.max_overlap_ratio, e
+            );
+        }
+    }
+    let t0 = Instant::now();
+    let r1 = sc.run(s1);
+    let t1 = t0.elapsed().as_secs_f64();
+    let b0 = sc.neighbour_list().builds;
+    let t0 = Instant::now();
+    let r2 = sc.run(s2);
+    let t2 = t0.elapsed().as_secs_f64();
+    let n = sc.spheres().len() as f64;
+    let z = sc.contact_counts();
+    println!("settle: {:.3} s  {:.3e} psps  ke {:.3e} stop {:?}", t1, n * s1 as f64 / t1, r1.kinetic_j, r1.stop);
+    println!(
+        "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} rebuilds {}  ns/particle-step {:.1}  Z {:.3}",
+        t2,
+        n * s2 as f64 / t2,
+        r2.kinetic_j,
+        r2.contacts,
+        sc.neighbour_list().builds - b0,
+        t2 * 1e9 / (n * s2 as f64),
+        z.iter().map(|&v| v as f64).sum::<f64>() / n
+    );
+    println!("neighbour slots {} per particle {:.2}", sc.neighbour_list().len(), sc.neighbour_list().len() as f64 / n);
+    if a.len() > 5 {
+        dem_core::io::write_cloud(std::path::Path::new(&a[5]), sc.spheres()).unwrap();
+    }
+}

@@ -1,0 +1,196 @@
+//! Particle files: `x y z r` clouds (the shared settle clouds), CSV state, and legacy VTK for ParaView.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::DemError;
+use crate::walls::{Wall, WallShape};
+use crate::Spheres;
+
+/// Parses an `x y z r` cloud (metres; whitespace or comma separated; `#` starts a comment; blank lines skipped).
+pub fn parse_cloud(text: &str, path: &Path) -> Result<Vec<[f64; 4]>, DemError> {
+    let mut out = Vec::new();
+    for (ln, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let err = |message: String| DemError::CloudFile { path: path.to_path_buf(), line: ln + 1, message };
+        let fields: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty()).collect();
+        if fields.len() < 4 {
+            return Err(err(format!("expected 4 numbers `x y z r`, found {}: {line:?}", fields.len())));
+        }
+        let mut v = [0.0; 4];
+        for (k, name) in ["x", "y", "z", "r"].iter().enumerate() {
+            v[k] = fields[k].parse::<f64>().map_err(|_| err(format!("{name} = {:?} is not a number", fields[k])))?;
+            if !v[k].is_finite() {
+                return Err(err(format!("{name} = {} is not finite", fields[k])));
+            }
+        }
+        if v[3] <= 0.0 {
+            return Err(err(format!("r = {} must be > 0", v[3])));
+        }
+        out.push(v);
+    }
+    if out.is_empty() {
+        return Err(DemError::CloudFile { path: path.to_path_buf(), line: 0, message: "no particles".into() });
+    }
+    Ok(out)
+}
+
+/// Reads an `x y z r` cloud file.
+pub fn read_cloud(path: &Path) -> Result<Vec<[f64; 4]>, DemError> {
+    let text = std::fs::read_to_string(path).map_err(|e| DemError::io(path, e))?;
+    parse_cloud(&text, path)
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, fsync, then rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DemError> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default()
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(|e| DemError::io(&tmp, e))?;
+        f.write_all(bytes).map_err(|e| DemError::io(&tmp, e))?;
+        f.sync_all().map_err(|e| DemError::io(&tmp, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| DemError::io(path, e))
+}
+
+/// The spheres as an `x y z r` text (full precision, round-trips exactly).
+pub fn cloud_text(sp: &Spheres) -> String {
+    let mut s = String::with_capacity(sp.len() * 80);
+    s.push_str("# x_m y_m z_m r_m\n");
+    for i in 0..sp.len() {
+        let p = sp.pos[i];
+        s.push_str(&format!("{:e} {:e} {:e} {:e}\n", p[0], p[1], p[2], sp.radius[i]));
+    }
+    s
+}
+
+/// Writes the spheres as an `x y z r` file (atomically).
+pub fn write_cloud(path: &Path, sp: &Spheres) -> Result<(), DemError> {
+    write_atomic(path, cloud_text(sp).as_bytes())
+}
+
+/// Writes the particle state as CSV: id, position, radius, velocity, angular velocity, force.
+pub fn write_csv(path: &Path, sp: &Spheres) -> Result<(), DemError> {
+    let mut s = String::with_capacity(sp.len() * 200);
+    s.push_str("id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,fx_n,fy_n,fz_n\n");
+    for i in 0..sp.len() {
+        let (p, v, w, f) = (sp.pos[i], sp.vel[i], sp.omega[i], sp.force[i]);
+        s.push_str(&format!(
+            "{i},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+            p[0], p[1], p[2], sp.radius[i], v[0], v[1], v[2], w[0], w[1], w[2], f[0], f[1], f[2]
+        ));
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+/// Writes the spheres as a legacy-VTK polydata file (points with radius, velocity, angular velocity, force).
+pub fn write_vtk_particles(path: &Path, sp: &Spheres) -> Result<(), DemError> {
+    let n = sp.len();
+    let mut s = String::with_capacity(n * 200);
+    s.push_str("# vtk DataFile Version 3.0\naggpack dem-core particles\nASCII\nDATASET POLYDATA\n");
+    s.push_str(&format!("POINTS {n} double\n"));
+    for p in &sp.pos {
+        s.push_str(&format!("{:e} {:e} {:e}\n", p[0], p[1], p[2]));
+    }
+    s.push_str(&format!("VERTICES {n} {}\n", 2 * n));
+    for i in 0..n {
+        s.push_str(&format!("1 {i}\n"));
+    }
+    s.push_str(&format!("POINT_DATA {n}\nSCALARS radius double 1\nLOOKUP_TABLE default\n"));
+    for r in &sp.radius {
+        s.push_str(&format!("{r:e}\n"));
+    }
+    for (name, arr) in [("velocity", &sp.vel), ("angular_velocity", &sp.omega), ("force", &sp.force)] {
+        s.push_str(&format!("VECTORS {name} double\n"));
+        for v in arr.iter() {
+            s.push_str(&format!("{:e} {:e} {:e}\n", v[0], v[1], v[2]));
+        }
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+/// Writes the walls as a legacy-VTK polydata file: planes as squares of half-size `extent_m` around their
+/// point, cylinders as 32-facet tubes.
+pub fn write_vtk_walls(path: &Path, walls: &[Wall], extent_m: f64) -> Result<(), DemError> {
+    let mut pts: Vec<[f64; 3]> = Vec::new();
+    let mut polys: Vec<Vec<usize>> = Vec::new();
+    for w in walls {
+        match w.shape {
+            WallShape::Plane { point_m, normal } => {
+                let a = if normal[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+                let u = crate::math::cross(normal, a);
+                let u = crate::math::scale(u, 1.0 / crate::math::norm(u));
+                let v = crate::math::cross(normal, u);
+                let b = pts.len();
+                for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    pts.push(crate::math::add(
+                        point_m,
+                        crate::math::add(crate::math::scale(u, su * extent_m), crate::math::scale(v, sv * extent_m)),
+                    ));
+                }
+                polys.push(vec![b, b + 1, b + 2, b + 3]);
+            }
+            WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
+                let a = if axis[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+                let u = crate::math::cross(axis, a);
+                let u = crate::math::scale(u, 1.0 / crate::math::norm(u));
+                let v = crate::math::cross(axis, u);
+                let b = pts.len();
+                let m = 32;
+                for k in 0..m {
+                    let t = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
+                    let rad = crate::math::add(
+                        crate::math::scale(u, radius_m * t.cos()),
+                        crate::math::scale(v, radius_m * t.sin()),
+                    );
+                    pts.push(crate::math::add(base_m, rad));
+                    pts.push(crate::math::add(crate::math::add(base_m, rad), crate::math::scale(axis, length_m)));
+                }
+                for k in 0..m {
+                    let k1 = (k + 1) % m;
+                    polys.push(vec![b + 2 * k, b + 2 * k1, b + 2 * k1 + 1, b + 2 * k + 1]);
+                }
+            }
+        }
+    }
+    let mut s = String::new();
+    s.push_str("# vtk DataFile Version 3.0\naggpack dem-core walls\nASCII\nDATASET POLYDATA\n");
+    s.push_str(&format!("POINTS {} double\n", pts.len()));
+    for p in &pts {
+        s.push_str(&format!("{:e} {:e} {:e}\n", p[0], p[1], p[2]));
+    }
+    let size: usize = polys.iter().map(|p| p.len() + 1).sum();
+    s.push_str(&format!("POLYGONS {} {size}\n", polys.len()));
+    for p in &polys {
+        s.push_str(&p.len().to_string());
+        for i in p {
+            s.push_str(&format!(" {i}"));
+        }
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cloud_errors_name_line_and_field() {
+        let p = Path::new("c.txt");
+        assert_eq!(parse_cloud("# h\n1 2 3 0.5\n\n4,5,6,0.25\n", p).unwrap().len(), 2);
+        let e = parse_cloud("1 2 3 0.5\n1 2 x 0.5\n", p).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("z = \"x\""), "{e}");
+        let e = parse_cloud("1 2 3 -1\n", p).unwrap_err().to_string();
+        assert!(e.contains("r = -1"), "{e}");
+        let e = parse_cloud("1 2 3\n", p).unwrap_err().to_string();
+        assert!(e.contains("expected 4"), "{e}");
+        assert!(parse_cloud("1 2 NaN 1\n", p).is_err());
+        assert!(parse_cloud("# only comments\n", p).is_err());
+    }
+}

@@ -1,0 +1,358 @@
+//! The spring, damping, friction and rolling parts of the shipped laws.
+
+use super::{ContactGeom, CriticalDt, DampingPart, NormalPart, NormalResponse, RollingPart, TangentialPart};
+use crate::material::{
+    beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_mean, Material, PairTable,
+};
+use crate::math::{axpy, dot, norm, scale, V3};
+use crate::particles::Spheres;
+
+/// sqrt(5/6), the constant of LIGGGHTS's Hertz damping.
+const SQRT_FIVE_OVER_SIX: f64 = 0.912_870_929_175_276_9;
+
+// ---------------------------------------------------------------- normal parts
+
+/// Linear normal spring k_n = 2 E R* (YADE `Ip2_FrictMat_FrictMat_FrictPhys` for equal moduli,
+/// k_n = 2 E1 r1 E2 r2 / (E1 r1 + E2 r2); with unequal moduli E is their harmonic mean).
+#[derive(Debug, Clone)]
+pub struct LinearSpring {
+    e_pair: PairTable<f64>,
+}
+
+impl LinearSpring {
+    /// From materials.
+    pub fn from_materials(m: &[Material]) -> Self {
+        LinearSpring {
+            e_pair: PairTable::build(m, |a, b| {
+                2.0 * a.youngs_modulus_pa * b.youngs_modulus_pa / (a.youngs_modulus_pa + b.youngs_modulus_pa)
+            }),
+        }
+    }
+
+    /// k_n for a contact (N/m).
+    #[inline(always)]
+    pub fn kn(&self, g: &ContactGeom) -> f64 {
+        2.0 * self.e_pair.get(g.pair) * g.r_eff_m
+    }
+}
+
+impl NormalPart for LinearSpring {
+    type State = ();
+    #[inline(always)]
+    fn respond(&self, g: &ContactGeom, _: &mut (), _: f64) -> NormalResponse {
+        let kn = self.kn(g);
+        NormalResponse { force_n: kn * g.overlap_m, kn, scale: 1.0 }
+    }
+    fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
+        0.5 * self.kn(g) * g.overlap_m * g.overlap_m
+    }
+    /// Spring-mass estimate sqrt(m_i / k_max,i), k_max,i = 2 E r_i (the stiffest contact a sphere can have, a wall).
+    fn critical_dt(&self, sp: &Spheres, _m: &[Material]) -> CriticalDt {
+        let e_max = self.e_pair.values().iter().cloned().fold(0.0, f64::max);
+        let dt =
+            (0..sp.len()).map(|i| (sp.mass_kg[i] / (2.0 * e_max * sp.radius[i])).sqrt()).fold(f64::INFINITY, f64::min);
+        CriticalDt { dt_s: dt, default_safety: 0.3, criterion: "spring-mass sqrt(m/k_n), k_n = 2 E r" }
+    }
+    fn n_materials(&self) -> usize {
+        self.e_pair.n_materials()
+    }
+}
+
+/// Hertz normal force F = k_n delta with k_n = 4/3 Y* sqrt(R* delta) (LIGGGHTS `model hertz`, `normal_model_hertz.h`).
+#[derive(Debug, Clone)]
+pub struct HertzNormal {
+    y_eff: PairTable<f64>,
+}
+
+impl HertzNormal {
+    /// From materials (Y* of [`effective_youngs_modulus`]).
+    pub fn from_materials(m: &[Material]) -> Self {
+        HertzNormal { y_eff: PairTable::build(m, effective_youngs_modulus) }
+    }
+}
+
+impl NormalPart for HertzNormal {
+    type State = ();
+    #[inline(always)]
+    fn respond(&self, g: &ContactGeom, _: &mut (), _: f64) -> NormalResponse {
+        let s = (g.r_eff_m * g.overlap_m).sqrt();
+        let kn = 4.0 / 3.0 * self.y_eff.get(g.pair) * s;
+        NormalResponse { force_n: kn * g.overlap_m, kn, scale: s }
+    }
+    /// Elastic energy 8/15 Y* sqrt(R*) delta^(5/2).
+    fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
+        8.0 / 15.0 * self.y_eff.get(g.pair) * g.r_eff_m.sqrt() * g.overlap_m.powf(2.5)
+    }
+    /// Rayleigh time step pi r sqrt(rho / G) / (0.1631 nu + 0.8766) of the smallest sphere (LIGGGHTS
+    /// `fix check/timestep/gran`).
+    fn critical_dt(&self, sp: &Spheres, m: &[Material]) -> CriticalDt {
+        let dt = (0..sp.len())
+            .map(|i| {
+                let mat = &m[sp.material[i] as usize];
+                std::f64::consts::PI * sp.radius[i] * (mat.density_kg_m3 / mat.shear_modulus_pa()).sqrt()
+                    / (0.1631 * mat.poisson_ratio + 0.8766)
+            })
+            .fold(f64::INFINITY, f64::min);
+        CriticalDt { dt_s: dt, default_safety: 0.35, criterion: "Rayleigh time step" }
+    }
+    fn n_materials(&self) -> usize {
+        self.y_eff.n_materials()
+    }
+}
+
+// ---------------------------------------------------------------- damping parts
+
+/// No viscous damping (zero-sized).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoDamping;
+
+impl DampingPart for NoDamping {
+    #[inline(always)]
+    fn gamma_n(&self, _: &ContactGeom, _: &NormalResponse) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn gamma_t(&self, _: &ContactGeom, _: f64) -> f64 {
+        0.0
+    }
+}
+
+/// Linear dashpot gamma = -2 beta sqrt(k m*), beta = ln e / sqrt(ln^2 e + pi^2): the exact restitution e for a
+/// linear spring-dashpot (the contact ends when the overlap returns to zero; the force may turn attractive).
+#[derive(Debug, Clone)]
+pub struct LinearRestitutionDamping {
+    beta: PairTable<f64>,
+}
+
+impl LinearRestitutionDamping {
+    /// From the materials' restitution (pair mean).
+    pub fn from_materials(m: &[Material]) -> Self {
+        LinearRestitutionDamping {
+            beta: PairTable::build(m, |a, b| beta_from_restitution(pair_mean(a.restitution, b.restitution))),
+        }
+    }
+}
+
+impl DampingPart for LinearRestitutionDamping {
+    #[inline(always)]
+    fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64 {
+        -2.0 * self.beta.get(g.pair) * (n.kn * g.m_eff_kg).sqrt()
+    }
+    #[inline(always)]
+    fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64 {
+        -2.0 * self.beta.get(g.pair) * (kt * g.m_eff_kg).sqrt()
+    }
+}
+
+/// LIGGGHTS Hertz damping: gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*), S_n = 2 Y* sqrt(R* delta) = 3/2 k_n;
+/// gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*), S_t = k_t. The restitution is e independent of impact speed.
+#[derive(Debug, Clone)]
+pub struct HertzRestitutionDamping {
+    beta: PairTable<f64>,
+}
+
+impl HertzRestitutionDamping {
+    /// From the materials' restitution (pair mean).
+    pub fn from_materials(m: &[Material]) -> Self {
+        HertzRestitutionDamping {
+            beta: PairTable::build(m, |a, b| beta_from_restitution(pair_mean(a.restitution, b.restitution))),
+        }
+    }
+}
+
+impl DampingPart for HertzRestitutionDamping {
+    #[inline(always)]
+    fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64 {
+        -2.0 * SQRT_FIVE_OVER_SIX * self.beta.get(g.pair) * (1.5 * n.kn * g.m_eff_kg).sqrt()
+    }
+    #[inline(always)]
+    fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64 {
+        -2.0 * SQRT_FIVE_OVER_SIX * self.beta.get(g.pair) * (kt * g.m_eff_kg).sqrt()
+    }
+}
+
+// ---------------------------------------------------------------- tangential parts
+
+/// No friction (zero-sized; no tangential history).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoFriction;
+
+impl TangentialPart for NoFriction {
+    type State = ();
+    const ACTIVE: bool = false;
+    #[inline(always)]
+    fn force<D: DampingPart>(
+        &self,
+        _: &ContactGeom,
+        _: &NormalResponse,
+        _: f64,
+        _: &D,
+        _: &mut (),
+        _: f64,
+    ) -> (V3, f64, f64) {
+        ([0.0; 3], 0.0, 0.0)
+    }
+    fn energy(&self, _: &ContactGeom, _: &NormalResponse, _: &()) -> f64 {
+        0.0
+    }
+}
+
+/// The incremental tangential spring with Coulomb cap, exactly as LIGGGHTS `tangential_model_history.h`:
+/// shear += vtr dt; the normal component of shear is projected out; F_t = -k_t shear - gamma_t vtr; if
+/// k_t |shear| > mu |F_n| the force is scaled to mu |F_n| (no damping term while sliding) and shear = -F_t / k_t.
+/// Returns (force, damping power, friction power).
+#[inline(always)]
+pub fn history_spring(
+    g: &ContactGeom,
+    kt: f64,
+    gamma_t: f64,
+    mu: f64,
+    fn_total: f64,
+    shear: &mut V3,
+    dt_s: f64,
+) -> (V3, f64, f64) {
+    let mut s = axpy(*shear, dt_s, g.vtr);
+    let rsht = dot(s, g.en);
+    s = axpy(s, -rsht, g.en);
+    let shrmag = norm(s);
+    let mut ft = scale(s, -kt);
+    let ft_shear = kt * shrmag;
+    let ft_friction = mu * fn_total.abs();
+    if ft_shear > ft_friction {
+        if shrmag != 0.0 {
+            let ratio = ft_friction / ft_shear;
+            ft = scale(ft, ratio);
+            s = scale(ft, -1.0 / kt);
+        } else {
+            ft = [0.0; 3];
+        }
+        *shear = s;
+        (ft, 0.0, -dot(ft, g.vtr))
+    } else {
+        ft = axpy(ft, -gamma_t, g.vtr);
+        *shear = s;
+        (ft, gamma_t * dot(g.vtr, g.vtr), 0.0)
+    }
+}
+
+/// Cundall-Strack friction: incremental linear tangential spring k_t = ratio k_n with Coulomb cap
+/// (same update as [`history_spring`]).
+#[derive(Debug, Clone)]
+pub struct LinearCoulombFriction {
+    mu: PairTable<f64>,
+    kt_over_kn: f64,
+}
+
+impl LinearCoulombFriction {
+    /// From materials (friction pair mean) and the stiffness ratio k_t / k_n.
+    pub fn from_materials(m: &[Material], kt_over_kn: f64) -> Self {
+        LinearCoulombFriction {
+            mu: PairTable::build(m, |a, b| pair_mean(a.friction_coefficient, b.friction_coefficient)),
+            kt_over_kn,
+        }
+    }
+}
+
+impl TangentialPart for LinearCoulombFriction {
+    type State = [f64; 3];
+    const ACTIVE: bool = true;
+    #[inline(always)]
+    fn force<D: DampingPart>(
+        &self,
+        g: &ContactGeom,
+        n: &NormalResponse,
+        fn_total: f64,
+        d: &D,
+        s: &mut [f64; 3],
+        dt_s: f64,
+    ) -> (V3, f64, f64) {
+        let kt = self.kt_over_kn * n.kn;
+        history_spring(g, kt, d.gamma_t(g, kt), self.mu.get(g.pair), fn_total, s, dt_s)
+    }
+    fn energy(&self, _: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
+        0.5 * self.kt_over_kn * n.kn * dot(*s, *s)
+    }
+}
+
+/// Mindlin tangential spring k_t = 8 G* sqrt(R* delta) with history and Coulomb cap (LIGGGHTS
+/// `model hertz tangential history`).
+#[derive(Debug, Clone)]
+pub struct MindlinFriction {
+    g_eff: PairTable<f64>,
+    mu: PairTable<f64>,
+}
+
+impl MindlinFriction {
+    /// From materials (G* of [`effective_shear_modulus`], friction pair mean).
+    pub fn from_materials(m: &[Material]) -> Self {
+        MindlinFriction {
+            g_eff: PairTable::build(m, effective_shear_modulus),
+            mu: PairTable::build(m, |a, b| pair_mean(a.friction_coefficient, b.friction_coefficient)),
+        }
+    }
+}
+
+impl TangentialPart for MindlinFriction {
+    type State = [f64; 3];
+    const ACTIVE: bool = true;
+    #[inline(always)]
+    fn force<D: DampingPart>(
+        &self,
+        g: &ContactGeom,
+        n: &NormalResponse,
+        fn_total: f64,
+        d: &D,
+        s: &mut [f64; 3],
+        dt_s: f64,
+    ) -> (V3, f64, f64) {
+        let kt = 8.0 * self.g_eff.get(g.pair) * n.scale;
+        history_spring(g, kt, d.gamma_t(g, kt), self.mu.get(g.pair), fn_total, s, dt_s)
+    }
+    fn energy(&self, g: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
+        0.5 * 8.0 * self.g_eff.get(g.pair) * n.scale * dot(*s, *s)
+    }
+}
+
+// ---------------------------------------------------------------- rolling parts
+
+/// No rolling resistance (zero-sized).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoRolling;
+
+impl RollingPart for NoRolling {
+    const ACTIVE: bool = false;
+    #[inline(always)]
+    fn torque(&self, _: &ContactGeom, _: f64) -> (V3, f64) {
+        ([0.0; 3], 0.0)
+    }
+}
+
+/// Constant directional torque rolling resistance, M_r = -mu_r R* |F_n| w_rel / |w_rel| on i
+/// (LIGGGHTS `rolling_friction cdt`).
+#[derive(Debug, Clone)]
+pub struct ConstantTorqueRolling {
+    mu_r: PairTable<f64>,
+}
+
+impl ConstantTorqueRolling {
+    /// From the materials' `rolling_friction` (pair mean).
+    pub fn from_materials(m: &[Material]) -> Self {
+        ConstantTorqueRolling { mu_r: PairTable::build(m, |a, b| pair_mean(a.rolling_friction, b.rolling_friction)) }
+    }
+}
+
+impl RollingPart for ConstantTorqueRolling {
+    const ACTIVE: bool = true;
+    #[inline(always)]
+    fn torque(&self, g: &ContactGeom, fn_total: f64) -> (V3, f64) {
+        // Only the rolling (tangential-plane) part of the relative rotation is resisted.
+        let w = axpy(g.w_rel, -dot(g.w_rel, g.en), g.en);
+        let wm = norm(w);
+        if wm < 1e-300 {
+            return ([0.0; 3], 0.0);
+        }
+        let m = self.mu_r.get(g.pair) * g.r_eff_m * fn_total.abs();
+        let t = scale(w, -m / wm);
+        (t, m * wm)
+    }
+}

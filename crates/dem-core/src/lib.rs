@@ -1,0 +1,90 @@
+//! # dem-core: a fast, deterministic discrete element engine
+//!
+//! Spheres and rigid clumps of overlapping spheres, plane and cylinder walls with prescribed motion, and contact
+//! laws composed of parts, stepped by velocity Verlet on any number of threads with bitwise identical results.
+//! It is what the dissertation ran in YADE: a linear spring with Coulomb friction for the binary mixtures of
+//! chapter 3 (Table 3.1), Burgers visco-elastic contacts between clumped coarse particles in chapter 5
+//! (Eqs 5.10-5.12, Table 5.4), and Hertz-Mindlin as LIGGGHTS formulates it for the peer benchmark.
+//!
+//! ## Structure (YADE's words)
+//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the [`NeighborList`] with per-contact
+//!   history; parameters in the [`Scene`].
+//! - Stages of [`Scene::step`]: `NewtonIntegrator` (first half) -> `Collider` -> `InteractionLoop` ->
+//!   `ForceGather` + `WallLoop` + gravity -> `NewtonIntegrator` (second half) -> clump stage. A scene without
+//!   walls runs no wall loop, a sphere-only scene no clump stage.
+//! - Laws: [`law::Composite`]`<Normal, Damping, Tangential, Rolling>` with zero-sized absent parts; the shipped
+//!   combinations are [`law::LinearCoulomb`], [`law::FrictionlessLinear`], [`law::HertzMindlin`],
+//!   [`law::FrictionlessHertz`], [`law::HertzMindlinRolling`] and [`law::BurgersLaw`].
+//!
+//! ## Equations and sources
+//! - Hertz-Mindlin (LIGGGHTS `model hertz tangential history`, `normal_model_hertz.h`,
+//!   `tangential_model_history.h`): k_n = 4/3 Y* sqrt(R* d), gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),
+//!   S_n = 2 Y* sqrt(R* d), k_t = 8 G* sqrt(R* d), beta = ln e / sqrt(ln^2 e + pi^2); tangential spring history
+//!   projected into the tangent plane and capped at mu |F_n|.
+//! - Linear spring k_n = 2 E R* (YADE FrictPhys), restitution dashpot gamma = -2 beta sqrt(k m*), Cundall-Strack
+//!   tangential spring k_t = ratio k_n.
+//! - Burgers (Eqs 5.11 and 5.12 with the ERRATA subscripts corrected): exact exponential integration, stable for
+//!   any dt; see [`law::burgers`].
+//! - Critical time steps: Rayleigh pi r sqrt(rho/G)/(0.1631 nu + 0.8766) for Hertz, sqrt(m/k) for linear
+//!   springs, sqrt(m/K_mn) for Burgers; the builder refuses dt above the safety fraction unless overridden.
+//!
+//! ## Accuracy (tests in `tests/`)
+//! Restitution within 1 % of e for linear and Hertz; Hertz contact time within 1 % of 2.87 (m*^2/(R* E*^2 v))^(1/5);
+//! energy drift < 1e-6 over 1e5 steps of an elastic frictionless box; Burgers relaxation equal to the
+//! analytic solution to 1e-12 relative at any dt; clump mass properties within 3e-4 (volume) of closed form.
+//!
+//! ## What it refuses
+//! Non-finite or non-positive radii, densities, moduli, dt; Poisson ratios outside (-1, 0.5]; restitution
+//! outside (0, 1]; unknown materials; a dt above the safety fraction; initial overlaps above the overlap limit;
+//! cylinder radii not larger than the largest sphere; malformed scene and cloud files. During a run it stops
+//! (never panics) on non-finite state, excessive overlap or energy blow-up, naming the particle, the step and a
+//! dt to try, in the [`StepReport`].
+//!
+//! ## Hand-written parts and why
+//! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
+//! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, nalgebra the
+//! symmetric eigen-decomposition of clump inertia, serde/toml the scene files.
+//!
+//! # Example
+//! ```
+//! use dem_core::{law::HertzMindlin, Material, SceneBuilder, SphereSpec, Wall};
+//!
+//! let mut b = SceneBuilder::new();
+//! let glass = b.material(Material::settle_benchmark());
+//! b.dt_s(1e-5).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0);
+//! for k in 0..4 {
+//!     let z = 1.5e-3 + 2.5e-3 * k as f64;
+//!     b.sphere(SphereSpec { pos_m: [0.0, 0.0, z], vel_m_s: [0.0; 3], radius_m: 1e-3, material: glass });
+//! }
+//! let floor = b.wall(Wall::plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]));
+//! let law = HertzMindlin::from_materials(&[Material::settle_benchmark()]);
+//! let mut scene = b.build(law).expect("valid scene");
+//! let report = scene.run(30_000); // 0.3 s: the column falls, bounces (e = 0.5) and comes to rest
+//! assert!(report.stop.is_none());
+//! // The floor carries the weight of the resting column (4 spheres, 2600 kg/m3, r = 1 mm).
+//! let weight = 4.0 * 2600.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-9 * 9.81;
+//! let load = scene.wall_load(floor).unwrap();
+//! assert_eq!(load.contacts, 1);
+//! assert!((-load.force_n[2] - weight).abs() < 1e-3 * weight, "{load:?} vs {weight}");
+//! ```
+#![warn(missing_docs)]
+
+pub mod clump;
+pub mod error;
+pub mod io;
+pub mod law;
+pub mod material;
+pub mod math;
+pub mod neighbor;
+pub mod particles;
+pub mod scene;
+pub mod walls;
+
+pub use clump::{ClumpQuadrature, Clumps, MassProperties};
+pub use error::DemError;
+pub use law::ContactLaw;
+pub use material::Material;
+pub use neighbor::NeighborList;
+pub use particles::Spheres;
+pub use scene::{ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport};
+pub use walls::{Wall, WallLoad, WallMotion, WallShape};

@@ -1,0 +1,301 @@
+//! The collider: a cell grid with a Verlet skin producing a half neighbour list (YADE's collider stage, LAMMPS's
+//! `neighbor bin`).
+//!
+//! **Half list, owned by the larger sphere.** A pair (i, j) is stored once, under its *owner*: the sphere with
+//! the larger radius (the higher index on a tie). The grid's cell edge is `2 r_min + skin`, and an owner i
+//! searches `ceil((2 r_i + skin) / edge)` cells in each direction for partners no larger than itself. A small
+//! sphere therefore searches only its 27 neighbouring cells, and only the (few) large spheres search wide: for a
+//! binary mixture of size ratio q = r_small / r_large the work per rebuild is about
+//! `N_small * 27 * n_cell + N_large * (2/q + 1)^3 * n_cell` candidate checks (n_cell = spheres per cell, < 1 for
+//! the small cell edge), which stays linear in N down to q = 0.1, and remains correct (but with the large
+//! spheres' searches growing as 1/q^3) down to q = 0.01. The total number of cells is capped at 8 N + 64
+//! (the edge grows when the box is very sparse), so memory stays O(N).
+//!
+//! The list is rebuilt when any sphere has moved more than skin/2 since the last build, which guarantees that no
+//! pair closer than contact is missed. Contact histories are keyed by (owner, partner) and carried over.
+//!
+//! For the deterministic gather each sphere also gets the list of slots where it is the partner (`rev_*`),
+//! in ascending slot order, so force accumulation order never depends on the thread count.
+
+use crate::math::V3;
+
+/// A half neighbour list in compressed-row form, plus its reverse index.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    /// Skin distance (m).
+    pub skin_m: f64,
+    /// `start[i]..start[i+1]` are the slots owned by sphere i.
+    pub start: Vec<u32>,
+    /// Partner of each slot.
+    pub partner: Vec<u32>,
+    /// `rev_start[k]..rev_start[k+1]` index `rev_slot`: the slots whose partner is k, ascending.
+    pub rev_start: Vec<u32>,
+    /// Slots where a sphere is the partner.
+    pub rev_slot: Vec<u32>,
+    /// Positions at the last build.
+    pub pos_at_build: Vec<V3>,
+    /// Number of builds so far.
+    pub builds: u64,
+    // Scratch, kept to avoid allocation.
+    cell_start: Vec<u32>,
+    cell_items: Vec<u32>,
+    sphere_cell: Vec<u32>,
+    old_start: Vec<u32>,
+    old_partner: Vec<u32>,
+}
+
+/// Parameters of one build.
+pub struct BuildInput<'a> {
+    /// Positions.
+    pub pos: &'a [V3],
+    /// Radii.
+    pub radius: &'a [f64],
+    /// Clump index per sphere (empty for a sphere-only scene): members of one clump never interact.
+    pub body: &'a [u32],
+}
+
+impl NeighborList {
+    /// An empty list with skin `skin_m`.
+    pub fn new(skin_m: f64) -> Self {
+        NeighborList { skin_m, ..Default::default() }
+    }
+
+    /// Number of slots (candidate pairs).
+    pub fn len(&self) -> usize {
+        self.partner.len()
+    }
+
+    /// True when there are no candidate pairs.
+    pub fn is_empty(&self) -> bool {
+        self.partner.is_empty()
+    }
+
+    /// Whether any sphere moved more than skin/2 since the last build (given the squared maximum displacement).
+    pub fn needs_rebuild(&self, max_disp2: f64) -> bool {
+        self.start.is_empty() || 4.0 * max_disp2 > self.skin_m * self.skin_m
+    }
+
+    /// Rebuilds the list; `carry` is called as `carry(new_slot, old_slot)` for every pair present before, so the
+    /// caller can move its per-slot history (slots not carried must be reset by the caller).
+    pub fn build(&mut self, inp: &BuildInput, mut carry: impl FnMut(usize, Option<usize>)) {
+        let n = inp.pos.len();
+        std::mem::swap(&mut self.start, &mut self.old_start);
+        std::mem::swap(&mut self.partner, &mut self.old_partner);
+        self.start.clear();
+        self.partner.clear();
+        if n == 0 {
+            self.start.push(0);
+            return;
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
+        for (p, &r) in inp.pos.iter().zip(inp.radius) {
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+            r_min = r_min.min(r);
+            r_max = r_max.max(r);
+        }
+        let skin = self.skin_m;
+        let mut edge = 2.0 * r_min + skin;
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let max_cells = (8 * n + 64) as f64;
+        loop {
+            let cells: f64 = ext.iter().map(|e| (e / edge).floor() + 1.0).product();
+            if cells <= max_cells {
+                break;
+            }
+            edge *= 1.25;
+        }
+        let dims = [(ext[0] / edge) as usize + 1, (ext[1] / edge) as usize + 1, (ext[2] / edge) as usize + 1];
+        let ncell = dims[0] * dims[1] * dims[2];
+        let inv = 1.0 / edge;
+        let cell_of = |p: &V3| -> [usize; 3] {
+            [
+                (((p[0] - lo[0]) * inv) as usize).min(dims[0] - 1),
+                (((p[1] - lo[1]) * inv) as usize).min(dims[1] - 1),
+                (((p[2] - lo[2]) * inv) as usize).min(dims[2] - 1),
+            ]
+        };
+        // Counting sort of spheres into cells.
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        self.sphere_cell.clear();
+        for p in inp.pos {
+            let c = cell_of(p);
+            let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+            self.sphere_cell.push(id as u32);
+            self.cell_start[id + 1] += 1;
+        }
+        for k in 0..ncell {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.cell_items.clear();
+        self.cell_items.resize(n, 0);
+        {
+            let mut fill: Vec<u32> = self.cell_start[..ncell].to_vec();
+            for (i, &c) in self.sphere_cell.iter().enumerate() {
+                self.cell_items[fill[c as usize] as usize] = i as u32;
+                fill[c as usize] += 1;
+            }
+        }
+        let has_body = !inp.body.is_empty();
+        self.start.push(0);
+        let mut scratch: Vec<u32> = Vec::with_capacity(64);
+        for i in 0..n {
+            let pi = inp.pos[i];
+            let ri = inp.radius[i];
+            let reach = ((2.0 * ri + skin) * inv).ceil() as isize;
+            let ci = cell_of(&pi);
+            scratch.clear();
+            let rng = |c: usize, d: usize| -> (usize, usize) {
+                let a = (c as isize - reach).max(0) as usize;
+                let b = ((c as isize + reach) as usize).min(d - 1);
+                (a, b)
+            };
+            let (x0, x1) = rng(ci[0], dims[0]);
+            let (y0, y1) = rng(ci[1], dims[1]);
+            let (z0, z1) = rng(ci[2], dims[2]);
+            for cz in z0..=z1 {
+                for cy in y0..=y1 {
+                    let row = (cz * dims[1] + cy) * dims[0];
+                    let a = self.cell_start[row + x0] as usize;
+                    let b = self.cell_start[row + x1 + 1] as usize;
+                    for &j in &self.cell_items[a..b] {
+                        let j = j as usize;
+                        let rj = inp.radius[j];
+                        if !(rj < ri || (rj == ri && j > i)) {
+                            continue;
+                        }
+                        if has_body && inp.body[i] != crate::particles::FREE && inp.body[i] == inp.body[j] {
+                            continue;
+                        }
+                        let d = [pi[0] - inp.pos[j][0], pi[1] - inp.pos[j][1], pi[2] - inp.pos[j][2]];
+                        let cut = ri + rj + skin;
+                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                            scratch.push(j as u32);
+                        }
+                    }
+                }
+            }
+            scratch.sort_unstable();
+            // Carry history: both old and new partner lists of i are sorted, so merge.
+            let base = self.partner.len();
+            let (os, oe) = if i + 1 < self.old_start.len() {
+                (self.old_start[i] as usize, self.old_start[i + 1] as usize)
+            } else {
+                (0, 0)
+            };
+            let mut o = os;
+            for (k, &j) in scratch.iter().enumerate() {
+                while o < oe && self.old_partner[o] < j {
+                    o += 1;
+                }
+                let old = if o < oe && self.old_partner[o] == j { Some(o) } else { None };
+                carry(base + k, old);
+            }
+            self.partner.extend_from_slice(&scratch);
+            self.start.push(self.partner.len() as u32);
+        }
+        // Reverse index.
+        self.rev_start.clear();
+        self.rev_start.resize(n + 1, 0);
+        for &j in &self.partner {
+            self.rev_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.rev_start[k + 1] += self.rev_start[k];
+        }
+        self.rev_slot.clear();
+        self.rev_slot.resize(self.partner.len(), 0);
+        let mut fill: Vec<u32> = self.rev_start[..n].to_vec();
+        for (s, &j) in self.partner.iter().enumerate() {
+            self.rev_slot[fill[j as usize] as usize] = s as u32;
+            fill[j as usize] += 1;
+        }
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(inp.pos);
+        self.builds += 1;
+    }
+
+    /// Restores a list from a checkpoint (the reverse index is recomputed).
+    #[allow(dead_code)] // Used by checkpoint restore.
+    pub(crate) fn restore(&mut self, start: Vec<u32>, partner: Vec<u32>, pos_at_build: Vec<V3>, builds: u64) {
+        let n = start.len().saturating_sub(1);
+        self.start = start;
+        self.partner = partner;
+        self.pos_at_build = pos_at_build;
+        self.builds = builds;
+        self.rev_start.clear();
+        self.rev_start.resize(n + 1, 0);
+        for &j in &self.partner {
+            self.rev_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.rev_start[k + 1] += self.rev_start[k];
+        }
+        self.rev_slot.clear();
+        self.rev_slot.resize(self.partner.len(), 0);
+        let mut fill: Vec<u32> = self.rev_start[..n].to_vec();
+        for (s, &j) in self.partner.iter().enumerate() {
+            self.rev_slot[fill[j as usize] as usize] = s as u32;
+            fill[j as usize] += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn brute(pos: &[V3], rad: &[f64], skin: f64) -> Vec<(u32, u32)> {
+        let mut v = vec![];
+        for i in 0..pos.len() {
+            for j in 0..pos.len() {
+                let owner = rad[j] < rad[i] || (rad[j] == rad[i] && j > i);
+                if !owner {
+                    continue;
+                }
+                let d: f64 = (0..3).map(|c| (pos[i][c] - pos[j][c]).powi(2)).sum::<f64>();
+                let cut = rad[i] + rad[j] + skin;
+                if d < cut * cut {
+                    v.push((i as u32, j as u32));
+                }
+            }
+        }
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn matches_brute_force_for_size_ratio_0_01() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut pos = vec![];
+        let mut rad = vec![];
+        for k in 0..400 {
+            pos.push([rng.random::<f64>() * 0.2, rng.random::<f64>() * 0.2, rng.random::<f64>() * 0.2]);
+            rad.push(if k % 50 == 0 { 0.05 } else { 0.0005 + 0.002 * rng.random::<f64>() });
+        }
+        let mut nl = NeighborList::new(0.001);
+        nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[] }, |_, _| {});
+        let mut got = vec![];
+        for i in 0..pos.len() {
+            for s in nl.start[i]..nl.start[i + 1] {
+                got.push((i as u32, nl.partner[s as usize]));
+            }
+        }
+        got.sort();
+        assert_eq!(got, brute(&pos, &rad, 0.001));
+        // Reverse index lists every slot exactly once.
+        let mut seen = vec![0u8; nl.len()];
+        for k in 0..pos.len() {
+            for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
+                assert_eq!(nl.partner[s as usize] as usize, k);
+                seen[s as usize] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1));
+    }
+}

@@ -1,0 +1,1254 @@
+//! The scene: state, the builder that validates it, and the step pipeline.
+//!
+//! A step runs these stages, in this fixed order (YADE's engine list; the order is fixed by construction, so it
+//! cannot be wrong): `NewtonIntegrator` first half (kick + drift, walls advance, clumps move their members) ->
+//! `Collider` (neighbour-list rebuild when a sphere moved more than skin/2) -> `InteractionLoop` (pair kernel over
+//! the half list, monomorphised over the [`ContactLaw`]) -> `ForceGather` (per-sphere sum of its pair forces in
+//! fixed slot order, `WallLoop`, gravity, optional Cundall damping, final kick) -> clump force gather and kick.
+//! Stages a scene does not need are not run: no walls, no wall loop; no clumps, no clump stage; the dissipation
+//! tally and Cundall damping are compile-time variants of the loops.
+//!
+//! **Determinism.** All parallel loops run over fixed blocks of [`BLOCK`] spheres; every block writes only its
+//! own spheres and its own slots; per-sphere sums run over slots in a fixed order; block partial sums (energies,
+//! wall loads) are reduced in block order. So the result is bitwise the same for any thread count.
+
+use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
+use crate::error::{finite_vec, non_negative, positive, DemError};
+use crate::law::{ContactGeom, ContactLaw, CriticalDt};
+use crate::material::Material;
+use crate::math::{
+    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
+    sub, V3,
+};
+use crate::neighbor::{BuildInput, NeighborList};
+use crate::particles::{Spheres, FREE};
+use crate::walls::{sphere_wall, Wall, WallLoad};
+
+/// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
+pub const BLOCK: usize = 256;
+
+/// A sphere to add.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereSpec {
+    /// Centre (m).
+    pub pos_m: V3,
+    /// Velocity (m/s).
+    pub vel_m_s: V3,
+    /// Radius (m).
+    pub radius_m: f64,
+    /// Material index.
+    pub material: u16,
+}
+
+/// A clump to add: member spheres (centre, radius) in world coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClumpSpec {
+    /// Members (centre m, radius m).
+    pub members: Vec<(V3, f64)>,
+    /// Velocity of the centre of mass (m/s).
+    pub vel_m_s: V3,
+    /// Material index.
+    pub material: u16,
+}
+
+/// Builds and validates a [`Scene`].
+#[derive(Debug, Clone, Default)]
+pub struct SceneBuilder {
+    materials: Vec<Material>,
+    spheres: Vec<SphereSpec>,
+    clumps: Vec<ClumpSpec>,
+    walls: Vec<Wall>,
+    dt_s: Option<f64>,
+    gravity: Option<V3>,
+    cundall: Option<f64>,
+    skin_m: Option<f64>,
+    threads: usize,
+    dt_safety: Option<f64>,
+    allow_unsafe_dt: bool,
+    overlap_limit: Option<f64>,
+    track_dissipation: bool,
+    quadrature: ClumpQuadrature,
+}
+
+impl SceneBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        SceneBuilder { threads: 1, ..Default::default() }
+    }
+
+    /// Adds a material and returns its index.
+    pub fn material(&mut self, m: Material) -> u16 {
+        self.materials.push(m);
+        (self.materials.len() - 1) as u16
+    }
+
+    /// Adds a sphere.
+    pub fn sphere(&mut self, s: SphereSpec) -> &mut Self {
+        self.spheres.push(s);
+        self
+    }
+
+    /// Adds spheres at rest from an `x y z r` cloud with one material.
+    pub fn cloud(&mut self, cloud: &[[f64; 4]], material: u16) -> &mut Self {
+        for c in cloud {
+            self.spheres.push(SphereSpec { pos_m: [c[0], c[1], c[2]], vel_m_s: [0.0; 3], radius_m: c[3], material });
+        }
+        self
+    }
+
+    /// Adds a rigid clump.
+    pub fn clump(&mut self, c: ClumpSpec) -> &mut Self {
+        self.clumps.push(c);
+        self
+    }
+
+    /// Adds a wall and returns its index.
+    pub fn wall(&mut self, w: Wall) -> usize {
+        self.walls.push(w);
+        self.walls.len() - 1
+    }
+
+    /// Time step (s). Required.
+    pub fn dt_s(&mut self, dt: f64) -> &mut Self {
+        self.dt_s = Some(dt);
+        self
+    }
+
+    /// Gravity vector (m/s2). Required (give zeros for none).
+    pub fn gravity_m_s2(&mut self, g: V3) -> &mut Self {
+        self.gravity = Some(g);
+        self
+    }
+
+    /// Cundall non-viscous damping coefficient in [0, 1). Required (0 for none).
+    pub fn cundall_damping(&mut self, alpha: f64) -> &mut Self {
+        self.cundall = Some(alpha);
+        self
+    }
+
+    /// Verlet skin (m); default a quarter of the smallest diameter (`neighbor 0.25 d`).
+    pub fn skin_m(&mut self, s: f64) -> &mut Self {
+        self.skin_m = Some(s);
+        self
+    }
+
+    /// Number of worker threads (default 1). Results do not depend on it.
+    pub fn threads(&mut self, n: usize) -> &mut Self {
+        self.threads = n;
+        self
+    }
+
+    /// Admissible fraction of the critical time step (default: the law's, e.g. 0.35 of Rayleigh for Hertz).
+    pub fn dt_safety(&mut self, f: f64) -> &mut Self {
+        self.dt_safety = Some(f);
+        self
+    }
+
+    /// Accept a dt above the safety fraction (the run may blow up; the step report will say so).
+    pub fn allow_unsafe_dt(&mut self, yes: bool) -> &mut Self {
+        self.allow_unsafe_dt = yes;
+        self
+    }
+
+    /// Stop when an overlap exceeds this fraction of the smaller radius (default 0.25).
+    pub fn overlap_limit(&mut self, f: f64) -> &mut Self {
+        self.overlap_limit = Some(f);
+        self
+    }
+
+    /// Tally the power dissipated by damping and friction in every contact (costs a few percent).
+    pub fn track_dissipation(&mut self, yes: bool) -> &mut Self {
+        self.track_dissipation = yes;
+        self
+    }
+
+    /// Resolution of the clump union-volume quadrature.
+    pub fn clump_quadrature(&mut self, q: ClumpQuadrature) -> &mut Self {
+        self.quadrature = q;
+        self
+    }
+
+    /// The critical time step this law would see for these particles (clump masses included).
+    pub fn critical_dt<L: ContactLaw>(&self, law: &L) -> Result<CriticalDt, DemError> {
+        let (sp, _) = self.assemble()?;
+        Ok(law.critical_dt(&sp, &self.materials))
+    }
+
+    fn assemble(&self) -> Result<(Spheres, Option<Clumps>), DemError> {
+        for (i, m) in self.materials.iter().enumerate() {
+            m.validate(i)?;
+        }
+        let nmat = self.materials.len();
+        let mut sp = Spheres::default();
+        for (i, s) in self.spheres.iter().enumerate() {
+            finite_vec(&format!("spheres[{i}].pos_m"), s.pos_m)?;
+            finite_vec(&format!("spheres[{i}].vel_m_s"), s.vel_m_s)?;
+            positive(&format!("spheres[{i}].radius_m"), s.radius_m)?;
+            if s.material as usize >= nmat {
+                return Err(DemError::UnknownMaterial {
+                    particle: i,
+                    material: s.material as usize,
+                    n_materials: nmat,
+                });
+            }
+            let rho = self.materials[s.material as usize].density_kg_m3;
+            let m = rho * 4.0 / 3.0 * std::f64::consts::PI * s.radius_m.powi(3);
+            sp.push(s.pos_m, s.vel_m_s, s.radius_m, m, s.material);
+        }
+        if self.clumps.is_empty() {
+            return Ok((sp, None));
+        }
+        sp.body = vec![FREE; sp.len()];
+        let mut cl = Clumps::default();
+        cl.member_start.push(0);
+        for (c, spec) in self.clumps.iter().enumerate() {
+            if spec.material as usize >= nmat {
+                return Err(DemError::UnknownMaterial {
+                    particle: sp.len(),
+                    material: spec.material as usize,
+                    n_materials: nmat,
+                });
+            }
+            finite_vec(&format!("clumps[{c}].vel_m_s"), spec.vel_m_s)?;
+            let rho = self.materials[spec.material as usize].density_kg_m3;
+            let mp = mass_properties(c, &spec.members, rho, self.quadrature)?;
+            cl.pos.push(mp.centre_m);
+            cl.vel.push(spec.vel_m_s);
+            cl.orientation.push(mp.orientation);
+            cl.ang_mom.push([0.0; 3]);
+            cl.omega.push([0.0; 3]);
+            cl.mass_kg.push(mp.mass_kg);
+            cl.principal_kg_m2.push(mp.principal_kg_m2);
+            cl.force.push([0.0; 3]);
+            cl.torque.push([0.0; 3]);
+            for (x, r) in &spec.members {
+                let idx = sp.len();
+                sp.push(*x, spec.vel_m_s, *r, mp.mass_kg, spec.material);
+                sp.inv_mass[idx] = 0.0;
+                sp.inv_inertia[idx] = 0.0;
+                sp.body.push(c as u32);
+                cl.members.push(idx as u32);
+                cl.member_offset.push(quat_rotate_inv(mp.orientation, sub(*x, mp.centre_m)));
+            }
+            cl.member_start.push(cl.members.len() as u32);
+        }
+        Ok((sp, Some(cl)))
+    }
+
+    /// Validates everything and builds the scene with contact law `law`.
+    pub fn build<L: ContactLaw>(&self, mut law: L) -> Result<Scene<L>, DemError> {
+        let dt = positive("dt_s", self.dt_s.ok_or(DemError::Missing { field: "dt_s" })?)?;
+        let gravity = finite_vec("gravity_m_s2", self.gravity.ok_or(DemError::Missing { field: "gravity_m_s2" })?)?;
+        let cundall = self.cundall.ok_or(DemError::Missing { field: "cundall_damping" })?;
+        if !(cundall.is_finite() && (0.0..1.0).contains(&cundall)) {
+            return Err(DemError::param("cundall_damping", cundall, "must lie in [0, 1)"));
+        }
+        if self.materials.is_empty() {
+            return Err(DemError::Missing { field: "materials" });
+        }
+        if law.n_materials() != self.materials.len() {
+            return Err(DemError::param(
+                "contact law materials",
+                law.n_materials() as f64,
+                "the law must be built from the scene's materials",
+            ));
+        }
+        let (mut sp, clumps) = self.assemble()?;
+        if sp.is_empty() {
+            return Err(DemError::NoParticles);
+        }
+        let nmat = self.materials.len();
+        let mut walls = Vec::with_capacity(self.walls.len());
+        for (i, w) in self.walls.iter().enumerate() {
+            let w = w.validated(i)?;
+            if w.material as usize >= nmat {
+                return Err(DemError::InvalidWall {
+                    wall: i,
+                    reason: format!("material {} does not exist", w.material),
+                });
+            }
+            if let crate::walls::WallShape::Cylinder { radius_m, .. } = w.shape {
+                let (_, r_max) = sp.radius_range();
+                if r_max >= radius_m {
+                    return Err(DemError::InvalidWall {
+                        wall: i,
+                        reason: format!("cylinder radius {radius_m} m is not larger than the largest sphere {r_max} m"),
+                    });
+                }
+            }
+            walls.push(w);
+        }
+        let threads = if self.threads == 0 { 1 } else { self.threads };
+        let (r_min, _) = sp.radius_range();
+        let skin = positive("skin_m", self.skin_m.unwrap_or(0.5 * r_min))?;
+        let overlap_limit = positive("overlap_limit", self.overlap_limit.unwrap_or(0.25))?;
+        // Time step check.
+        let crit = law.critical_dt(&sp, &self.materials);
+        let safety = positive("dt_safety", self.dt_safety.unwrap_or(crit.default_safety))?;
+        let dt_max = safety * crit.dt_s;
+        if dt > dt_max && !self.allow_unsafe_dt {
+            return Err(DemError::TimeStepTooLarge {
+                dt_s: dt,
+                critical_dt_s: crit.dt_s,
+                safety,
+                suggested_dt_s: dt_max,
+                criterion: crit.criterion,
+            });
+        }
+        law.prepare(dt)?;
+        non_negative("dt_s", dt)?;
+        let pool = if threads > 1 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| DemError::ThreadPool { threads, message: e.to_string() })?,
+            )
+        } else {
+            None
+        };
+        let n = sp.len();
+        let nb = n.div_ceil(BLOCK);
+        for f in sp.force.iter_mut() {
+            *f = [0.0; 3];
+        }
+        let nw = walls.len();
+        let mut scene = Scene {
+            law,
+            materials: self.materials.clone(),
+            spheres: sp,
+            clumps,
+            walls,
+            wall_hist: vec![L::History::default(); n * nw],
+            nl: NeighborList::new(skin),
+            hist: Vec::new(),
+            pair_f: Vec::new(),
+            pair_t: Vec::new(),
+            dt_s: dt,
+            gravity,
+            cundall,
+            step: 0,
+            time_s: 0.0,
+            pool,
+            threads,
+            partials: vec![Partial::default(); nb],
+            wall_partials: vec![[0.0; 8]; nb * nw],
+            overlap_limit,
+            track_dissipation: self.track_dissipation,
+            ledger: EnergyLedger::default(),
+            stopped: None,
+            critical: crit,
+            last: StepReport::default(),
+        };
+        scene.rebuild_neighbours();
+        // Initial overlap check and forces at t = 0 (velocity Verlet needs them).
+        scene.forces_and_final_kick(false);
+        let rep = scene.reduce(false, dt);
+        if let Some(StopReport { reason: StopReason::ExcessiveOverlap { i, j, wall, ratio, overlap_m }, .. }) = rep.stop
+        {
+            let partner = match (j, wall) {
+                (Some(j), _) => format!("sphere {j}"),
+                (None, Some(w)) => format!("wall {w}"),
+                _ => "?".to_string(),
+            };
+            return Err(DemError::InitialOverlap { i, partner, overlap_m, ratio });
+        }
+        scene.stopped = None;
+        let e = scene.energy();
+        scene.ledger =
+            EnergyLedger { initial_total_j: e.kinetic_j + e.potential_gravity_j + e.elastic_j, ..Default::default() };
+        scene.ledger.initial_potential_j = e.potential_gravity_j;
+        scene.last = StepReport { step: 0, ..rep };
+        scene.last.stop = None;
+        Ok(scene)
+    }
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopReason {
+    /// A position, velocity or force became NaN or infinite.
+    NonFinite,
+    /// An overlap exceeded the limit; `j` is `None` for a wall contact (then `wall` names it).
+    ExcessiveOverlap {
+        /// First sphere.
+        i: usize,
+        /// Second sphere, if a sphere-sphere contact.
+        j: Option<usize>,
+        /// Wall index, if a wall contact.
+        wall: Option<usize>,
+        /// Overlap (m).
+        overlap_m: f64,
+        /// Overlap over the smaller radius.
+        ratio: f64,
+    },
+    /// The kinetic energy exceeds twice the energy supplied (initial + gravity + walls).
+    EnergyBlowUp {
+        /// Kinetic energy (J).
+        kinetic_j: f64,
+        /// Energy supplied (J).
+        budget_j: f64,
+    },
+}
+
+/// The report of a stopped run: what, where, when, and what to try.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopReport {
+    /// What happened.
+    pub reason: StopReason,
+    /// The step at which it was detected.
+    pub step: u64,
+    /// The sphere involved (for an energy blow-up: the fastest sphere).
+    pub particle: usize,
+    /// A time step to try (s).
+    pub suggested_dt_s: f64,
+}
+
+impl std::fmt::Display for StopReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.reason {
+            StopReason::NonFinite => write!(f, "non-finite state at sphere {} in step {}", self.particle, self.step)?,
+            StopReason::ExcessiveOverlap { i, j, wall, overlap_m, ratio } => write!(
+                f,
+                "excessive overlap {overlap_m:e} m ({ratio:.3} of the smaller radius) between sphere {i} and {} in step {}",
+                match (j, wall) {
+                    (Some(j), _) => format!("sphere {j}"),
+                    (None, Some(w)) => format!("wall {w}"),
+                    _ => "?".into(),
+                },
+                self.step
+            )?,
+            StopReason::EnergyBlowUp { kinetic_j, budget_j } => write!(
+                f,
+                "energy blow-up in step {}: kinetic energy {kinetic_j:e} J exceeds twice the energy supplied {budget_j:e} J (fastest sphere {})",
+                self.step, self.particle
+            )?,
+        }
+        write!(f, "; try dt <= {:e} s", self.suggested_dt_s)
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Step number after this step.
+    pub step: u64,
+    /// Simulated time after this step (s).
+    pub time_s: f64,
+    /// Sphere-sphere contacts (overlap > 0).
+    pub contacts: usize,
+    /// Sphere-wall contacts.
+    pub wall_contacts: usize,
+    /// Whether the neighbour list was rebuilt.
+    pub rebuilt: bool,
+    /// Kinetic energy (J), translation and rotation.
+    pub kinetic_j: f64,
+    /// Largest overlap over the smaller radius.
+    pub max_overlap_ratio: f64,
+    /// Power dissipated by damping this step (W), when tallied.
+    pub damping_w: f64,
+    /// Power dissipated by friction this step (W), when tallied.
+    pub friction_w: f64,
+    /// Set when the run stopped; further steps do nothing.
+    pub stop: Option<StopReport>,
+}
+
+/// Energy accounting.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnergyReport {
+    /// Kinetic energy, translation + rotation (J).
+    pub kinetic_j: f64,
+    /// Gravitational potential energy -sum m g . x (J).
+    pub potential_gravity_j: f64,
+    /// Elastic energy stored in contacts (J).
+    pub elastic_j: f64,
+    /// Work done by the walls on the spheres since the start (J).
+    pub wall_work_j: f64,
+    /// Energy dissipated by viscous damping since the start (J; 0 unless tallied).
+    pub damping_j: f64,
+    /// Energy dissipated by Coulomb sliding and rolling since the start (J; 0 unless tallied).
+    pub friction_j: f64,
+    /// Total dissipated by the balance: initial + wall work - kinetic - potential - elastic (J). Includes
+    /// Cundall and Burgers dashpot dissipation and the integrator's error.
+    pub dissipated_j: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct EnergyLedger {
+    initial_total_j: f64,
+    initial_potential_j: f64,
+    wall_work_j: f64,
+    wall_work_pos_j: f64,
+    damping_j: f64,
+    friction_j: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Partial {
+    max_disp2: f64,
+    nonfinite: Option<u32>,
+    contacts: u32,
+    wall_contacts: u32,
+    max_ratio: f64,
+    ratio_at: (u32, u32, u32),
+    damping_w: f64,
+    friction_w: f64,
+    ke: f64,
+    pe: f64,
+    wall_power: f64,
+    fastest: (f64, u32),
+}
+
+/// A raw pointer that blocks share; each block touches only its own indices.
+#[derive(Clone, Copy)]
+struct Shared<T>(*mut T);
+// SAFETY: used only to hand disjoint index ranges of one slice to parallel blocks (see each use).
+unsafe impl<T: Send> Send for Shared<T> {}
+// SAFETY: as above.
+unsafe impl<T: Send> Sync for Shared<T> {}
+impl<T> Shared<T> {
+    fn new(s: &mut [T]) -> Self {
+        Shared(s.as_mut_ptr())
+    }
+    /// # Safety
+    /// `i` must be in bounds and no other block may access index `i` during the parallel loop.
+    #[inline(always)]
+    unsafe fn at<'a>(self, i: usize) -> &'a mut T {
+        // SAFETY: guaranteed by the caller.
+        unsafe { &mut *self.0.add(i) }
+    }
+}
+
+fn run_blocks(pool: Option<&rayon::ThreadPool>, nb: usize, f: impl Fn(usize) + Sync + Send) {
+    match pool {
+        None => (0..nb).for_each(f),
+        Some(p) => p.install(|| {
+            use rayon::prelude::*;
+            (0..nb).into_par_iter().with_max_len(1).for_each(f)
+        }),
+    }
+}
+
+/// A DEM scene with contact law `L`.
+pub struct Scene<L: ContactLaw> {
+    pub(crate) law: L,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) spheres: Spheres,
+    pub(crate) clumps: Option<Clumps>,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) wall_hist: Vec<L::History>,
+    pub(crate) nl: NeighborList,
+    pub(crate) hist: Vec<L::History>,
+    pub(crate) pair_f: Vec<V3>,
+    pub(crate) pair_t: Vec<[f64; 6]>,
+    pub(crate) dt_s: f64,
+    pub(crate) gravity: V3,
+    pub(crate) cundall: f64,
+    pub(crate) step: u64,
+    pub(crate) time_s: f64,
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+    partials: Vec<Partial>,
+    wall_partials: Vec<[f64; 8]>,
+    overlap_limit: f64,
+    track_dissipation: bool,
+    ledger: EnergyLedger,
+    pub(crate) stopped: Option<StopReport>,
+    critical: CriticalDt,
+    last: StepReport,
+}
+
+impl<L: ContactLaw> Scene<L> {
+    /// The spheres.
+    pub fn spheres(&self) -> &Spheres {
+        &self.spheres
+    }
+    /// The clumps, if any.
+    pub fn clumps(&self) -> Option<&Clumps> {
+        self.clumps.as_ref()
+    }
+    /// The walls (geometry, motion, last load).
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+    /// A wall, to change its prescribed motion between steps.
+    pub fn wall_mut(&mut self, i: usize) -> Option<&mut Wall> {
+        self.walls.get_mut(i)
+    }
+    /// The load on wall `i` during the last step.
+    pub fn wall_load(&self, i: usize) -> Option<WallLoad> {
+        self.walls.get(i).map(|w| w.load)
+    }
+    /// The materials.
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    /// The contact law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+    /// Time step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+    /// Gravity (m/s2).
+    pub fn gravity_m_s2(&self) -> V3 {
+        self.gravity
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    /// Worker threads.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+    /// The critical time-step estimate the builder checked against.
+    pub fn critical_dt(&self) -> CriticalDt {
+        self.critical
+    }
+    /// The neighbour list.
+    pub fn neighbour_list(&self) -> &NeighborList {
+        &self.nl
+    }
+    /// The report of the last step.
+    pub fn last_report(&self) -> StepReport {
+        self.last
+    }
+    /// Why the run stopped, if it did.
+    pub fn stopped(&self) -> Option<StopReport> {
+        self.stopped
+    }
+    /// Bytes stored per neighbour-list slot: partner and reverse index, pair force, pair torques (only with
+    /// friction or rolling), and the law's history.
+    pub fn bytes_per_contact(&self) -> usize {
+        let torque = if L::TANGENTIAL || L::ROLLING { std::mem::size_of::<[f64; 6]>() } else { 0 };
+        2 * std::mem::size_of::<u32>() + std::mem::size_of::<V3>() + torque + std::mem::size_of::<L::History>()
+    }
+
+    /// Advances one step and reports. Once a stop was detected, does nothing and returns the stop again.
+    pub fn step(&mut self) -> StepReport {
+        if let Some(s) = self.stopped {
+            return StepReport { stop: Some(s), ..self.last };
+        }
+        let dt = self.dt_s;
+        self.first_half();
+        let max_disp2 = self.partials.iter().map(|p| p.max_disp2).fold(0.0, f64::max);
+        let nonfinite = self.partials.iter().find_map(|p| p.nonfinite);
+        self.step += 1;
+        self.time_s = self.step as f64 * dt;
+        if let Some(i) = nonfinite {
+            return self.stop_now(StopReason::NonFinite, i as usize);
+        }
+        let rebuilt = self.nl.needs_rebuild(max_disp2);
+        if rebuilt {
+            self.rebuild_neighbours();
+        }
+        self.forces_and_final_kick(true);
+        let rep = self.reduce(rebuilt, dt);
+        self.last = rep;
+        rep
+    }
+
+    /// Runs up to `n` steps; stops early if a step stops. Returns the last report.
+    pub fn run(&mut self, n: u64) -> StepReport {
+        let mut rep = self.last;
+        for _ in 0..n {
+            rep = self.step();
+            if rep.stop.is_some() {
+                break;
+            }
+        }
+        rep
+    }
+
+    fn stop_now(&mut self, reason: StopReason, particle: usize) -> StepReport {
+        let s = StopReport { reason, step: self.step, particle, suggested_dt_s: 0.5 * self.dt_s };
+        self.stopped = Some(s);
+        self.last = StepReport { step: self.step, time_s: self.time_s, stop: Some(s), ..self.last };
+        self.last
+    }
+
+    fn rebuild_neighbours(&mut self) {
+        let old_hist = std::mem::take(&mut self.hist);
+        let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64);
+        let body: &[u32] = &self.spheres.body;
+        self.nl.build(&BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body }, |_, old| {
+            new_hist.push(old.map(|o| old_hist[o]).unwrap_or_default());
+        });
+        self.hist = new_hist;
+        let m = self.nl.len();
+        self.pair_f.resize(m, [0.0; 3]);
+        if L::TANGENTIAL || L::ROLLING {
+            self.pair_t.resize(m, [0.0; 6]);
+        }
+    }
+
+    /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
+    fn first_half(&mut self) {
+        let dt = self.dt_s;
+        let h = 0.5 * dt;
+        let n = self.spheres.len();
+        let nb = self.partials.len();
+        let sp = &mut self.spheres;
+        let pos = Shared::new(&mut sp.pos);
+        let vel = Shared::new(&mut sp.vel);
+        let om = Shared::new(&mut sp.omega);
+        let parts = Shared::new(&mut self.partials);
+        let force = &sp.force;
+        let torque = &sp.torque;
+        let inv_m = &sp.inv_mass;
+        let inv_i = &sp.inv_inertia;
+        let at_build = &self.nl.pos_at_build;
+        run_blocks(self.pool.as_ref(), nb, |b| {
+            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let mut p = Partial::default();
+            for i in lo..hi {
+                // SAFETY: block b touches only spheres lo..hi and partial b.
+                let (x, v, w) = unsafe { (pos.at(i), vel.at(i), om.at(i)) };
+                let im = inv_m[i];
+                let ii = inv_i[i];
+                let f = force[i];
+                let t = torque[i];
+                *v = axpy(*v, h * im, f);
+                *w = axpy(*w, h * ii, t);
+                *x = axpy(*x, dt, *v);
+                let d = sub(*x, at_build[i]);
+                p.max_disp2 = p.max_disp2.max(dot(d, d));
+                if p.nonfinite.is_none()
+                    && !(x[0].is_finite()
+                        && x[1].is_finite()
+                        && x[2].is_finite()
+                        && v[0].is_finite()
+                        && v[1].is_finite()
+                        && v[2].is_finite())
+                {
+                    p.nonfinite = Some(i as u32);
+                }
+            }
+            // SAFETY: partial b belongs to block b.
+            unsafe { *parts.at(b) = p };
+        });
+        for w in &mut self.walls {
+            w.advance(dt);
+        }
+        if let Some(cl) = self.clumps.as_mut() {
+            let mut md2: f64 = 0.0;
+            for c in 0..cl.len() {
+                let m = cl.mass_kg[c];
+                cl.vel[c] = axpy(cl.vel[c], h / m, cl.force[c]);
+                cl.pos[c] = axpy(cl.pos[c], dt, cl.vel[c]);
+                cl.ang_mom[c] = axpy(cl.ang_mom[c], h, cl.torque[c]);
+                let w0 = body_omega(cl.orientation[c], cl.principal_kg_m2[c], cl.ang_mom[c]);
+                let q = quat_normalize(quat_mul(quat_from_rotation_vector(scale(w0, dt)), cl.orientation[c]));
+                cl.orientation[c] = q;
+                let w = body_omega(q, cl.principal_kg_m2[c], cl.ang_mom[c]);
+                cl.omega[c] = w;
+                for k in cl.member_start[c] as usize..cl.member_start[c + 1] as usize {
+                    let s = cl.members[k] as usize;
+                    let r = quat_rotate(q, cl.member_offset[k]);
+                    sp.pos[s] = add(cl.pos[c], r);
+                    sp.vel[s] = add(cl.vel[c], cross(w, r));
+                    sp.omega[s] = w;
+                    let d = sub(sp.pos[s], self.nl.pos_at_build[s]);
+                    md2 = md2.max(dot(d, d));
+                }
+                if !(cl.pos[c].iter().all(|v| v.is_finite()) && q.iter().all(|v| v.is_finite()))
+                    && self.partials[0].nonfinite.is_none()
+                {
+                    self.partials[0].nonfinite = Some(cl.members[cl.member_start[c] as usize]);
+                }
+            }
+            self.partials[0].max_disp2 = self.partials[0].max_disp2.max(md2);
+        }
+    }
+
+    /// Pair kernel, force gather with walls and gravity, final kick (when `kick`), clump stage.
+    fn forces_and_final_kick(&mut self, kick: bool) {
+        let tally = self.track_dissipation;
+        let walls = !self.walls.is_empty();
+        let cundall = self.cundall > 0.0;
+        match (tally, walls, cundall) {
+            (false, false, false) => self.forces_impl::<false, false, false>(kick),
+            (false, true, false) => self.forces_impl::<false, true, false>(kick),
+            (true, false, false) => self.forces_impl::<true, false, false>(kick),
+            (true, true, false) => self.forces_impl::<true, true, false>(kick),
+            (false, false, true) => self.forces_impl::<false, false, true>(kick),
+            (false, true, true) => self.forces_impl::<false, true, true>(kick),
+            (true, false, true) => self.forces_impl::<true, false, true>(kick),
+            (true, true, true) => self.forces_impl::<true, true, true>(kick),
+        }
+        if let Some(cl) = self.clumps.as_mut() {
+            clump_second_half(
+                cl,
+                &mut self.spheres,
+                self.gravity,
+                self.cundall,
+                if kick { 0.5 * self.dt_s } else { 0.0 },
+                &mut self.partials[0],
+            );
+        }
+    }
+
+    fn forces_impl<const TALLY: bool, const WALLS: bool, const CUNDALL: bool>(&mut self, kick: bool) {
+        let dt = self.dt_s;
+        let h = if kick { 0.5 * dt } else { 0.0 };
+        let n = self.spheres.len();
+        let nb = self.partials.len();
+        let nmat = self.materials.len();
+        let law = &self.law;
+        let sp = &self.spheres;
+        let nl = &self.nl;
+        let hist = Shared::new(&mut self.hist);
+        let pf = Shared::new(&mut self.pair_f);
+        let pt = Shared::new(&mut self.pair_t);
+        let parts = Shared::new(&mut self.partials);
+        let torque_on = L::TANGENTIAL || L::ROLLING;
+        // Stage InteractionLoop: pair kernel over the half list, owners in fixed blocks.
+        run_blocks(self.pool.as_ref(), nb, |b| {
+            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let mut p = Partial::default();
+            for i in lo..hi {
+                let xi = sp.pos[i];
+                let ri = sp.radius[i];
+                let vi = sp.vel[i];
+                let wi = sp.omega[i];
+                let mi = sp.mass_kg[i];
+                let mati = sp.material[i] as usize * nmat;
+                for s in nl.start[i] as usize..nl.start[i + 1] as usize {
+                    let j = nl.partner[s] as usize;
+                    let d = sub(xi, sp.pos[j]);
+                    let rj = sp.radius[j];
+                    let radsum = ri + rj;
+                    let r2 = dot(d, d);
+                    // SAFETY: slot s is owned by sphere i, which only block b processes.
+                    let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
+                    if r2 >= radsum * radsum {
+                        *fs = [0.0; 3];
+                        if torque_on {
+                            // SAFETY: as above.
+                            unsafe { *pt.at(s) = [0.0; 6] };
+                        }
+                        *hs = L::History::default();
+                        continue;
+                    }
+                    let r = r2.sqrt();
+                    let rinv = 1.0 / r;
+                    let en = scale(d, rinv);
+                    let delta = radsum - r;
+                    let vr = sub(vi, sp.vel[j]);
+                    let vn = dot(vr, en);
+                    let mj = sp.mass_kg[j];
+                    let (cri, crj) = (ri - 0.5 * delta, rj - 0.5 * delta);
+                    let wj = sp.omega[j];
+                    let vtr = if L::TANGENTIAL {
+                        let vt = axpy(vr, -vn, en);
+                        let wr = add(scale(wi, cri), scale(wj, crj));
+                        // Surface velocity difference at the contact point: vt + en x (c_ri w_i + c_rj w_j).
+                        add(vt, cross(en, wr))
+                    } else {
+                        [0.0; 3]
+                    };
+                    let g = ContactGeom {
+                        en,
+                        overlap_m: delta,
+                        r_eff_m: ri * rj / radsum,
+                        r_ave_m: 0.5 * radsum,
+                        m_eff_kg: mi * mj / (mi + mj),
+                        vn,
+                        vtr,
+                        w_rel: if L::ROLLING { sub(wi, wj) } else { [0.0; 3] },
+                        pair: mati + sp.material[j] as usize,
+                    };
+                    let out = law.interact(&g, hs, dt);
+                    let f = axpy(out.tangential_n, out.normal_n, en);
+                    *fs = f;
+                    if torque_on {
+                        let tor = cross(en, out.tangential_n);
+                        let ti = add(scale(tor, -cri), out.rolling_nm);
+                        let tj = sub(scale(tor, -crj), out.rolling_nm);
+                        // SAFETY: as above.
+                        unsafe { *pt.at(s) = [ti[0], ti[1], ti[2], tj[0], tj[1], tj[2]] };
+                    }
+                    p.contacts += 1;
+                    let ratio = delta / ri.min(rj);
+                    if ratio > p.max_ratio {
+                        p.max_ratio = ratio;
+                        p.ratio_at = (i as u32, j as u32, u32::MAX);
+                    }
+                    if TALLY {
+                        p.damping_w += out.damping_w;
+                        p.friction_w += out.friction_w;
+                    }
+                }
+            }
+            // SAFETY: partial b belongs to block b.
+            unsafe {
+                let q = parts.at(b);
+                q.contacts = p.contacts;
+                q.max_ratio = p.max_ratio;
+                q.ratio_at = p.ratio_at;
+                q.damping_w = p.damping_w;
+                q.friction_w = p.friction_w;
+            }
+        });
+        // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
+        let nw = self.walls.len();
+        let walls = &self.walls;
+        let wh = Shared::new(&mut self.wall_hist);
+        let wp = Shared::new(&mut self.wall_partials);
+        let gravity = self.gravity;
+        let alpha = self.cundall;
+        let spm = &mut self.spheres;
+        let force = Shared::new(&mut spm.force);
+        let torque = Shared::new(&mut spm.torque);
+        let vel = Shared::new(&mut spm.vel);
+        let om = Shared::new(&mut spm.omega);
+        let pos = &spm.pos;
+        let radius = &spm.radius;
+        let mass = &spm.mass_kg;
+        let inv_m = &spm.inv_mass;
+        let inv_i = &spm.inv_inertia;
+        let material = &spm.material;
+        let pair_f = &self.pair_f;
+        let pair_t = &self.pair_t;
+        run_blocks(self.pool.as_ref(), nb, |b| {
+            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
+            let p = unsafe { parts.at(b) };
+            if WALLS {
+                for w in 0..nw {
+                    // SAFETY: as above.
+                    unsafe { *wp.at(b * nw + w) = [0.0; 8] };
+                }
+            }
+            let (mut ke, mut pe, mut wall_power, mut wall_contacts) = (0.0, 0.0, 0.0, 0u32);
+            let mut fastest = (0.0f64, 0u32);
+            for k in lo..hi {
+                let free = inv_m[k] != 0.0;
+                let mut f = if free { scale(gravity, mass[k]) } else { [0.0; 3] };
+                let mut t = [0.0; 3];
+                for s in nl.start[k] as usize..nl.start[k + 1] as usize {
+                    f = add(f, pair_f[s]);
+                    if torque_on {
+                        let q = &pair_t[s];
+                        t = add(t, [q[0], q[1], q[2]]);
+                    }
+                }
+                for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
+                    let s = s as usize;
+                    f = sub(f, pair_f[s]);
+                    if torque_on {
+                        let q = &pair_t[s];
+                        t = add(t, [q[3], q[4], q[5]]);
+                    }
+                }
+                // SAFETY: sphere k belongs to block b.
+                let (v, w) = unsafe { (vel.at(k), om.at(k)) };
+                if WALLS {
+                    let x = pos[k];
+                    let r = radius[k];
+                    for (wi, wall) in walls.iter().enumerate() {
+                        // SAFETY: history of (k, wi) belongs to sphere k's block.
+                        let hs = unsafe { wh.at(k * nw + wi) };
+                        let Some((en, delta, c)) = sphere_wall(&wall.shape, x, r) else {
+                            *hs = L::History::default();
+                            continue;
+                        };
+                        let vw = wall.velocity_at(c);
+                        let vr = sub(*v, vw);
+                        let vn = dot(vr, en);
+                        let cr = r - 0.5 * delta;
+                        let vtr =
+                            if L::TANGENTIAL { add(axpy(vr, -vn, en), cross(en, scale(*w, cr))) } else { [0.0; 3] };
+                        let g = ContactGeom {
+                            en,
+                            overlap_m: delta,
+                            r_eff_m: r,
+                            r_ave_m: r,
+                            m_eff_kg: mass[k],
+                            vn,
+                            vtr,
+                            w_rel: *w,
+                            pair: material[k] as usize * nmat + wall.material as usize,
+                        };
+                        let out = law.interact(&g, hs, dt);
+                        let fw = axpy(out.tangential_n, out.normal_n, en);
+                        f = add(f, fw);
+                        if torque_on {
+                            t = add(t, add(scale(cross(en, out.tangential_n), -cr), out.rolling_nm));
+                        }
+                        wall_contacts += 1;
+                        wall_power += dot(fw, vw);
+                        let ratio = delta / r;
+                        if ratio > p.max_ratio {
+                            p.max_ratio = ratio;
+                            p.ratio_at = (k as u32, u32::MAX, wi as u32);
+                        }
+                        if TALLY {
+                            p.damping_w += out.damping_w;
+                            p.friction_w += out.friction_w;
+                        }
+                        // SAFETY: wall partial of block b.
+                        let acc = unsafe { wp.at(b * nw + wi) };
+                        let mo = cross(sub(c, wall.motion.pivot_m), fw);
+                        for a in 0..3 {
+                            acc[a] -= fw[a];
+                            acc[3 + a] -= mo[a];
+                        }
+                        acc[6] += 1.0;
+                    }
+                }
+                if CUNDALL && free {
+                    for a in 0..3 {
+                        f[a] -= alpha * f[a].abs() * v[a].signum();
+                        t[a] -= alpha * t[a].abs() * w[a].signum();
+                    }
+                }
+                // SAFETY: sphere k belongs to block b.
+                unsafe {
+                    *force.at(k) = f;
+                    *torque.at(k) = t;
+                }
+                if free {
+                    *v = axpy(*v, h * inv_m[k], f);
+                    *w = axpy(*w, h * inv_i[k], t);
+                    let v2 = dot(*v, *v);
+                    ke += 0.5 * mass[k] * v2 + 0.5 * dot(*w, *w) / inv_i[k];
+                    pe -= mass[k] * dot(gravity, pos[k]);
+                    if v2 > fastest.0 {
+                        fastest = (v2, k as u32);
+                    }
+                    if p.nonfinite.is_none() && !(f[0].is_finite() && f[1].is_finite() && f[2].is_finite()) {
+                        p.nonfinite = Some(k as u32);
+                    }
+                }
+            }
+            p.ke = ke;
+            p.pe = pe;
+            p.wall_power = wall_power;
+            p.wall_contacts = wall_contacts;
+            p.fastest = fastest;
+        });
+    }
+
+    /// Energy accounting now (the elastic energy is recomputed from the contacts, so call it when needed, not
+    /// every step of a production run).
+    pub fn energy(&self) -> EnergyReport {
+        let sp = &self.spheres;
+        let nmat = self.materials.len();
+        let (mut ke, mut pe) = (0.0, 0.0);
+        for k in 0..sp.len() {
+            if sp.inv_mass[k] != 0.0 {
+                ke += 0.5 * sp.mass_kg[k] * dot(sp.vel[k], sp.vel[k])
+                    + 0.5 * dot(sp.omega[k], sp.omega[k]) / sp.inv_inertia[k];
+                pe -= sp.mass_kg[k] * dot(self.gravity, sp.pos[k]);
+            }
+        }
+        if let Some(cl) = &self.clumps {
+            for c in 0..cl.len() {
+                ke += 0.5 * cl.mass_kg[c] * dot(cl.vel[c], cl.vel[c]) + 0.5 * dot(cl.omega[c], cl.ang_mom[c]);
+                pe -= cl.mass_kg[c] * dot(self.gravity, cl.pos[c]);
+            }
+        }
+        let mut el = 0.0;
+        for i in 0..sp.len() {
+            for s in self.nl.start[i] as usize..self.nl.start[i + 1] as usize {
+                let j = self.nl.partner[s] as usize;
+                let d = sub(sp.pos[i], sp.pos[j]);
+                let radsum = sp.radius[i] + sp.radius[j];
+                let r = dot(d, d).sqrt();
+                if r >= radsum {
+                    continue;
+                }
+                let g = ContactGeom {
+                    en: scale(d, 1.0 / r),
+                    overlap_m: radsum - r,
+                    r_eff_m: sp.radius[i] * sp.radius[j] / radsum,
+                    r_ave_m: 0.5 * radsum,
+                    m_eff_kg: sp.mass_kg[i] * sp.mass_kg[j] / (sp.mass_kg[i] + sp.mass_kg[j]),
+                    vn: 0.0,
+                    vtr: [0.0; 3],
+                    w_rel: [0.0; 3],
+                    pair: sp.material[i] as usize * nmat + sp.material[j] as usize,
+                };
+                el += self.law.elastic_energy(&g, &self.hist[s]);
+            }
+            for (wi, wall) in self.walls.iter().enumerate() {
+                if let Some((en, delta, _)) = sphere_wall(&wall.shape, sp.pos[i], sp.radius[i]) {
+                    let g = ContactGeom {
+                        en,
+                        overlap_m: delta,
+                        r_eff_m: sp.radius[i],
+                        r_ave_m: sp.radius[i],
+                        m_eff_kg: sp.mass_kg[i],
+                        vn: 0.0,
+                        vtr: [0.0; 3],
+                        w_rel: [0.0; 3],
+                        pair: sp.material[i] as usize * nmat + wall.material as usize,
+                    };
+                    el += self.law.elastic_energy(&g, &self.wall_hist[i * self.walls.len() + wi]);
+                }
+            }
+        }
+        let l = &self.ledger;
+        EnergyReport {
+            kinetic_j: ke,
+            potential_gravity_j: pe,
+            elastic_j: el,
+            wall_work_j: l.wall_work_j,
+            damping_j: l.damping_j,
+            friction_j: l.friction_j,
+            dissipated_j: l.initial_total_j + l.wall_work_j - ke - pe - el,
+        }
+    }
+
+    /// Number of sphere-sphere contacts (overlap > 0) of each sphere.
+    pub fn contact_counts(&self) -> Vec<u32> {
+        let sp = &self.spheres;
+        let mut z = vec![0u32; sp.len()];
+        for i in 0..sp.len() {
+            for s in self.nl.start[i] as usize..self.nl.start[i + 1] as usize {
+                let j = self.nl.partner[s] as usize;
+                let d = sub(sp.pos[i], sp.pos[j]);
+                let radsum = sp.radius[i] + sp.radius[j];
+                if dot(d, d) < radsum * radsum {
+                    z[i] += 1;
+                    z[j] += 1;
+                }
+            }
+        }
+        z
+    }
+
+    /// Reduces block partials in block order, updates wall loads and the ledger, runs the stop detectors.
+    fn reduce(&mut self, rebuilt: bool, dt: f64) -> StepReport {
+        let nw = self.walls.len();
+        let mut rep = StepReport { step: self.step, time_s: self.time_s, rebuilt, ..Default::default() };
+        let mut pe = 0.0;
+        let mut wall_power = 0.0;
+        let mut ratio_at = (0u32, 0u32, 0u32);
+        let mut nonfinite = None;
+        let mut fastest = (0.0f64, 0u32);
+        for p in &self.partials {
+            rep.contacts += p.contacts as usize;
+            rep.wall_contacts += p.wall_contacts as usize;
+            rep.kinetic_j += p.ke;
+            pe += p.pe;
+            wall_power += p.wall_power;
+            rep.damping_w += p.damping_w;
+            rep.friction_w += p.friction_w;
+            if p.max_ratio > rep.max_overlap_ratio {
+                rep.max_overlap_ratio = p.max_ratio;
+                ratio_at = p.ratio_at;
+            }
+            if nonfinite.is_none() {
+                nonfinite = p.nonfinite;
+            }
+            if p.fastest.0 > fastest.0 {
+                fastest = p.fastest;
+            }
+        }
+        if let Some(cl) = &self.clumps {
+            for c in 0..cl.len() {
+                rep.kinetic_j +=
+                    0.5 * cl.mass_kg[c] * dot(cl.vel[c], cl.vel[c]) + 0.5 * dot(cl.omega[c], cl.ang_mom[c]);
+                pe -= cl.mass_kg[c] * dot(self.gravity, cl.pos[c]);
+            }
+        }
+        for (w, wall) in self.walls.iter_mut().enumerate() {
+            let mut load = WallLoad::default();
+            for b in 0..self.partials.len() {
+                let a = &self.wall_partials[b * nw + w];
+                for c in 0..3 {
+                    load.force_n[c] += a[c];
+                    load.moment_nm[c] += a[3 + c];
+                }
+                load.contacts += a[6] as usize;
+            }
+            wall.load = load;
+        }
+        self.ledger.wall_work_j += wall_power * dt;
+        self.ledger.wall_work_pos_j += (wall_power * dt).max(0.0);
+        self.ledger.damping_j += rep.damping_w * dt;
+        self.ledger.friction_j += rep.friction_w * dt;
+        let step = self.step;
+        let suggested = 0.5 * dt;
+        let stop = |reason, particle: usize| {
+            let s = StopReport { reason, step, particle, suggested_dt_s: suggested };
+            Some(s)
+        };
+        if let Some(i) = nonfinite {
+            rep.stop = stop(StopReason::NonFinite, i as usize);
+        } else if rep.max_overlap_ratio > self.overlap_limit {
+            let (i, j, w) = ratio_at;
+            let (ri, rj) = (
+                self.spheres.radius[i as usize],
+                if j != u32::MAX { self.spheres.radius[j as usize] } else { f64::INFINITY },
+            );
+            rep.stop = stop(
+                StopReason::ExcessiveOverlap {
+                    i: i as usize,
+                    j: (j != u32::MAX).then_some(j as usize),
+                    wall: (w != u32::MAX).then_some(w as usize),
+                    overlap_m: rep.max_overlap_ratio * ri.min(rj),
+                    ratio: rep.max_overlap_ratio,
+                },
+                i as usize,
+            );
+        } else if self.step > 0 {
+            let budget = self.ledger.initial_total_j + self.ledger.wall_work_pos_j - pe;
+            let floor = 1e-3 * (self.ledger.initial_total_j - self.ledger.initial_potential_j).abs() + 1e-300;
+            if rep.kinetic_j > 2.0 * budget.max(0.0) + floor {
+                rep.stop =
+                    stop(StopReason::EnergyBlowUp { kinetic_j: rep.kinetic_j, budget_j: budget }, fastest.1 as usize);
+            }
+        }
+        if rep.stop.is_some() {
+            self.stopped = rep.stop;
+        }
+        rep
+    }
+}
+
+/// World angular velocity from angular momentum: omega = R I_b^-1 R^T L.
+fn body_omega(q: crate::math::Quat, principal: V3, l: V3) -> V3 {
+    let lb = quat_rotate_inv(q, l);
+    quat_rotate(q, [lb[0] / principal[0], lb[1] / principal[1], lb[2] / principal[2]])
+}
+
+fn clump_second_half(cl: &mut Clumps, sp: &mut Spheres, gravity: V3, alpha: f64, h: f64, p0: &mut Partial) {
+    for c in 0..cl.len() {
+        let mut f = scale(gravity, cl.mass_kg[c]);
+        let mut t = [0.0; 3];
+        for k in cl.member_start[c] as usize..cl.member_start[c + 1] as usize {
+            let s = cl.members[k] as usize;
+            f = add(f, sp.force[s]);
+            t = add(t, add(cross(sub(sp.pos[s], cl.pos[c]), sp.force[s]), sp.torque[s]));
+        }
+        if alpha > 0.0 {
+            for a in 0..3 {
+                f[a] -= alpha * f[a].abs() * cl.vel[c][a].signum();
+                t[a] -= alpha * t[a].abs() * cl.omega[c][a].signum();
+            }
+        }
+        cl.force[c] = f;
+        cl.torque[c] = t;
+        cl.vel[c] = axpy(cl.vel[c], h / cl.mass_kg[c], f);
+        cl.ang_mom[c] = axpy(cl.ang_mom[c], h, t);
+        let w = body_omega(cl.orientation[c], cl.principal_kg_m2[c], cl.ang_mom[c]);
+        cl.omega[c] = w;
+        for k in cl.member_start[c] as usize..cl.member_start[c + 1] as usize {
+            let s = cl.members[k] as usize;
+            sp.vel[s] = add(cl.vel[c], cross(w, sub(sp.pos[s], cl.pos[c])));
+            sp.omega[s] = w;
+        }
+        if p0.nonfinite.is_none() && !(f.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite())) {
+            p0.nonfinite = Some(cl.members[cl.member_start[c] as usize]);
+        }
+    }
+}
