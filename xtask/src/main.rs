@@ -14,6 +14,7 @@ mod convergence_dem;
 mod convergence_packing;
 mod fixtures;
 mod tables;
+mod voronoi;
 
 #[derive(Parser)]
 #[command(name = "xtask")]
@@ -30,6 +31,10 @@ enum Command {
     BenchPeers(bench_peers::BenchPeersArgs),
     /// Error against run time as a knob is turned (packing, dem, sgc).
     Convergence(convergence::ConvergenceArgs),
+    /// voro++ vs voronoi-cvt on 10k and 100k random seeds (times, ratios, agreement).
+    BenchVoronoi(voronoi::BenchArgs),
+    /// Regenerate the committed voro++ fixtures of fixtures/voronoi (needs the voro++ tool).
+    VoronoiFixtures(voronoi::FixtureArgs),
     // -- further tasks: one line per module --
 }
 
@@ -39,5 +44,7 @@ fn main() -> Result<()> {
         Command::ReproduceTables(a) => tables::reproduce(a),
         Command::BenchPeers(a) => bench_peers::bench_peers(a),
         Command::Convergence(a) => convergence::run(a),
+        Command::BenchVoronoi(a) => voronoi::bench(a),
+        Command::VoronoiFixtures(a) => voronoi::fixtures(a),
     }
 }

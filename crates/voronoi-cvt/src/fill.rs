@@ -1,0 +1,238 @@
+//! Filling the cells: one star-shaped particle per cell, as large as the cell allows, randomly
+//! oriented, scaled to a target solid fraction.
+//!
+//! A cell is the intersection of half-spaces `n_j . x <= h_j`. A particle is a set of vertices
+//! `q_i` relative to its centre, placed at `p_i = c + s R q_i`. Vertex `i` stays inside face `j`
+//! for every scale when `n_j . R q_i <= 0`, and otherwise for `s <= (h_j - n_j . c) / (n_j . R q_i)`,
+//! so the largest admissible scale is (notes-shape section 2, exact geometry)
+//!
+//! `s_max = min over i, j with n_j . R q_i > 0 of (h_j - n_j . c) / (n_j . R q_i)`.
+//!
+//! The cell is convex and the particle's surface lies in the convex hull of its vertices for a
+//! triangulated mesh, so vertex containment is containment of the whole particle. The scale used
+//! is `s = min(s_max, s_target)` with `s_target = (phi V_cell / V_unit)^(1/3)` (each particle gets
+//! the same solid fraction `phi` of its cell where that fits; the dissertation section 6.3.2). So
+//! the achieved solid fraction is at most the target, and below it where cells are too slender
+//! (Packing2D's note: "the obtained solid fraction is systematically smaller than the prescribed
+//! value"). The centre `c` is the cell centroid.
+
+use crate::{Cell, VoronoiError};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// A 3x3 rotation matrix, row-major.
+pub type Rotation = [[f64; 3]; 3];
+
+/// A uniformly random rotation (Shoemake 1992, "Uniform random rotations", Graphics Gems III):
+/// a unit quaternion from three uniform numbers.
+pub fn random_rotation(rng: &mut impl Rng) -> Rotation {
+    let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+    let tau = std::f64::consts::TAU;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let (w, x, y, z) = (a * (tau * u2).sin(), a * (tau * u2).cos(), b * (tau * u3).sin(), b * (tau * u3).cos());
+    [
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+    ]
+}
+
+/// `R q`.
+pub fn rotate(r: &Rotation, q: [f64; 3]) -> [f64; 3] {
+    [
+        r[0][0] * q[0] + r[0][1] * q[1] + r[0][2] * q[2],
+        r[1][0] * q[0] + r[1][1] * q[1] + r[1][2] * q[2],
+        r[2][0] * q[0] + r[2][1] * q[1] + r[2][2] * q[2],
+    ]
+}
+
+/// The largest scale `s_max` at which `c + s R q_i` lies in the cell for every vertex
+/// (the formula in the module docs). `f64::INFINITY` if no vertex points towards any face
+/// (impossible for a bounded cell and a particle around its centre).
+pub fn max_scale(cell: &Cell, center: [f64; 3], rotation: &Rotation, vertices: &[[f64; 3]]) -> f64 {
+    let slack: Vec<f64> = cell.faces.iter().map(|f| f.offset - crate::clip::dot(f.normal, center)).collect();
+    // Rotate the face normals instead of the vertices: n . R q = (R^T n) . q.
+    let rn: Vec<[f64; 3]> = cell
+        .faces
+        .iter()
+        .map(|f| {
+            let n = f.normal;
+            [
+                rotation[0][0] * n[0] + rotation[1][0] * n[1] + rotation[2][0] * n[2],
+                rotation[0][1] * n[0] + rotation[1][1] * n[1] + rotation[2][1] * n[2],
+                rotation[0][2] * n[0] + rotation[1][2] * n[1] + rotation[2][2] * n[2],
+            ]
+        })
+        .collect();
+    let mut s = f64::INFINITY;
+    for q in vertices {
+        for (n, h) in rn.iter().zip(&slack) {
+            let a = n[0] * q[0] + n[1] * q[1] + n[2] * q[2];
+            if a > 0.0 {
+                s = s.min(h.max(0.0) / a);
+            }
+        }
+    }
+    s
+}
+
+/// How far the placed particle's worst vertex lies outside its cell (negative or 0 inside).
+pub fn containment_violation(cell: &Cell, placement: &Placement, vertices: &[[f64; 3]]) -> f64 {
+    let mut worst = f64::NEG_INFINITY;
+    for q in vertices {
+        let r = rotate(&placement.rotation, *q);
+        let p = [
+            placement.center[0] + placement.scale * r[0],
+            placement.center[1] + placement.scale * r[1],
+            placement.center[2] + placement.scale * r[2],
+        ];
+        for f in &cell.faces {
+            worst = worst.max(crate::clip::dot(f.normal, p) - f.offset);
+        }
+    }
+    worst
+}
+
+/// Knobs of [`fill_cells`].
+#[derive(Clone, Copy, Debug)]
+pub struct FillParams {
+    /// Target solid fraction of every cell, in (0, 1].
+    pub target_solid_fraction: f64,
+    /// Seed of the orientation generator.
+    pub seed: u64,
+    /// Random orientations tried per cell; the one with the largest `s_max` is kept (1: plain
+    /// random orientation, as the dissertation).
+    pub orientation_trials: usize,
+}
+
+impl Default for FillParams {
+    fn default() -> Self {
+        Self { target_solid_fraction: 0.6, seed: 0, orientation_trials: 1 }
+    }
+}
+
+/// One particle in its cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// The seed (cell) index.
+    pub cell: usize,
+    /// The particle centre (the cell centroid).
+    pub center: [f64; 3],
+    /// The orientation.
+    pub rotation: Rotation,
+    /// The scale used: `min(max_scale, target_scale)`.
+    pub scale: f64,
+    /// The largest scale that fits.
+    pub max_scale: f64,
+    /// The scale of the target solid fraction.
+    pub target_scale: f64,
+    /// Particle volume / cell volume.
+    pub solid_fraction: f64,
+}
+
+/// The filled tessellation.
+#[derive(Clone, Debug)]
+pub struct FillReport {
+    /// One placement per non-empty cell, in cell order.
+    pub placements: Vec<Placement>,
+    /// Total particle volume / total volume of the filled cells.
+    pub solid_fraction: f64,
+    /// Cells where the particle could not reach the target fraction (capped at `max_scale`).
+    pub capped: usize,
+}
+
+/// Checks a star-shaped particle: finite vertices around the centre and a positive volume.
+pub fn check_particle(vertices: &[[f64; 3]], unit_volume: f64) -> Result<(), VoronoiError> {
+    if vertices.is_empty() {
+        return Err(VoronoiError::InvalidParticle { index: 0, position: [0.0; 3], reason: "no vertices" });
+    }
+    for (index, &position) in vertices.iter().enumerate() {
+        if position.iter().any(|c| !c.is_finite()) {
+            return Err(VoronoiError::InvalidParticle { index, position, reason: "non-finite coordinate" });
+        }
+    }
+    if !(unit_volume.is_finite() && unit_volume > 0.0) {
+        return Err(VoronoiError::InvalidParameter {
+            name: "unit_volume",
+            value: unit_volume,
+            reason: "the particle volume at scale 1 must be finite and positive",
+        });
+    }
+    Ok(())
+}
+
+/// Places one particle (vertices relative to its centre, volume `unit_volume` at scale 1) in
+/// every non-empty cell: centre at the cell centroid, random orientation (seeded), scale
+/// `min(s_max, s_target)` (module docs).
+pub fn fill_cells(
+    cells: &[Cell],
+    vertices: &[[f64; 3]],
+    unit_volume: f64,
+    params: &FillParams,
+) -> Result<FillReport, VoronoiError> {
+    check_particle(vertices, unit_volume)?;
+    let phi = params.target_solid_fraction;
+    if !(phi.is_finite() && phi > 0.0 && phi <= 1.0) {
+        return Err(VoronoiError::InvalidParameter {
+            name: "target_solid_fraction",
+            value: phi,
+            reason: "must lie in (0, 1]",
+        });
+    }
+    let mut rng = Pcg64::seed_from_u64(params.seed);
+    let mut placements = Vec::with_capacity(cells.len());
+    let (mut solid, mut total, mut capped) = (0.0, 0.0, 0);
+    for cell in cells {
+        if cell.is_empty() || cell.volume <= 0.0 {
+            continue;
+        }
+        let mut best: Option<(Rotation, f64)> = None;
+        for _ in 0..params.orientation_trials.max(1) {
+            let r = random_rotation(&mut rng);
+            let s = max_scale(cell, cell.centroid, &r, vertices);
+            if best.is_none_or(|(_, b)| s > b) {
+                best = Some((r, s));
+            }
+        }
+        let (rotation, s_max) = best.expect("at least one trial");
+        let target_scale = (phi * cell.volume / unit_volume).cbrt();
+        let scale = s_max.min(target_scale);
+        if s_max < target_scale {
+            capped += 1;
+        }
+        let v = unit_volume * scale * scale * scale;
+        solid += v;
+        total += cell.volume;
+        placements.push(Placement {
+            cell: cell.seed,
+            center: cell.centroid,
+            rotation,
+            scale,
+            max_scale: s_max,
+            target_scale,
+            solid_fraction: v / cell.volume,
+        });
+    }
+    Ok(FillReport { placements, solid_fraction: if total > 0.0 { solid / total } else { 0.0 }, capped })
+}
+
+/// The volume of a closed triangulated surface around the origin (divergence theorem: the sum
+/// of the signed tetrahedra `q_a . (q_b x q_c) / 6`), for the `unit_volume` of [`fill_cells`].
+/// Triangles must be oriented counter-clockwise seen from outside.
+pub fn mesh_volume(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<f64, VoronoiError> {
+    let mut v = 0.0;
+    for t in triangles {
+        for &k in t {
+            if k >= vertices.len() {
+                return Err(VoronoiError::InvalidParticle {
+                    index: k,
+                    position: [f64::NAN; 3],
+                    reason: "triangle refers to a vertex that does not exist",
+                });
+            }
+        }
+        let (a, b, c) = (vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+        v += crate::clip::dot(a, crate::clip::cross(b, c)) / 6.0;
+    }
+    Ok(v)
+}
