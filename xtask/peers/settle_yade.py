@@ -3,7 +3,7 @@
 # the double-brace fields. Physics: Hertz-Mindlin (Ip2_FrictMat_FrictMat_MindlinPhys +
 # Law2_ScGeom_MindlinPhys_Mindlin) with en = es = restitution, Coulomb friction, six infinite walls,
 # gravity -z, NewtonIntegrator damping explicitly 0 (YADE's default would be 0.2).
-# Prints one line "AGGPACK_TIMING {json}" with the wall time of each segment.
+# Prints one line "AGGPACK_TIMING {json}" with the wall time of each segment and the CPU time of the dense one.
 import json, math, time
 from yade import utils
 
@@ -36,7 +36,9 @@ O.dt = {{dt_s}}
 start = time.time()
 O.run({{settle_steps}}, True)
 mid = time.time()
+cpu_mid = time.process_time()
 O.run({{dense_steps}}, True)
+cpu_end = time.process_time()
 end = time.time()
 
 with open('final.txt', 'w') as out:
@@ -44,4 +46,5 @@ with open('final.txt', 'w') as out:
         if isinstance(b.shape, Sphere):
             p = b.state.pos
             out.write('%.9e %.9e %.9e %.9e\n' % (p[0], p[1], p[2], b.shape.radius))
-print('AGGPACK_TIMING ' + json.dumps({'settle_s': mid - start, 'dense_s': end - mid, 'threads': O.numThreads}))
+print('AGGPACK_TIMING ' + json.dumps({'settle_s': mid - start, 'dense_s': end - mid,
+                                     'dense_cpu_s': cpu_end - cpu_mid, 'threads': O.numThreads}))

@@ -97,6 +97,11 @@ pub struct Run {
     pub load1_before: f64,
     /// CPU seconds the whole run used (all workers, start-up included).
     pub cpu_s: f64,
+    /// CPU seconds of the dense segment (1-worker runs; None where not measurable).
+    pub dense_cpu_s: Option<f64>,
+    /// Particle-steps per CPU second in the dense segment (1-worker runs): less sensitive to the
+    /// machine's load than the wall-clock figure, since time spent descheduled is not counted.
+    pub particle_steps_per_cpu_s: Option<f64>,
 }
 
 fn load1() -> f64 {
@@ -106,20 +111,11 @@ fn load1() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// CPU seconds (user + system) of this process and of its waited-for children, from
-/// `/proc/self/stat` (fields utime, stime, cutime, cstime; clock ticks of 1/100 s on Linux).
-/// The difference around a run is the CPU time the run consumed, start-up included: a run
-/// whose wall time is far above its CPU time per worker lost time to other processes.
+/// CPU seconds (user + system) of this process and of its waited-for children: the difference
+/// around a run is the CPU time the run consumed, start-up included. A run whose wall time is far
+/// above its CPU time per worker lost time to other processes.
 fn cpu_s() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return f64::NAN };
-    // The command name may hold spaces: fields are counted after the closing parenthesis.
-    let Some(rest) = stat.rsplit(')').next() else { return f64::NAN };
-    let f: Vec<f64> = rest.split_whitespace().map(|v| v.parse().unwrap_or(f64::NAN)).collect();
-    // rest[0] is field 3 (state); utime..cstime are fields 14..17.
-    if f.len() < 15 {
-        return f64::NAN;
-    }
-    (f[11] + f[12] + f[13] + f[14]) / 100.0
+    peers::stat_cpu_s("/proc/self/stat", true)
 }
 
 /// A code of the benchmark.
@@ -202,11 +198,11 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                                 continue;
                             }
                             peers::run(p, &sc, t, s1, s2, &work.join(&tag))
-                                .map(|r| (r.settle_s, r.dense_s, r.final_spheres))
+                                .map(|r| (r.settle_s, r.dense_s, r.dense_cpu_s, r.final_spheres))
                         }
                         Code::DemCore => ours::run(&sc, t, s1, s2),
                     };
-                    let (settle_s, dense_s, fin) = match result {
+                    let (settle_s, dense_s, dense_cpu_s, fin) = match result {
                         Ok(r) => r,
                         Err(e) => {
                             eprintln!("{tag}: FAILED: {e:#}");
@@ -233,6 +229,8 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         max_overlap_over_d: rep_.max_overlap_over_d,
                         load1_before: load,
                         cpu_s: cpu,
+                        dense_cpu_s,
+                        particle_steps_per_cpu_s: dense_cpu_s.map(|c| n as f64 * s2 as f64 / c),
                     };
                     if !a.json {
                         eprintln!(
@@ -274,18 +272,19 @@ pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | settle psps | wall s / cpu s | phi_central | Z | load1 |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} |",
+            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} |",
             r.n,
             r.code,
             r.threads,
             r.rep,
             r.particle_steps_per_s,
             r.particle_steps_per_s / r.threads as f64,
+            r.particle_steps_per_cpu_s.map_or("-".to_string(), |v| format!("{v:.3e}")),
             r.settle_particle_steps_per_s,
             r.settle_s + r.dense_s,
             r.cpu_s,

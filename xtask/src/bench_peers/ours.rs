@@ -48,23 +48,30 @@ pub fn builder(sc: &SettleScene, threads: usize) -> SceneBuilder {
     b
 }
 
-/// Runs both segments of a built scene; returns (settle s, dense s, final spheres).
-pub fn run_segments<L: ContactLaw>(s: &mut Scene<L>, s1: u64, s2: u64) -> Result<(f64, f64, Vec<[f64; 4]>)> {
+/// (settle s, dense s, dense CPU s, final spheres).
+pub type Segments = (f64, f64, Option<f64>, Vec<[f64; 4]>);
+
+/// Runs both segments of a built scene. The dense segment's CPU time (user + system of this
+/// process) is returned for 1-thread scenes.
+pub fn run_segments<L: ContactLaw>(s: &mut Scene<L>, s1: u64, s2: u64) -> Result<Segments> {
     let t0 = Instant::now();
     let r1 = s.run(s1);
     let t1 = Instant::now();
+    let c1 = super::peers::stat_cpu_s("/proc/self/stat", false);
     let r2 = s.run(s2);
+    let c2 = super::peers::stat_cpu_s("/proc/self/stat", false);
     let t2 = Instant::now();
     if let Some(stop) = r1.stop.or(r2.stop) {
         bail!("dem-core stopped: {stop:?}");
     }
     let sp = s.spheres();
     let fin = sp.pos.iter().zip(&sp.radius).map(|(p, r)| [p[0], p[1], p[2], *r]).collect();
-    Ok(((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), fin))
+    let cpu = (s.threads() == 1 && (c2 - c1).is_finite()).then_some(c2 - c1);
+    Ok(((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), cpu, fin))
 }
 
-/// Runs dem-core (Hertz-Mindlin) on the settle scene; returns (settle s, dense s, final spheres).
-pub fn run(sc: &SettleScene, threads: usize, s1: u64, s2: u64) -> Result<(f64, f64, Vec<[f64; 4]>)> {
+/// Runs dem-core (Hertz-Mindlin) on the settle scene.
+pub fn run(sc: &SettleScene, threads: usize, s1: u64, s2: u64) -> Result<Segments> {
     let law = HertzMindlin::from_materials(&[material()]);
     let mut s = builder(sc, threads).build(law)?;
     run_segments(&mut s, s1, s2)

@@ -58,6 +58,24 @@ pub fn on_path(bin: &str) -> bool {
     std::env::var_os("PATH").map(|p| std::env::split_paths(&p).any(|d| d.join(bin).is_file())).unwrap_or(false)
 }
 
+/// CPU seconds (user + system) of process `pid` from `/proc/<pid>/stat` (ticks of 1/100 s); NaN if unreadable.
+pub fn proc_cpu_s(pid: u32) -> f64 {
+    stat_cpu_s(&format!("/proc/{pid}/stat"), false)
+}
+
+/// CPU seconds from a `/proc/.../stat` file: utime + stime, plus cutime + cstime when `children`.
+pub fn stat_cpu_s(path: &str, children: bool) -> f64 {
+    let Ok(stat) = std::fs::read_to_string(path) else { return f64::NAN };
+    // The command name may hold spaces: fields are counted after the closing parenthesis.
+    let Some(rest) = stat.rsplit(')').next() else { return f64::NAN };
+    let f: Vec<f64> = rest.split_whitespace().map(|v| v.parse().unwrap_or(f64::NAN)).collect();
+    // rest[0] is field 3 (state); utime, stime, cutime, cstime are fields 14..17.
+    if f.len() < 15 {
+        return f64::NAN;
+    }
+    (f[11] + f[12] + if children { f[13] + f[14] } else { 0.0 }) / 100.0
+}
+
 /// Timings and output of one peer run.
 #[derive(Debug, Clone)]
 pub struct PeerRun {
@@ -65,6 +83,8 @@ pub struct PeerRun {
     pub settle_s: f64,
     /// Loop wall time of segment 2 (s).
     pub dense_s: f64,
+    /// CPU seconds of the dense segment (single-process runs only; includes the final dump).
+    pub dense_cpu_s: Option<f64>,
     /// Final spheres `[x, y, z, r]`.
     pub final_spheres: Vec<[f64; 4]>,
 }
@@ -158,11 +178,39 @@ pub fn run(
             c
         }
     };
-    let out = cmd.current_dir(dir).output().with_context(|| format!("starting {}", peer.binary()))?;
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    std::fs::write(dir.join("stdout.txt"), stdout.as_bytes())?;
-    std::fs::write(dir.join("stderr.txt"), stderr.as_bytes())?;
+    cmd.current_dir(dir)
+        .stdout(std::fs::File::create(dir.join("stdout.txt"))?)
+        .stderr(std::fs::File::create(dir.join("stderr.txt"))?);
+    let mut child = cmd.spawn().with_context(|| format!("starting {}", peer.binary()))?;
+    // CPU time of the dense segment, for single-process runs of LIGGGHTS/LAMMPS: the child's CPU when
+    // the first "Loop time" line (end of the settle segment) appears in its log, subtracted from its
+    // CPU at exit (read from /proc/<pid>/stat just before it is reaped). Polled every 5 ms.
+    let single = threads == 1 && peer != Peer::Yade;
+    let (mut cpu_at_settle_end, mut cpu_last) = (None, f64::NAN);
+    let status = loop {
+        if let Some(st) = child.try_wait()? {
+            break st;
+        }
+        if single {
+            let c = proc_cpu_s(child.id());
+            if c.is_finite() {
+                cpu_last = c;
+            }
+            if cpu_at_settle_end.is_none()
+                && std::fs::read_to_string(dir.join("log.txt")).is_ok_and(|l| l.contains("Loop time of"))
+            {
+                cpu_at_settle_end = Some(cpu_last);
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let stdout = std::fs::read_to_string(dir.join("stdout.txt")).unwrap_or_default();
+    let stderr = std::fs::read_to_string(dir.join("stderr.txt")).unwrap_or_default();
+    struct Out {
+        status: std::process::ExitStatus,
+    }
+    let out = Out { status };
+    let mut dense_cpu_s = None;
     let tail = |s: &str| s.chars().rev().take(1500).collect::<String>().chars().rev().collect::<String>();
     let (settle_s, dense_s) = match peer {
         Peer::Liggghts | Peer::Lammps => {
@@ -191,16 +239,22 @@ pub fn run(
                 .with_context(|| format!("yade printed no timing (status {}); {}", out.status, tail(&stderr)))?;
             let v: serde_json::Value = serde_json::from_str(line)?;
             let get = |k: &str| v[k].as_f64().with_context(|| format!("yade timing lacks {k}"));
+            if threads == 1 {
+                dense_cpu_s = v["dense_cpu_s"].as_f64();
+            }
             (get("settle_s")?, get("dense_s")?)
         }
     };
+    if let Some(c0) = cpu_at_settle_end {
+        dense_cpu_s = Some(cpu_last - c0);
+    }
     let text = std::fs::read_to_string(dir.join("final.txt"))
         .with_context(|| format!("{}: no final positions in {}", peer.name(), dir.display()))?;
     let final_spheres = scene::parse_xyzr(&text)?;
     if final_spheres.len() != sc.n {
         bail!("{}: final file has {} spheres, the scene {} (particles lost?)", peer.name(), final_spheres.len(), sc.n);
     }
-    Ok(PeerRun { settle_s, dense_s, final_spheres })
+    Ok(PeerRun { settle_s, dense_s, dense_cpu_s, final_spheres })
 }
 
 #[cfg(test)]
