@@ -60,10 +60,13 @@ pub struct BenchPeersArgs {
     /// Directory for the run folders (default target/bench-peers).
     #[arg(long)]
     pub work_dir: Option<PathBuf>,
+    /// Run nothing: print the tables of runs saved earlier with `--json` (one or more files).
+    #[arg(long, num_args = 1..)]
+    pub from_json: Vec<PathBuf>,
 }
 
 /// One run of one code.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Run {
     /// `liggghts`, `lammps`, `yade` or `dem-core`.
     pub code: String,
@@ -145,6 +148,16 @@ impl Code {
 
 /// Entry point of `cargo xtask bench-peers`.
 pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
+    if !a.from_json.is_empty() {
+        let mut runs: Vec<Run> = Vec::new();
+        for f in &a.from_json {
+            let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+            let mut v: Vec<Run> = serde_json::from_str(&text).with_context(|| format!("parsing {}", f.display()))?;
+            runs.append(&mut v);
+        }
+        print!("{}", report(&runs));
+        return Ok(());
+    }
     let sizes = if !a.sizes.is_empty() {
         a.sizes.clone()
     } else if a.quick {
@@ -173,7 +186,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
         if s1 == 0 || s2 == 0 {
             bail!("segment step counts must be positive (settle {s1}, dense {s2})");
         }
-        if !a.json {
+        {
             eprintln!(
                 "scene N={n}: L={:.3} mm, H_box={:.2} mm, dt={:.4e} s, {s1}+{s2} steps, cloud {}",
                 sc.box_side_m * 1e3,
@@ -232,7 +245,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         dense_cpu_s,
                         particle_steps_per_cpu_s: dense_cpu_s.map(|c| n as f64 * s2 as f64 / c),
                     };
-                    if !a.json {
+                    {
                         eprintln!(
                             "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}",
                             dense_s, run.particle_steps_per_s, settle_s, cpu, run.packing_fraction,
