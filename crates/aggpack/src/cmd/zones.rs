@@ -1,0 +1,411 @@
+//! `aggpack zones`: CDT/DFT thresholds and the structure zone of a coarse/fine pair (chapter 3).
+//!
+//! The pair is given directly (`--coarse-void-ratio E --fine-void-ratio E --size-ratio SR`) or
+//! through stockpile gradation files (`--coarse-stockpile FILE --fine-stockpile FILE`), whose
+//! representative sizes (RRSB d_r, section 3.5) give the size ratio and whose bulk specific
+//! gravities give G_c, G_f unless `--gsb-coarse`/`--gsb-fine` are given. `--k K` adds DFT(k),
+//! `--mff PCT` classifies a blend, `--plot FILE.svg|png` draws packing density and zone boundaries
+//! against the fine fraction (Figure 3.12; also `aggpack plot zones`).
+
+use anyhow::{anyhow, bail, Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+use structure_zones::{BinaryBlend, StockpilePair, Thresholds, Zone};
+
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
+
+/// Options of `aggpack zones`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Void ratio of the coarse material alone, e_c.
+    #[arg(long)]
+    pub coarse_void_ratio: f64,
+    /// Void ratio of the fine material alone, e_f.
+    #[arg(long)]
+    pub fine_void_ratio: f64,
+    /// Size ratio D_f / D_c (or give the two stockpile files).
+    #[arg(long)]
+    pub size_ratio: Option<f64>,
+    /// Coarse stockpile gradation file (TOML or CSV): representative size by RRSB.
+    #[arg(long)]
+    pub coarse_stockpile: Option<String>,
+    /// Fine stockpile gradation file.
+    #[arg(long)]
+    pub fine_stockpile: Option<String>,
+    /// Bulk specific gravity of the coarse material (default: from the file, else equal to the fine's).
+    #[arg(long)]
+    pub gsb_coarse: Option<f64>,
+    /// Bulk specific gravity of the fine material.
+    #[arg(long)]
+    pub gsb_fine: Option<f64>,
+    /// Also compute DFT(k) for this k >= 0.
+    #[arg(long)]
+    pub k: Option<f64>,
+    /// Classify a blend with this mass of fine fraction (%).
+    #[arg(long)]
+    pub mff: Option<f64>,
+    /// Write the zone chart (packing density and boundaries vs fine fraction) to FILE.svg|png.
+    #[arg(long)]
+    pub plot: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Options of `aggpack plot zones` (the same pair, the output file required).
+#[derive(clap::Args, Debug, Clone)]
+pub struct PlotArgs {
+    /// The pair.
+    #[command(flatten)]
+    pub pair: Args,
+    /// Output file, `.svg` or `.png`.
+    #[arg(short, long)]
+    pub output: String,
+}
+
+/// The JSON report.
+#[derive(Debug, Serialize)]
+pub struct ZonesReport {
+    /// e_c.
+    pub coarse_void_ratio: f64,
+    /// e_f.
+    pub fine_void_ratio: f64,
+    /// D_f / D_c.
+    pub size_ratio: f64,
+    /// Representative sizes, when from stockpile files.
+    pub representative_sizes_mm: Option<(f64, f64)>,
+    /// G_sb coarse.
+    pub gsb_coarse: f64,
+    /// G_sb fine.
+    pub gsb_fine: f64,
+    /// CN_c (Eq 3.6).
+    pub coarse_cn: f64,
+    /// SRF used.
+    pub srf: f64,
+    /// SRF clamped to 0 below sr = 0.0671.
+    pub srf_clamped: bool,
+    /// VFF at CDT (%).
+    pub vff_cdt_pct: f64,
+    /// MFF at CDT (%).
+    pub mff_cdt_pct: f64,
+    /// MFF at DFT(k=1) (%).
+    pub mff_dft_k1_pct: f64,
+    /// MFF at DFT(k=2) (%).
+    pub mff_dft_k2_pct: f64,
+    /// The k of `--k`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<f64>,
+    /// MFF at DFT(k) (%), with `--k`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mff_dft_k_pct: Option<f64>,
+    /// The blend's MFF, with `--mff`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mff_pct: Option<f64>,
+    /// Its zone (CP, CDP, FDP, FP).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zone: Option<String>,
+    /// The k at which its MFF is the dense-fine threshold (none below DFT(k=0)).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_at_mff: Option<f64>,
+}
+
+fn stockpile(path: &str) -> Result<(f64, Option<f64>)> {
+    let f = super::gradation::read_gradation_file(path)?;
+    let d = gradation::representative_size_mm(&f.gradation, &Default::default())
+        .with_context(|| format!("{path}: representative size"))?;
+    Ok((d, f.bulk_specific_gravity))
+}
+
+/// Builds the blend from the arguments.
+pub fn blend_from(a: &Args) -> Result<(BinaryBlend, Option<(f64, f64)>)> {
+    let (sr, reps, gc_file, gf_file) = match (a.size_ratio, &a.coarse_stockpile, &a.fine_stockpile) {
+        (Some(sr), None, None) => (sr, None, None, None),
+        (None, Some(c), Some(f)) => {
+            let (dc, gc) = stockpile(c)?;
+            let (df, gf) = stockpile(f)?;
+            let pair = StockpilePair { coarse_representative_mm: dc, fine_representative_mm: df };
+            (pair.size_ratio()?, Some((dc, df)), gc, gf)
+        }
+        _ => bail!("give either --size-ratio or both --coarse-stockpile and --fine-stockpile"),
+    };
+    let gc = a.gsb_coarse.or(gc_file);
+    let gf = a.gsb_fine.or(gf_file);
+    let (gc, gf) = match (gc, gf) {
+        (Some(c), Some(f)) => (c, f),
+        (None, None) => (1.0, 1.0),
+        (Some(_), None) => bail!("--gsb-coarse given without --gsb-fine (or a fine stockpile with bulk_specific_gravity)"),
+        (None, Some(_)) => bail!("--gsb-fine given without --gsb-coarse (or a coarse stockpile with bulk_specific_gravity)"),
+    };
+    let b = BinaryBlend::new(a.coarse_void_ratio, a.fine_void_ratio, sr)?.with_specific_gravities(gc, gf)?;
+    Ok((b, reps))
+}
+
+/// Computes the report.
+pub fn report(a: &Args) -> Result<(ZonesReport, BinaryBlend, Thresholds)> {
+    let (b, reps) = blend_from(a)?;
+    let t = b.thresholds()?;
+    let mff_k = a.k.map(|k| b.mff_dft_pct(k)).transpose()?;
+    let zone = a.mff.map(|m| b.zone(m)).transpose()?;
+    let k_at = a.mff.and_then(|m| b.k_at(m).ok());
+    Ok((
+        ZonesReport {
+            coarse_void_ratio: b.coarse_void_ratio,
+            fine_void_ratio: b.fine_void_ratio,
+            size_ratio: b.size_ratio,
+            representative_sizes_mm: reps,
+            gsb_coarse: b.gsb_coarse,
+            gsb_fine: b.gsb_fine,
+            coarse_cn: t.coarse_cn,
+            srf: t.srf,
+            srf_clamped: t.srf_clamped,
+            vff_cdt_pct: t.vff_cdt_pct,
+            mff_cdt_pct: t.mff_cdt_pct,
+            mff_dft_k1_pct: t.mff_dft_k1_pct,
+            mff_dft_k2_pct: t.mff_dft_k2_pct,
+            k: a.k,
+            mff_dft_k_pct: mff_k,
+            mff_pct: a.mff,
+            zone: zone.map(|z| z.abbreviation().to_string()),
+            k_at_mff: k_at,
+        },
+        b,
+        t,
+    ))
+}
+
+fn text(r: &ZonesReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "Binary structure zones (dissertation ch. 3)");
+    let _ = writeln!(
+        s,
+        "  e_c {:.3}, e_f {:.3}, sr {:.4}{}, G_c {:.3}, G_f {:.3}",
+        r.coarse_void_ratio,
+        r.fine_void_ratio,
+        r.size_ratio,
+        match r.representative_sizes_mm {
+            Some((c, f)) => format!(" (D_c {c:.3} mm, D_f {f:.3} mm)"),
+            None => String::new(),
+        },
+        r.gsb_coarse,
+        r.gsb_fine
+    );
+    let _ = writeln!(
+        s,
+        "  CN_c {:.2}, SRF {:.4}{}",
+        r.coarse_cn,
+        r.srf,
+        if r.srf_clamped { " (clamped to 0: sr below 0.0671)" } else { "" }
+    );
+    let _ = writeln!(s, "  MFF at CDT       {:6.2} %   (CP up to here)", r.mff_cdt_pct);
+    let _ = writeln!(s, "  MFF at DFT(k=1)  {:6.2} %   (CDP up to here)", r.mff_dft_k1_pct);
+    let _ = writeln!(s, "  MFF at DFT(k=2)  {:6.2} %   (FDP up to here, FP beyond)", r.mff_dft_k2_pct);
+    if let (Some(k), Some(m)) = (r.k, r.mff_dft_k_pct) {
+        let _ = writeln!(s, "  MFF at DFT(k={k})  {m:6.2} %");
+    }
+    if let (Some(m), Some(z)) = (r.mff_pct, &r.zone) {
+        let _ = writeln!(
+            s,
+            "  blend at {m:.2} % fine: zone {z}{}",
+            match r.k_at_mff {
+                Some(k) => format!(" (DFT k = {k:.3})"),
+                None => String::new(),
+            }
+        );
+    }
+    s
+}
+
+/// Runs `aggpack zones`.
+pub fn run(a: Args) -> Result<()> {
+    let (r, b, t) = report(&a)?;
+    if let Some(p) = &a.plot {
+        write_plot(p, &b, &t, a.mff)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        print!("{}", text(&r));
+        if let Some(p) = &a.plot {
+            println!("  chart written to {p}");
+        }
+    }
+    Ok(())
+}
+
+/// Runs `aggpack plot zones`.
+pub fn run_plot(a: PlotArgs) -> Result<()> {
+    let (_, b, t) = report(&a.pair)?;
+    write_plot(&a.output, &b, &t, a.pair.mff)
+}
+
+/// Writes the zone chart (Figure 3.12): the packing density of the size-ratio -> 0 limit
+/// against the mass of fine fraction, with the CDT, DFT(1), DFT(2) boundaries and zone names.
+pub fn write_plot(output: &str, b: &BinaryBlend, t: &Thresholds, mff: Option<f64>) -> Result<()> {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let lower = output.to_ascii_lowercase();
+    let size = (1000, 650);
+    if lower.ends_with(".svg") {
+        let root = SVGBackend::new(output, size).into_drawing_area();
+        draw(&root, b, t, mff)?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+    } else if lower.ends_with(".png") {
+        let root = BitMapBackend::new(output, size).into_drawing_area();
+        draw(&root, b, t, mff)?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+    } else {
+        bail!("--plot/--output must end in .svg or .png, got {output}");
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, b: &BinaryBlend, t: &Thresholds, mff: Option<f64>) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the zone chart: {e:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let curve: Vec<(f64, f64)> =
+        (0..=200).map(|i| i as f64 / 2.0).map(|m| (m, b.limit_packing_density(m).unwrap_or(f64::NAN))).collect();
+    let ymin = curve.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let ymax = curve.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let (y0, y1) = ((ymin - 0.05).max(0.0), (ymax + 0.05).min(1.0));
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("Structure zones: e_c {:.2}, e_f {:.2}, sr {:.3}", b.coarse_void_ratio, b.fine_void_ratio, b.size_ratio),
+            ("sans-serif", 24),
+        )
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0f64..100f64, y0..y1)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("mass of fine fraction (%)")
+        .y_desc("packing density (size-ratio -> 0 limit)")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    chart.draw_series(LineSeries::new(curve, BLUE.stroke_width(2))).map_err(e)?;
+    let bounds = [(t.mff_cdt_pct, "CDT"), (t.mff_dft_k1_pct, "DFT k=1"), (t.mff_dft_k2_pct, "DFT k=2")];
+    for (x, name) in bounds {
+        chart.draw_series(LineSeries::new(vec![(x, y0), (x, y1)], RED.stroke_width(2))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(format!("{name} {x:.1} %"), (x + 0.5, y1 - 0.01), ("sans-serif", 15))))
+            .map_err(e)?;
+    }
+    let mids = [
+        (0.5 * t.mff_cdt_pct, Zone::CoarsePack),
+        (0.5 * (t.mff_cdt_pct + t.mff_dft_k1_pct), Zone::CoarseDensePack),
+        (0.5 * (t.mff_dft_k1_pct + t.mff_dft_k2_pct), Zone::FineDensePack),
+        (0.5 * (t.mff_dft_k2_pct + 100.0), Zone::FinePack),
+    ];
+    for (x, z) in mids {
+        chart
+            .draw_series(std::iter::once(Text::new(z.abbreviation(), (x - 1.5, y0 + 0.02), ("sans-serif", 20))))
+            .map_err(e)?;
+    }
+    if let Some(m) = mff {
+        let y = b.limit_packing_density(m)?;
+        chart.draw_series(std::iter::once(Circle::new((m, y), 6, BLACK.filled()))).map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The demo's zone lines: the demo stockpiles (CA medium, FA medium) as a binary pair, void ratios
+/// from the Bailey design's packing densities (e = 1/phi - 1), representative sizes by RRSB, and
+/// the zone of the blend's fine fraction (fine + filler).
+pub fn demo_zone_text(bailey: &gradation::bailey::BaileyBlend) -> Result<String> {
+    let ca = gradation::io::from_str_by_name(
+        include_str!("../../../../fixtures/examples/vavrik_ca_medium.toml"),
+        "vavrik_ca_medium.toml",
+    )?;
+    let fa = gradation::io::from_str_by_name(
+        include_str!("../../../../fixtures/examples/vavrik_fa_medium.toml"),
+        "vavrik_fa_medium.toml",
+    )?;
+    let dc = gradation::representative_size_mm(&ca.gradation, &Default::default())?;
+    let df = gradation::representative_size_mm(&fa.gradation, &Default::default())?;
+    let ec = 1.0 / bailey.coarse_packing_density - 1.0;
+    let ef = 1.0 / bailey.fine_packing_density - 1.0;
+    let gc = ca.bulk_specific_gravity.unwrap_or(1.0);
+    let gf = fa.bulk_specific_gravity.unwrap_or(gc);
+    let b = StockpilePair { coarse_representative_mm: dc, fine_representative_mm: df }
+        .blend(ec, ef)?
+        .with_specific_gravities(gc, gf)?;
+    let t = b.thresholds()?;
+    let mff = bailey.fine_pct + bailey.filler_pct;
+    let z = b.zone(mff)?;
+    let mut s = String::from("== Structure zone (binary model of ch. 3 on the demo stockpiles) ==\n");
+    let _ = writeln!(
+        s,
+        "  D_c {dc:.3} mm, D_f {df:.3} mm (sr {:.4}); e_c {ec:.3}, e_f {ef:.3} from the packing densities",
+        b.size_ratio
+    );
+    let _ = writeln!(
+        s,
+        "  MFF at CDT {:.1} %, DFT(k=1) {:.1} %, DFT(k=2) {:.1} %; the blend has {mff:.1} % fine: {z}",
+        t.mff_cdt_pct, t.mff_dft_k1_pct, t.mff_dft_k2_pct
+    );
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args() -> Args {
+        Args {
+            coarse_void_ratio: 0.69,
+            fine_void_ratio: 0.42,
+            size_ratio: Some(0.1435),
+            coarse_stockpile: None,
+            fine_stockpile: None,
+            gsb_coarse: Some(2.556),
+            gsb_fine: Some(2.612),
+            k: Some(0.3),
+            mff: Some(40.0),
+            plot: None,
+            json: true,
+        }
+    }
+
+    #[test]
+    fn report_has_the_keys() {
+        let (r, _, _) = report(&args()).unwrap();
+        let v = serde_json::to_value(&r).unwrap();
+        for k in ["mff_cdt_pct", "mff_dft_k1_pct", "mff_dft_k2_pct", "mff_dft_k_pct", "zone"] {
+            assert!(v.get(k).is_some(), "missing {k}");
+        }
+        assert_eq!(r.zone.as_deref(), Some("CDP"));
+    }
+
+    #[test]
+    fn bad_arguments() {
+        let mut a = args();
+        a.size_ratio = None;
+        assert!(report(&a).is_err());
+        let mut a = args();
+        a.gsb_fine = None;
+        assert!(report(&a).unwrap_err().to_string().contains("gsb"));
+        let mut a = args();
+        a.size_ratio = Some(0.999);
+        a.coarse_void_ratio = 0.6;
+        assert!(format!("{:#}", report(&a).unwrap_err()).contains("CDT is undefined"));
+    }
+
+    #[test]
+    fn plot_writes_svg() {
+        let dir = std::env::temp_dir().join(format!("aggpack-zones-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("zones.svg");
+        let (_, b, t) = report(&args()).unwrap();
+        write_plot(p.to_str().unwrap(), &b, &t, Some(40.0)).unwrap();
+        let s = std::fs::read_to_string(&p).unwrap();
+        assert!(s.contains("<svg") && s.contains("CDT"));
+        assert!(write_plot("x.pdf", &b, &t, None).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
