@@ -319,7 +319,11 @@ impl SceneBuilder {
             spheres: sp,
             clumps,
             walls,
-            wall_hist: vec![L::History::default(); n * nw],
+            wall_cand_start: Vec::new(),
+            wall_cand: Vec::new(),
+            wall_hist: Vec::new(),
+            wall_travel_m: 0.0,
+            wall_reach_m: vec![0.0; nw],
             nl: NeighborList::new(skin),
             hist: Vec::new(),
             pair_f: Vec::new(),
@@ -536,7 +540,16 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) spheres: Spheres,
     pub(crate) clumps: Option<Clumps>,
     pub(crate) walls: Vec<Wall>,
+    /// Wall contact candidates (walls within r + skin at the last rebuild), per sphere in compressed rows.
+    pub(crate) wall_cand_start: Vec<u32>,
+    /// Wall index of each candidate.
+    pub(crate) wall_cand: Vec<u16>,
+    /// Contact history of each wall candidate.
     pub(crate) wall_hist: Vec<L::History>,
+    /// Largest distance a wall point near the spheres may have travelled since the last rebuild (m).
+    pub(crate) wall_travel_m: f64,
+    /// Per wall, the largest distance from its pivot to a sphere at the last rebuild (m).
+    wall_reach_m: Vec<f64>,
     pub(crate) nl: NeighborList,
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
@@ -644,7 +657,7 @@ impl<L: ContactLaw> Scene<L> {
         if let Some(i) = nonfinite {
             return self.stop_now(StopReason::NonFinite, i as usize);
         }
-        let rebuilt = self.nl.needs_rebuild(max_disp2);
+        let rebuilt = self.nl.needs_rebuild(max_disp2) || 2.0 * self.wall_travel_m > self.nl.skin_m;
         if rebuilt {
             self.rebuild_neighbours();
         }
@@ -681,10 +694,46 @@ impl<L: ContactLaw> Scene<L> {
             new_hist.push(old.map(|o| old_hist[o]).unwrap_or_default());
         });
         self.hist = new_hist;
+        self.rebuild_wall_candidates();
         let m = self.nl.len();
         self.pair_f.resize(m, [0.0; 3]);
         if L::TANGENTIAL || L::ROLLING {
             self.pair_t.resize(m, [0.0; 6]);
+        }
+    }
+
+    /// Wall candidates: walls within r + skin of each sphere; histories carried over by (sphere, wall).
+    fn rebuild_wall_candidates(&mut self) {
+        let n = self.spheres.len();
+        let skin = self.nl.skin_m;
+        let old_start = std::mem::take(&mut self.wall_cand_start);
+        let old_cand = std::mem::take(&mut self.wall_cand);
+        let old_hist = std::mem::take(&mut self.wall_hist);
+        self.wall_travel_m = 0.0;
+        if self.walls.is_empty() {
+            return;
+        }
+        self.wall_cand_start.reserve(n + 1);
+        self.wall_cand_start.push(0);
+        let r_max = self.spheres.radius_range().1;
+        for (w, wall) in self.walls.iter().enumerate() {
+            let piv = wall.motion.pivot_m;
+            let reach = self.spheres.pos.iter().map(|x| crate::math::norm(sub(*x, piv))).fold(0.0, f64::max);
+            self.wall_reach_m[w] = reach + r_max + skin;
+        }
+        for k in 0..n {
+            let x = self.spheres.pos[k];
+            let r = self.spheres.radius[k];
+            let (os, oe) =
+                if k + 1 < old_start.len() { (old_start[k] as usize, old_start[k + 1] as usize) } else { (0, 0) };
+            for (w, wall) in self.walls.iter().enumerate() {
+                if crate::walls::sphere_wall_near(&wall.shape, x, r, skin) {
+                    let h = (os..oe).find(|&c| old_cand[c] as usize == w).map(|c| old_hist[c]).unwrap_or_default();
+                    self.wall_cand.push(w as u16);
+                    self.wall_hist.push(h);
+                }
+            }
+            self.wall_cand_start.push(self.wall_cand.len() as u32);
         }
     }
 
@@ -733,9 +782,17 @@ impl<L: ContactLaw> Scene<L> {
             // SAFETY: partial b belongs to block b.
             unsafe { *parts.at(b) = p };
         });
-        for w in &mut self.walls {
-            w.advance(dt);
+        let mut travel: f64 = 0.0;
+        for (w, wall) in self.walls.iter_mut().enumerate() {
+            wall.advance(dt);
+            let m = wall.motion;
+            travel = travel.max(
+                (crate::math::norm(m.velocity_m_s)
+                    + crate::math::norm(m.angular_velocity_rad_s) * self.wall_reach_m[w])
+                    * dt,
+            );
         }
+        self.wall_travel_m += travel;
         if let Some(cl) = self.clumps.as_mut() {
             let mut md2: f64 = 0.0;
             for c in 0..cl.len() {
@@ -828,12 +885,15 @@ impl<L: ContactLaw> Scene<L> {
                     // SAFETY: slot s is owned by sphere i, which only block b processes.
                     let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
                     if r2 >= radsum * radsum {
-                        *fs = [0.0; 3];
-                        if torque_on {
-                            // SAFETY: as above.
-                            unsafe { *pt.at(s) = [0.0; 6] };
+                        // Separated: zero force; reset history and torques only if they were set (saves stores).
+                        if *fs != [0.0; 3] || *hs != L::History::default() {
+                            *fs = [0.0; 3];
+                            if torque_on {
+                                // SAFETY: as above.
+                                unsafe { *pt.at(s) = [0.0; 6] };
+                            }
+                            *hs = L::History::default();
                         }
-                        *hs = L::History::default();
                         continue;
                     }
                     let r = r2.sqrt();
@@ -875,9 +935,9 @@ impl<L: ContactLaw> Scene<L> {
                         unsafe { *pt.at(s) = [ti[0], ti[1], ti[2], tj[0], tj[1], tj[2]] };
                     }
                     p.contacts += 1;
-                    let ratio = delta / ri.min(rj);
-                    if ratio > p.max_ratio {
-                        p.max_ratio = ratio;
+                    let rmin = ri.min(rj);
+                    if delta > p.max_ratio * rmin {
+                        p.max_ratio = delta / rmin;
                         p.ratio_at = (i as u32, j as u32, u32::MAX);
                     }
                     if TALLY {
@@ -900,6 +960,8 @@ impl<L: ContactLaw> Scene<L> {
         let nw = self.walls.len();
         let walls = &self.walls;
         let wh = Shared::new(&mut self.wall_hist);
+        let wall_cand_start = &self.wall_cand_start;
+        let wall_cand = &self.wall_cand;
         let wp = Shared::new(&mut self.wall_partials);
         let gravity = self.gravity;
         let alpha = self.cundall;
@@ -952,9 +1014,11 @@ impl<L: ContactLaw> Scene<L> {
                 if WALLS {
                     let x = pos[k];
                     let r = radius[k];
-                    for (wi, wall) in walls.iter().enumerate() {
-                        // SAFETY: history of (k, wi) belongs to sphere k's block.
-                        let hs = unsafe { wh.at(k * nw + wi) };
+                    for cidx in wall_cand_start[k] as usize..wall_cand_start[k + 1] as usize {
+                        let wi = wall_cand[cidx] as usize;
+                        let wall = &walls[wi];
+                        // SAFETY: candidate cidx belongs to sphere k, so to block b.
+                        let hs = unsafe { wh.at(cidx) };
                         let Some((en, delta, c)) = sphere_wall(&wall.shape, x, r) else {
                             *hs = L::History::default();
                             continue;
@@ -984,9 +1048,8 @@ impl<L: ContactLaw> Scene<L> {
                         }
                         wall_contacts += 1;
                         wall_power += dot(fw, vw);
-                        let ratio = delta / r;
-                        if ratio > p.max_ratio {
-                            p.max_ratio = ratio;
+                        if delta > p.max_ratio * r {
+                            p.max_ratio = delta / r;
                             p.ratio_at = (k as u32, u32::MAX, wi as u32);
                         }
                         if TALLY {
@@ -1078,7 +1141,13 @@ impl<L: ContactLaw> Scene<L> {
                 };
                 el += self.law.elastic_energy(&g, &self.hist[s]);
             }
-            for (wi, wall) in self.walls.iter().enumerate() {
+            let cands = if self.walls.is_empty() {
+                0..0
+            } else {
+                self.wall_cand_start[i] as usize..self.wall_cand_start[i + 1] as usize
+            };
+            for cidx in cands {
+                let wall = &self.walls[self.wall_cand[cidx] as usize];
                 if let Some((en, delta, _)) = sphere_wall(&wall.shape, sp.pos[i], sp.radius[i]) {
                     let g = ContactGeom {
                         en,
@@ -1091,7 +1160,7 @@ impl<L: ContactLaw> Scene<L> {
                         w_rel: [0.0; 3],
                         pair: sp.material[i] as usize * nmat + wall.material as usize,
                     };
-                    el += self.law.elastic_energy(&g, &self.wall_hist[i * self.walls.len() + wi]);
+                    el += self.law.elastic_energy(&g, &self.wall_hist[cidx]);
                 }
             }
         }

@@ -158,6 +158,25 @@ impl Wall {
     }
 }
 
+/// Whether a sphere of radius `r` at `x` is within `skin` of touching the wall (wall candidate test).
+pub fn sphere_wall_near(shape: &WallShape, x: V3, r: f64, skin: f64) -> bool {
+    match *shape {
+        WallShape::Plane { point_m, normal } => {
+            let d = dot(sub(x, point_m), normal);
+            d < r + skin && d > -r - skin
+        }
+        WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
+            let q = sub(x, base_m);
+            let h = dot(q, axis);
+            if h < -skin || h > length_m + skin {
+                return false;
+            }
+            let rho = norm(sub(q, scale(axis, h)));
+            rho + r + skin > radius_m
+        }
+    }
+}
+
 /// Contact of a sphere with a wall (`ig2::sphere_wall`): returns (unit normal into the sphere, overlap,
 /// contact point) when they touch.
 #[inline(always)]
