@@ -141,7 +141,8 @@ pub struct ContinuousOptions {
     pub d_max_mm: f64,
     /// Renormalise the truncated RRSB density to unit mass on `[d_min, d_max]`.
     pub renormalise: bool,
-    /// Gauss-Legendre points per panel (the accuracy knob; 16 gives < 1e-9 in V).
+    /// Gauss-Legendre points per panel (the accuracy knob; 12, the default, gives a VMA within
+    /// 1e-13 points of the converged value, 6 within 1e-5, 4 within 2e-3: `cargo xtask convergence packing`).
     pub points_per_panel: usize,
     /// Points of the coarse scan of V^T(d) before refinement (CPS search).
     pub scan_points: usize,
@@ -157,7 +158,7 @@ impl Default for ContinuousOptions {
             d_min_mm: 0.01,
             d_max_mm: 12.5,
             renormalise: true,
-            points_per_panel: 16,
+            points_per_panel: 12,
             scan_points: 96,
         }
     }
@@ -655,7 +656,7 @@ mod tests {
         assert!((bins - 1.0).abs() < 1e-13);
     }
 
-    /// The quadrature converges: 16 points per panel agree with 64 to 1e-9 in V.
+    /// The quadrature converges: the default 12 points per panel agree with 64 to 1e-9 in V.
     #[test]
     fn quadrature_converges() {
         let coarse = block1_luw();

@@ -23,8 +23,11 @@
 //! ## Accuracy
 //! * Discrete models: closed-form sums, exact to rounding (a few ulp per term).
 //! * Continuous model: W and V0 exact from the RRSB CDF; the double C integral and the un-mixed
-//!   integrals by Gauss-Legendre in ln x on panels split at every kink; 16 points per panel give
-//!   |dV| < 1e-9 (tested against 64); `cargo xtask convergence packing` prints the error-time curve.
+//!   integrals by Gauss-Legendre in ln x on panels split at every kink. The error falls
+//!   exponentially with the points per panel q: over the 25 Vavrik mixtures the predictive VMA is
+//!   within 2e-3 points of the converged value at q = 4, 1e-5 at q = 6, 3e-8 at q = 8 and 1e-13 at
+//!   q = 12 (the default; about 5 ms per mixture); `cargo xtask convergence packing` prints the
+//!   error-time curve and `docs/PERFORMANCE.md` keeps it.
 //! * Exact limits tested: size ratio -> 0 gives the Furnas lines (linear model and CPM), equal sizes
 //!   give ideal mixing and the mono-size packing, V >= 1 always (proptest).
 //! * Against the dissertation: the corrected model over-predicts the lab VMA of Table 2.2; see

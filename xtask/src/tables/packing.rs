@@ -7,11 +7,14 @@
 use super::Cell;
 use crate::fixtures::read_published_csv;
 use anyhow::{anyhow, Context, Result};
+use packing_analytic::cpm::{compressible_packing_model, residual_packing_density, K_POURING, K_RODDING};
 use packing_analytic::skeleton::{
     coordination_number, disruption_factor, size_ranges, CoordinationOptions, DisruptionOptions, NeighbourSet,
     VoidReading,
 };
-use packing_analytic::{ContinuousModel, ContinuousOptions, Grading, InitialPacking, Rrsb, V0Reading};
+use packing_analytic::{
+    ContinuousModel, ContinuousOptions, Grading, InitialPacking, Mixture, Rrsb, SizeClass, V0Reading,
+};
 use std::collections::BTreeMap;
 use structure_zones::calibrate::{fit_void_ratios, Observation, Threshold};
 use structure_zones::BinaryBlend;
@@ -152,6 +155,23 @@ fn table_2_4() -> Result<Vec<Cell>> {
         lit.push(b);
         publ.push(est);
     }
+    // de Larrard's CPM on 60 log bins, beta from CPD (poured, K 4.1) and FPD (rodded, K 4.5),
+    // one compaction index K for all 25 mixtures fitted to the lab VMA (one parameter).
+    let cpm_mixes: Vec<Mixture> = mixes.iter().map(cpm_mixture).collect::<Result<_>>()?;
+    let cpm_vma = |k: f64| -> Result<Vec<f64>> {
+        cpm_mixes.iter().map(|m| Ok(100.0 * compressible_packing_model(m, k)?.porosity)).collect()
+    };
+    let sse = |lnk: f64| {
+        cpm_vma(lnk.exp()).map(|v| v.iter().zip(&lab).map(|(a, b)| (a - b).powi(2)).sum::<f64>()).unwrap_or(f64::MAX)
+    };
+    let k_pooled = golden_min(0.0, 1000f64.ln(), sse).exp();
+    let cpm = cpm_vma(k_pooled)?;
+    let why_cpm = format!(
+        "de Larrard CPM, one K = {k_pooled:.2} fitted to the 25 lab VMA: a different model, compared for reference"
+    );
+    for (m, (est, v)) in mixes.iter().zip(publ.iter().zip(&cpm)) {
+        cells.push(Cell::gap(format!("{} / VMA CPM pooled K", m.name), *est, *v, 0.5, why_cpm.clone()));
+    }
     let bias = |v: &[f64]| mean(&v.iter().zip(&lab).map(|(x, l)| x - l).collect::<Vec<_>>());
     // Published counterparts: the text's "high correlation (90%)" and Table 2.4's own mean bias.
     let pub_bias = bias(&publ);
@@ -159,7 +179,43 @@ fn table_2_4() -> Result<Vec<Cell>> {
     cells.push(Cell::gap("summary / bias(ours normalised - lab VMA), points", pub_bias, bias(&norm), 0.5, WHY_24));
     cells.push(Cell::gap("summary / r(ours literal, lab VMA T2.2)", 0.90, pearson(&lit, &lab), 0.05, WHY_24_LIT));
     cells.push(Cell::gap("summary / bias(ours literal - lab VMA), points", pub_bias, bias(&lit), 0.5, WHY_24_LIT));
+    cells.push(Cell::gap("summary / r(CPM pooled K, lab VMA T2.2)", 0.90, pearson(&cpm, &lab), 0.05, why_cpm.clone()));
+    cells.push(Cell::gap("summary / bias(CPM pooled K - lab VMA), points", pub_bias, bias(&cpm), 0.5, why_cpm));
     Ok(cells)
+}
+
+/// The mixture as 60 log bins with residual packing densities for the CPM.
+fn cpm_mixture(m: &Vavrik) -> Result<Mixture> {
+    let bins = model(m, V0Reading::Normalised)?.to_bins(60);
+    let beta_c = residual_packing_density(m.cpd, K_POURING)?;
+    let beta_f = residual_packing_density(m.fpd, K_RODDING)?;
+    let classes: Vec<SizeClass> = bins
+        .into_iter()
+        .map(|c| SizeClass { initial_packing_density: if c.diameter_mm >= 2.36 { beta_c } else { beta_f }, ..c })
+        .collect();
+    Ok(Mixture::new(&classes)?)
+}
+
+fn golden_min(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    while b - a > 1e-7 {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
 }
 
 const WHY_26_CPS: &str = "CPS of Table 2.6 does not follow from the text (notes-ch2 section 3): the corrected model's \

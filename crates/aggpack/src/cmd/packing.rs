@@ -167,20 +167,28 @@ fn parse_options(o: &OptionsInput) -> Result<(ContinuousOptions, DisruptionOptio
         "void_volume" => VoidReading::MpsrVoidVolume,
         "printed" => VoidReading::PrintedEq218b,
         other => {
-            return Err(anyhow!("options.void_reading must be \"porosity\", \"void_volume\" or \"printed\", got {other:?}"))
+            return Err(anyhow!(
+                "options.void_reading must be \"porosity\", \"void_volume\" or \"printed\", got {other:?}"
+            ))
         }
     };
     let neighbours = match o.neighbours.as_str() {
         "mpsr" => NeighbourSet::Mpsr,
         "mpsr_at_least_central" => NeighbourSet::MpsrAtLeastCentral,
         "all" => NeighbourSet::All,
-        other => return Err(anyhow!("options.neighbours must be \"mpsr\", \"mpsr_at_least_central\" or \"all\", got {other:?}")),
+        other => {
+            return Err(anyhow!(
+                "options.neighbours must be \"mpsr\", \"mpsr_at_least_central\" or \"all\", got {other:?}"
+            ))
+        }
     };
     let mono_porosity = match o.mono_porosity.as_str() {
         "central" => MonoPorosity::CentralSize,
         "coarse" => MonoPorosity::Coarse,
         "fine" => MonoPorosity::Fine,
-        other => return Err(anyhow!("options.mono_porosity must be \"central\", \"coarse\" or \"fine\", got {other:?}")),
+        other => {
+            return Err(anyhow!("options.mono_porosity must be \"central\", \"coarse\" or \"fine\", got {other:?}"))
+        }
     };
     Ok((
         ContinuousOptions {
@@ -271,10 +279,14 @@ pub fn parse(text: &str, context: &str) -> Result<PackingInput> {
 /// The report as text.
 pub fn report_text(r: &PackingReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Linear-mixture packing model (Yu-Standish, dissertation ch. 2){}", match &r.name {
-        Some(n) => format!(": {n}"),
-        None => String::new(),
-    });
+    let _ = writeln!(
+        s,
+        "Linear-mixture packing model (Yu-Standish, dissertation ch. 2){}",
+        match &r.name {
+            Some(n) => format!(": {n}"),
+            None => String::new(),
+        }
+    );
     let _ = writeln!(s, "  RRSB          D_m = {:.4} mm, n = {:.4} ({})", r.rrsb.size_mm, r.rrsb.n, r.rrsb_source);
     let _ = writeln!(
         s,
@@ -316,7 +328,11 @@ pub fn report_text(r: &PackingReport) -> String {
         "  DF            {:.3} = V_dp {:.4} / V_v {:.4} ({} reading)",
         d.disruption_factor, d.disruptive_volume, d.mpsr_voids, r.options.void_reading
     );
-    let _ = writeln!(s, "  CN            {:.2} (Suzuki-Oshima, {} neighbours)", r.coordination_number, r.options.neighbours);
+    let _ = writeln!(
+        s,
+        "  CN            {:.2} (Suzuki-Oshima, {} neighbours)",
+        r.coordination_number, r.options.neighbours
+    );
     if let (Some(v), Some(dc)) = (r.discrete_vma_pct, r.discrete_controlling_size_mm) {
         let _ = writeln!(s, "  discrete      VMA {v:.2} % on the sieve fractions (controlling fraction {dc:.3} mm)");
     }
@@ -354,7 +370,8 @@ pub fn demo_section() -> Result<String> {
         options: OptionsInput::default(),
     };
     let r = analyse(&input)?;
-    let mut s = String::from("== Packing (linear-mixture model; lab VMA 16.58 % of Table 2.2 for the calibrated CPS) ==\n");
+    let mut s =
+        String::from("== Packing (linear-mixture model; lab VMA 16.58 % of Table 2.2 for the calibrated CPS) ==\n");
     s.push_str(&report_text(&r));
     s.push_str(&super::zones::demo_zone_text(bailey)?);
     Ok(s)
@@ -378,12 +395,14 @@ mod tests {
     fn bad_inputs_name_the_field() {
         let e = parse("coarse_packing_density = 0.5", "x").unwrap_err().to_string();
         assert!(e.contains("fine_packing_density"), "{e}");
-        let e = parse("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nfoo = 1", "x").unwrap_err().to_string();
+        let e =
+            parse("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nfoo = 1", "x").unwrap_err().to_string();
         assert!(e.contains("foo"), "{e}");
         let i = parse("coarse_packing_density = 0.5\nfine_packing_density = 0.7", "x").unwrap();
         assert!(analyse(&i).unwrap_err().to_string().contains("rrsb"));
-        let i = parse("coarse_packing_density = 1.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }", "x")
-            .unwrap();
+        let i =
+            parse("coarse_packing_density = 1.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }", "x")
+                .unwrap();
         assert!(format!("{:#}", analyse(&i).unwrap_err()).contains("coarse_packing_density"));
         let i = parse(
             "coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }\n[options]\nv0 = \"x\"",

@@ -135,8 +135,12 @@ pub fn blend_from(a: &Args) -> Result<(BinaryBlend, Option<(f64, f64)>)> {
     let (gc, gf) = match (gc, gf) {
         (Some(c), Some(f)) => (c, f),
         (None, None) => (1.0, 1.0),
-        (Some(_), None) => bail!("--gsb-coarse given without --gsb-fine (or a fine stockpile with bulk_specific_gravity)"),
-        (None, Some(_)) => bail!("--gsb-fine given without --gsb-coarse (or a coarse stockpile with bulk_specific_gravity)"),
+        (Some(_), None) => {
+            bail!("--gsb-coarse given without --gsb-fine (or a fine stockpile with bulk_specific_gravity)")
+        }
+        (None, Some(_)) => {
+            bail!("--gsb-fine given without --gsb-coarse (or a coarse stockpile with bulk_specific_gravity)")
+        }
     };
     let b = BinaryBlend::new(a.coarse_void_ratio, a.fine_void_ratio, sr)?.with_specific_gravities(gc, gf)?;
     Ok((b, reps))
@@ -260,7 +264,12 @@ pub fn write_plot(output: &str, b: &BinaryBlend, t: &Thresholds, mff: Option<f64
     Ok(())
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, b: &BinaryBlend, t: &Thresholds, mff: Option<f64>) -> Result<()>
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    b: &BinaryBlend,
+    t: &Thresholds,
+    mff: Option<f64>,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -273,7 +282,10 @@ where
     let (y0, y1) = ((ymin - 0.05).max(0.0), (ymax + 0.05).min(1.0));
     let mut chart = ChartBuilder::on(root)
         .caption(
-            format!("Structure zones: e_c {:.2}, e_f {:.2}, sr {:.3}", b.coarse_void_ratio, b.fine_void_ratio, b.size_ratio),
+            format!(
+                "Structure zones: e_c {:.2}, e_f {:.2}, sr {:.3}",
+                b.coarse_void_ratio, b.fine_void_ratio, b.size_ratio
+            ),
             ("sans-serif", 24),
         )
         .margin(20)
@@ -293,7 +305,11 @@ where
     for (x, name) in bounds {
         chart.draw_series(LineSeries::new(vec![(x, y0), (x, y1)], RED.stroke_width(2))).map_err(e)?;
         chart
-            .draw_series(std::iter::once(Text::new(format!("{name} {x:.1} %"), (x + 0.5, y1 - 0.01), ("sans-serif", 15))))
+            .draw_series(std::iter::once(Text::new(
+                format!("{name} {x:.1} %"),
+                (x + 0.5, y1 - 0.01),
+                ("sans-serif", 15),
+            )))
             .map_err(e)?;
     }
     let mids = [
