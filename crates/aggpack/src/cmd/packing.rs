@@ -238,6 +238,9 @@ pub fn analyse(input: &PackingInput) -> Result<PackingReport> {
     let model = ContinuousModel::new(Rrsb { size_mm: rrsb.size_mm, n: rrsb.n }, packing, copts)?;
     let predictive = model.predictive()?;
     let (calibrated, calibrated_note) = match input.lab_vma_pct {
+        Some(v) if !(v.is_finite() && v > 0.0 && v < 100.0) => {
+            return Err(anyhow!("lab_vma_pct must be a percentage in (0, 100), got {v}"))
+        }
         Some(v) => {
             let grading = Grading::from_cuw_pct_of_luw(input.cuw_pct_of_luw.unwrap_or(100.0));
             match model.calibrated(v / 100.0, grading) {
