@@ -18,6 +18,7 @@ use std::time::Instant;
 
 // Table modules, one per chapter group: each exposes `specs() -> Vec<TableSpec>`.
 // -- table modules: one line per module --
+pub mod gradation;
 pub mod mixdesign;
 pub mod packing;
 
@@ -109,6 +110,7 @@ pub fn registry() -> Vec<TableSpec> {
     #[allow(unused_mut)]
     let mut v: Vec<TableSpec> = Vec::new();
     // -- registered modules: one line per module, e.g. v.extend(ch2::specs()); --
+    v.extend(gradation::specs());
     v.extend(mixdesign::specs());
     v.extend(packing::specs());
     let pending: &[(&str, &str, &str)] = &[
