@@ -48,7 +48,9 @@ fn kl_basis(c: &mut Criterion) {
     group.sample_size(10);
     let m3 = geodesic_sphere(3);
     let s = Spectrum { max_degree: 16, ..dissertation_spectrum() };
-    group.bench_function("kl_basis_642_vertices_degree_16", |b| b.iter(|| black_box(KlField::new(&m3, &s).unwrap().rank())));
+    group.bench_function("kl_basis_642_vertices_degree_16", |b| {
+        b.iter(|| black_box(KlField::new(&m3, &s).unwrap().rank()))
+    });
     group.finish();
 }
 
@@ -58,7 +60,9 @@ fn clumps(c: &mut Criterion) {
     let params = OdecParams { max_spheres: 50, pmax: 0.0, ..OdecParams::default() };
     let mut group = c.benchmark_group("clump");
     group.sample_size(10);
-    group.bench_function("odec_2562_50_spheres", |b| b.iter(|| black_box(odec(&p.mesh, &params).unwrap().spheres.len())));
+    group.bench_function("odec_2562_50_spheres", |b| {
+        b.iter(|| black_box(odec(&p.mesh, &params).unwrap().spheres.len()))
+    });
     group.finish();
 }
 

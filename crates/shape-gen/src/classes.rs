@@ -54,8 +54,12 @@ pub enum RoundnessScheme {
 
 impl RoundnessScheme {
     /// All schemes, in the table's order.
-    pub const ALL: [RoundnessScheme; 4] =
-        [RoundnessScheme::RussellTaylor1937, RoundnessScheme::Pettijohn1949, RoundnessScheme::Powers1953, RoundnessScheme::BlottPye2008];
+    pub const ALL: [RoundnessScheme; 4] = [
+        RoundnessScheme::RussellTaylor1937,
+        RoundnessScheme::Pettijohn1949,
+        RoundnessScheme::Powers1953,
+        RoundnessScheme::BlottPye2008,
+    ];
 
     /// Lower bounds of the classes, from the most angular present class upward, with its number
     /// (6 = very angular .. 1 = well rounded).
@@ -80,14 +84,19 @@ impl RoundnessScheme {
 }
 
 /// Roundness class terms R1..R6.
-pub const ROUNDNESS_TERMS: [&str; 6] = ["Well rounded", "Rounded", "Sub-rounded", "Subangular", "Angular", "Very angular"];
+pub const ROUNDNESS_TERMS: [&str; 6] =
+    ["Well rounded", "Rounded", "Sub-rounded", "Subangular", "Angular", "Very angular"];
 
 /// Roundness class (1 = well rounded .. 6 = very angular) under a Table 5.2 scheme.
 pub fn roundness_class(roundness: f64, scheme: RoundnessScheme) -> Result<u8> {
     check_unit("roundness", roundness)?;
     let b = scheme.lower_bounds();
     if roundness < b[0].1 {
-        return Err(ShapeError::InvalidParameter { field: "roundness", value: roundness, reason: "below the scheme's lowest class" });
+        return Err(ShapeError::InvalidParameter {
+            field: "roundness",
+            value: roundness,
+            reason: "below the scheme's lowest class",
+        });
     }
     Ok(b.iter().rev().find(|(_, lo)| roundness >= *lo).map_or(b[0].0, |(c, _)| *c))
 }
@@ -116,7 +125,9 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/published").join(name);
         let mut r = csv::Reader::from_path(&path).unwrap();
         let h = r.headers().unwrap().clone();
-        r.records().map(|rec| h.iter().zip(rec.unwrap().iter()).map(|(a, b)| (a.to_string(), b.to_string())).collect()).collect()
+        r.records()
+            .map(|rec| h.iter().zip(rec.unwrap().iter()).map(|(a, b)| (a.to_string(), b.to_string())).collect())
+            .collect()
     }
 
     fn f(s: &str) -> f64 {

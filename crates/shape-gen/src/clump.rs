@@ -135,7 +135,9 @@ pub fn odec(mesh: &TriMesh, params: &OdecParams) -> Result<Clump> {
             break;
         }
         let i = match &all_radii {
-            Some(r) => *candidates.iter().max_by(|&&a, &&b| r[a].total_cmp(&r[b]).then(b.cmp(&a))).unwrap_or(&candidates[0]),
+            Some(r) => {
+                *candidates.iter().max_by(|&&a, &&b| r[a].total_cmp(&r[b]).then(b.cmp(&a))).unwrap_or(&candidates[0])
+            }
             None => candidates[rng.random_range(0..candidates.len())],
         };
         tried[i] = true;
@@ -178,13 +180,21 @@ pub struct ClumpQuality {
 /// O(h) at worst and ~1e-3 relative for 128 cells on a sphere (tested).
 pub fn union_mass_properties(spheres: &[ClumpSphere], cells: usize) -> Result<(f64, [f64; 3], [f64; 3], f64)> {
     if spheres.is_empty() || cells == 0 {
-        return Err(ShapeError::InvalidParameter { field: "spheres", value: spheres.len() as f64, reason: "need spheres and cells" });
+        return Err(ShapeError::InvalidParameter {
+            field: "spheres",
+            value: spheres.len() as f64,
+            reason: "need spheres and cells",
+        });
     }
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for s in spheres {
         if !(s.radius > 0.0 && s.radius.is_finite()) || s.centre.iter().any(|c| !c.is_finite()) {
-            return Err(ShapeError::InvalidParameter { field: "radius", value: s.radius, reason: "sphere must be finite with r > 0" });
+            return Err(ShapeError::InvalidParameter {
+                field: "radius",
+                value: s.radius,
+                reason: "sphere must be finite with r > 0",
+            });
         }
         for k in 0..3 {
             lo[k] = lo[k].min(s.centre[k] - s.radius);
@@ -320,7 +330,8 @@ mod tests {
     #[test]
     fn volume_error_falls_as_spheres_are_added() {
         let m = geodesic_sphere(3).mapped(|v| [2.0 * v[0], v[1], 0.5 * v[2]]);
-        let p = OdecParams { pmax: 0.0, max_spheres: 40, order: SeedOrder::LargestFirst, dmax: 0.02, rmin: 0.02, seed: 3 };
+        let p =
+            OdecParams { pmax: 0.0, max_spheres: 40, order: SeedOrder::LargestFirst, dmax: 0.02, rmin: 0.02, seed: 3 };
         let c = odec(&m, &p).unwrap();
         assert!(c.spheres.len() >= 20);
         let errs: Vec<f64> = [1, 5, 10, 20]

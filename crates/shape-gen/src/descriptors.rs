@@ -5,7 +5,7 @@
 //! * **Sphericity** sqrt(R_insc/R_circ) (Eq 5.4, Riley 1941): R_circ is the minimum enclosing sphere
 //!   of the vertices (Welzl 1991, randomised incremental, exact to rounding); R_insc is the
 //!   largest inscribed sphere, the maximum over interior points of the distance to the surface,
-//!   found by Nelder-Mead from the centroid with exact point-triangle distances (parry3d's BVH).
+//!   found by Nelder-Mead from the centroid with exact point-triangle distances (about 1e-6).
 //!   For a convex mesh the maximum is global; for a star-shaped non-convex one it is the local
 //!   maximum nearest the centroid.
 //! * **Roundness** (Eq 5.2, Wadell 1932, in the curvature form of Zhao & Wang 2016): at each vertex
@@ -29,8 +29,6 @@ use crate::error::{Result, ShapeError};
 use crate::mesh::{cross, dot, norm, sub, TriMesh};
 use crate::optimize::nelder_mead;
 use parry3d_f64::math::Point;
-use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh as ParryMesh, TriMeshFlags};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::Serialize;
@@ -76,7 +74,7 @@ pub fn descriptors(mesh: &TriMesh) -> Result<ShapeDescriptors> {
     let mp = mesh.mass_properties()?;
     let frame = mp.principal_frame();
     let extents = principal_extents(mesh, mp.centroid, &frame.axes);
-    if !(extents[2] > 0.0) {
+    if extents[2].is_nan() || extents[2] <= 0.0 {
         return Err(ShapeError::DegenerateMesh { reason: "zero principal extent (flat mesh)", value: extents[2] });
     }
     let (_, r_circ) = minimum_enclosing_sphere(&mesh.vertices)?;
@@ -129,8 +127,10 @@ pub fn regularity(area: f64, hull_area: f64) -> f64 {
 /// Area of the convex hull of the points (quickhull of parry3d).
 pub fn convex_hull_area(points: &[[f64; 3]]) -> Result<f64> {
     let pts: Vec<Point<f64>> = points.iter().map(|p| Point::new(p[0], p[1], p[2])).collect();
-    let (hv, hf) = parry3d_f64::transformation::try_convex_hull(&pts)
-        .map_err(|_| ShapeError::DegenerateMesh { reason: "convex hull failed (coplanar points?)", value: points.len() as f64 })?;
+    let (hv, hf) = parry3d_f64::transformation::try_convex_hull(&pts).map_err(|_| ShapeError::DegenerateMesh {
+        reason: "convex hull failed (coplanar points?)",
+        value: points.len() as f64,
+    })?;
     Ok(hf
         .iter()
         .map(|f| {
@@ -195,7 +195,10 @@ fn ball3(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3]) -> ([f64; 3], f64) {
         let cands = [ball2(p0, p1), ball2(p0, p2), ball2(p1, p2)];
         return cands.into_iter().max_by(|x, y| x.1.total_cmp(&y.1)).unwrap_or(ball2(p0, p1));
     }
-    let t = sub([dot(a, a) * b[0], dot(a, a) * b[1], dot(a, a) * b[2]], [dot(b, b) * a[0], dot(b, b) * a[1], dot(b, b) * a[2]]);
+    let t = sub(
+        [dot(a, a) * b[0], dot(a, a) * b[1], dot(a, a) * b[2]],
+        [dot(b, b) * a[0], dot(b, b) * a[1], dot(b, b) * a[2]],
+    );
     let o = cross(t, axb);
     let c = [p0[0] + o[0] / d, p0[1] + o[1] / d, p0[2] + o[2] / d];
     (c, norm(sub(p0, c)))
@@ -225,43 +228,169 @@ fn ball4(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3], p3: [f64; 3]) -> ([f64; 3], f
 }
 
 /// Largest inscribed sphere (centre, radius): maximises the distance to the surface over interior
-/// points by Nelder-Mead from `start` (the centroid), relative tolerance 1e-9 of the size.
+/// points by Nelder-Mead from `start` (the centroid), with one restart; the radius is resolved to
+/// about 1e-6 of itself. The distance is exact (point-triangle, Ericson 2005) with faces grouped
+/// in clusters of 16 consecutive faces (the subdivision children of one level-2 face of the
+/// geodesic sphere) and pruned by bounding spheres. The optimum is checked to be inside the mesh
+/// by ray-crossing parity; if it is not, the centroid's distance is returned.
 pub fn largest_inscribed_sphere(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64; 3], f64)> {
-    let pm = ParryMesh::with_flags(
-        mesh.vertices.iter().map(|p| Point::new(p[0], p[1], p[2])).collect(),
-        mesh.faces.clone(),
-        TriMeshFlags::ORIENTED,
-    );
-    let signed = |x: &[f64; 3]| {
-        let pr = pm.project_local_point(&Point::new(x[0], x[1], x[2]), false);
-        let d = (pr.point - Point::new(x[0], x[1], x[2])).norm();
-        if pr.is_inside {
-            d
-        } else {
-            -d
-        }
-    };
-    let d0 = signed(&start);
-    if !(d0 > 0.0) {
+    let dist = SurfaceDistance::new(mesh);
+    let d0 = dist.distance(start);
+    if (d0.is_nan() || d0 <= 0.0) || !inside(mesh, start) {
         return Err(ShapeError::DegenerateMesh { reason: "centroid is not inside the mesh", value: d0 });
     }
-    // The objective is a max-min (non-smooth), where a simplex can stall on a ridge: restart from
-    // the best point with a fresh simplex until a restart gains less than 1e-10 of the radius.
     let (mut best_x, mut best) = (start, d0);
     let mut h = 0.25 * d0;
-    for _ in 0..8 {
-        let m = nelder_mead(|x| -signed(x), best_x, [h, -h, h], 1e-10 * d0, 1e-13 * d0, 400);
+    for budget in [200, 100] {
+        let m = nelder_mead(|x| -dist.distance(*x), best_x, [h, -h, h], 1e-6 * d0, 1e-10 * d0, budget);
         let gain = -m.value - best;
         if gain > 0.0 {
             best = -m.value;
             best_x = m.x;
         }
-        if gain <= 1e-10 * d0 {
+        if gain <= 1e-9 * d0 {
             break;
         }
-        h = (0.1 * best).min(10.0 * gain.max(1e-6 * d0));
+        h = 0.05 * best;
+    }
+    if best_x != start && !inside(mesh, best_x) {
+        return Ok((start, d0));
     }
     Ok((best_x, best))
+}
+
+/// Point-in-mesh test by the parity of ray crossings (Moeller-Trumbore) along a fixed direction
+/// with irrational components, so that hits on edges have measure zero.
+pub fn inside(mesh: &TriMesh, x: [f64; 3]) -> bool {
+    let dir = [0.573_462_981_3, 0.613_281_742_9, 0.543_218_919_7];
+    let mut crossings = 0usize;
+    for f in &mesh.faces {
+        let (a, b, c) = (mesh.vertices[f[0] as usize], mesh.vertices[f[1] as usize], mesh.vertices[f[2] as usize]);
+        let e1 = sub(b, a);
+        let e2 = sub(c, a);
+        let pv = cross(dir, e2);
+        let det = dot(e1, pv);
+        if det.abs() < 1e-300 {
+            continue;
+        }
+        let inv = 1.0 / det;
+        let tv = sub(x, a);
+        let u = dot(tv, pv) * inv;
+        if !(0.0..=1.0).contains(&u) {
+            continue;
+        }
+        let qv = cross(tv, e1);
+        let v = dot(dir, qv) * inv;
+        if v < 0.0 || u + v > 1.0 {
+            continue;
+        }
+        if dot(e2, qv) * inv > 0.0 {
+            crossings += 1;
+        }
+    }
+    crossings % 2 == 1
+}
+
+/// Exact unsigned distance from a point to a triangle mesh, with bounding-sphere pruning.
+struct SurfaceDistance {
+    tris: Vec<[[f64; 3]; 3]>,
+    spheres: Vec<([f64; 3], f64)>,
+    clusters: Vec<([f64; 3], f64)>,
+}
+
+const CLUSTER: usize = 16;
+
+impl SurfaceDistance {
+    fn new(mesh: &TriMesh) -> Self {
+        let tris: Vec<[[f64; 3]; 3]> = mesh.faces.iter().map(|f| f.map(|i| mesh.vertices[i as usize])).collect();
+        let bound = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
+            let pts: Vec<[f64; 3]> = pts.collect();
+            let n = pts.len() as f64;
+            let c = pts.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]);
+            let r = pts.iter().map(|p| norm(sub(*p, c))).fold(0.0, f64::max);
+            (c, r)
+        };
+        let spheres = tris.iter().map(|t| bound(&mut t.iter().copied())).collect();
+        let clusters = tris.chunks(CLUSTER).map(|ch| bound(&mut ch.iter().flat_map(|t| t.iter().copied()))).collect();
+        SurfaceDistance { tris, spheres, clusters }
+    }
+
+    fn distance(&self, p: [f64; 3]) -> f64 {
+        // upper bound: every point of a cluster is within r of its centre
+        let mut best2 = f64::INFINITY;
+        let mut lbs = [0.0f64; 1024];
+        let use_buf = self.clusters.len() <= lbs.len();
+        for (k, (c, r)) in self.clusters.iter().enumerate() {
+            let dc = norm(sub(p, *c));
+            best2 = best2.min((dc + r) * (dc + r));
+            if use_buf {
+                lbs[k] = (dc - r).max(0.0);
+            }
+        }
+        for (k, (c, r)) in self.clusters.iter().enumerate() {
+            let lb = if use_buf { lbs[k] } else { (norm(sub(p, *c)) - r).max(0.0) };
+            if lb * lb >= best2 {
+                continue;
+            }
+            let lo = k * CLUSTER;
+            let hi = (lo + CLUSTER).min(self.tris.len());
+            for f in lo..hi {
+                let (c, r) = self.spheres[f];
+                let dc = norm(sub(p, c)) - r;
+                if dc > 0.0 && dc * dc >= best2 {
+                    continue;
+                }
+                let q = closest_point_on_triangle(p, &self.tris[f]);
+                let d = sub(p, q);
+                best2 = best2.min(dot(d, d));
+            }
+        }
+        best2.sqrt()
+    }
+}
+
+/// Closest point of triangle `t` to `p` (Ericson, Real-Time Collision Detection, 5.1.5).
+fn closest_point_on_triangle(p: [f64; 3], t: &[[f64; 3]; 3]) -> [f64; 3] {
+    let (a, b, c) = (t[0], t[1], t[2]);
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = sub(p, b);
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [a[0] + v * ab[0], a[1] + v * ab[1], a[2] + v * ab[2]];
+    }
+    let cp = sub(p, c);
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [a[0] + w * ac[0], a[1] + w * ac[1], a[2] + w * ac[2]];
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [b[0] + w * (c[0] - b[0]), b[1] + w * (c[1] - b[1]), b[2] + w * (c[2] - b[2])];
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    [a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w]
 }
 
 /// Per-vertex maximum principal curvature (1/length; positive where convex).
@@ -368,7 +497,7 @@ fn tangent_frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
 /// when a pivot is below 1e-12 of the largest entry (too few neighbours, degenerate ring).
 fn solve_n<const N: usize>(mut m: [[f64; N]; N], mut r: [f64; N]) -> Option<[f64; N]> {
     let scale = m.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return None;
     }
     for col in 0..N {
@@ -473,8 +602,9 @@ mod tests {
         let d1 = descriptors(&moved).unwrap();
         assert_relative_eq!(d0.flatness, d1.flatness, epsilon = 1e-9);
         assert_relative_eq!(d0.elongation, d1.elongation, epsilon = 1e-9);
-        assert_relative_eq!(d0.sphericity, d1.sphericity, epsilon = 1e-7);
-        assert_relative_eq!(d0.roundness, d1.roundness, epsilon = 1e-9);
+        assert_relative_eq!(d0.sphericity, d1.sphericity, epsilon = 2e-6);
+        // roundness divides by R_insc, resolved to ~1e-6
+        assert_relative_eq!(d0.roundness, d1.roundness, epsilon = 2e-6);
         assert_relative_eq!(d0.regularity, d1.regularity, epsilon = 1e-6);
     }
 

@@ -64,7 +64,8 @@ pub fn write_vtk(meshes: &[TriMesh], mut w: impl Write) -> Result<()> {
     let e = io("VTK");
     let nv: usize = meshes.iter().map(|m| m.vertices.len()).sum();
     let nf: usize = meshes.iter().map(|m| m.faces.len()).sum();
-    writeln!(w, "# vtk DataFile Version 3.0\naggpack shape-gen particles\nASCII\nDATASET POLYDATA\nPOINTS {nv} double").map_err(&e)?;
+    writeln!(w, "# vtk DataFile Version 3.0\naggpack shape-gen particles\nASCII\nDATASET POLYDATA\nPOINTS {nv} double")
+        .map_err(&e)?;
     for m in meshes {
         for v in &m.vertices {
             writeln!(w, "{:.9} {:.9} {:.9}", v[0], v[1], v[2]).map_err(&e)?;

@@ -172,8 +172,7 @@ impl RadiusField for ShField {
 
     fn sample(&self, rng: &mut dyn rand::RngCore) -> Vec<f64> {
         // Draw every coefficient of the basis in a fixed order (common random numbers).
-        let a: Vec<f64> =
-            self.sigma.iter().map(|&s| s * rng.sample::<f64, _>(StandardNormal)).collect();
+        let a: Vec<f64> = self.sigma.iter().map(|&s| s * rng.sample::<f64, _>(StandardNormal)).collect();
         let a = &a[..self.active];
         let nh = self.basis.n_harmonics;
         self.basis

@@ -98,7 +98,14 @@ pub struct FitParams {
 
 impl Default for FitParams {
     fn default() -> Self {
-        FitParams { n_particles: 24, n_validation: 200, seed: 1, level: 4, template: Spectrum::default(), max_evaluations: 80 }
+        FitParams {
+            n_particles: 24,
+            n_validation: 200,
+            seed: 1,
+            level: 4,
+            template: Spectrum::default(),
+            max_evaluations: 80,
+        }
     }
 }
 
@@ -120,7 +127,13 @@ pub struct FitReport {
 }
 
 /// Population statistics of `n` particles of `spectrum` (fast path) with seed `seed`.
-pub fn population_stats(sphere: &Arc<TriMesh>, basis: &Arc<ShBasis>, spectrum: &Spectrum, seed: u64, n: usize) -> Result<DescriptorStats> {
+pub fn population_stats(
+    sphere: &Arc<TriMesh>,
+    basis: &Arc<ShBasis>,
+    spectrum: &Spectrum,
+    seed: u64,
+    n: usize,
+) -> Result<DescriptorStats> {
     let g = Generator::with_basis(sphere.clone(), basis.clone(), spectrum)?;
     let ds: Vec<ShapeDescriptors> = g.population_with_descriptors(seed, n)?.into_iter().map(|(_, d)| d).collect();
     Ok(summarize(&ds))
@@ -130,13 +143,21 @@ pub fn population_stats(sphere: &Arc<TriMesh>, basis: &Arc<ShBasis>, spectrum: &
 pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport> {
     let t = targets.as_array();
     if t.iter().all(Option::is_none) {
-        return Err(ShapeError::InvalidParameter { field: "targets", value: 0.0, reason: "at least one descriptor target is needed" });
+        return Err(ShapeError::InvalidParameter {
+            field: "targets",
+            value: 0.0,
+            reason: "at least one descriptor target is needed",
+        });
     }
     for (name, v) in DESCRIPTOR_NAMES.iter().zip(t) {
         if let Some(v) = v {
             let hi = if *name == "regularity" { crate::descriptors::REGULARITY_CLAMP } else { 1.0 };
             if !(v.is_finite() && v > 0.0 && v <= hi) {
-                return Err(ShapeError::InvalidParameter { field: "target", value: v, reason: "descriptor targets must be in (0, 1] (regularity (0, 6])" });
+                return Err(ShapeError::InvalidParameter {
+                    field: "target",
+                    value: v,
+                    reason: "descriptor targets must be in (0, 1] (regularity (0, 6])",
+                });
             }
         }
     }
@@ -189,7 +210,12 @@ mod tests {
         let sphere = Arc::new(geodesic_sphere(2));
         let basis = Arc::new(ShBasis::new(&sphere, 8));
         let s = population_stats(&sphere, &basis, &truth, 99, 40).unwrap();
-        let targets = DescriptorTargets { flatness: Some(s.mean[0]), elongation: Some(s.mean[1]), sphericity: Some(s.mean[3]), ..Default::default() };
+        let targets = DescriptorTargets {
+            flatness: Some(s.mean[0]),
+            elongation: Some(s.mean[1]),
+            sphericity: Some(s.mean[3]),
+            ..Default::default()
+        };
         let p = FitParams { n_particles: 12, n_validation: 40, level: 2, template, max_evaluations: 40, seed: 5 };
         let r = fit(&targets, &p).unwrap();
         // Two populations of 40 differ by ~sd/sqrt(40) ~ 0.015 in the mean; allow 3 of those.

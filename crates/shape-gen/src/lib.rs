@@ -54,6 +54,8 @@
 //! # Ok::<(), shape_gen::ShapeError>(())
 //! ```
 #![warn(missing_docs)]
+// Index loops read like the equations they implement (3x3 and 5x5 systems, simplex vertices).
+#![allow(clippy::needless_range_loop)]
 
 pub mod classes;
 pub mod clump;

@@ -119,7 +119,10 @@ impl TriMesh {
     /// Checks the mesh is usable: at least 4 vertices and 4 faces, finite coordinates, valid indices.
     pub fn validate(&self) -> Result<()> {
         if self.vertices.len() < 4 || self.faces.len() < 4 {
-            return Err(ShapeError::DegenerateMesh { reason: "fewer than 4 vertices or faces", value: self.faces.len() as f64 });
+            return Err(ShapeError::DegenerateMesh {
+                reason: "fewer than 4 vertices or faces",
+                value: self.faces.len() as f64,
+            });
         }
         for v in &self.vertices {
             for &c in v {
@@ -160,7 +163,10 @@ impl TriMesh {
 
     /// Returns a copy scaled by `s` about the origin.
     pub fn scaled(&self, s: f64) -> TriMesh {
-        TriMesh { vertices: self.vertices.iter().map(|v| [v[0] * s, v[1] * s, v[2] * s]).collect(), faces: self.faces.clone() }
+        TriMesh {
+            vertices: self.vertices.iter().map(|v| [v[0] * s, v[1] * s, v[2] * s]).collect(),
+            faces: self.faces.clone(),
+        }
     }
 
     /// Returns a copy with every vertex mapped by `f`.
@@ -190,7 +196,7 @@ impl TriMesh {
             }
         }
         let volume = vol6 / 6.0;
-        if !(volume > 0.0) || !volume.is_finite() {
+        if (volume.is_nan() || volume <= 0.0) || !volume.is_finite() {
             return Err(ShapeError::DegenerateMesh { reason: "mesh volume is not positive", value: volume });
         }
         let centroid = [first[0] / 24.0 / volume, first[1] / 24.0 / volume, first[2] / 24.0 / volume];
@@ -222,7 +228,16 @@ impl TriMesh {
                 v[2] += fn_[2];
             }
         }
-        n.into_iter().map(|v| { let l = norm(v); if l > 0.0 { [v[0] / l, v[1] / l, v[2] / l] } else { v } }).collect()
+        n.into_iter()
+            .map(|v| {
+                let l = norm(v);
+                if l > 0.0 {
+                    [v[0] / l, v[1] / l, v[2] / l]
+                } else {
+                    v
+                }
+            })
+            .collect()
     }
 
     /// One third of the area of the faces around each vertex (barycentric vertex area).

@@ -44,7 +44,11 @@ pub fn nelder_mead<const N: usize>(
     while evals < max_evals {
         pts.sort_by(|a, b| a.1.total_cmp(&b.1));
         let spread = pts[N].1 - pts[0].1;
-        let size = pts.iter().skip(1).map(|p| (0..N).map(|k| (p.0[k] - pts[0].0[k]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+        let size = pts
+            .iter()
+            .skip(1)
+            .map(|p| (0..N).map(|k| (p.0[k] - pts[0].0[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
         if spread.abs() <= ftol && size <= xtol {
             break;
         }
@@ -101,7 +105,14 @@ mod tests {
 
     #[test]
     fn finds_the_minimum_of_a_shifted_quadratic() {
-        let m = nelder_mead(|x: &[f64; 3]| (x[0] - 1.0).powi(2) + 2.0 * (x[1] + 0.5).powi(2) + (x[2] - 3.0).powi(2), [0.0; 3], [0.5; 3], 1e-9, 1e-14, 2000);
+        let m = nelder_mead(
+            |x: &[f64; 3]| (x[0] - 1.0).powi(2) + 2.0 * (x[1] + 0.5).powi(2) + (x[2] - 3.0).powi(2),
+            [0.0; 3],
+            [0.5; 3],
+            1e-9,
+            1e-14,
+            2000,
+        );
         assert!((m.x[0] - 1.0).abs() < 1e-6 && (m.x[1] + 0.5).abs() < 1e-6 && (m.x[2] - 3.0).abs() < 1e-6, "{m:?}");
     }
 }

@@ -49,17 +49,29 @@ pub struct Spectrum {
     pub reading: DecayReading,
     /// Highest spherical-harmonic degree kept. The 2562-vertex mesh (mean edge 0.0755 rad)
     /// resolves degree ~ pi/0.0755 = 42; the dissertation's 64 2D modes cannot all be represented.
+    /// Default 24: with a = b = -2 (amplitude reading) the degrees above 24 carry about 3 % of the
+    /// point variance of the D8 band, and the fast path's cost grows as (L+1)^2 (the error/time
+    /// curve over L is in docs/PERFORMANCE.md). Roundness depends on L, because the curvature
+    /// variance of a k^-2 amplitude spectrum grows with every degree kept.
     pub max_degree: usize,
 }
 
 impl Default for Spectrum {
     fn default() -> Self {
-        Spectrum { d2: 0.0, d3: 0.0, d8: 0.0, decay_a: -2.0, decay_b: -2.0, reading: DecayReading::default(), max_degree: 40 }
+        Spectrum {
+            d2: 0.0,
+            d3: 0.0,
+            d8: 0.0,
+            decay_a: -2.0,
+            decay_b: -2.0,
+            reading: DecayReading::default(),
+            max_degree: 24,
+        }
     }
 }
 
 impl Spectrum {
-    /// A spectrum with the given D2, D3, D8 and the defaults a = b = -2, degree 40.
+    /// A spectrum with the given D2, D3, D8 and the defaults a = b = -2, degree 24.
     pub fn new(d2: f64, d3: f64, d8: f64) -> Self {
         Spectrum { d2, d3, d8, ..Spectrum::default() }
     }
