@@ -317,7 +317,20 @@ pub fn report(runs: &[Run]) -> String {
     let mut keys: Vec<(usize, usize)> = runs.iter().map(|r| (r.n, r.threads)).collect();
     keys.sort();
     keys.dedup();
+    let med_cpu = |code: &str, n: usize| {
+        median(
+            runs.iter()
+                .filter(|r| r.code == code && r.n == n && r.threads == 1)
+                .filter_map(|r| r.particle_steps_per_cpu_s)
+                .collect(),
+        )
+    };
     if runs.iter().any(|r| r.code == "dem-core") {
+        let _ = writeln!(
+            s,
+            "\nRatio of dem-core's dense particle-steps/s to each peer's (medians over repeats); for 1 worker the \
+             ratio on the CPU-time basis follows in brackets."
+        );
         let _ = writeln!(
             s,
             "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up 2 vs 1 |"
@@ -327,10 +340,11 @@ pub fn report(runs: &[Run]) -> String {
             let ours = med("dem-core", n, t);
             let ratio = |p: &str| {
                 let v = ours / med(p, n, t);
-                if v.is_finite() {
-                    format!("{v:.2}")
-                } else {
-                    "-".into()
+                let c = med_cpu("dem-core", n) / med_cpu(p, n);
+                match (v.is_finite(), t == 1 && c.is_finite()) {
+                    (true, true) => format!("{v:.2} [{c:.2}]"),
+                    (true, false) => format!("{v:.2}"),
+                    _ => "-".into(),
                 }
             };
             let su = ours / med("dem-core", n, 1);
@@ -348,3 +362,55 @@ pub fn report(runs: &[Run]) -> String {
 }
 
 pub mod ours;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(code: &str, threads: usize, psps: f64, cpu: Option<f64>) -> Run {
+        Run {
+            code: code.into(),
+            threads,
+            n: 1000,
+            rep: 0,
+            settle_steps: 10,
+            dense_steps: 10,
+            settle_s: 1.0,
+            dense_s: 1.0,
+            particle_steps_per_s: psps,
+            settle_particle_steps_per_s: psps,
+            packing_fraction: 0.58,
+            coordination_number: 4.1,
+            bed_height_m: 0.02,
+            max_overlap_over_d: 1e-3,
+            load1_before: 1.0,
+            cpu_s: 1.0,
+            dense_cpu_s: cpu.map(|c| 1e4 / c),
+            particle_steps_per_cpu_s: cpu,
+        }
+    }
+
+    #[test]
+    fn ratios_and_speed_up_in_the_report() {
+        let runs = vec![
+            run("liggghts", 1, 2e6, Some(4e6)),
+            run("dem-core", 1, 3e6, Some(6e6)),
+            run("liggghts", 2, 4e6, None),
+            run("dem-core", 2, 5.4e6, None),
+        ];
+        let r = report(&runs);
+        assert!(r.contains("| 1000 | 1 | 3.000e6 | 1.50 [1.50] | - | - | - |"), "{r}");
+        assert!(r.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 |"), "{r}");
+        // The JSON form round-trips (what --from-json reads).
+        let back: Vec<Run> = serde_json::from_str(&serde_json::to_string(&runs).unwrap()).unwrap();
+        assert_eq!(back.len(), 4);
+        assert_eq!(back[1].particle_steps_per_cpu_s, Some(6e6));
+    }
+
+    #[test]
+    fn median_of_even_and_odd_counts() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0]), 2.5);
+        assert!(median(vec![]).is_nan());
+    }
+}
