@@ -23,6 +23,12 @@ enum Command {
     /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
     Demo(cmd::demo::Args),
     // -- subcommands: one line per module, keep this list sorted by crate layer --
+    /// Report on a gradation file: sieve table with MDL and control points, NMAS, Bailey, RRSB, RDPI.
+    Gradation(cmd::gradation::Args),
+    /// Blend stockpiles by mass, or by the Bailey method from a chosen unit weight.
+    Blend(cmd::blend::Args),
+    /// Charts: `aggpack plot gradation FILE -o chart.svg|png`.
+    Plot(cmd::plot::Args),
 }
 
 fn main() {
@@ -30,6 +36,9 @@ fn main() {
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
+        Some(Command::Gradation(a)) => cmd::gradation::run(a),
+        Some(Command::Blend(a)) => cmd::blend::run(a),
+        Some(Command::Plot(a)) => cmd::plot::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -270,14 +270,13 @@ impl GradationReport {
         let _ =
             writeln!(s, "{:<22} {:>9} {:>10} {:>8} {:>13}", "sieve", "passing %", "retained %", "MDL %", "control pts");
         for r in &self.sieves {
+            let verdict = if r.control_pass == Some(true) { "ok" } else { "OUT" };
             let cp = match (r.control_min, r.control_max) {
                 (None, None) => String::new(),
-                (a, b) => format!(
-                    "{}-{} {}",
-                    a.map(|x| format!("{x:.0}")).unwrap_or_default(),
-                    b.map(|x| format!("{x:.0}")).unwrap_or_default(),
-                    if r.control_pass == Some(true) { "ok" } else { "OUT" }
-                ),
+                (Some(a), Some(b)) if a == b => format!("{a:.0} {verdict}"),
+                (Some(a), Some(b)) => format!("{a:.0}-{b:.0} {verdict}"),
+                (Some(a), None) => format!(">={a:.0} {verdict}"),
+                (None, Some(b)) => format!("<={b:.0} {verdict}"),
             };
             let _ = writeln!(
                 s,
@@ -317,7 +316,7 @@ impl GradationReport {
             if let Some(fg) = &b.fine_graded {
                 let _ = writeln!(
                     s,
-                    "  fine-graded ratios (minus-PCS on {}/{}/{}/{} mm): CA {:.3} FAc {:.3} FAf {:.3}",
+                    "  ratios for a fine-graded mix (minus-PCS fraction, {}/{}/{}/{} mm): CA {:.3} FAc {:.3} FAf {:.3}",
                     fg.hcs_mm, fg.pcs_mm, fg.scs_mm, fg.tcs_mm, fg.ca_ratio, fg.fac_ratio, fg.faf_ratio
                 );
             }

@@ -1,4 +1,17 @@
-//! `aggpack demo`: the whole chain on the embedded default mixture.
+//! `aggpack demo` (and `aggpack` with no arguments): the main job on the embedded default
+//! mixture, the Vavrik Block 1 mixture at 100 % of the coarse loose unit weight (dissertation
+//! Table 2.1 stockpiles CA medium + FA medium), blended by the Bailey method with 5 % mineral
+//! filler, followed by its full gradation report. Later crates append one section each.
+
+use super::blend::{bailey_from_str, blend_text, Blended};
+use anyhow::Result;
+use gradation::report::{GradationReport, ReportOptions};
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// The embedded default input (the same file as `fixtures/examples/bailey_block1_luw.toml`).
+pub const DEFAULT_DESIGN_TOML: &str =
+    include_str!("../../../../fixtures/examples/bailey_block1_luw.toml");
 
 /// Options of the demo.
 #[derive(clap::Args, Default)]
@@ -8,9 +21,51 @@ pub struct Args {
     pub json: bool,
 }
 
+/// The demo mixture: the Bailey blend of the embedded design (for other crates' demo sections:
+/// `super::demo::demo_blend()?.gradation`).
+pub fn demo_blend() -> Result<Blended> {
+    bailey_from_str(
+        DEFAULT_DESIGN_TOML,
+        "embedded demo design (bailey_block1_luw.toml)",
+        None,
+        None,
+    )
+}
+
+/// The gradation section of the demo: blend, volumetrics and the full gradation report.
+pub fn gradation_section() -> Result<(String, GradationReport)> {
+    let b = demo_blend()?;
+    let report = GradationReport::build(
+        &b.gradation,
+        Some("Vavrik Block 1 at 100 % LUW".into()),
+        &ReportOptions::default(),
+    )?;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "== Gradation: Vavrik Block 1 (CA medium + FA medium), CUW = 100 % LUW, 5 % filler =="
+    );
+    s.push_str(&blend_text(&b, &report));
+    Ok((s, report))
+}
+
 /// Runs the demo.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let _ = args.json;
-    println!("aggpack demo: the workspace foundation is being built; see README.md");
+pub fn run(args: Args) -> Result<()> {
+    let t0 = Instant::now();
+    let (text, report) = gradation_section()?;
+    #[allow(unused_mut)]
+    let mut sections: Vec<String> = vec![text];
+    // Each later crate adds ONE line below, e.g. `sections.push(super::packing::demo_section()?);`
+    // where `demo_section() -> anyhow::Result<String>` (it may call `super::demo::demo_blend()`).
+    // -- demo sections from later crates: one line each --
+    if args.json {
+        let v = serde_json::json!({ "gradation": report, "sections": sections });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        for s in &sections {
+            println!("{s}");
+        }
+        println!("(demo ran in {:.3} s)", t0.elapsed().as_secs_f64());
+    }
     Ok(())
 }

@@ -1,3 +1,6 @@
 //! Subcommand modules, one per command.
 
+pub mod blend;
 pub mod demo;
+pub mod gradation;
+pub mod plot;

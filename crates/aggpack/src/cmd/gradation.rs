@@ -1,0 +1,152 @@
+//! `aggpack gradation FILE [--json]`: the gradation report (sieve table with passing, MDL and
+//! control points, NMAS, Bailey sieves and ratios, RRSB fit, RDPI). JSON schema:
+//! `docs/gradation-json-schema.md`.
+
+use anyhow::{Context, Result};
+use gradation::io::{self, GradationFile};
+use gradation::report::{GradationReport, ReportOptions};
+use gradation::rrsb::{FitBasis, RrsbOptions, SieveSelection};
+use gradation::superpave::{ControlPointTable, MdlAnchor};
+use std::path::Path;
+
+/// MDL anchor on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum AnchorArg {
+    /// Maximum size (Superpave/FHWA; default).
+    MaxSize,
+    /// NMAS (dissertation Eq 4.13).
+    Nmas,
+}
+
+/// RRSB basis on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum BasisArg {
+    /// Cumulative % passing.
+    Passing,
+    /// Cumulative % retained.
+    Retained,
+}
+
+/// Analysis options shared by `gradation`, `blend` and `plot`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct AnalysisArgs {
+    /// NMAS threshold in % retained on one sieve (10 Superpave, 15 Bailey).
+    #[arg(long, default_value_t = 10.0)]
+    pub nmas_threshold: f64,
+    /// NMAS threshold of the Bailey analysis.
+    #[arg(long, default_value_t = 15.0)]
+    pub bailey_threshold: f64,
+    /// Where the 0.45-power maximum density line reaches 100 %.
+    #[arg(long, value_enum, default_value_t = AnchorArg::MaxSize)]
+    pub mdl_anchor: AnchorArg,
+    /// Size D (mm) of the RDPI's maximum density line (default: the Bailey NMAS, Eq 4.13).
+    #[arg(long)]
+    pub rdpi_mdl_nmas: Option<f64>,
+    /// RRSB residual basis.
+    #[arg(long, value_enum, default_value_t = BasisArg::Passing)]
+    pub rrsb_basis: BasisArg,
+    /// Fit the RRSB curve only on sieves no larger than this (mm); default all sieves.
+    #[arg(long)]
+    pub rrsb_max_sieve: Option<f64>,
+    /// Control-point table (TOML, the format of the shipped AASHTO M 323 file).
+    #[arg(long)]
+    pub control_points: Option<String>,
+    /// Size of the quarter-inch sieve in the Bailey half-sieve search (mm).
+    #[arg(long, default_value_t = 6.25)]
+    pub quarter_inch_mm: f64,
+}
+
+impl Default for AnalysisArgs {
+    fn default() -> Self {
+        Self {
+            nmas_threshold: 10.0,
+            bailey_threshold: 15.0,
+            mdl_anchor: AnchorArg::MaxSize,
+            rdpi_mdl_nmas: None,
+            rrsb_basis: BasisArg::Passing,
+            rrsb_max_sieve: None,
+            control_points: None,
+            quarter_inch_mm: 6.25,
+        }
+    }
+}
+
+impl AnalysisArgs {
+    /// The library options.
+    pub fn options(&self) -> Result<ReportOptions> {
+        let control_points = match &self.control_points {
+            None => ControlPointTable::aashto_m323(),
+            Some(p) => {
+                let s = std::fs::read_to_string(p).with_context(|| format!("reading control-point table {p}"))?;
+                ControlPointTable::from_toml_str(&s, p)?
+            }
+        };
+        Ok(ReportOptions {
+            nmas_threshold_pct: self.nmas_threshold,
+            bailey_nmas_threshold_pct: self.bailey_threshold,
+            mdl_anchor: match self.mdl_anchor {
+                AnchorArg::MaxSize => MdlAnchor::MaximumSize,
+                AnchorArg::Nmas => MdlAnchor::Nmas,
+            },
+            rdpi_mdl_nmas_mm: self.rdpi_mdl_nmas,
+            rrsb: RrsbOptions {
+                basis: match self.rrsb_basis {
+                    BasisArg::Passing => FitBasis::PercentPassing,
+                    BasisArg::Retained => FitBasis::PercentRetained,
+                },
+                sieves: match self.rrsb_max_sieve {
+                    None => SieveSelection::All,
+                    Some(m) => SieveSelection::AtMostMm(m),
+                },
+            },
+            control_points,
+            control_sieves: gradation::bailey::ControlSieveOptions {
+                quarter_inch_mm: self.quarter_inch_mm,
+                ..Default::default()
+            },
+        })
+    }
+}
+
+/// Options of `aggpack gradation`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Gradation file: TOML (`sieves`, `percent_passing`) or CSV (`sieve_mm,percent_passing`).
+    pub file: String,
+    /// Print the report as JSON (schema: docs/gradation-json-schema.md).
+    #[arg(long)]
+    pub json: bool,
+    /// Analysis options.
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
+}
+
+/// Reads a gradation file (TOML or CSV by extension); errors name the file.
+pub fn read_gradation_file(path: &str) -> Result<GradationFile> {
+    let s = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
+    Ok(io::from_str_by_name(&s, path)?)
+}
+
+/// A loader for `file = "..."` references, relative to the directory of `base`.
+pub fn loader(base: &str) -> impl FnMut(&str) -> Result<GradationFile, gradation::GradationError> + '_ {
+    move |f: &str| {
+        let dir = Path::new(base).parent().unwrap_or(Path::new("."));
+        let p = dir.join(f);
+        let ps = p.display().to_string();
+        let s = std::fs::read_to_string(&p)
+            .map_err(|e| gradation::GradationError::Parse { context: ps.clone(), message: e.to_string() })?;
+        io::from_str_by_name(&s, &ps)
+    }
+}
+
+/// Runs `aggpack gradation`.
+pub fn run(args: Args) -> Result<()> {
+    let f = read_gradation_file(&args.file)?;
+    let report = GradationReport::build(&f.gradation, f.name.clone(), &args.analysis.options()?)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", report.to_text());
+    }
+    Ok(())
+}

@@ -1,0 +1,261 @@
+//! `aggpack plot gradation FILE -o chart.svg|png`: the 0.45-power gradation chart as engineers
+//! expect it (x = sieve^0.45 with sieve labels, y = % passing), with the maximum density line,
+//! the AASHTO M 323 control points as box markers, and optional stockpile overlays.
+
+use super::gradation::{read_gradation_file, AnalysisArgs};
+use anyhow::{anyhow, bail, Result};
+use gradation::report::GradationReport;
+use gradation::Gradation;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use units_and_materials::sieves::{standard_sieve_near, trim_mm};
+
+/// The font embedded for chart text (DejaVu Sans subset; see `assets/README.md`).
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
+
+/// Options of `aggpack plot`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// What to plot.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// Plot kinds.
+#[derive(clap::Subcommand, Debug)]
+pub enum What {
+    /// The 0.45-power gradation chart of a gradation file.
+    Gradation(GradationArgs),
+}
+
+/// Options of `aggpack plot gradation`.
+#[derive(clap::Args, Debug)]
+pub struct GradationArgs {
+    /// Gradation file (TOML or CSV).
+    pub file: String,
+    /// Output file; `.svg` or `.png`.
+    #[arg(short, long)]
+    pub output: String,
+    /// Further gradations to overlay (e.g. the stockpiles of a blend).
+    #[arg(long)]
+    pub overlay: Vec<String>,
+    /// Chart title (default: the gradation's name or file name).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Analysis options (NMAS rule, MDL anchor, control points).
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
+}
+
+/// Runs `aggpack plot`.
+pub fn run(args: Args) -> Result<()> {
+    match args.what {
+        What::Gradation(a) => {
+            let f = read_gradation_file(&a.file)?;
+            let mut overlays = Vec::new();
+            for o in &a.overlay {
+                let g = read_gradation_file(o)?;
+                overlays.push((g.name.clone().unwrap_or_else(|| o.clone()), g.gradation));
+            }
+            let title = a
+                .title
+                .clone()
+                .or(f.name.clone())
+                .unwrap_or_else(|| a.file.clone());
+            let report =
+                GradationReport::build(&f.gradation, f.name.clone(), &a.analysis.options()?)?;
+            let cp = report.control_points_nmas_mm.and_then(|n| {
+                a.analysis
+                    .options()
+                    .ok()
+                    .and_then(|o| o.control_points.for_nmas(n).cloned())
+            });
+            write_chart(
+                &a.output,
+                &title,
+                &f.gradation,
+                &overlays,
+                &report,
+                cp.as_ref(),
+            )
+        }
+    }
+}
+
+fn short_label(size_mm: f64) -> String {
+    match standard_sieve_near(size_mm) {
+        Some(s) if s.us_name.starts_with('#') => s.us_name.to_string(),
+        Some(s) => s.us_name.replace(" in", "\""),
+        None => trim_mm(size_mm),
+    }
+}
+
+/// Writes the chart to `.svg` or `.png` (chosen by the extension).
+pub fn write_chart(
+    output: &str,
+    title: &str,
+    g: &Gradation,
+    overlays: &[(String, Gradation)],
+    report: &GradationReport,
+    control: Option<&gradation::superpave::NmasControlPoints>,
+) -> Result<()> {
+    // A second registration (in tests running in one process) is harmless.
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let lower = output.to_ascii_lowercase();
+    let size = (1100, 700);
+    if lower.ends_with(".svg") {
+        let root = SVGBackend::new(output, size).into_drawing_area();
+        draw(&root, title, g, overlays, report, control)?;
+        root.present()
+            .map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+    } else if lower.ends_with(".png") {
+        let root = BitMapBackend::new(output, size).into_drawing_area();
+        draw(&root, title, g, overlays, report, control)?;
+        root.present()
+            .map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+    } else {
+        bail!("output {output:?}: unknown format; use a .svg or .png file name");
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    g: &Gradation,
+    overlays: &[(String, Gradation)],
+    report: &GradationReport,
+    control: Option<&gradation::superpave::NmasControlPoints>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing the chart: {e:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let t = |d: f64| d.powf(0.45);
+    let mut sieves: Vec<f64> = g.sieves_mm().to_vec();
+    for (_, o) in overlays {
+        sieves.extend_from_slice(o.sieves_mm());
+    }
+    if let Some(c) = control {
+        sieves.extend(c.points.iter().map(|p| p.sieve_mm));
+    }
+    if let Some(a) = report.mdl_anchor_mm {
+        sieves.push(a);
+    }
+    sieves.sort_by(|a, b| b.total_cmp(a));
+    sieves.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let xmax = t(sieves[0]) * 1.03;
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            format!("{title}: 0.45-power gradation chart"),
+            ("sans-serif", 24),
+        )
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..xmax, 0.0..100.0)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("sieve size (x = d^0.45)")
+        .y_desc("percent passing")
+        .x_labels(0)
+        .disable_x_mesh()
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(e)?;
+    // Sieve grid lines and labels at x = d^0.45 (the engineer's 0.45-power axis).
+    for &s in &sieves {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(t(s), 0.0), (t(s), 100.0)],
+                RGBColor(220, 220, 220),
+            ))
+            .map_err(e)?;
+        let (px, py) = chart.backend_coord(&(t(s), 0.0));
+        root.draw(&Text::new(
+            short_label(s),
+            (px - 12, py + 8),
+            ("sans-serif", 13).into_font(),
+        ))
+        .map_err(e)?;
+    }
+    if let Some(a) = report.mdl_anchor_mm {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, 0.0), (t(a), 100.0)],
+                BLACK.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label(format!("maximum density line (to {} mm)", trim_mm(a)))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    }
+    if let Some(c) = control {
+        let w = xmax * 0.008;
+        let boxes: Vec<_> = c
+            .points
+            .iter()
+            .map(|p| {
+                let (lo, hi) = (
+                    p.min.unwrap_or(p.max.unwrap_or(0.0) - 1.0),
+                    p.max.unwrap_or(100.0),
+                );
+                Rectangle::new(
+                    [
+                        (t(p.sieve_mm) - w, lo.max(0.0)),
+                        (t(p.sieve_mm) + w, hi.min(100.0)),
+                    ],
+                    RED.stroke_width(2),
+                )
+            })
+            .collect();
+        chart
+            .draw_series(boxes)
+            .map_err(e)?
+            .label(format!(
+                "AASHTO M 323 control points (NMAS {} mm)",
+                trim_mm(c.nmas_mm)
+            ))
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], RED.stroke_width(2)));
+    }
+    let palette = [BLUE, GREEN, MAGENTA, CYAN, RGBColor(200, 120, 0)];
+    for (k, (name, o)) in overlays.iter().enumerate() {
+        let col = palette[(k + 1) % palette.len()];
+        let pts: Vec<(f64, f64)> = o
+            .sieves_mm()
+            .iter()
+            .zip(o.percent_passing())
+            .map(|(&s, &p)| (t(s), p))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts, col.stroke_width(1)))
+            .map_err(e)?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(1)));
+    }
+    let pts: Vec<(f64, f64)> = g
+        .sieves_mm()
+        .iter()
+        .zip(g.percent_passing())
+        .map(|(&s, &p)| (t(s), p))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(3)))
+        .map_err(e)?
+        .label(report.name.clone().unwrap_or_else(|| "gradation".into()))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(3)));
+    chart
+        .draw_series(pts.iter().map(|&p| Circle::new(p, 4, BLUE.filled())))
+        .map_err(e)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}

@@ -1,0 +1,148 @@
+//! CLI tests of `aggpack` (no args / demo), `gradation`, `blend`, `plot gradation`, and the
+//! bad-input table `fixtures/examples/bad/cases.csv` through the binary: exit code 1 with the
+//! message on stderr, 2 for usage errors, never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn aggpack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aggpack")).args(args).current_dir(root()).output().expect("run aggpack")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn no_arguments_runs_the_demo() {
+    let o = aggpack(&[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let s = text(&o.stdout);
+    assert!(s.contains("Vavrik Block 1"), "{s}");
+    assert!(s.contains("RRSB fit: d_r = 4.4710 mm, n = 1.0007"), "{s}");
+    assert!(s.contains("65.91 %"), "{s}");
+}
+
+#[test]
+fn gradation_json_has_the_documented_keys() {
+    let o = aggpack(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in ["nmas_mm", "max_size_mm", "rdpi", "sieves"] {
+        assert!(!v[k].is_null(), "{k} missing in {v}");
+    }
+    for k in ["hcs_mm", "pcs_mm", "scs_mm", "tcs_mm", "ca_ratio", "fac_ratio", "faf_ratio"] {
+        assert!(v["bailey"][k].is_number(), "bailey.{k} missing");
+    }
+    assert!((v["rrsb"]["dr_mm"].as_f64().unwrap() - 4.471).abs() < 0.001);
+    assert!(v["rrsb"]["n"].is_number());
+    assert_eq!(v["nmas_mm"].as_f64(), Some(9.5));
+    assert_eq!(v["bailey"]["pcs_mm"].as_f64(), Some(2.36));
+}
+
+#[test]
+fn blend_by_mass_and_by_bailey_agree() {
+    let m = aggpack(&["blend", "fixtures/examples/blend_block1_luw.toml", "--json"]);
+    assert_eq!(m.status.code(), Some(0), "{}", text(&m.stderr));
+    let b = aggpack(&["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--json"]);
+    assert_eq!(b.status.code(), Some(0), "{}", text(&b.stderr));
+    let (m, b): (serde_json::Value, serde_json::Value) =
+        (serde_json::from_slice(&m.stdout).unwrap(), serde_json::from_slice(&b.stdout).unwrap());
+    // the mass file rounds the Bailey proportions to 0.1 %
+    let d = (m["report"]["rrsb"]["dr_mm"].as_f64().unwrap() - b["report"]["rrsb"]["dr_mm"].as_f64().unwrap()).abs();
+    assert!(d < 0.01, "{d}");
+    assert_eq!(b["method"], "bailey");
+    let s = aggpack(&[
+        "blend",
+        "--stockpile",
+        "fixtures/examples/vavrik_ca_medium.toml=60",
+        "--stockpile",
+        "fixtures/examples/vavrik_fa_medium.toml=40",
+        "--csv",
+    ]);
+    assert_eq!(s.status.code(), Some(0), "{}", text(&s.stderr));
+    assert!(text(&s.stdout).starts_with("sieve_mm,percent_passing"));
+}
+
+#[test]
+fn plot_writes_svg_and_png() {
+    let dir = std::env::temp_dir().join(format!("aggpack-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for ext in ["svg", "png"] {
+        let out = dir.join(format!("chart.{ext}"));
+        let o = aggpack(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        assert!(std::fs::metadata(&out).unwrap().len() > 1000);
+    }
+    let svg = std::fs::read_to_string(dir.join("chart.svg")).unwrap();
+    assert!(svg.contains("#8") && svg.contains("maximum density line"));
+    let o = aggpack(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", "chart.gif"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("use a .svg or .png"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_input_table_through_the_cli() {
+    let bad = root().join("fixtures/examples/bad");
+    let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(bad.join("cases.csv")).unwrap();
+    let mut n = 0;
+    for rec in rdr.records() {
+        let rec = rec.unwrap();
+        let path = format!("fixtures/examples/bad/{}", &rec[0]);
+        let o = match &rec[1] {
+            "gradation" => aggpack(&["gradation", &path]),
+            "blend" => aggpack(&["blend", &path]),
+            other => panic!("unknown command {other}"),
+        };
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{path}: {err}");
+        assert!(err.contains(&rec[2]), "{path}: stderr {err:?} lacks {:?}", &rec[2]);
+        assert!(err.contains(&rec[0]) || rec[1] == *"blend", "{path}: stderr {err:?} does not name the file");
+        assert!(!err.contains("panicked"), "{path}: {err}");
+        n += 1;
+    }
+    assert!(n >= 10);
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    for args in [
+        &["gradation"][..],
+        &["gradation", "x.toml", "--nmas-threshold", "ten"],
+        &["plot", "gradation", "x.toml"],
+        &["blend", "--cuw-pct", "100"],
+    ] {
+        let o = aggpack(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+    }
+    let o = aggpack(&["gradation", "does-not-exist.toml"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("does-not-exist.toml"));
+}
+
+#[test]
+fn extreme_cases_are_refused_or_reported() {
+    // a one-size (step) gradation: the RRSB fit is refused with a note, the rest is reported
+    let dir = std::env::temp_dir().join(format!("aggpack-step-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("step.toml");
+    std::fs::write(&f, "sieves = [12.5, 9.5, 4.75]\npercent_passing = [100, 100, 0]\n").unwrap();
+    let o = aggpack(&["gradation", f.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["rrsb"].is_null());
+    assert!(v["notes"].to_string().contains("RRSB fit"));
+    // all 100 % (filler-like): NMAS undefined, reported as null with the reason
+    std::fs::write(&f, "sieves = [0.6, 0.3]\npercent_passing = [100, 100]\n").unwrap();
+    let o = aggpack(&["gradation", f.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["nmas_mm"].is_null());
+    assert!(!text(&o.stdout).contains("NaN"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
