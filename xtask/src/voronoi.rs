@@ -38,6 +38,9 @@ pub struct BenchArgs {
     /// Repetitions per timing (the best is reported).
     #[arg(long, default_value_t = 3)]
     pub repeats: usize,
+    /// Cells of the constrained-tessellation curves (0 to skip them).
+    #[arg(long, default_value_t = 2000)]
+    pub cvt_cells: usize,
 }
 
 fn workspace_root() -> PathBuf {
@@ -333,5 +336,59 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         );
     }
     let _ = std::fs::remove_dir_all(&tmp);
+    if args.cvt_cells > 0 {
+        cvt_curves(args.cvt_cells)?;
+    }
     Ok(())
+}
+
+/// Error against iterations and run time of both constrained-tessellation methods.
+fn cvt_curves(n: usize) -> Result<()> {
+    use voronoi_cvt::cvt::{
+        power_newton, random_moves, PowerNewtonParams, RandomMoveParams, TargetVolumes, Wasserstein,
+    };
+    let domain = Domain::unit_cube();
+    let seeds = domain.random_seeds(n, &mut Pcg64::seed_from_u64(1));
+    let target = TargetVolumes::normal(n, 0.8, 0.1, 1.0)?;
+    let tess = TessellationParams::default();
+    println!();
+    println!(
+        "constrained tessellation: {n} cells in the unit cube, normal volumes CV 0.8 censored at 0.1 mean \
+         (realised CV {:.3}), error = normalised Wasserstein-1 of the sorted volumes",
+        target.cv()
+    );
+    let p = RandomMoveParams { target_error: 0.05, max_iterations: 200_000, seed: 3, record_every: 1000 };
+    let moves = random_moves(&domain, &seeds, &target, &Wasserstein, &p, &tess)?;
+    println!(
+        "random moves (dissertation): {} trials, {} accepted, final error {:.4} in {:.2} s",
+        moves.iterations, moves.accepted, moves.error, moves.elapsed_s
+    );
+    println!("{:>10} {:>10} {:>10}", "trials", "error", "seconds");
+    let mut next = 0.21;
+    for h in &moves.history {
+        if h.error <= next || h.iteration == moves.iterations {
+            println!("{:>10} {:>10.4} {:>10.3}", h.iteration, h.error, h.elapsed_s);
+            while next >= h.error {
+                next -= 0.01;
+            }
+        }
+    }
+    let newton = power_newton(&domain, &seeds, &target, &Wasserstein, &PowerNewtonParams::default(), &tess)?;
+    println!(
+        "power Newton (fast): {} tessellations, final error {:.2e} in {:.2} s",
+        newton.iterations, newton.error, newton.elapsed_s
+    );
+    println!("{:>10} {:>10} {:>10}", "tess.", "error", "seconds");
+    for h in &newton.history {
+        println!("{:>10} {:>10.2e} {:>10.3}", h.iteration, h.error, h.elapsed_s);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn committed_voronoi_seed_files_match_the_generator() {
+        super::fixtures(super::FixtureArgs { check: true }).unwrap();
+    }
 }

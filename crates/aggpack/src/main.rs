@@ -23,6 +23,10 @@ enum Command {
     /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
     Demo(cmd::demo::Args),
     // -- subcommands: one line per module, keep this list sorted by crate layer --
+    /// Bounded Voronoi cells of seeds (CSV x,y,z) in a box or prism: volume, centroid, neighbours.
+    Voronoi(cmd::voronoi::Args),
+    /// A constrained-Voronoi sample of shape-gen particles in a box or cylinder, as VTK.
+    Pack(cmd::pack::Args),
     /// Report on a gradation file: sieve table with MDL and control points, NMAS, Bailey, RRSB, RDPI.
     Gradation(cmd::gradation::Args),
     /// Blend stockpiles by mass, or by the Bailey method from a chosen unit weight.
@@ -36,6 +40,8 @@ fn main() {
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
+        Some(Command::Voronoi(a)) => cmd::voronoi::run(a),
+        Some(Command::Pack(a)) => cmd::pack::run(a),
         Some(Command::Gradation(a)) => cmd::gradation::run(a),
         Some(Command::Blend(a)) => cmd::blend::run(a),
         Some(Command::Plot(a)) => cmd::plot::run(a),

@@ -101,20 +101,32 @@ impl ClipCell {
             self.tri.push(t);
             self.pos.push(p);
         }
-        // Adjacency by matching reversed edges (8 vertices: quadratic is fine).
-        let n = self.tri.len();
-        for t in 0..n {
-            let mut a = [NONE; 3];
-            for (k, slot) in a.iter_mut().enumerate() {
-                let (p, q) = (self.tri[t][k], self.tri[t][(k + 1) % 3]);
-                for u in 0..n {
-                    if u != t && (0..3).any(|m| self.tri[u][m] == q && self.tri[u][(m + 1) % 3] == p) {
-                        *slot = u as u32;
-                    }
-                }
-            }
-            self.adj.push(a);
+        // The box's topology never changes: its adjacency is computed once per thread.
+        thread_local! {
+            static BOX_ADJ: std::cell::OnceCell<Vec<[u32; 3]>> = const { std::cell::OnceCell::new() };
         }
+        let tri = &self.tri;
+        BOX_ADJ.with(|cell| {
+            let adj = cell.get_or_init(|| {
+                // Match reversed edges (8 vertices: quadratic is fine).
+                let n = tri.len();
+                (0..n)
+                    .map(|t| {
+                        let mut a = [NONE; 3];
+                        for (k, slot) in a.iter_mut().enumerate() {
+                            let (p, q) = (tri[t][k], tri[t][(k + 1) % 3]);
+                            for (u, tu) in tri.iter().enumerate() {
+                                if u != t && (0..3).any(|m| tu[m] == q && tu[(m + 1) % 3] == p) {
+                                    *slot = u as u32;
+                                }
+                            }
+                        }
+                        a
+                    })
+                    .collect()
+            });
+            self.adj.extend_from_slice(adj);
+        });
         self.update_max_r2();
     }
 

@@ -60,10 +60,13 @@ impl TargetVolumes {
     /// `n` volumes from a normal distribution with coefficient of variation `cv` (the
     /// dissertation's "normal volume distribution with COV 0.8"), as the quantiles
     /// `mean (1 + cv z_i)` at the mid-probabilities `(i + 1/2) / n`. A normal with a large `cv`
-    /// has negative volumes; it is truncated at `lower_fraction` of the mean (Packing2D's
-    /// `LowerThreshold = 0.1`): the quantiles are those of the truncated normal. The volumes are
-    /// then rescaled to sum to `domain_volume`, so the realised coefficient of variation
-    /// ([`TargetVolumes::cv`]) is below `cv` when the truncation bites (0.70 for cv = 0.8).
+    /// puts mass at negative volumes (10.6 % for cv = 0.8), which no cell can have, and no
+    /// distribution of positive volumes truncated from a normal reaches cv = 0.8 (the half-normal
+    /// limit is 0.756). So the quantiles below `lower_fraction` of the mean are censored to
+    /// `lower_fraction` of the mean (the reading of Packing2D's `LowerThreshold = 0.1`: cells that
+    /// small carry no particle of interest), keeping the upper part of the normal exactly. The
+    /// volumes are then rescaled to sum to `domain_volume`; the realised coefficient of variation
+    /// is [`TargetVolumes::cv`] (0.74 for cv = 0.8 and lower_fraction = 0.1).
     pub fn normal(n: usize, cv: f64, lower_fraction: f64, domain_volume: f64) -> Result<Self, VoronoiError> {
         if n == 0 {
             return Err(VoronoiError::NoSeeds);
@@ -71,24 +74,18 @@ impl TargetVolumes {
         if !(cv.is_finite() && cv >= 0.0) {
             return Err(VoronoiError::InvalidParameter { name: "cv", value: cv, reason: "must be finite and >= 0" });
         }
-        if !(lower_fraction.is_finite() && (0.0..1.0).contains(&lower_fraction) && lower_fraction > 0.0) {
+        if !(lower_fraction.is_finite() && lower_fraction > 0.0 && lower_fraction < 1.0) {
             return Err(VoronoiError::InvalidParameter {
                 name: "lower_fraction",
                 value: lower_fraction,
                 reason: "must lie in (0, 1)",
             });
         }
-        if cv == 0.0 {
-            return Self::from_volumes(&vec![1.0; n], domain_volume);
-        }
         let std = Normal::new(0.0, 1.0).expect("the standard normal is valid");
-        // Truncate z below z_lo where 1 + cv z = lower_fraction.
-        let z_lo = (lower_fraction - 1.0) / cv;
-        let p_lo = std.cdf(z_lo);
         let v: Vec<f64> = (0..n)
             .map(|i| {
-                let p = p_lo + (1.0 - p_lo) * (i as f64 + 0.5) / n as f64;
-                1.0 + cv * std.inverse_cdf(p)
+                let p = (i as f64 + 0.5) / n as f64;
+                (1.0 + cv * std.inverse_cdf(p)).max(lower_fraction)
             })
             .collect();
         Self::from_volumes(&v, domain_volume)
@@ -452,7 +449,10 @@ pub fn power_newton<E: DistributionError>(
                     *s = c.centroid;
                 }
             }
-            cells = tessellate_with(domain, &seeds, &Power::new(&weights)?, tess)?;
+            // Restart the weights from 0 (Voronoi cells of the centroids): the old weights with
+            // the moved seeds can leave a cell empty, where the Jacobian row vanishes.
+            weights.iter_mut().for_each(|w| *w = 0.0);
+            cells = tessellate_with(domain, &seeds, &Voronoi, tess)?;
         }
         for _ in 0..params.max_newton_steps {
             if max_rel_error(&cells, &t) <= params.volume_tolerance_rel {

@@ -183,37 +183,53 @@ pub fn fill_cells(
     let mut placements = Vec::with_capacity(cells.len());
     let (mut solid, mut total, mut capped) = (0.0, 0.0, 0);
     for cell in cells {
-        if cell.is_empty() || cell.volume <= 0.0 {
+        let Some(p) = fill_cell(cell, vertices, unit_volume, phi, params.orientation_trials, &mut rng) else {
             continue;
-        }
-        let mut best: Option<(Rotation, f64)> = None;
-        for _ in 0..params.orientation_trials.max(1) {
-            let r = random_rotation(&mut rng);
-            let s = max_scale(cell, cell.centroid, &r, vertices);
-            if best.is_none_or(|(_, b)| s > b) {
-                best = Some((r, s));
-            }
-        }
-        let (rotation, s_max) = best.expect("at least one trial");
-        let target_scale = (phi * cell.volume / unit_volume).cbrt();
-        let scale = s_max.min(target_scale);
-        if s_max < target_scale {
-            capped += 1;
-        }
-        let v = unit_volume * scale * scale * scale;
-        solid += v;
+        };
+        capped += (p.max_scale < p.target_scale) as usize;
+        solid += p.solid_fraction * cell.volume;
         total += cell.volume;
-        placements.push(Placement {
-            cell: cell.seed,
-            center: cell.centroid,
-            rotation,
-            scale,
-            max_scale: s_max,
-            target_scale,
-            solid_fraction: v / cell.volume,
-        });
+        placements.push(p);
     }
     Ok(FillReport { placements, solid_fraction: if total > 0.0 { solid / total } else { 0.0 }, capped })
+}
+
+/// Places one particle in one cell (the step of [`fill_cells`], for a population of different
+/// particles): centre at the centroid, the best of `orientation_trials` random orientations,
+/// scale `min(s_max, s_target)` for the solid fraction `phi`. `None` for an empty cell. The
+/// particle is not checked here (see [`check_particle`]).
+pub fn fill_cell(
+    cell: &Cell,
+    vertices: &[[f64; 3]],
+    unit_volume: f64,
+    phi: f64,
+    orientation_trials: usize,
+    rng: &mut impl Rng,
+) -> Option<Placement> {
+    if cell.is_empty() || cell.volume <= 0.0 {
+        return None;
+    }
+    let mut best: Option<(Rotation, f64)> = None;
+    for _ in 0..orientation_trials.max(1) {
+        let r = random_rotation(rng);
+        let s = max_scale(cell, cell.centroid, &r, vertices);
+        if best.is_none_or(|(_, b)| s > b) {
+            best = Some((r, s));
+        }
+    }
+    let (rotation, s_max) = best?;
+    let target_scale = (phi * cell.volume / unit_volume).cbrt();
+    let scale = s_max.min(target_scale);
+    let v = unit_volume * scale * scale * scale;
+    Some(Placement {
+        cell: cell.seed,
+        center: cell.centroid,
+        rotation,
+        scale,
+        max_scale: s_max,
+        target_scale,
+        solid_fraction: v / cell.volume,
+    })
 }
 
 /// The volume of a closed triangulated surface around the origin (divergence theorem: the sum

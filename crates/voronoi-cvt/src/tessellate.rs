@@ -109,7 +109,7 @@ pub struct TessellationParams {
 
 impl Default for TessellationParams {
     fn default() -> Self {
-        Self { seeds_per_block: 3.0, coincident_tolerance_rel: 1e-10, outside_tolerance_rel: 1e-12, parallel: true }
+        Self { seeds_per_block: 2.0, coincident_tolerance_rel: 1e-10, outside_tolerance_rel: 1e-12, parallel: true }
     }
 }
 

@@ -58,6 +58,7 @@ pub fn run(args: Args) -> Result<()> {
     // Each later crate adds ONE line below, e.g. `sections.push(super::packing::demo_section()?);`
     // where `demo_section() -> anyhow::Result<String>` (it may call `super::demo::demo_blend()`).
     // -- demo sections from later crates: one line each --
+    sections.push(super::compaction::demo_section()?);
     if args.json {
         let v = serde_json::json!({ "gradation": report, "sections": sections });
         println!("{}", serde_json::to_string_pretty(&v)?);

@@ -4,3 +4,5 @@ pub mod blend;
 pub mod demo;
 pub mod gradation;
 pub mod plot;
+pub mod voronoi;
+pub mod pack;

@@ -26,6 +26,8 @@ pub struct Args {
 pub enum What {
     /// The 0.45-power gradation chart of a gradation file.
     Gradation(GradationArgs),
+    /// %Gmm against log N of a gyratory log, with the slope fit, Nini/Ndes and the locking point.
+    Compaction(super::compaction::PlotArgs),
 }
 
 /// Options of `aggpack plot gradation`.
@@ -50,6 +52,7 @@ pub struct GradationArgs {
 /// Runs `aggpack plot`.
 pub fn run(args: Args) -> Result<()> {
     match args.what {
+        What::Compaction(a) => super::compaction::run_plot(a),
         What::Gradation(a) => {
             let f = read_gradation_file(&a.file)?;
             let mut overlays = Vec::new();

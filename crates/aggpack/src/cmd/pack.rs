@@ -1,0 +1,263 @@
+//! `aggpack pack`: a constrained-Voronoi sample of particles, as VTK.
+//!
+//! The domain (box or cylinder) is cut into `-n` cells whose volumes follow a normal
+//! distribution with `--cv` (or the volumes of `--volumes FILE`, one column `volume`), by the
+//! power-diagram Newton method (`--method power`, default) or the dissertation's random moves
+//! (`--method moves`); each cell gets one star-shaped particle from `shape-gen` (spectrum
+//! `--d2 --d3 --d8`, geodesic mesh `--mesh-level`), randomly oriented, as large as the cell allows
+//! and scaled to `--solid-fraction`. Writes the particles (`-o`, legacy VTK polydata) and
+//! optionally the cells (`--cells-vtk`).
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, ValueEnum};
+use rand::SeedableRng;
+use serde::Serialize;
+use shape_gen::mesh::TriMesh;
+use shape_gen::{Generator, Spectrum};
+use std::io::Write;
+use std::path::PathBuf;
+use voronoi_cvt::cvt::{power_newton, random_moves, PowerNewtonParams, RandomMoveParams, TargetVolumes, Wasserstein};
+use voronoi_cvt::fill::{check_particle, containment_violation, fill_cell, rotate};
+use voronoi_cvt::{tessellate_power, Cell, TessellationParams};
+
+/// How the cells get their volumes.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Method {
+    /// Power diagram with Newton-solved weights (exact volumes, fast).
+    Power,
+    /// The dissertation's accept-if-better random seed moves.
+    Moves,
+}
+
+/// Arguments of `aggpack pack`.
+#[derive(Parser, Debug)]
+pub struct Args {
+    /// The box as x0,y0,z0,x1,y1,z1.
+    #[arg(long = "box", value_delimiter = ',', allow_negative_numbers = true)]
+    pub bounds: Option<Vec<f64>>,
+    /// A cylinder cx,cy,r,z0,z1 (approximated by an inscribed prism of --sides sides).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "bounds")]
+    pub cylinder: Option<Vec<f64>>,
+    /// Number of prism sides for --cylinder.
+    #[arg(long, default_value_t = 32)]
+    pub sides: usize,
+    /// Number of cells (particles).
+    #[arg(short = 'n', long, default_value_t = 200)]
+    pub cells: usize,
+    /// Coefficient of variation of the normal cell-volume distribution.
+    #[arg(long, default_value_t = 0.8)]
+    pub cv: f64,
+    /// Target cell volumes instead: a CSV with a column `volume` (rescaled to the domain).
+    #[arg(long)]
+    pub volumes: Option<PathBuf>,
+    /// Constrained-tessellation method.
+    #[arg(long, value_enum, default_value_t = Method::Power)]
+    pub method: Method,
+    /// Target distribution error for --method moves (normalised Wasserstein-1).
+    #[arg(long, default_value_t = 0.1)]
+    pub target_error: f64,
+    /// Trial moves at most for --method moves.
+    #[arg(long, default_value_t = 20_000)]
+    pub max_iterations: usize,
+    /// Target solid fraction of each cell, in (0, 1].
+    #[arg(long, default_value_t = 0.5)]
+    pub solid_fraction: f64,
+    /// Spectrum descriptor D2 (elongation/flatness).
+    #[arg(long, default_value_t = 0.1)]
+    pub d2: f64,
+    /// Spectrum descriptor D3 (angularity).
+    #[arg(long, default_value_t = 0.05)]
+    pub d3: f64,
+    /// Spectrum descriptor D8 (roughness).
+    #[arg(long, default_value_t = 0.01)]
+    pub d8: f64,
+    /// Geodesic mesh level of the particles (4: 2562 vertices as the dissertation; 3: 642).
+    #[arg(long, default_value_t = 3)]
+    pub mesh_level: u32,
+    /// Random orientations tried per cell (the best fit is kept).
+    #[arg(long, default_value_t = 1)]
+    pub orientation_trials: usize,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output VTK file of the particles.
+    #[arg(short = 'o', long, default_value = "pack.vtk")]
+    pub output: PathBuf,
+    /// Also write the cells as VTK polygons.
+    #[arg(long)]
+    pub cells_vtk: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    cells: usize,
+    method: String,
+    target_cv: f64,
+    distribution_error: f64,
+    cvt_iterations: usize,
+    cvt_seconds: f64,
+    target_solid_fraction: f64,
+    solid_fraction: f64,
+    capped_cells: usize,
+    worst_containment_violation: f64,
+    particle_vertices: usize,
+    output: String,
+}
+
+fn read_volumes(path: &PathBuf) -> Result<Vec<f64>> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let headers = rdr.headers()?.clone();
+    let col = headers
+        .iter()
+        .position(|h| h.eq_ignore_ascii_case("volume"))
+        .with_context(|| format!("{}: no column `volume`", path.display()))?;
+    let mut v = Vec::new();
+    for (row, rec) in rdr.records().enumerate() {
+        let rec = rec?;
+        let text = rec.get(col).unwrap_or("");
+        let x: f64 = text
+            .parse()
+            .with_context(|| format!("{}: row {}, column volume: `{text}` is not a number", path.display(), row + 1))?;
+        v.push(x);
+    }
+    Ok(v)
+}
+
+fn write_cells_vtk(cells: &[Cell], path: &PathBuf) -> Result<()> {
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let nv: usize = cells.iter().map(|c| c.vertices.len()).sum();
+    let nf: usize = cells.iter().map(|c| c.faces.len()).sum();
+    let nidx: usize = cells.iter().flat_map(|c| c.faces.iter().map(|f| c.face_vertices(f).len() + 1)).sum();
+    writeln!(w, "# vtk DataFile Version 3.0\naggpack voronoi-cvt cells\nASCII\nDATASET POLYDATA\nPOINTS {nv} double")?;
+    for c in cells {
+        for v in &c.vertices {
+            writeln!(w, "{:.9} {:.9} {:.9}", v[0], v[1], v[2])?;
+        }
+    }
+    writeln!(w, "POLYGONS {nf} {nidx}")?;
+    let mut base = 0;
+    for c in cells {
+        for f in &c.faces {
+            let idx = c.face_vertices(f);
+            write!(w, "{}", idx.len())?;
+            for k in idx {
+                write!(w, " {}", *k as usize + base)?;
+            }
+            writeln!(w)?;
+        }
+        base += c.vertices.len();
+    }
+    writeln!(w, "CELL_DATA {nf}\nSCALARS cell_id int 1\nLOOKUP_TABLE default")?;
+    for c in cells {
+        for _ in &c.faces {
+            writeln!(w, "{}", c.seed)?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `aggpack pack`.
+pub fn run(args: Args) -> Result<()> {
+    let domain = super::voronoi::domain_from(&args.bounds, &args.cylinder, args.sides)?;
+    if args.cells == 0 {
+        bail!("-n must be at least 1");
+    }
+    let target = match &args.volumes {
+        Some(p) => {
+            let v = read_volumes(p)?;
+            TargetVolumes::from_volumes(&v, domain.volume()).with_context(|| format!("{}", p.display()))?
+        }
+        None => TargetVolumes::normal(args.cells, args.cv, 0.1, domain.volume()).context("--cv")?,
+    };
+    let n = target.len();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(args.seed);
+    let seeds = domain.random_seeds(n, &mut rng);
+    let tess = TessellationParams::default();
+    let report = match args.method {
+        Method::Power => power_newton(&domain, &seeds, &target, &Wasserstein, &PowerNewtonParams::default(), &tess)?,
+        Method::Moves => {
+            let p = RandomMoveParams {
+                target_error: args.target_error,
+                max_iterations: args.max_iterations,
+                seed: args.seed,
+                record_every: 1000,
+            };
+            random_moves(&domain, &seeds, &target, &Wasserstein, &p, &tess)?
+        }
+    };
+    let cells: Vec<Cell> = tessellate_power(&domain, &report.seeds, &report.weights, &tess)?;
+    let phi = args.solid_fraction;
+    if !(phi.is_finite() && phi > 0.0 && phi <= 1.0) {
+        bail!("--solid-fraction {phi}: must lie in (0, 1]");
+    }
+    let spectrum = Spectrum::new(args.d2, args.d3, args.d8);
+    let generator = Generator::spherical_harmonic(&spectrum, args.mesh_level).context("particle spectrum")?;
+    let (mut solid, mut total, mut capped, mut worst) = (0.0, 0.0, 0, f64::NEG_INFINITY);
+    let mut meshes: Vec<TriMesh> = Vec::with_capacity(n);
+    let mut nverts = 0;
+    for cell in &cells {
+        let (particle, _) = generator.generate(args.seed, cell.seed as u64).context("generating a particle")?;
+        let unit_volume = particle.mesh.mass_properties().context("particle volume")?.volume;
+        check_particle(&particle.mesh.vertices, unit_volume)?;
+        nverts = particle.mesh.vertices.len();
+        let Some(p) = fill_cell(cell, &particle.mesh.vertices, unit_volume, phi, args.orientation_trials, &mut rng)
+        else {
+            continue;
+        };
+        worst = worst.max(containment_violation(cell, &p, &particle.mesh.vertices));
+        capped += (p.max_scale < p.target_scale) as usize;
+        solid += p.solid_fraction * cell.volume;
+        total += cell.volume;
+        meshes.push(particle.mesh.mapped(|q| {
+            let r = rotate(&p.rotation, q);
+            [p.center[0] + p.scale * r[0], p.center[1] + p.scale * r[1], p.center[2] + p.scale * r[2]]
+        }));
+    }
+    let file = std::fs::File::create(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
+    shape_gen::export::write_vtk(&meshes, std::io::BufWriter::new(file))?;
+    if let Some(p) = &args.cells_vtk {
+        write_cells_vtk(&cells, p).with_context(|| format!("writing {}", p.display()))?;
+    }
+    let s = Summary {
+        cells: n,
+        method: format!("{:?}", args.method).to_lowercase(),
+        target_cv: target.cv(),
+        distribution_error: report.error,
+        cvt_iterations: report.iterations,
+        cvt_seconds: report.elapsed_s,
+        target_solid_fraction: phi,
+        solid_fraction: if total > 0.0 { solid / total } else { 0.0 },
+        capped_cells: capped,
+        worst_containment_violation: worst,
+        particle_vertices: nverts,
+        output: args.output.display().to_string(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&s)?);
+    } else {
+        println!(
+            "{} cells by {} (target CV {:.3}): distribution error {:.2e} after {} iterations in {:.2} s",
+            s.cells, s.method, s.target_cv, s.distribution_error, s.cvt_iterations, s.cvt_seconds
+        );
+        println!(
+            "particles ({} vertices each, shape-gen D2 {} D3 {} D8 {}): solid fraction {:.4} of target {:.4}, \
+             {} cells capped by their shape; worst vertex beyond its cell wall by {:.1e} (rounding)",
+            s.particle_vertices,
+            args.d2,
+            args.d3,
+            args.d8,
+            s.solid_fraction,
+            phi,
+            s.capped_cells,
+            s.worst_containment_violation.max(0.0)
+        );
+        println!("wrote {}", s.output);
+    }
+    Ok(())
+}

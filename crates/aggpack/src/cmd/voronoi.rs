@@ -1,0 +1,128 @@
+//! `aggpack voronoi SEEDS.csv --box x0,y0,z0,x1,y1,z1 [--json]`: the bounded Voronoi cells of
+//! the seeds (a CSV with columns `x,y,z`), one per seed in seed order, with volume, centroid and
+//! neighbours (0-based seed indices; walls left out). `--cylinder cx,cy,r,z0,z1 --sides N`
+//! tessellates a cylinder approximated by the N-sided prism inscribed in it instead.
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use serde::Serialize;
+use std::path::PathBuf;
+use voronoi_cvt::{tessellate, Cell, Domain, TessellationParams};
+
+/// Arguments of `aggpack voronoi`.
+#[derive(Parser, Debug)]
+pub struct Args {
+    /// CSV file of seeds with a header `x,y,z`.
+    pub seeds: PathBuf,
+    /// The box as x0,y0,z0,x1,y1,z1.
+    #[arg(long = "box", value_delimiter = ',', allow_negative_numbers = true)]
+    pub bounds: Option<Vec<f64>>,
+    /// A cylinder cx,cy,r,z0,z1 (approximated by an inscribed prism of --sides sides).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "bounds")]
+    pub cylinder: Option<Vec<f64>>,
+    /// Number of prism sides for --cylinder.
+    #[arg(long, default_value_t = 32)]
+    pub sides: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct CellOut {
+    seed: usize,
+    volume: f64,
+    centroid: [f64; 3],
+    neighbors: Vec<usize>,
+    faces: usize,
+}
+
+#[derive(Serialize)]
+struct Out {
+    domain_volume: f64,
+    total_volume: f64,
+    cells: Vec<CellOut>,
+}
+
+/// Builds the domain from `--box` or `--cylinder`.
+pub fn domain_from(bounds: &Option<Vec<f64>>, cylinder: &Option<Vec<f64>>, sides: usize) -> Result<Domain> {
+    match (bounds, cylinder) {
+        (Some(b), None) if b.len() != 6 => bail!("--box needs 6 numbers x0,y0,z0,x1,y1,z1, got {}", b.len()),
+        (None, Some(c)) if c.len() != 5 => bail!("--cylinder needs 5 numbers cx,cy,r,z0,z1, got {}", c.len()),
+        (Some(b), None) => Ok(Domain::cuboid([b[0], b[1], b[2]], [b[3], b[4], b[5]]).context("--box")?),
+        (None, Some(c)) => Ok(Domain::prism([c[0], c[1]], c[2], c[3], c[4], sides).context("--cylinder")?),
+        _ => bail!("give the domain as --box x0,y0,z0,x1,y1,z1 or --cylinder cx,cy,r,z0,z1"),
+    }
+}
+
+/// Reads seeds from a CSV with columns `x,y,z` (any order, other columns ignored).
+pub fn read_seeds(path: &PathBuf) -> Result<Vec<[f64; 3]>> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let headers = rdr.headers().with_context(|| format!("{}: reading the header", path.display()))?.clone();
+    let col = |name: &str| -> Result<usize> {
+        headers
+            .iter()
+            .position(|h| h.eq_ignore_ascii_case(name))
+            .with_context(|| format!("{}: no column `{name}` (the header must name x,y,z)", path.display()))
+    };
+    let (ix, iy, iz) = (col("x")?, col("y")?, col("z")?);
+    let mut seeds = Vec::new();
+    for (row, rec) in rdr.records().enumerate() {
+        let rec = rec.with_context(|| format!("{}: row {}", path.display(), row + 1))?;
+        let mut p = [0.0; 3];
+        for (k, (i, name)) in [(ix, "x"), (iy, "y"), (iz, "z")].into_iter().enumerate() {
+            let text = rec.get(i).unwrap_or("");
+            let v: f64 = text.parse().with_context(|| {
+                format!("{}: row {}, column {name}: `{text}` is not a number", path.display(), row + 1)
+            })?;
+            if !v.is_finite() {
+                bail!("{}: row {}, column {name}: {v} is not finite", path.display(), row + 1);
+            }
+            p[k] = v;
+        }
+        seeds.push(p);
+    }
+    Ok(seeds)
+}
+
+/// Runs `aggpack voronoi`.
+pub fn run(args: Args) -> Result<()> {
+    let domain = domain_from(&args.bounds, &args.cylinder, args.sides)?;
+    let seeds = read_seeds(&args.seeds)?;
+    let cells: Vec<Cell> = tessellate(&domain, &seeds, &TessellationParams::default())
+        .with_context(|| format!("tessellating {}", args.seeds.display()))?;
+    let out = Out {
+        domain_volume: domain.volume(),
+        total_volume: cells.iter().map(|c| c.volume).sum(),
+        cells: cells
+            .iter()
+            .map(|c| CellOut {
+                seed: c.seed,
+                volume: c.volume,
+                centroid: c.centroid,
+                neighbors: c.neighbors(),
+                faces: c.faces.len(),
+            })
+            .collect(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("{:>6} {:>14} {:>6}  neighbours", "seed", "volume", "faces");
+        for c in &out.cells {
+            let nb: Vec<String> = c.neighbors.iter().map(|j| j.to_string()).collect();
+            println!("{:>6} {:>14.8e} {:>6}  {}", c.seed, c.volume, c.faces, nb.join(" "));
+        }
+        println!(
+            "{} cells, total volume {:.15e} (domain {:.15e}, relative gap {:.1e})",
+            out.cells.len(),
+            out.total_volume,
+            out.domain_volume,
+            (out.total_volume - out.domain_volume).abs() / out.domain_volume
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! `aggpack voronoi` and `aggpack pack` end to end, against the committed voro++ fixture.
+
+use std::process::Command;
+
+fn aggpack() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_aggpack"))
+}
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/voronoi").join(name)
+}
+
+#[test]
+fn voronoi_json_gives_voro_plus_plus_neighbours_in_seed_order() {
+    let out = aggpack()
+        .args(["voronoi"])
+        .arg(fixture("random_50_cube.seeds.csv"))
+        .args(["--box", "0,0,0,1,1,1", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cells = v["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 50);
+    let voro = std::fs::read_to_string(fixture("random_50_cube.voro.txt")).unwrap();
+    let mut total = 0.0;
+    for (i, (cell, line)) in cells.iter().zip(voro.lines()).enumerate() {
+        let mut it = line.split_whitespace();
+        assert_eq!(it.next().unwrap().parse::<usize>().unwrap(), i);
+        let vol: f64 = it.next().unwrap().parse().unwrap();
+        let mut nb: Vec<u64> = it.map(|t| t.parse::<i64>().unwrap()).filter(|&j| j >= 0).map(|j| j as u64).collect();
+        nb.sort_unstable();
+        let ours: Vec<u64> = cell["neighbors"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
+        assert_eq!(ours, nb, "cell {i}");
+        let v = cell["volume"].as_f64().unwrap();
+        assert!((v - vol).abs() <= 1e-5 * vol, "cell {i}: {v} vs voro++ {vol}");
+        total += v;
+    }
+    assert!((total - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn voronoi_refuses_bad_input_with_a_message() {
+    let dir = std::env::temp_dir().join(format!("aggpack-voronoi-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        ("x,y,z\n0.5,0.5,0.5\n0.5,0.5,0.5\n", "coincide"),
+        ("x,y,z\n0.5,nope,0.5\n", "column y"),
+        ("x,y\n0.5,0.5\n", "no column `z`"),
+        ("x,y,z\n0.5,0.5,1.5\n", "outside the domain"),
+    ];
+    for (k, (text, needle)) in cases.iter().enumerate() {
+        let p = dir.join(format!("case{k}.csv"));
+        std::fs::write(&p, text).unwrap();
+        let out = aggpack().arg("voronoi").arg(&p).args(["--box", "0,0,0,1,1,1"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "case {k}: {err}");
+    }
+    let out = aggpack().arg("voronoi").arg(dir.join("case0.csv")).args(["--box", "0,0,0,1,1,0"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pack_writes_contained_particles() {
+    let dir = std::env::temp_dir().join(format!("aggpack-pack-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let vtk = dir.join("pack.vtk");
+    let out = aggpack()
+        .args(["pack", "-n", "30", "--box", "0,0,0,1,1,1", "--mesh-level", "2", "--json", "-o"])
+        .arg(&vtk)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["cells"], 30);
+    assert!(v["distribution_error"].as_f64().unwrap() < 1e-6);
+    assert!(v["worst_containment_violation"].as_f64().unwrap() <= 1e-12);
+    let phi = v["solid_fraction"].as_f64().unwrap();
+    assert!(phi > 0.0 && phi <= 0.5 + 1e-12);
+    let text = std::fs::read_to_string(&vtk).unwrap();
+    assert!(text.starts_with("# vtk DataFile"));
+    assert!(text.contains(&format!("POINTS {} double", 30 * 162)));
+    let _ = std::fs::remove_dir_all(&dir);
+}
