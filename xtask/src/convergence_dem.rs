@@ -364,3 +364,45 @@ pub fn report(s: &Study) -> String {
     }
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dt_b() -> f64 {
+        scene::DT_FRACTION_OF_RAYLEIGH
+            * scene::rayleigh_dt_s(
+                scene::DIAMETER_M / 2.0,
+                scene::DENSITY_KG_M3,
+                scene::YOUNGS_MODULUS_PA,
+                scene::POISSON_RATIO,
+            )
+    }
+
+    #[test]
+    fn impact_converges_to_the_set_restitution() {
+        let b = dt_b();
+        let fine = impact(b / 8.0, b).unwrap();
+        assert!(fine.stopped.is_none());
+        // LIGGGHTS's Hertz damping gives e = 0.5 up to the O(dt) integration error: 1 % at dt_b / 8.
+        assert!((fine.rebound_speed_m_s / IMPACT_SPEED_M_S - scene::RESTITUTION).abs() < 0.01 * scene::RESTITUTION);
+        let coarse = impact(b, b).unwrap();
+        assert!(
+            (coarse.rebound_speed_m_s - fine.rebound_speed_m_s).abs()
+                > (fine.rebound_speed_m_s - scene::RESTITUTION * IMPACT_SPEED_M_S).abs()
+        );
+    }
+
+    #[test]
+    fn impact_far_above_the_stability_limit_is_reported_not_silent() {
+        let b = dt_b();
+        // At 4 dt_b (1.2 dt_Rayleigh) the contact spans 2 steps and the engine stops on energy growth.
+        let r = impact(4.0 * b, b).unwrap();
+        assert!(r.stopped.as_deref().is_some_and(|s| s.contains("EnergyBlowUp")), "{r:?}");
+    }
+
+    #[test]
+    fn spread_of_a_sample() {
+        assert!((std_dev(&[1.0, 2.0, 3.0]) - 1.0).abs() < 1e-15);
+    }
+}
