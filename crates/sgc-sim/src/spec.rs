@@ -1,0 +1,369 @@
+//! `SPEC.toml`: one compactor run, every physical choice explicit.
+//!
+//! Defaults are the dissertation's chapter 3 setting (Table 3.1: linear spring with Coulomb
+//! friction, E = 5e7 Pa, nu = 0.3 used as YADE's shear/normal stiffness ratio, rho = 2600 kg/m3,
+//! friction angle 35 deg; 600 kPa; 1.16 deg; 25 gyrations) except where the dissertation is silent
+//! (restitution 0.5 through a viscous dashpot, no Cundall damping, the mould diameter and the
+//! particle count), which are stated in every report. Examples: `fixtures/examples/sgc/`.
+
+use crate::error::SgcError;
+use crate::kinematics::GyrationParams;
+use serde::{Deserialize, Serialize};
+
+/// A complete compactor run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SgcSpec {
+    /// Name used in reports and file names.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Seed of every random process (the cloud).
+    #[serde(default)]
+    pub seed: u64,
+    /// Worker threads of the DEM engine (results do not depend on it).
+    #[serde(default = "one")]
+    pub threads: usize,
+    /// The mould.
+    pub mould: MouldSpec,
+    /// The aggregate material and contact model.
+    #[serde(default)]
+    pub material: MaterialSpec,
+    /// The specimen.
+    pub specimen: SpecimenSpec,
+    /// Cloud and gravity deposition.
+    #[serde(default)]
+    pub preparation: PreparationSpec,
+    /// The ram.
+    #[serde(default)]
+    pub loading: LoadingSpec,
+    /// The gyration.
+    #[serde(default)]
+    pub gyration: GyrationSpec,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_name() -> String {
+    "sgc".into()
+}
+fn one() -> usize {
+    1
+}
+
+/// The mould (T 312: 150 mm, or 100 mm).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MouldSpec {
+    /// Inside diameter, mm.
+    pub diameter_mm: f64,
+}
+
+/// Contact model between particles (and with the walls).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactModel {
+    /// Linear spring `k_n = 2 E R*`, `k_t = ratio k_n`, Coulomb friction (YADE FrictPhys; Table 3.1).
+    #[default]
+    LinearCoulomb,
+    /// Hertz-Mindlin with tangential history (LIGGGHTS `hertz tangential history`).
+    HertzMindlin,
+}
+
+/// Aggregate material (Table 3.1 defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialSpec {
+    /// Contact model.
+    pub contact: ContactModel,
+    /// Particle density, kg/m3 (Table 3.1: 2600).
+    pub density_kg_m3: f64,
+    /// Young's modulus, Pa (Table 3.1: 5e7).
+    pub youngs_modulus_pa: f64,
+    /// Poisson ratio (Table 3.1: 0.30); for the linear law it is also `k_t / k_n` (YADE's FrictMat).
+    pub poisson_ratio: f64,
+    /// Friction angle, degrees (Table 3.1: 35); `mu = tan(angle)`.
+    pub friction_angle_deg: f64,
+    /// Normal restitution of the viscous dashpot (not in the dissertation; 0.5 here).
+    pub restitution: f64,
+    /// Cundall non-viscous damping (YADE's NewtonIntegrator damping; 0 here, the dissertation is silent).
+    pub cundall_damping: f64,
+    /// Friction angle of the mould and plates, degrees (lubricated plates of the SGC; default = particles).
+    pub wall_friction_angle_deg: Option<f64>,
+    /// The run stops when an overlap exceeds this fraction of the smaller radius. Table 3.1's soft
+    /// E = 5e7 Pa at 600 kPa gives mean overlaps of about 4 % of the radius and strong force chains
+    /// of 5-10 times the mean force, so the default is 0.5 (dem-core's own default, 0.25, stops them).
+    pub overlap_limit: f64,
+}
+
+impl Default for MaterialSpec {
+    fn default() -> Self {
+        MaterialSpec {
+            contact: ContactModel::LinearCoulomb,
+            density_kg_m3: 2600.0,
+            youngs_modulus_pa: 5e7,
+            poisson_ratio: 0.3,
+            friction_angle_deg: 35.0,
+            restitution: 0.5,
+            cundall_damping: 0.0,
+            wall_friction_angle_deg: None,
+            overlap_limit: 0.5,
+        }
+    }
+}
+
+/// The specimen's particles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpecimenSpec {
+    /// A binary mixture (section 3.3): coarse and fine spheres.
+    Binary {
+        /// Total number of particles wanted (the counts are rounded per class).
+        particles: usize,
+        /// Coarse diameter, mm (section 3.3.3 example: 2 mm).
+        coarse_diameter_mm: f64,
+        /// Size ratio `D_f / D_c` (Table 3.1: 0.10 ... 0.66).
+        size_ratio: f64,
+        /// Fine mass fraction, % (Table 3.1: 0 ... 100 by 10).
+        fine_mass_percent: f64,
+    },
+    /// Particles from a gradation (section 3.5): counts per sieve fraction by Eq 3.14 (corrected),
+    /// each particle of its fraction's mean diameter, sizes below `cutoff_mm` left out.
+    Gradation {
+        /// Total number of particles wanted (the solid volume is scaled to it).
+        particles: usize,
+        /// Sieve sizes, mm, descending.
+        sieves_mm: Vec<f64>,
+        /// Percent passing per sieve.
+        percent_passing: Vec<f64>,
+        /// Smallest sieve kept (the PCS, or a cost cut-off), mm.
+        cutoff_mm: f64,
+        /// Particles of at least this diameter are "coarse" for CN_c (the PCS), mm.
+        coarse_threshold_mm: f64,
+    },
+}
+
+/// Cloud and deposition.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PreparationSpec {
+    /// Solid fraction of the non-overlapping cloud in the bin above the mould.
+    pub cloud_solid_fraction: f64,
+    /// At rest when the kinetic energy is below `rest_kinetic_ratio * N * m_mean * g * d_mean`.
+    pub rest_kinetic_ratio: f64,
+    /// Longest deposition allowed, s (simulated); beyond it the run is refused.
+    pub max_settle_s: f64,
+}
+
+impl Default for PreparationSpec {
+    fn default() -> Self {
+        PreparationSpec { cloud_solid_fraction: 0.2, rest_kinetic_ratio: 1e-3, max_settle_s: 3.0 }
+    }
+}
+
+/// The ram.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoadingSpec {
+    /// Ram pressure, kPa (T 312: 600).
+    pub pressure_kpa: f64,
+    /// Servo gain factor alpha in (0, 1] (see [`crate::servo`]).
+    pub gain_factor: f64,
+    /// Speed cap while loading, mm/s (further capped so one contact cannot jump the force by 2 %).
+    pub approach_speed_mm_s: f64,
+    /// The target force ramps linearly from 0 to the full load over this time, s (the ram of a real
+    /// SGC builds up its pressure; a sudden full load on the few top contacts of a loose deposit
+    /// overlaps them beyond the engine's limit).
+    pub load_ramp_s: f64,
+    /// Seated when the mean force error over a window is below this fraction ...
+    pub seated_tolerance: f64,
+    /// ... the window being this long, s.
+    pub seated_hold_s: f64,
+    /// Longest loading allowed, s.
+    pub max_load_s: f64,
+    /// Speed cap during gyration as a fraction of `h theta omega` (notes-sgc 5: 0.1).
+    pub gyration_speed_cap_factor: f64,
+}
+
+impl Default for LoadingSpec {
+    fn default() -> Self {
+        LoadingSpec {
+            pressure_kpa: 600.0,
+            gain_factor: 0.5,
+            approach_speed_mm_s: 50.0,
+            load_ramp_s: 0.05,
+            seated_tolerance: 0.01,
+            seated_hold_s: 0.01,
+            max_load_s: 2.0,
+            gyration_speed_cap_factor: 0.1,
+        }
+    }
+}
+
+/// The gyration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GyrationSpec {
+    /// Internal angle, rate, speed-up and tilt ramp.
+    #[serde(flatten)]
+    pub kinematics: GyrationParams,
+    /// Number of gyrations (dissertation ch. 3: 25).
+    pub gyrations: u32,
+}
+
+impl Default for GyrationSpec {
+    fn default() -> Self {
+        GyrationSpec { kinematics: GyrationParams { speedup: 50.0, ..Default::default() }, gyrations: 25 }
+    }
+}
+
+/// Outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// Mastic (or binder and fines) volume not represented by particles, mm3: added to the solid
+    /// volume in %Gmm. 0 (the default) reports the packing of the simulated particles only.
+    pub mastic_volume_mm3: f64,
+    /// Write a VTK snapshot every this many gyrations (0: none).
+    pub vtk_every: u32,
+    /// Folder of the VTK snapshots.
+    pub vtk_dir: Option<String>,
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), SgcError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SgcError::Param { field, value: v, expected: "finite and > 0" })
+    }
+}
+
+impl SgcSpec {
+    /// Parses a SPEC.toml text; `label` names it in errors.
+    pub fn parse(text: &str, label: &str) -> Result<Self, SgcError> {
+        let s: SgcSpec =
+            toml::from_str(text).map_err(|e| SgcError::Parse { path: label.to_string(), message: e.to_string() })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads a SPEC.toml file.
+    pub fn load(path: &std::path::Path) -> Result<Self, SgcError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SgcError::Io { path: path.display().to_string(), source })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// From a TOML value (a sweep case).
+    pub fn from_value(v: toml::Value, label: &str) -> Result<Self, SgcError> {
+        let s: SgcSpec = v
+            .try_into()
+            .map_err(|e: toml::de::Error| SgcError::Parse { path: label.to_string(), message: e.to_string() })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Checks every field (the kinematics and servo check theirs when built).
+    pub fn validate(&self) -> Result<(), SgcError> {
+        positive("mould.diameter_mm", self.mould.diameter_mm)?;
+        let m = &self.material;
+        positive("material.density_kg_m3", m.density_kg_m3)?;
+        positive("material.youngs_modulus_pa", m.youngs_modulus_pa)?;
+        if !(m.friction_angle_deg.is_finite() && (0.0..90.0).contains(&m.friction_angle_deg)) {
+            return Err(SgcError::Param {
+                field: "material.friction_angle_deg",
+                value: m.friction_angle_deg,
+                expected: "0 <= angle < 90",
+            });
+        }
+        if !(m.overlap_limit.is_finite() && m.overlap_limit > 0.0 && m.overlap_limit <= 1.0) {
+            return Err(SgcError::Param {
+                field: "material.overlap_limit",
+                value: m.overlap_limit,
+                expected: "0 < limit <= 1",
+            });
+        }
+        if let Some(w) = m.wall_friction_angle_deg {
+            if !(w.is_finite() && (0.0..90.0).contains(&w)) {
+                return Err(SgcError::Param {
+                    field: "material.wall_friction_angle_deg",
+                    value: w,
+                    expected: "0 <= angle < 90",
+                });
+            }
+        }
+        match &self.specimen {
+            SpecimenSpec::Binary { particles, coarse_diameter_mm, size_ratio, fine_mass_percent } => {
+                if *particles < 2 {
+                    return Err(SgcError::Param {
+                        field: "specimen.particles",
+                        value: *particles as f64,
+                        expected: ">= 2",
+                    });
+                }
+                positive("specimen.coarse_diameter_mm", *coarse_diameter_mm)?;
+                if !(size_ratio.is_finite() && *size_ratio >= 0.01 && *size_ratio <= 1.0) {
+                    return Err(SgcError::Param {
+                        field: "specimen.size_ratio",
+                        value: *size_ratio,
+                        expected: "0.01 <= D_f/D_c <= 1",
+                    });
+                }
+                if !(fine_mass_percent.is_finite() && (0.0..=100.0).contains(fine_mass_percent)) {
+                    return Err(SgcError::Param {
+                        field: "specimen.fine_mass_percent",
+                        value: *fine_mass_percent,
+                        expected: "0 ..= 100",
+                    });
+                }
+                if *coarse_diameter_mm >= self.mould.diameter_mm / 3.0 {
+                    return Err(SgcError::Param {
+                        field: "specimen.coarse_diameter_mm",
+                        value: *coarse_diameter_mm,
+                        expected: "< mould.diameter_mm / 3",
+                    });
+                }
+            }
+            SpecimenSpec::Gradation { particles, cutoff_mm, coarse_threshold_mm, .. } => {
+                if *particles < 2 {
+                    return Err(SgcError::Param {
+                        field: "specimen.particles",
+                        value: *particles as f64,
+                        expected: ">= 2",
+                    });
+                }
+                positive("specimen.cutoff_mm", *cutoff_mm)?;
+                positive("specimen.coarse_threshold_mm", *coarse_threshold_mm)?;
+            }
+        }
+        let p = &self.preparation;
+        if !(p.cloud_solid_fraction.is_finite() && p.cloud_solid_fraction > 0.0 && p.cloud_solid_fraction <= 0.3) {
+            return Err(SgcError::Param {
+                field: "preparation.cloud_solid_fraction",
+                value: p.cloud_solid_fraction,
+                expected: "0 < f <= 0.3 (random sequential addition jams above)",
+            });
+        }
+        positive("preparation.rest_kinetic_ratio", p.rest_kinetic_ratio)?;
+        positive("preparation.max_settle_s", p.max_settle_s)?;
+        let l = &self.loading;
+        positive("loading.pressure_kpa", l.pressure_kpa)?;
+        positive("loading.approach_speed_mm_s", l.approach_speed_mm_s)?;
+        positive("loading.seated_tolerance", l.seated_tolerance)?;
+        positive("loading.load_ramp_s", l.load_ramp_s)?;
+        positive("loading.seated_hold_s", l.seated_hold_s)?;
+        positive("loading.max_load_s", l.max_load_s)?;
+        positive("loading.gyration_speed_cap_factor", l.gyration_speed_cap_factor)?;
+        if !(self.output.mastic_volume_mm3.is_finite() && self.output.mastic_volume_mm3 >= 0.0) {
+            return Err(SgcError::Param {
+                field: "output.mastic_volume_mm3",
+                value: self.output.mastic_volume_mm3,
+                expected: ">= 0",
+            });
+        }
+        if self.threads == 0 {
+            return Err(SgcError::Param { field: "threads", value: 0.0, expected: ">= 1" });
+        }
+        Ok(())
+    }
+}
