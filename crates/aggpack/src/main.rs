@@ -23,6 +23,10 @@ enum Command {
     /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
     Demo(cmd::demo::Args),
     // -- subcommands: one line per module, keep this list sorted by crate layer --
+    /// Superpave volumetrics of a specimen (Va, VMA, VFA, Gse, Pba, Pbe, DP) and the M 323 checks.
+    Volumetrics(cmd::volumetrics::Args),
+    /// Gyratory compaction log: initial density, compaction slope, locking points, CEI, TDI.
+    Compaction(cmd::compaction::Args),
     /// Bounded Voronoi cells of seeds (CSV x,y,z) in a box or prism: volume, centroid, neighbours.
     Voronoi(cmd::voronoi::Args),
     /// A constrained-Voronoi sample of shape-gen particles in a box or cylinder, as VTK.
@@ -40,6 +44,8 @@ fn main() {
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
+        Some(Command::Volumetrics(a)) => cmd::volumetrics::run(a),
+        Some(Command::Compaction(a)) => cmd::compaction::run(a),
         Some(Command::Voronoi(a)) => cmd::voronoi::run(a),
         Some(Command::Pack(a)) => cmd::pack::run(a),
         Some(Command::Gradation(a)) => cmd::gradation::run(a),

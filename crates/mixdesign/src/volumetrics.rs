@@ -187,7 +187,7 @@ impl VolumetricInput {
             return Err(MixDesignError::OutOfRange {
                 field: "gmb",
                 value: self.gmb,
-                range: "< gmm",
+                range: "[1, gmm)",
                 context: ctx.into(),
             });
         }
@@ -196,7 +196,7 @@ impl VolumetricInput {
             return Err(MixDesignError::OutOfRange {
                 field: "pb_pct",
                 value: self.pb_pct,
-                range: "< 100 Gb / Gmm (otherwise Gse is undefined)",
+                range: "(0, 100 Gb / Gmm) (otherwise Gse is undefined)",
                 context: ctx.into(),
             });
         }

@@ -1,8 +1,10 @@
 //! Subcommand modules, one per command.
 
 pub mod blend;
+pub mod compaction;
 pub mod demo;
 pub mod gradation;
 pub mod plot;
 pub mod voronoi;
 pub mod pack;
+pub mod volumetrics;

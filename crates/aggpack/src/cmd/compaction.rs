@@ -1,0 +1,396 @@
+//! `aggpack compaction LOG --gmm G --final-gmb G [--nini N --ndes N]`: the indices of a gyratory
+//! compactor's height log (`mixdesign::compaction`): initial density, compaction slope, locking points,
+//! CEI and TDI. `--plot FILE` (and `aggpack plot compaction LOG -o FILE`) draws %Gmm against log N with
+//! the slope fit, Nini/Ndes and the locking point.
+//!
+//! LOG is CSV with a header naming `gyration` and `height_mm` columns (other columns are ignored, `#`
+//! starts a comment), or an `.xlsx` workbook, the way compactors export (first sheet, or `--sheet`; the
+//! header row is the first row holding both names). %Gmm(N) = 100 Gmb_final h_final / (h_N Gmm).
+
+use anyhow::{anyhow, bail, Context, Result};
+use mixdesign::compaction::{
+    AreaRule, CompactionCurve, CompactionParams, CompactionReport, LockingPointRule, SpecimenProperties,
+};
+use mixdesign::spec::SpecData;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::fmt::Write as _;
+
+/// The font embedded for chart text (the same asset as `aggpack plot`).
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
+
+/// Options of `aggpack compaction`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Height log: CSV (`gyration,height_mm`) or `.xlsx`.
+    pub log: String,
+    /// Maximum specific gravity of the mix (T 209).
+    #[arg(long)]
+    pub gmm: f64,
+    /// Measured bulk specific gravity after the last logged gyration (T 166).
+    #[arg(long)]
+    pub final_gmb: Option<f64>,
+    /// Specimen mass in g (needed without --final-gmb; gives the T 312 correction factor with it).
+    #[arg(long)]
+    pub mass: Option<f64>,
+    /// Mould diameter in mm.
+    #[arg(long, default_value_t = 150.0)]
+    pub diameter: f64,
+    /// Initial gyration level (default: from --esals, else 8 as in the dissertation's Ch. 4).
+    #[arg(long)]
+    pub nini: Option<u32>,
+    /// Design gyration level (default: from --esals, else 100).
+    #[arg(long)]
+    pub ndes: Option<u32>,
+    /// Maximum gyration level (reported when the log covers it).
+    #[arg(long)]
+    pub nmax: Option<u32>,
+    /// Design traffic in millions of ESALs: Nini/Ndes/Nmax from the specification's table.
+    #[arg(long)]
+    pub esals: Option<f64>,
+    /// Height resolution of the compactor in mm (heights are rounded to it for the locking points).
+    #[arg(long, default_value_t = 0.1)]
+    pub resolution: f64,
+    /// Locking point reported as `locking_point`: original, 3-2-2, 2-1, 2-2, 2-3.
+    #[arg(long, default_value = "2-1")]
+    pub lp_rule: String,
+    /// Baseline of the CEI/TDI areas in %Gmm (0 = whole area under the curve, Bahia et al. 1998).
+    #[arg(long, default_value_t = 0.0)]
+    pub cei_baseline: f64,
+    /// Area rule: trapezoid or log-linear.
+    #[arg(long, default_value = "trapezoid")]
+    pub area: String,
+    /// Worksheet of an xlsx log (default: the first).
+    #[arg(long)]
+    pub sheet: Option<String>,
+    /// Also draw the curve to this file (`.svg` or `.png`).
+    #[arg(long)]
+    pub plot: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Options of `aggpack plot compaction`.
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// Output file (`.svg` or `.png`).
+    #[arg(short, long)]
+    pub output: String,
+    /// The analysis options.
+    #[command(flatten)]
+    pub analysis: Args,
+}
+
+/// Reads a height log: (gyrations, heights in mm).
+pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)> {
+    let rows: Vec<Vec<String>> =
+        if path.to_ascii_lowercase().ends_with(".xlsx") || path.to_ascii_lowercase().ends_with(".xls") {
+            read_xlsx(path, sheet)?
+        } else {
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
+            text.lines()
+                .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+                .map(|l| l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect())
+                .collect()
+        };
+    let header = rows
+        .iter()
+        .position(|r| {
+            r.iter().any(|c| c.to_ascii_lowercase().contains("gyration"))
+                && r.iter().any(|c| c.to_ascii_lowercase().contains("height"))
+        })
+        .ok_or_else(|| anyhow!("{path}: no header row with a 'gyration' and a 'height_mm' column"))?;
+    let gi = rows[header].iter().position(|c| c.to_ascii_lowercase().contains("gyration")).unwrap_or(0);
+    let hi = rows[header].iter().position(|c| c.to_ascii_lowercase().contains("height")).unwrap_or(1);
+    let (mut g, mut h) = (Vec::new(), Vec::new());
+    for (k, r) in rows.iter().enumerate().skip(header + 1) {
+        if r.iter().all(|c| c.is_empty()) {
+            continue;
+        }
+        let line = k + 1;
+        let cell = |i: usize| r.get(i).map(|s| s.as_str()).unwrap_or("");
+        let gv: f64 =
+            cell(gi).parse().map_err(|_| anyhow!("{path} row {line}: gyration \"{}\" is not a number", cell(gi)))?;
+        if gv < 0.0 || gv.fract() != 0.0 || gv > 1e6 {
+            bail!("{path} row {line}: gyration {gv} is not a whole non-negative number");
+        }
+        let hv: f64 =
+            cell(hi).parse().map_err(|_| anyhow!("{path} row {line}: height_mm \"{}\" is not a number", cell(hi)))?;
+        g.push(gv as u32);
+        h.push(hv);
+    }
+    if g.is_empty() {
+        bail!("{path}: no data rows after the header");
+    }
+    Ok((g, h))
+}
+
+fn read_xlsx(path: &str, sheet: Option<&str>) -> Result<Vec<Vec<String>>> {
+    use calamine::{open_workbook_auto, Data, Reader};
+    let mut wb = open_workbook_auto(path).with_context(|| format!("opening workbook {path}"))?;
+    let name = match sheet {
+        Some(s) => s.to_string(),
+        None => wb.sheet_names().first().cloned().ok_or_else(|| anyhow!("{path}: the workbook has no sheets"))?,
+    };
+    let range = wb.worksheet_range(&name).with_context(|| format!("{path}: worksheet \"{name}\""))?;
+    Ok(range
+        .rows()
+        .map(|r| {
+            r.iter()
+                .map(|c| match c {
+                    Data::Float(f) => format!("{f}"),
+                    Data::Int(i) => format!("{i}"),
+                    Data::String(s) => s.trim().to_string(),
+                    Data::Empty => String::new(),
+                    other => other.to_string(),
+                })
+                .collect()
+        })
+        .collect())
+}
+
+fn params(a: &Args) -> Result<CompactionParams> {
+    let (mut nini, mut ndes, mut nmax) = (8, 100, a.nmax);
+    if let Some(e) = a.esals {
+        let spec = SpecData::default();
+        let t = spec.traffic_level(e)?;
+        (nini, ndes) = (t.nini, t.ndes);
+        nmax = nmax.or(Some(t.nmax));
+    }
+    match (a.nini, a.ndes) {
+        (Some(i), Some(d)) => (nini, ndes) = (i, d),
+        (None, None) => {}
+        _ => bail!("give both --nini and --ndes (or neither)"),
+    }
+    let area_rule = match a.area.as_str() {
+        "trapezoid" => AreaRule::Trapezoid,
+        "log-linear" | "loglinear" => AreaRule::LogLinear,
+        other => bail!("unknown --area \"{other}\"; use trapezoid or log-linear"),
+    };
+    Ok(CompactionParams {
+        nini,
+        ndes,
+        nmax,
+        height_resolution_mm: a.resolution,
+        locking_point_rule: LockingPointRule::parse(&a.lp_rule)?,
+        cei_baseline_pct_gmm: a.cei_baseline,
+        area_rule,
+        ..Default::default()
+    })
+}
+
+/// Reads, builds and analyses.
+pub fn analyse(a: &Args) -> Result<(CompactionCurve, CompactionReport)> {
+    let (g, h) = read_log(&a.log, a.sheet.as_deref())?;
+    let spec = SpecimenProperties {
+        specimen_mass_g: a.mass,
+        mould_diameter_mm: a.diameter,
+        gmm: a.gmm,
+        final_gmb: a.final_gmb,
+    };
+    let curve = CompactionCurve::from_heights(g, h, &spec).with_context(|| a.log.clone())?;
+    let report = curve.analyse(&params(a)?).with_context(|| a.log.clone())?;
+    Ok((curve, report))
+}
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map(|x| format!("{x:.2}{unit}")).unwrap_or_else(|| "undefined".into())
+}
+
+/// Runs `aggpack compaction`.
+pub fn run(a: Args) -> Result<()> {
+    let (curve, r) = analyse(&a)?;
+    if let Some(p) = &a.plot {
+        write_plot(p, &a.log, &curve, &r)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Compaction curve {} ({} points, gyrations {}..{})",
+        a.log,
+        curve.gyrations().len(),
+        curve.gyrations()[0],
+        curve.gyrations()[curve.gyrations().len() - 1]
+    );
+    let _ = writeln!(s, "  initial density at Nini = {}: {:.2} %Gmm", r.nini, r.initial_density_pct_gmm);
+    let _ = writeln!(s, "  %Gmm at Ndes = {}: {:.2}", r.ndes, r.pct_gmm_at_ndes);
+    if let Some(m) = r.pct_gmm_at_nmax {
+        let _ = writeln!(s, "  %Gmm at Nmax: {m:.2}");
+    }
+    let _ = writeln!(
+        s,
+        "  compaction slope (Nini..Ndes, per log10 N): {:.3} (R^2 {:.4}, {} points)",
+        r.compaction_slope, r.compaction_slope_r2, r.compaction_slope_points
+    );
+    if let Some(lp) = &r.locking_points {
+        let f = |v: Option<u32>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());
+        let _ = writeln!(
+            s,
+            "  locking points ({} mm): original {}, 3-2-2 {}, 2-1 {}, 2-2 {}, 2-3 {}",
+            r.height_resolution_mm,
+            f(lp.original),
+            f(lp.original_3_2_2),
+            f(lp.lp_2_1),
+            f(lp.lp_2_2),
+            f(lp.lp_2_3)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  CEI (Nini to {} %Gmm, baseline {} %Gmm): {}",
+        r.cei_limit_pct_gmm,
+        r.cei_baseline_pct_gmm,
+        opt(r.cei, "")
+    );
+    let _ = writeln!(s, "  TDI ({} to {} %Gmm): {}", r.cei_limit_pct_gmm, r.tdi_limit_pct_gmm, opt(r.tdi, ""));
+    if let Some(c) = r.correction_factor {
+        let _ = writeln!(s, "  T 312 correction factor: {c:.4}");
+    }
+    for w in &r.warnings {
+        let _ = writeln!(s, "  note: {w}");
+    }
+    print!("{s}");
+    Ok(())
+}
+
+/// Runs `aggpack plot compaction` (one dispatch line in `cmd/plot.rs`).
+pub fn run_plot(a: PlotArgs) -> Result<()> {
+    let (curve, r) = analyse(&a.analysis)?;
+    write_plot(&a.output, &a.analysis.log, &curve, &r)
+}
+
+/// Draws %Gmm against log10 N with the slope fit, Nini/Ndes and the locking point.
+pub fn write_plot(output: &str, title: &str, curve: &CompactionCurve, r: &CompactionReport) -> Result<()> {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let lower = output.to_ascii_lowercase();
+    let size = (1000, 650);
+    if lower.ends_with(".svg") {
+        let root = SVGBackend::new(output, size).into_drawing_area();
+        draw(&root, title, curve, r)?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e}"))?;
+    } else if lower.ends_with(".png") {
+        let root = BitMapBackend::new(output, size).into_drawing_area();
+        draw(&root, title, curve, r)?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e}"))?;
+    } else {
+        bail!("output {output}: use a .svg or .png file name");
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    curve: &CompactionCurve,
+    r: &CompactionReport,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {x:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let pts: Vec<(f64, f64)> = curve
+        .gyrations()
+        .iter()
+        .zip(curve.pct_gmm())
+        .filter(|(&g, _)| g > 0)
+        .map(|(&g, &p)| ((g as f64).log10(), p))
+        .collect();
+    let xmax = pts.last().map(|p| p.0).unwrap_or(2.0).max(0.1);
+    let ymin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min).floor() - 1.0;
+    let ymax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max).ceil().min(100.0) + 1.0;
+    let mut chart = ChartBuilder::on(root)
+        .caption(format!("Compaction curve: {title}"), ("sans-serif", 22))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..xmax * 1.02, ymin..ymax)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("gyrations N (log scale)")
+        .y_desc("%Gmm")
+        .x_label_formatter(&|x| format!("{:.0}", 10f64.powf(*x)))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(2)))
+        .map_err(e)?
+        .label("measured")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    let (a, b) = (r.compaction_slope_intercept, r.compaction_slope);
+    let (x0, x1) = ((r.nini as f64).log10(), (r.ndes as f64).log10());
+    chart
+        .draw_series(LineSeries::new(vec![(x0, a + b * x0), (x1, a + b * x1)], RED.stroke_width(2)))
+        .map_err(e)?
+        .label(format!("slope {b:.2} %Gmm/decade (Nini..Ndes)"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    for (n, name) in [(r.nini, "Nini"), (r.ndes, "Ndes")] {
+        let x = (n as f64).log10();
+        chart.draw_series(LineSeries::new(vec![(x, ymin), (x, ymax)], BLACK.mix(0.4))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(format!("{name} = {n}"), (x, ymax - 0.8), ("sans-serif", 14))))
+            .map_err(e)?;
+    }
+    if let Some(lp) = r.locking_point {
+        let x = (lp as f64).log10();
+        let y = curve.pct_gmm_at(lp, "locking point").map(|v| v.0).unwrap_or(ymin);
+        chart
+            .draw_series(std::iter::once(Circle::new((x, y), 6, GREEN.filled())))
+            .map_err(e)?
+            .label(format!("locking point ({:?}) N = {lp}", r.locking_point_rule))
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
+/// The demo section: the predicted compactability of the demo mixture (Tables 4.10 and 4.13 models,
+/// corrected Eq 4.14) from its gradation parameters.
+pub fn demo_section() -> Result<String> {
+    let (_, report) = super::demo::gradation_section()?;
+    let rdpi = report.rdpi.ok_or_else(|| anyhow!("demo mixture has no RDPI: {:?}", report.notes))?;
+    let rr = report.rrsb.as_ref().ok_or_else(|| anyhow!("demo mixture has no RRSB fit: {:?}", report.notes))?;
+    let g = mixdesign::models::GradationParams { rdpi, dr_mm: rr.dr_mm, n: rr.n };
+    let c = mixdesign::models::predict_compactability(&g)?;
+    let mut s = String::new();
+    let _ = writeln!(s, "== Predicted compactability (dissertation Tables 4.10, 4.13, Eq 4.14 corrected) ==");
+    let _ = writeln!(s, "  gradation parameters: RDPI {:.2}, d_r {:.3} mm, n {:.3}", g.rdpi, g.dr_mm, g.n);
+    let _ = writeln!(
+        s,
+        "  normalised initial density: {:.3} without filler, {:.3} with filler",
+        c.id_norm_no_filler, c.id_norm_with_filler
+    );
+    let _ = writeln!(
+        s,
+        "  normalised compaction slope: {:.3} without filler, {:.3} with filler",
+        c.cs_norm_no_filler, c.cs_norm_with_filler
+    );
+    let _ = writeln!(
+        s,
+        "  Eq 4.14 balance CS_norm - ID_norm: {:+.3} ({})",
+        c.eq_4_14_balance,
+        if c.eq_4_14_balance > 0.0 {
+            "skeleton-dominated: stronger structure, harder to compact"
+        } else {
+            "packing-dominated: compacts easily, weaker skeleton"
+        }
+    );
+    if c.extrapolated {
+        let _ = writeln!(s, "  note: outside the range the models were fitted on (Table 4.8): an extrapolation; 0..1 is the dissertation's 15-mixture range");
+    }
+    Ok(s)
+}

@@ -1,0 +1,184 @@
+//! `aggpack volumetrics FILE` or `aggpack volumetrics --gmb G --gmm G --pb P --gsb G --gb G [--p200 P]`:
+//! Superpave volumetrics of a compacted specimen (AASHTO R 35 / MS-2 equations, `mixdesign::volumetrics`)
+//! and, with `--nmas`, the M 323 checks with their margins (`mixdesign::spec`; `--spec FILE` overrides
+//! the embedded criteria).
+//!
+//! FILE is TOML: `gmb`, `gmm`, `pb_pct`, `gsb`, `gb`, optional `p200_pct`, `nmas_mm`,
+//! `design_esals_millions`, `pct_gmm_at_nini`, `pct_gmm_at_nmax`.
+
+use anyhow::{bail, Context, Result};
+use mixdesign::spec::{check, SpecContext, SpecData};
+use mixdesign::volumetrics::VolumetricInput;
+use serde::Deserialize;
+use std::fmt::Write as _;
+
+/// Options of `aggpack volumetrics`.
+#[derive(clap::Args, Debug, Default)]
+pub struct Args {
+    /// Specimen file (TOML). Omit to give the values as flags.
+    pub file: Option<String>,
+    /// Bulk specific gravity of the compacted specimen (T 166).
+    #[arg(long)]
+    pub gmb: Option<f64>,
+    /// Maximum specific gravity (T 209).
+    #[arg(long)]
+    pub gmm: Option<f64>,
+    /// Binder content, % by total mix.
+    #[arg(long)]
+    pub pb: Option<f64>,
+    /// Bulk specific gravity of the aggregate blend.
+    #[arg(long)]
+    pub gsb: Option<f64>,
+    /// Binder specific gravity.
+    #[arg(long)]
+    pub gb: Option<f64>,
+    /// Percent passing 0.075 mm (by aggregate mass), for the dust proportion.
+    #[arg(long)]
+    pub p200: Option<f64>,
+    /// NMAS in mm: turns on the specification checks.
+    #[arg(long)]
+    pub nmas: Option<f64>,
+    /// Design traffic in millions of ESALs (default 10, the 3-30 M level).
+    #[arg(long)]
+    pub esals: Option<f64>,
+    /// Specification file (TOML, the layout of mixdesign's data/superpave_m323_r35.toml).
+    #[arg(long)]
+    pub spec: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecimenFile {
+    gmb: f64,
+    gmm: f64,
+    #[serde(alias = "pb")]
+    pb_pct: f64,
+    gsb: f64,
+    gb: f64,
+    #[serde(default, alias = "p200")]
+    p200_pct: Option<f64>,
+    #[serde(default)]
+    nmas_mm: Option<f64>,
+    #[serde(default)]
+    design_esals_millions: Option<f64>,
+    #[serde(default)]
+    pct_gmm_at_nini: Option<f64>,
+    #[serde(default)]
+    pct_gmm_at_nmax: Option<f64>,
+}
+
+/// Runs `aggpack volumetrics`.
+pub fn run(a: Args) -> Result<()> {
+    let (input, nmas, esals, nini, nmax) = match &a.file {
+        Some(path) => {
+            if a.gmb.is_some() || a.gmm.is_some() || a.pb.is_some() || a.gsb.is_some() || a.gb.is_some() {
+                bail!("give either a FILE or the --gmb/--gmm/--pb/--gsb/--gb flags, not both");
+            }
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
+            let f: SpecimenFile = toml::from_str(&text).with_context(|| format!("{path}: not a specimen file"))?;
+            (
+                VolumetricInput {
+                    gmb: f.gmb,
+                    gmm: f.gmm,
+                    pb_pct: f.pb_pct,
+                    gsb: f.gsb,
+                    gb: f.gb,
+                    p200_pct: a.p200.or(f.p200_pct),
+                },
+                a.nmas.or(f.nmas_mm),
+                a.esals.or(f.design_esals_millions),
+                f.pct_gmm_at_nini,
+                f.pct_gmm_at_nmax,
+            )
+        }
+        None => {
+            let need = |v: Option<f64>, flag: &str| v.with_context(|| format!("missing --{flag} (or give a FILE)"));
+            (
+                VolumetricInput {
+                    gmb: need(a.gmb, "gmb")?,
+                    gmm: need(a.gmm, "gmm")?,
+                    pb_pct: need(a.pb, "pb")?,
+                    gsb: need(a.gsb, "gsb")?,
+                    gb: need(a.gb, "gb")?,
+                    p200_pct: a.p200,
+                },
+                a.nmas,
+                a.esals,
+                None,
+                None,
+            )
+        }
+    };
+    let v = input.compute()?;
+    let spec_report = match nmas {
+        Some(n) => {
+            let spec = match &a.spec {
+                Some(p) => {
+                    SpecData::from_toml_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?)
+                        .with_context(|| p.clone())?
+                }
+                None => SpecData::default(),
+            };
+            let ctx = SpecContext {
+                nmas_mm: n,
+                design_esals_millions: esals.unwrap_or(10.0),
+                pct_gmm_at_nini: nini,
+                pct_gmm_at_nmax: nmax,
+            };
+            Some(check(&spec, &v, &ctx)?)
+        }
+        None => None,
+    };
+    if a.json {
+        let mut j = serde_json::to_value(&v)?;
+        if v.dust_proportion.is_none() {
+            if let Some(o) = j.as_object_mut() {
+                o.remove("dust_proportion");
+            }
+        }
+        if let (Some(o), Some(r)) = (j.as_object_mut(), &spec_report) {
+            o.insert("spec".into(), serde_json::to_value(r)?);
+        }
+        println!("{}", serde_json::to_string_pretty(&j)?);
+        return Ok(());
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "Volumetrics (AASHTO R 35 / MS-2)");
+    let _ = writeln!(s, "  Va   {:>8.2} %      (%Gmm {:.2})", v.va_pct, v.pct_gmm);
+    let _ = writeln!(s, "  VMA  {:>8.2} %", v.vma_pct);
+    let _ = writeln!(s, "  VFA  {:>8.2} %", v.vfa_pct);
+    let _ = writeln!(s, "  Gse  {:>8.4}", v.gse);
+    let _ = writeln!(s, "  Pba  {:>8.3} % of aggregate", v.pba_pct);
+    let _ = writeln!(s, "  Pbe  {:>8.3} % of mix", v.pbe_pct);
+    if let Some(dp) = v.dust_proportion {
+        let _ = writeln!(s, "  DP   {dp:>8.3}");
+    }
+    for w in &v.warnings {
+        let _ = writeln!(s, "  warning: {w}");
+    }
+    if let Some(r) = &spec_report {
+        let _ = writeln!(s, "Checks against {} (Nini/Ndes/Nmax {:?}):", r.spec_name, r.gyration_levels);
+        for c in &r.checks {
+            let lim = match (c.min, c.max) {
+                (Some(lo), Some(hi)) => format!("{lo}..{hi}"),
+                (Some(lo), None) => format!(">= {lo}"),
+                (None, Some(hi)) => format!("<= {hi}"),
+                (None, None) => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<24} {:>8.3}  {:<14} {}  margin {:+.3}",
+                c.name,
+                c.value,
+                lim,
+                if c.pass { "PASS" } else { "FAIL" },
+                c.margin
+            );
+        }
+    }
+    print!("{s}");
+    Ok(())
+}
