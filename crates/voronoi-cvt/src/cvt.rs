@@ -66,7 +66,7 @@ impl TargetVolumes {
     /// `lower_fraction` of the mean (the reading of Packing2D's `LowerThreshold = 0.1`: cells that
     /// small carry no particle of interest), keeping the upper part of the normal exactly. The
     /// volumes are then rescaled to sum to `domain_volume`; the realised coefficient of variation
-    /// is [`TargetVolumes::cv`] (0.74 for cv = 0.8 and lower_fraction = 0.1).
+    /// is [`TargetVolumes::cv`] (0.676 for 2000 cells, cv = 0.8 and lower_fraction = 0.1).
     pub fn normal(n: usize, cv: f64, lower_fraction: f64, domain_volume: f64) -> Result<Self, VoronoiError> {
         if n == 0 {
             return Err(VoronoiError::NoSeeds);

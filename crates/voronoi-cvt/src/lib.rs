@@ -23,14 +23,20 @@
 //! section 3) matches voro++ on random seeds, but it supports only cuboid (or periodic) domains
 //! and ordinary Voronoi cells: the prism walls and the power diagram that the fast CVT needs are
 //! not there, nor a neighbour-by-wall face tag. The bindings (`voro_rs`) build voro++'s C++ in
-//! `build.rs`. The clipping here is about 600 lines and is checked against voro++ fixtures.
+//! `build.rs`. The clipping and the grid search here are about 1000 lines, checked against voro++
+//! fixtures, and about as fast as voro++ on one thread (docs/PERFORMANCE.md, `cargo xtask bench-voronoi`).
 //!
 //! ## Accuracy
 //! Cell volumes sum to the domain volume to about 1e-15 relative (tested to 1e-12 on random,
 //! grid and boundary seeds); neighbour sets equal voro++'s on the committed fixtures
 //! (`fixtures/voronoi/`), whose volumes (printed by voro++ with 6 digits) agree to 1e-5.
 //! Faces with an area below 1e-28 L^2 (L the domain size) are dropped: they arise only where four
-//! or more seeds are cospherical, and there the neighbour set is ambiguous anyway.
+//! or more seeds are cospherical, and there the neighbour set is ambiguous anyway; a vertex within
+//! 1e-14 L of a cutting plane counts as on it, so a perfect grid gives only its six face neighbours.
+//!
+//! The constrained tessellation of 2000 cells reaches 10 % distribution error in about 1 s by
+//! random moves and machine precision in 5 tessellations (0.3 s) by the power-Newton method
+//! (docs/PERFORMANCE.md). Filled particles lie inside their cells to rounding (tested to 1e-12).
 //!
 //! ## What it refuses
 //! No seeds; NaN or infinite coordinates or weights; seeds outside the domain (a seed on a wall is
