@@ -31,6 +31,8 @@ enum Command {
     Voronoi(cmd::voronoi::Args),
     /// A constrained-Voronoi sample of shape-gen particles in a box or cylinder, as VTK.
     Pack(cmd::pack::Args),
+    /// Virtual aggregate particles: `shapes generate` (descriptors from D2, D3, D8), `shapes fit` (the inverse).
+    Shapes(cmd::shapes::Args),
     /// Report on a gradation file: sieve table with MDL and control points, NMAS, Bailey, RRSB, RDPI.
     Gradation(cmd::gradation::Args),
     /// Blend stockpiles by mass, or by the Bailey method from a chosen unit weight.
@@ -48,6 +50,7 @@ fn main() {
         Some(Command::Compaction(a)) => cmd::compaction::run(a),
         Some(Command::Voronoi(a)) => cmd::voronoi::run(a),
         Some(Command::Pack(a)) => cmd::pack::run(a),
+        Some(Command::Shapes(a)) => cmd::shapes::run(a),
         Some(Command::Gradation(a)) => cmd::gradation::run(a),
         Some(Command::Blend(a)) => cmd::blend::run(a),
         Some(Command::Plot(a)) => cmd::plot::run(a),

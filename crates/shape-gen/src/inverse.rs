@@ -165,6 +165,7 @@ pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport>
         return Err(ShapeError::InvalidParameter { field: "n_particles", value: 0.0, reason: "must be >= 1" });
     }
     params.template.validate()?;
+    crate::particle::check_level(params.level)?;
     let sphere = Arc::new(geodesic_sphere(params.level));
     let basis = Arc::new(ShBasis::new(&sphere, params.template.max_degree));
     let spectrum_at = |x: &[f64; 3]| Spectrum { d2: x[0] * x[0], d3: x[1] * x[1], d8: x[2] * x[2], ..params.template };

@@ -51,10 +51,20 @@ pub struct Generator<F: RadiusField> {
 /// The mesh level of the dissertation (2562 vertices).
 pub const DISSERTATION_MESH_LEVEL: u32 = 4;
 
+/// Refuses geodesic-sphere levels outside 1..=6 (level 6 has 40962 vertices).
+pub fn check_level(level: u32) -> Result<()> {
+    if (1..=6).contains(&level) {
+        Ok(())
+    } else {
+        Err(ShapeError::InvalidParameter { field: "mesh level", value: f64::from(level), reason: "must be in 1..=6" })
+    }
+}
+
 impl Generator<ShField> {
     /// The fast spherical-harmonic generator on a geodesic sphere of `level` (4: 2562 vertices).
     pub fn spherical_harmonic(spectrum: &Spectrum, level: u32) -> Result<Self> {
         spectrum.validate()?;
+        check_level(level)?;
         let sphere = Arc::new(geodesic_sphere(level));
         let basis = Arc::new(ShBasis::new(&sphere, spectrum.max_degree));
         Self::with_basis(sphere, basis, spectrum)
@@ -70,6 +80,7 @@ impl Generator<ShField> {
 impl Generator<KlField> {
     /// The dissertation's Karhunen-Loeve generator (Eq 5.5); costs one n x n eigen-solve.
     pub fn karhunen_loeve(spectrum: &Spectrum, level: u32) -> Result<Self> {
+        check_level(level)?;
         let sphere = Arc::new(geodesic_sphere(level));
         let field = KlField::new(&sphere, spectrum)?;
         Ok(Generator { sphere, field, point_std: spectrum.point_std(), min_radius: 0.0, max_attempts: 100 })

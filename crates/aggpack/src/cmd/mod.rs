@@ -8,3 +8,4 @@ pub mod plot;
 pub mod voronoi;
 pub mod pack;
 pub mod volumetrics;
+pub mod shapes;

@@ -1,0 +1,293 @@
+//! `aggpack shapes`: virtual aggregate particles with target shape descriptors (shape-gen).
+//!
+//! * `aggpack shapes generate --d2 .. --d3 .. --d8 .. -n N --seed S [--json] [--obj|--stl|--vtk FILE]`
+//!   draws N particles (Mollon & Zhao 2014 random field, fast spherical-harmonic path, 2562-vertex
+//!   mesh) and prints their flatness, elongation, roundness, sphericity and regularity with the
+//!   classes of Tables 5.1-5.3.
+//! * `aggpack shapes fit --flatness .. --elongation .. [--roundness ..] [--sphericity ..] [--regularity ..]`
+//!   finds (D2, D3, D8) whose population has those mean descriptors and reports how close it gets.
+
+use anyhow::{Context, Result};
+use shape_gen::classes::{form_designation, roundness_class, sphericity_class, RoundnessScheme};
+use shape_gen::export::{layout_grid, write_obj, write_stl, write_vtk};
+use shape_gen::inverse::{fit, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES};
+use shape_gen::{DecayReading, Generator, ShapeDescriptors, Spectrum};
+use std::fmt::Write as _;
+
+/// Options of `aggpack shapes`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: ShapesCommand,
+}
+
+#[derive(clap::Subcommand)]
+enum ShapesCommand {
+    /// Generate particles from a spectrum and print their descriptors.
+    Generate(GenerateArgs),
+    /// Find the spectrum (D2, D3, D8) whose particles have the given mean descriptors.
+    Fit(FitArgs),
+}
+
+/// Spectrum options shared by both subcommands.
+#[derive(clap::Args, Clone)]
+struct SpectrumArgs {
+    /// Decay slope a for modes 4..7 (Eq 5.8; Das 2007: -2).
+    #[arg(long, default_value_t = -2.0, allow_negative_numbers = true)]
+    decay_a: f64,
+    /// Decay slope b for modes above 8 (Eq 5.8; Das 2007: -2).
+    #[arg(long, default_value_t = -2.0, allow_negative_numbers = true)]
+    decay_b: f64,
+    /// Read Eq 5.8's "/2" as halving the slopes (ERRATA) instead of the default amplitude slopes.
+    #[arg(long)]
+    half_slope: bool,
+    /// Highest spherical-harmonic degree (8..=64).
+    #[arg(long, default_value_t = 24)]
+    max_degree: usize,
+}
+
+impl SpectrumArgs {
+    fn spectrum(&self, d2: f64, d3: f64, d8: f64) -> Spectrum {
+        Spectrum {
+            d2,
+            d3,
+            d8,
+            decay_a: self.decay_a,
+            decay_b: self.decay_b,
+            reading: if self.half_slope { DecayReading::HalfSlope } else { DecayReading::AmplitudeSlope },
+            max_degree: self.max_degree,
+        }
+    }
+}
+
+#[derive(clap::Args)]
+struct GenerateArgs {
+    /// D2 (elongation/flatness mode), fraction of the mean radius.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    d2: f64,
+    /// D3 (angularity mode).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    d3: f64,
+    /// D8 (roughness mode).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    d8: f64,
+    /// Number of particles.
+    #[arg(short = 'n', long, default_value_t = 10)]
+    n: usize,
+    /// Seed of the population.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print JSON (per particle: flatness, elongation, roundness, sphericity, regularity, ...).
+    #[arg(long)]
+    json: bool,
+    /// Write the particles as OBJ (laid out on a grid).
+    #[arg(long)]
+    obj: Option<std::path::PathBuf>,
+    /// Write the particles as ASCII STL.
+    #[arg(long)]
+    stl: Option<std::path::PathBuf>,
+    /// Write the particles as legacy VTK polydata (ParaView).
+    #[arg(long)]
+    vtk: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    spectrum: SpectrumArgs,
+}
+
+#[derive(clap::Args)]
+struct FitArgs {
+    /// Target mean flatness S/I.
+    #[arg(long)]
+    flatness: Option<f64>,
+    /// Target mean elongation I/L.
+    #[arg(long)]
+    elongation: Option<f64>,
+    /// Target mean roundness.
+    #[arg(long)]
+    roundness: Option<f64>,
+    /// Target mean sphericity.
+    #[arg(long)]
+    sphericity: Option<f64>,
+    /// Target mean regularity (log10 scale, clamped at 6).
+    #[arg(long)]
+    regularity: Option<f64>,
+    /// Particles per objective evaluation.
+    #[arg(long, default_value_t = 24)]
+    particles: usize,
+    /// Particles of the validation population.
+    #[arg(long, default_value_t = 200)]
+    validation: usize,
+    /// Seed of the fit population.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Geodesic-sphere level of the particles (4: the dissertation's 2562 vertices).
+    #[arg(long, default_value_t = 4)]
+    mesh_level: u32,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    spectrum: SpectrumArgs,
+}
+
+/// Runs `aggpack shapes`.
+pub fn run(args: Args) -> Result<()> {
+    match args.command {
+        ShapesCommand::Generate(a) => generate(a),
+        ShapesCommand::Fit(a) => run_fit(a),
+    }
+}
+
+fn generate(a: GenerateArgs) -> Result<()> {
+    if a.n == 0 {
+        anyhow::bail!("-n must be at least 1 (got 0)");
+    }
+    let spectrum = a.spectrum.spectrum(a.d2, a.d3, a.d8);
+    let g = Generator::spherical_harmonic(&spectrum, 4).context("building the particle generator")?;
+    let pop = g.population_with_descriptors(a.seed, a.n).context("generating particles")?;
+    let meshes: Vec<_> = pop.iter().map(|(p, _)| p.mesh.clone()).collect();
+    let descs: Vec<ShapeDescriptors> = pop.iter().map(|(_, d)| *d).collect();
+    let laid = layout_grid(&meshes, 3.0 * descs.iter().map(|d| d.circumscribed_radius).fold(1.0, f64::max));
+    let write = |path: &Option<std::path::PathBuf>,
+                 f: &dyn Fn(std::io::BufWriter<std::fs::File>) -> shape_gen::error::Result<()>|
+     -> Result<()> {
+        if let Some(p) = path {
+            let file = std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?;
+            f(std::io::BufWriter::new(file)).with_context(|| format!("writing {}", p.display()))?;
+        }
+        Ok(())
+    };
+    write(&a.obj, &|w| write_obj(&laid, w))?;
+    write(&a.stl, &|w| write_stl(&laid, w))?;
+    write(&a.vtk, &|w| write_vtk(&laid, w))?;
+    if a.json {
+        let particles: Vec<serde_json::Value> = descs
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                let mut v = serde_json::to_value(d).unwrap_or_default();
+                v["index"] = i.into();
+                v["form_class"] = form_designation(d.elongation, d.flatness).unwrap_or_default().into();
+                v["sphericity_class"] =
+                    sphericity_class(d.sphericity).map(|c| format!("S{c}")).unwrap_or_default().into();
+                v["roundness_class_powers"] = roundness_class(d.roundness, RoundnessScheme::Powers1953)
+                    .map(|c| format!("R{c}"))
+                    .unwrap_or_default()
+                    .into();
+                v
+            })
+            .collect();
+        let s = summarize(&descs);
+        let out = serde_json::json!({
+            "spectrum": spectrum,
+            "seed": a.seed,
+            "mesh_vertices": g.sphere().vertices.len(),
+            "particles": particles,
+            "mean": DESCRIPTOR_NAMES.iter().zip(s.mean).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
+            "sd": DESCRIPTOR_NAMES.iter().zip(s.sd).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        print!("{}", descriptor_table(&spectrum, &descs));
+    }
+    Ok(())
+}
+
+/// The descriptor table of a population, with the classes of Tables 5.1-5.3 and the summary.
+fn descriptor_table(spectrum: &Spectrum, descs: &[ShapeDescriptors]) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "particles from D2 = {}, D3 = {}, D8 = {} (a = {}, b = {}, {:?}, degree {}), 2562-vertex mesh",
+        spectrum.d2,
+        spectrum.d3,
+        spectrum.d8,
+        spectrum.decay_a,
+        spectrum.decay_b,
+        spectrum.reading,
+        spectrum.max_degree
+    );
+    let _ = writeln!(
+        t,
+        "{:>4} {:>9} {:>10} {:>9} {:>10} {:>10}  {:<5} {:<3} {:<3}",
+        "#", "flatness", "elongation", "roundness", "sphericity", "regularity", "form", "S", "R"
+    );
+    for (i, d) in descs.iter().enumerate() {
+        let form = form_designation(d.elongation, d.flatness).unwrap_or_else(|_| "-".into());
+        let sc = sphericity_class(d.sphericity).map(|c| format!("S{c}")).unwrap_or_else(|_| "-".into());
+        let rc = roundness_class(d.roundness, RoundnessScheme::Powers1953)
+            .map(|c| format!("R{c}"))
+            .unwrap_or_else(|_| "-".into());
+        let _ = writeln!(
+            t,
+            "{:>4} {:>9.4} {:>10.4} {:>9.4} {:>10.4} {:>10.3}  {:<5} {:<3} {:<3}",
+            i, d.flatness, d.elongation, d.roundness, d.sphericity, d.regularity, form, sc, rc
+        );
+    }
+    let s = summarize(descs);
+    let _ = writeln!(
+        t,
+        "mean {:>9.4} {:>10.4} {:>9.4} {:>10.4} {:>10.3}",
+        s.mean[0], s.mean[1], s.mean[2], s.mean[3], s.mean[4]
+    );
+    let _ = writeln!(t, "sd   {:>9.4} {:>10.4} {:>9.4} {:>10.4} {:>10.3}", s.sd[0], s.sd[1], s.sd[2], s.sd[3], s.sd[4]);
+    let _ = writeln!(
+        t,
+        "classes: form ExFy (Table 5.1), sphericity S1-S5 (Table 5.3, Riley), roundness R1-R6 (Table 5.2, Powers 1953)"
+    );
+    t
+}
+
+fn run_fit(a: FitArgs) -> Result<()> {
+    let targets = DescriptorTargets {
+        flatness: a.flatness,
+        elongation: a.elongation,
+        roundness: a.roundness,
+        sphericity: a.sphericity,
+        regularity: a.regularity,
+    };
+    let params = FitParams {
+        n_particles: a.particles,
+        n_validation: a.validation,
+        seed: a.seed,
+        level: a.mesh_level,
+        template: a.spectrum.spectrum(0.0, 0.0, 0.0),
+        ..FitParams::default()
+    };
+    let r = fit(&targets, &params).context("fitting the spectrum")?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "fitted spectrum: D2 = {:.4}, D3 = {:.4}, D8 = {:.4} ({} evaluations)",
+        r.spectrum.d2, r.spectrum.d3, r.spectrum.d8, r.evaluations
+    );
+    println!("{:<11} {:>8} {:>9} {:>8} {:>9}", "descriptor", "target", "achieved", "sd", "residual");
+    for k in 0..5 {
+        let t = [targets.flatness, targets.elongation, targets.roundness, targets.sphericity, targets.regularity][k];
+        println!(
+            "{:<11} {:>8} {:>9.4} {:>8.4} {:>9}",
+            DESCRIPTOR_NAMES[k],
+            t.map_or("-".into(), |v| format!("{v:.4}")),
+            r.achieved.mean[k],
+            r.achieved.sd[k],
+            r.residual[k].map_or("-".into(), |v| format!("{v:+.4}"))
+        );
+    }
+    println!(
+        "rms residual over the targets: {:.4} (validation population of {}, seed {})",
+        r.rms_residual,
+        r.achieved.n,
+        a.seed + 1
+    );
+    Ok(())
+}
+
+/// The demo section: one generated population (20 particles of the dissertation-like spectrum
+/// D2 = 0.1, D3 = 0.05, D8 = 0.02) with its descriptor table.
+pub fn demo_section() -> Result<String> {
+    let spectrum = Spectrum::new(0.1, 0.05, 0.02);
+    let g = Generator::spherical_harmonic(&spectrum, 4)?;
+    let descs: Vec<ShapeDescriptors> = g.population_with_descriptors(2026, 20)?.into_iter().map(|(_, d)| d).collect();
+    Ok(format!("== shape-gen: virtual aggregate particles ==\n{}", descriptor_table(&spectrum, &descs)))
+}

@@ -1,0 +1,84 @@
+//! `aggpack shapes generate` and `aggpack shapes fit` end to end.
+
+use std::process::Command;
+
+fn aggpack() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_aggpack"))
+}
+
+#[test]
+fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {
+    let dir = std::env::temp_dir().join(format!("aggpack_shapes_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("p.obj");
+    let vtk = dir.join("p.vtk");
+    let out = aggpack()
+        .args(["shapes", "generate", "--d2", "0.1", "--d3", "0.05", "--d8", "0.01", "-n", "3", "--seed", "7", "--json"])
+        .arg("--obj")
+        .arg(&obj)
+        .arg("--vtk")
+        .arg(&vtk)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ps = v["particles"].as_array().unwrap();
+    assert_eq!(ps.len(), 3);
+    for p in ps {
+        for k in ["flatness", "elongation", "roundness", "sphericity", "regularity"] {
+            let x = p[k].as_f64().unwrap();
+            assert!(x.is_finite() && x > 0.0, "{k} = {x}");
+        }
+    }
+    let obj_text = std::fs::read_to_string(&obj).unwrap();
+    assert_eq!(obj_text.lines().filter(|l| l.starts_with("v ")).count(), 3 * 2562);
+    assert!(std::fs::read_to_string(&vtk).unwrap().contains("POLYGONS 15360"));
+    // same seed, same output
+    let again = aggpack()
+        .args(["shapes", "generate", "--d2", "0.1", "--d3", "0.05", "--d8", "0.01", "-n", "3", "--seed", "7", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(again.stdout, out.stdout);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_spectra_are_refused_with_the_field_named() {
+    let out = aggpack().args(["shapes", "generate", "--d2", "-0.1"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("d2") && err.contains("-0.1"), "{err}");
+    let out = aggpack().args(["shapes", "generate", "--d2", "3", "--d3", "3", "-n", "1"]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("radius not positive"));
+    let out = aggpack().args(["shapes", "fit"]).output().unwrap();
+    assert!(!out.status.success());
+}
+
+#[test]
+fn fit_reports_the_achieved_descriptors() {
+    let out = aggpack()
+        .args([
+            "shapes",
+            "fit",
+            "--flatness",
+            "0.8",
+            "--elongation",
+            "0.85",
+            "--particles",
+            "6",
+            "--validation",
+            "12",
+            "--max-degree",
+            "8",
+            "--mesh-level",
+            "2",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rms = v["rms_residual"].as_f64().unwrap();
+    assert!(rms.is_finite() && rms < 0.1, "rms {rms}");
+}
