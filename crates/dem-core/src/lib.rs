@@ -69,6 +69,8 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod analysis;
+pub mod checkpoint;
 pub mod clump;
 pub mod error;
 pub mod io;
@@ -78,6 +80,7 @@ pub mod math;
 pub mod neighbor;
 pub mod particles;
 pub mod scene;
+pub mod scene_file;
 pub mod walls;
 
 pub use clump::{ClumpQuadrature, Clumps, MassProperties};
@@ -87,4 +90,5 @@ pub use material::Material;
 pub use neighbor::NeighborList;
 pub use particles::Spheres;
 pub use scene::{ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport};
+pub use scene_file::{AnyScene, SceneFile};
 pub use walls::{Wall, WallLoad, WallMotion, WallShape};

@@ -220,7 +220,6 @@ impl NeighborList {
     }
 
     /// Restores a list from a checkpoint (the reverse index is recomputed).
-    #[allow(dead_code)] // Used by checkpoint restore.
     pub(crate) fn restore(&mut self, start: Vec<u32>, partner: Vec<u32>, pos_at_build: Vec<V3>, builds: u64) {
         let n = start.len().saturating_sub(1);
         self.start = start;

@@ -478,13 +478,13 @@ pub struct EnergyReport {
 }
 
 #[derive(Debug, Clone, Copy, Default)]
-struct EnergyLedger {
-    initial_total_j: f64,
-    initial_potential_j: f64,
-    wall_work_j: f64,
-    wall_work_pos_j: f64,
-    damping_j: f64,
-    friction_j: f64,
+pub(crate) struct EnergyLedger {
+    pub(crate) initial_total_j: f64,
+    pub(crate) initial_potential_j: f64,
+    pub(crate) wall_work_j: f64,
+    pub(crate) wall_work_pos_j: f64,
+    pub(crate) damping_j: f64,
+    pub(crate) friction_j: f64,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -549,7 +549,7 @@ pub struct Scene<L: ContactLaw> {
     /// Largest distance a wall point near the spheres may have travelled since the last rebuild (m).
     pub(crate) wall_travel_m: f64,
     /// Per wall, the largest distance from its pivot to a sphere at the last rebuild (m).
-    wall_reach_m: Vec<f64>,
+    pub(crate) wall_reach_m: Vec<f64>,
     pub(crate) nl: NeighborList,
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
@@ -559,16 +559,16 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) cundall: f64,
     pub(crate) step: u64,
     pub(crate) time_s: f64,
-    pool: Option<rayon::ThreadPool>,
+    pub(crate) pool: Option<rayon::ThreadPool>,
     threads: usize,
     partials: Vec<Partial>,
     wall_partials: Vec<[f64; 8]>,
     overlap_limit: f64,
     track_dissipation: bool,
-    ledger: EnergyLedger,
+    pub(crate) ledger: EnergyLedger,
     pub(crate) stopped: Option<StopReport>,
     critical: CriticalDt,
-    last: StepReport,
+    pub(crate) last: StepReport,
 }
 
 impl<L: ContactLaw> Scene<L> {
@@ -851,6 +851,7 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
+    #[allow(clippy::needless_range_loop)] // Index loops mirror the slot layout shared with other arrays.
     fn forces_impl<const TALLY: bool, const WALLS: bool, const CUNDALL: bool>(&mut self, kick: bool) {
         let dt = self.dt_s;
         let h = if kick { 0.5 * dt } else { 0.0 };

@@ -1,0 +1,343 @@
+//! Checkpoint and restart, bit for bit.
+//!
+//! A checkpoint holds every value the next step reads: sphere and clump state (including the forces of the last
+//! step, which velocity Verlet's first half-kick needs), wall geometry and motion, the neighbour list with its
+//! per-contact histories and pair forces, the wall candidates and their histories, and the energy ledger. A
+//! scene rebuilt from the same scene file and restored from a checkpoint therefore continues exactly as the
+//! run that wrote it (test `checkpoint_restart_is_bitwise`). Files are written atomically (temporary file,
+//! fsync, rename), so a killed run loses at most one checkpoint interval.
+//!
+//! Format: little-endian; magic `AGPKDEM1`, the law's type name, sizes, then the arrays as raw `f64`/`u32`
+//! bits. It is an internal format, tied to this version of dem-core.
+
+use std::path::Path;
+
+use crate::error::DemError;
+use crate::law::{ContactLaw, HistoryData};
+use crate::math::V3;
+use crate::scene::Scene;
+use crate::walls::WallShape;
+
+const MAGIC: &[u8; 8] = b"AGPKDEM1";
+
+struct W(Vec<u8>);
+impl W {
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    fn v3s(&mut self, v: &[V3]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            for c in x {
+                self.f64(*c);
+            }
+        }
+    }
+    fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.f64(*x);
+        }
+    }
+    fn u32s(&mut self, v: &[u32]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.0.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    fn hist<H: HistoryData>(&mut self, v: &[H]) {
+        let mut buf = Vec::with_capacity(v.len() * H::LEN);
+        for h in v {
+            h.write(&mut buf);
+        }
+        self.u64(v.len() as u64);
+        self.f64s(&buf);
+    }
+}
+
+struct R<'a> {
+    b: &'a [u8],
+    at: usize,
+    path: &'a Path,
+}
+impl R<'_> {
+    fn err(&self, m: &str) -> DemError {
+        DemError::Checkpoint { path: self.path.to_path_buf(), message: format!("{m} (at byte {})", self.at) }
+    }
+    fn u64(&mut self) -> Result<u64, DemError> {
+        let s = self.b.get(self.at..self.at + 8).ok_or_else(|| self.err("truncated"))?;
+        self.at += 8;
+        Ok(u64::from_le_bytes(s.try_into().expect("8 bytes")))
+    }
+    fn f64(&mut self) -> Result<f64, DemError> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+    fn len(&mut self, expect: Option<usize>, what: &str) -> Result<usize, DemError> {
+        let n = self.u64()? as usize;
+        if let Some(e) = expect {
+            if n != e {
+                return Err(self.err(&format!("{what}: {n} entries, the scene has {e}")));
+            }
+        }
+        if n > self.b.len() {
+            return Err(self.err(&format!("{what}: length {n} exceeds the file")));
+        }
+        Ok(n)
+    }
+    fn v3s(&mut self, expect: Option<usize>, what: &str) -> Result<Vec<V3>, DemError> {
+        let n = self.len(expect, what)?;
+        (0..n).map(|_| Ok([self.f64()?, self.f64()?, self.f64()?])).collect()
+    }
+    fn f64s(&mut self, expect: Option<usize>, what: &str) -> Result<Vec<f64>, DemError> {
+        let n = self.len(expect, what)?;
+        (0..n).map(|_| self.f64()).collect()
+    }
+    fn u32s(&mut self, what: &str) -> Result<Vec<u32>, DemError> {
+        let n = self.len(None, what)?;
+        (0..n)
+            .map(|_| {
+                let s = self.b.get(self.at..self.at + 4).ok_or_else(|| self.err("truncated"))?;
+                self.at += 4;
+                Ok(u32::from_le_bytes(s.try_into().expect("4 bytes")))
+            })
+            .collect()
+    }
+    fn hist<H: HistoryData>(&mut self, what: &str) -> Result<Vec<H>, DemError> {
+        let n = self.len(None, what)?;
+        let flat = self.f64s(Some(n * H::LEN), what)?;
+        Ok((0..n).map(|k| H::read(&flat[k * H::LEN..])).collect())
+    }
+}
+
+impl<L: ContactLaw> Scene<L> {
+    /// The checkpoint as bytes.
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        let mut w = W(Vec::with_capacity(1 << 16));
+        w.0.extend_from_slice(MAGIC);
+        let name = std::any::type_name::<L>().as_bytes();
+        w.u64(name.len() as u64);
+        w.0.extend_from_slice(name);
+        w.u64(self.step);
+        w.f64(self.time_s);
+        w.f64(self.dt_s);
+        let sp = &self.spheres;
+        w.v3s(&sp.pos);
+        w.v3s(&sp.vel);
+        w.v3s(&sp.omega);
+        w.v3s(&sp.force);
+        w.v3s(&sp.torque);
+        w.u64(self.walls.len() as u64);
+        for wall in &self.walls {
+            match wall.shape {
+                WallShape::Plane { point_m, normal } => {
+                    w.u64(0);
+                    w.v3s(&[point_m, normal]);
+                }
+                WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
+                    w.u64(1);
+                    w.v3s(&[base_m, axis]);
+                    w.f64s(&[radius_m, length_m]);
+                }
+            }
+            let m = wall.motion;
+            w.v3s(&[m.velocity_m_s, m.angular_velocity_rad_s, m.pivot_m, wall.load.force_n, wall.load.moment_nm]);
+            w.u64(wall.load.contacts as u64);
+        }
+        w.f64(self.wall_travel_m);
+        w.f64s(&self.wall_reach_m);
+        let cl_n = self.clumps.as_ref().map(|c| c.len()).unwrap_or(0);
+        w.u64(cl_n as u64);
+        if let Some(c) = &self.clumps {
+            w.v3s(&c.pos);
+            w.v3s(&c.vel);
+            let q: Vec<f64> = c.orientation.iter().flat_map(|q| q.iter().copied()).collect();
+            w.f64s(&q);
+            w.v3s(&c.ang_mom);
+            w.v3s(&c.omega);
+            w.v3s(&c.force);
+            w.v3s(&c.torque);
+        }
+        w.u32s(&self.nl.start);
+        w.u32s(&self.nl.partner);
+        w.v3s(&self.nl.pos_at_build);
+        w.u64(self.nl.builds);
+        w.hist(&self.hist);
+        w.v3s(&self.pair_f);
+        let pt: Vec<f64> = self.pair_t.iter().flat_map(|t| t.iter().copied()).collect();
+        w.f64s(&pt);
+        w.u32s(&self.wall_cand_start);
+        let wc: Vec<u32> = self.wall_cand.iter().map(|&c| c as u32).collect();
+        w.u32s(&wc);
+        w.hist(&self.wall_hist);
+        let l = &self.ledger;
+        w.f64s(&[
+            l.initial_total_j,
+            l.initial_potential_j,
+            l.wall_work_j,
+            l.wall_work_pos_j,
+            l.damping_j,
+            l.friction_j,
+        ]);
+        w.0
+    }
+
+    /// Writes a checkpoint atomically.
+    pub fn write_checkpoint(&self, path: &Path) -> Result<(), DemError> {
+        crate::io::write_atomic(path, &self.checkpoint_bytes())
+    }
+
+    /// Restores a checkpoint written by a scene built from the same description (same spheres, clumps, walls,
+    /// law and dt); refuses anything else.
+    pub fn restore_checkpoint(&mut self, path: &Path) -> Result<(), DemError> {
+        let bytes = std::fs::read(path).map_err(|e| DemError::io(path, e))?;
+        self.restore_checkpoint_bytes(&bytes, path)
+    }
+
+    /// Restores from bytes (see [`Scene::restore_checkpoint`]); `path` only names the source in errors.
+    pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
+        let mut r = R { b: bytes, at: 0, path };
+        if bytes.get(..8) != Some(MAGIC.as_slice()) {
+            return Err(r.err("not a dem-core checkpoint"));
+        }
+        r.at = 8;
+        let nlen = r.len(None, "law name")?;
+        let name = bytes.get(r.at..r.at + nlen).ok_or_else(|| r.err("truncated"))?;
+        r.at += nlen;
+        if name != std::any::type_name::<L>().as_bytes() {
+            return Err(r.err(&format!(
+                "written with law {}, not {}",
+                String::from_utf8_lossy(name),
+                std::any::type_name::<L>()
+            )));
+        }
+        let step = r.u64()?;
+        let time = r.f64()?;
+        let dt = r.f64()?;
+        if dt.to_bits() != self.dt_s.to_bits() {
+            return Err(r.err(&format!("dt {dt:e} s differs from the scene's {:e} s", self.dt_s)));
+        }
+        let n = self.spheres.len();
+        let pos = r.v3s(Some(n), "sphere positions")?;
+        let vel = r.v3s(Some(n), "sphere velocities")?;
+        let omega = r.v3s(Some(n), "sphere angular velocities")?;
+        let force = r.v3s(Some(n), "sphere forces")?;
+        let torque = r.v3s(Some(n), "sphere torques")?;
+        let nw = r.len(Some(self.walls.len()), "walls")?;
+        let mut walls = self.walls.clone();
+        for wall in walls.iter_mut().take(nw) {
+            let tag = r.u64()?;
+            match (tag, &mut wall.shape) {
+                (0, WallShape::Plane { point_m, normal }) => {
+                    let v = r.v3s(Some(2), "plane")?;
+                    *point_m = v[0];
+                    *normal = v[1];
+                }
+                (1, WallShape::Cylinder { base_m, axis, radius_m, length_m }) => {
+                    let v = r.v3s(Some(2), "cylinder")?;
+                    let s = r.f64s(Some(2), "cylinder")?;
+                    *base_m = v[0];
+                    *axis = v[1];
+                    *radius_m = s[0];
+                    *length_m = s[1];
+                }
+                _ => return Err(r.err("wall kinds differ from the scene's")),
+            }
+            let m = r.v3s(Some(5), "wall motion")?;
+            wall.motion.velocity_m_s = m[0];
+            wall.motion.angular_velocity_rad_s = m[1];
+            wall.motion.pivot_m = m[2];
+            wall.load.force_n = m[3];
+            wall.load.moment_nm = m[4];
+            wall.load.contacts = r.u64()? as usize;
+        }
+        let wall_travel = r.f64()?;
+        let wall_reach = r.f64s(Some(nw), "wall reach")?;
+        let ncl = r.len(Some(self.clumps.as_ref().map(|c| c.len()).unwrap_or(0)), "clumps")?;
+        let mut clumps = self.clumps.clone();
+        if let Some(c) = clumps.as_mut() {
+            c.pos = r.v3s(Some(ncl), "clump positions")?;
+            c.vel = r.v3s(Some(ncl), "clump velocities")?;
+            let q = r.f64s(Some(4 * ncl), "clump orientations")?;
+            c.orientation = (0..ncl).map(|k| [q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]]).collect();
+            c.ang_mom = r.v3s(Some(ncl), "clump angular momenta")?;
+            c.omega = r.v3s(Some(ncl), "clump angular velocities")?;
+            c.force = r.v3s(Some(ncl), "clump forces")?;
+            c.torque = r.v3s(Some(ncl), "clump torques")?;
+        }
+        let start = r.u32s("neighbour starts")?;
+        let partner = r.u32s("neighbour partners")?;
+        if start.len() != n + 1
+            || start.last().copied() != Some(partner.len() as u32)
+            || partner.iter().any(|&j| j as usize >= n)
+        {
+            return Err(r.err("inconsistent neighbour list"));
+        }
+        let at_build = r.v3s(Some(n), "positions at build")?;
+        let builds = r.u64()?;
+        let hist: Vec<L::History> = r.hist("contact histories")?;
+        let pair_f = r.v3s(Some(partner.len()), "pair forces")?;
+        let m = partner.len();
+        let pt_flat = r.f64s(None, "pair torques")?;
+        if pt_flat.len() != if L::TANGENTIAL || L::ROLLING { 6 * m } else { 0 } || hist.len() != m {
+            return Err(r.err("inconsistent pair arrays"));
+        }
+        let pair_t: Vec<[f64; 6]> = (0..pt_flat.len() / 6)
+            .map(|k| {
+                [
+                    pt_flat[6 * k],
+                    pt_flat[6 * k + 1],
+                    pt_flat[6 * k + 2],
+                    pt_flat[6 * k + 3],
+                    pt_flat[6 * k + 4],
+                    pt_flat[6 * k + 5],
+                ]
+            })
+            .collect();
+        let wcs = r.u32s("wall candidate starts")?;
+        let wc = r.u32s("wall candidates")?;
+        let wall_hist: Vec<L::History> = r.hist("wall histories")?;
+        if (nw > 0 && (wcs.len() != n + 1 || wcs.last().copied() != Some(wc.len() as u32)))
+            || wall_hist.len() != wc.len()
+            || wc.iter().any(|&w| w as usize >= nw)
+        {
+            return Err(r.err("inconsistent wall candidates"));
+        }
+        let l = r.f64s(Some(6), "energy ledger")?;
+        if r.at != bytes.len() {
+            return Err(r.err("trailing bytes"));
+        }
+        // All read and checked: commit.
+        self.step = step;
+        self.time_s = time;
+        let sp = &mut self.spheres;
+        sp.pos = pos;
+        sp.vel = vel;
+        sp.omega = omega;
+        sp.force = force;
+        sp.torque = torque;
+        self.walls = walls;
+        self.wall_travel_m = wall_travel;
+        self.wall_reach_m = wall_reach;
+        self.clumps = clumps;
+        self.nl.restore(start, partner, at_build, builds);
+        self.hist = hist;
+        self.pair_f = pair_f;
+        self.pair_t = pair_t;
+        self.wall_cand_start = wcs;
+        self.wall_cand = wc.into_iter().map(|w| w as u16).collect();
+        self.wall_hist = wall_hist;
+        self.ledger.initial_total_j = l[0];
+        self.ledger.initial_potential_j = l[1];
+        self.ledger.wall_work_j = l[2];
+        self.ledger.wall_work_pos_j = l[3];
+        self.ledger.damping_j = l[4];
+        self.ledger.friction_j = l[5];
+        self.stopped = None;
+        self.last.step = step;
+        self.last.time_s = time;
+        Ok(())
+    }
+}

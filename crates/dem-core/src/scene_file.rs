@@ -1,0 +1,511 @@
+//! The TOML scene file of `aggpack dem run` (examples in `fixtures/examples/dem/`).
+//!
+//! ```toml
+//! [simulation]
+//! dt_s = 1.184e-5                   # required
+//! steps = 50000                     # required
+//! gravity_m_s2 = [0.0, 0.0, -9.81]  # required (zeros for none)
+//! cundall_damping = 0.0             # required (0 for none)
+//! threads = 1                       # optional; results do not depend on it
+//! skin_m = 5e-4                     # optional, default a quarter of the smallest diameter
+//! dt_safety = 0.35                  # optional, default the law's
+//! allow_unsafe_dt = false           # optional
+//! overlap_limit = 0.25              # optional
+//! track_dissipation = false         # optional
+//!
+//! [contact]
+//! law = "hertz_mindlin"  # linear_coulomb | frictionless_linear | hertz_mindlin | hertz_mindlin_rolling
+//!                        # | frictionless_hertz | burgers
+//! kt_over_kn = 0.3       # linear_coulomb only
+//! # [contact.burgers]    # burgers only: e_agg_pa, nu_agg, nu_mastic, e_m_pa, eta_m_pa_s, e_k_pa, eta_k_pa_s
+//!
+//! [[materials]]
+//! density_kg_m3 = 2600.0
+//! youngs_modulus_pa = 5e7
+//! poisson_ratio = 0.3
+//! friction_coefficient = 0.7
+//! restitution = 0.5
+//!
+//! [particles]
+//! cloud = "cloud_1000.txt"   # x y z r in metres, relative to this file; or [particles.generate]
+//! material = 0
+//!
+//! [[walls]]
+//! type = "plane"             # or "cylinder" with base_m, axis, radius_m, length_m
+//! point_m = [0.0, 0.0, 0.0]
+//! normal = [0.0, 0.0, 1.0]
+//!
+//! [output]                   # optional
+//! dir = "out"
+//! vtk_every = 0
+//! csv_every = 0
+//! checkpoint_every = 0
+//! final_cloud = "final.txt"
+//!
+//! [analysis]                 # optional: box for packing fraction and coordination number
+//! box_min_m = [0.006, 0.006, 0.006]
+//! box_max_m = [0.012, 0.012, 0.014]
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use serde::Deserialize;
+
+use crate::error::DemError;
+use crate::law::{
+    BurgersLaw, BurgersParams, FrictionlessHertz, FrictionlessLinear, HertzMindlin, HertzMindlinRolling, LinearCoulomb,
+};
+use crate::math::V3;
+use crate::scene::{Scene, SceneBuilder, StepReport};
+use crate::walls::{Wall, WallMotion};
+use crate::{EnergyReport, Material, Spheres};
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Steps to run.
+    pub steps: u64,
+    /// Gravity (m/s2).
+    pub gravity_m_s2: V3,
+    /// Cundall damping in [0, 1).
+    pub cundall_damping: f64,
+    /// Worker threads.
+    #[serde(default)]
+    pub threads: Option<usize>,
+    /// Verlet skin (m).
+    #[serde(default)]
+    pub skin_m: Option<f64>,
+    /// Admissible fraction of the critical step.
+    #[serde(default)]
+    pub dt_safety: Option<f64>,
+    /// Accept an unsafe dt.
+    #[serde(default)]
+    pub allow_unsafe_dt: bool,
+    /// Overlap stop limit (fraction of the smaller radius).
+    #[serde(default)]
+    pub overlap_limit: Option<f64>,
+    /// Tally damping and friction dissipation.
+    #[serde(default)]
+    pub track_dissipation: bool,
+}
+
+/// `[contact]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSection {
+    /// Law name.
+    pub law: String,
+    /// k_t / k_n of `linear_coulomb`.
+    #[serde(default)]
+    pub kt_over_kn: Option<f64>,
+    /// Burgers parameters of `burgers`.
+    #[serde(default)]
+    pub burgers: Option<BurgersParams>,
+}
+
+/// `[particles.generate]`: random sequential addition of equal spheres in a box.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSection {
+    /// Number of spheres.
+    pub count: usize,
+    /// Radius (m).
+    pub radius_m: f64,
+    /// Box corner (m).
+    pub box_min_m: V3,
+    /// Box corner (m).
+    pub box_max_m: V3,
+    /// Seed of the Pcg64 generator.
+    pub seed: u64,
+}
+
+/// `[particles]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesSection {
+    /// Cloud file (`x y z r`), relative to the scene file.
+    #[serde(default)]
+    pub cloud: Option<PathBuf>,
+    /// Generated spheres.
+    #[serde(default)]
+    pub generate: Option<GenerateSection>,
+    /// Material index.
+    #[serde(default)]
+    pub material: u16,
+}
+
+/// `[[walls]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, tag = "type", rename_all = "lowercase")]
+pub enum WallSection {
+    /// A plane.
+    Plane {
+        /// Point (m).
+        point_m: V3,
+        /// Normal towards the spheres.
+        normal: V3,
+        /// Material.
+        #[serde(default)]
+        material: u16,
+        /// Velocity (m/s).
+        #[serde(default)]
+        velocity_m_s: V3,
+        /// Angular velocity (rad/s).
+        #[serde(default)]
+        angular_velocity_rad_s: V3,
+        /// Pivot (m); default the point.
+        #[serde(default)]
+        pivot_m: Option<V3>,
+    },
+    /// A cylinder's inner surface.
+    Cylinder {
+        /// Base centre (m).
+        base_m: V3,
+        /// Axis direction.
+        axis: V3,
+        /// Radius (m).
+        radius_m: f64,
+        /// Length (m).
+        length_m: f64,
+        /// Material.
+        #[serde(default)]
+        material: u16,
+        /// Velocity (m/s).
+        #[serde(default)]
+        velocity_m_s: V3,
+        /// Angular velocity (rad/s).
+        #[serde(default)]
+        angular_velocity_rad_s: V3,
+        /// Pivot (m); default the base.
+        #[serde(default)]
+        pivot_m: Option<V3>,
+    },
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Output directory, relative to the scene file.
+    #[serde(default)]
+    pub dir: Option<PathBuf>,
+    /// VTK interval in steps (0: none).
+    #[serde(default)]
+    pub vtk_every: u64,
+    /// CSV interval in steps (0: none).
+    #[serde(default)]
+    pub csv_every: u64,
+    /// Checkpoint interval in steps (0: none).
+    #[serde(default)]
+    pub checkpoint_every: u64,
+    /// Final `x y z r` file name in the output directory.
+    #[serde(default)]
+    pub final_cloud: Option<PathBuf>,
+}
+
+/// `[analysis]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisSection {
+    /// Box corner (m).
+    pub box_min_m: V3,
+    /// Box corner (m).
+    pub box_max_m: V3,
+}
+
+/// A parsed scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// `[simulation]`.
+    pub simulation: SimulationSection,
+    /// `[contact]`.
+    pub contact: ContactSection,
+    /// `[[materials]]`.
+    pub materials: Vec<Material>,
+    /// `[particles]`.
+    pub particles: ParticlesSection,
+    /// `[[walls]]`.
+    #[serde(default)]
+    pub walls: Vec<WallSection>,
+    /// `[output]`.
+    #[serde(default)]
+    pub output: OutputSection,
+    /// `[analysis]`.
+    #[serde(default)]
+    pub analysis: Option<AnalysisSection>,
+    /// Directory of the file (relative paths resolve against it).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// The file.
+    #[serde(skip)]
+    pub path: PathBuf,
+}
+
+impl SceneFile {
+    /// Parses TOML text; `path` names the file in errors and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, DemError> {
+        let mut f: SceneFile = toml::from_str(text)
+            .map_err(|e| DemError::SceneFile { path: path.to_path_buf(), message: e.to_string() })?;
+        f.path = path.to_path_buf();
+        f.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(f)
+    }
+
+    /// Reads and parses a scene file.
+    pub fn load(path: &Path) -> Result<Self, DemError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DemError::io(path, e))?;
+        Self::parse(&text, path)
+    }
+
+    fn err(&self, message: String) -> DemError {
+        DemError::SceneFile { path: self.path.clone(), message }
+    }
+
+    /// The builder this file describes (particles loaded or generated; not yet validated).
+    pub fn builder(&self) -> Result<SceneBuilder, DemError> {
+        let s = &self.simulation;
+        let mut b = SceneBuilder::new();
+        for m in &self.materials {
+            b.material(*m);
+        }
+        b.dt_s(s.dt_s).gravity_m_s2(s.gravity_m_s2).cundall_damping(s.cundall_damping);
+        b.threads(s.threads.unwrap_or(1)).allow_unsafe_dt(s.allow_unsafe_dt).track_dissipation(s.track_dissipation);
+        if let Some(v) = s.skin_m {
+            b.skin_m(v);
+        }
+        if let Some(v) = s.dt_safety {
+            b.dt_safety(v);
+        }
+        if let Some(v) = s.overlap_limit {
+            b.overlap_limit(v);
+        }
+        let p = &self.particles;
+        match (&p.cloud, &p.generate) {
+            (Some(c), None) => {
+                let path = self.base_dir.join(c);
+                let cloud = crate::io::read_cloud(&path)?;
+                b.cloud(&cloud, p.material);
+            }
+            (None, Some(g)) => {
+                b.cloud(&generate(g).map_err(|m| self.err(format!("particles.generate: {m}")))?, p.material);
+            }
+            _ => return Err(self.err("[particles] needs exactly one of `cloud` or `[particles.generate]`".into())),
+        };
+        for w in &self.walls {
+            let wall =
+                match *w {
+                    WallSection::Plane { point_m, normal, material, velocity_m_s, angular_velocity_rad_s, pivot_m } => {
+                        Wall::plane(point_m, normal).with_material(material).with_motion(WallMotion {
+                            velocity_m_s,
+                            angular_velocity_rad_s,
+                            pivot_m: pivot_m.unwrap_or(point_m),
+                        })
+                    }
+                    WallSection::Cylinder {
+                        base_m,
+                        axis,
+                        radius_m,
+                        length_m,
+                        material,
+                        velocity_m_s,
+                        angular_velocity_rad_s,
+                        pivot_m,
+                    } => Wall::cylinder(base_m, axis, radius_m, length_m).with_material(material).with_motion(
+                        WallMotion { velocity_m_s, angular_velocity_rad_s, pivot_m: pivot_m.unwrap_or(base_m) },
+                    ),
+                };
+            b.wall(wall);
+        }
+        Ok(b)
+    }
+
+    /// Builds the scene with the law named in `[contact]`.
+    pub fn build(&self) -> Result<AnyScene, DemError> {
+        let b = self.builder()?;
+        let m = &self.materials;
+        let c = &self.contact;
+        let only = |what: &str, ok: bool| -> Result<(), DemError> {
+            if ok {
+                Ok(())
+            } else {
+                Err(self.err(format!("contact.{what} is not used by law {:?}", c.law)))
+            }
+        };
+        if c.law != "burgers" {
+            only("burgers", c.burgers.is_none())?;
+        }
+        if c.law != "linear_coulomb" {
+            only("kt_over_kn", c.kt_over_kn.is_none())?;
+        }
+        Ok(match c.law.as_str() {
+            "linear_coulomb" => {
+                let r =
+                    c.kt_over_kn.ok_or_else(|| self.err("contact.kt_over_kn is required for linear_coulomb".into()))?;
+                crate::error::positive("contact.kt_over_kn", r)?;
+                AnyScene::LinearCoulomb(b.build(LinearCoulomb::from_materials(m, r))?)
+            }
+            "frictionless_linear" => AnyScene::FrictionlessLinear(b.build(FrictionlessLinear::from_materials(m))?),
+            "hertz_mindlin" => AnyScene::HertzMindlin(b.build(HertzMindlin::from_materials(m))?),
+            "hertz_mindlin_rolling" => AnyScene::HertzMindlinRolling(b.build(HertzMindlinRolling::from_materials(m))?),
+            "frictionless_hertz" => AnyScene::FrictionlessHertz(b.build(FrictionlessHertz::from_materials(m))?),
+            "burgers" => {
+                let p = c.burgers.ok_or_else(|| self.err("[contact.burgers] is required for law burgers".into()))?;
+                AnyScene::Burgers(b.build(BurgersLaw::new(&p, m)?)?)
+            }
+            other => {
+                return Err(self.err(format!(
+                    "contact.law = {other:?} is unknown (linear_coulomb, frictionless_linear, hertz_mindlin, \
+                     hertz_mindlin_rolling, frictionless_hertz, burgers)"
+                )))
+            }
+        })
+    }
+}
+
+/// Random sequential addition of `count` equal spheres, fully inside the box, without overlap.
+fn generate(g: &GenerateSection) -> Result<Vec<[f64; 4]>, String> {
+    if !(g.radius_m.is_finite() && g.radius_m > 0.0) {
+        return Err(format!("radius_m = {} must be > 0", g.radius_m));
+    }
+    let r = g.radius_m;
+    let lo: Vec<f64> = (0..3).map(|c| g.box_min_m[c] + r).collect();
+    let hi: Vec<f64> = (0..3).map(|c| g.box_max_m[c] - r).collect();
+    if (0..3).any(|c| !(lo[c].is_finite() && hi[c].is_finite() && hi[c] > lo[c])) {
+        return Err(format!("box {:?}..{:?} cannot hold a sphere of radius {r}", g.box_min_m, g.box_max_m));
+    }
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(g.seed);
+    let edge = 2.0 * r;
+    let dims: Vec<usize> = (0..3).map(|c| ((hi[c] - lo[c]) / edge) as usize + 1).collect();
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+    let mut out: Vec<[f64; 4]> = Vec::with_capacity(g.count);
+    let max_tries = 1000 * g.count as u64 + 1000;
+    let mut tries = 0u64;
+    while out.len() < g.count {
+        tries += 1;
+        if tries > max_tries {
+            return Err(format!(
+                "placed only {} of {} spheres in {max_tries} tries: the box is too full",
+                out.len(),
+                g.count
+            ));
+        }
+        let p: Vec<f64> = (0..3).map(|c| lo[c] + rng.random::<f64>() * (hi[c] - lo[c])).collect();
+        let cell: Vec<usize> = (0..3).map(|c| (((p[c] - lo[c]) / edge) as usize).min(dims[c] - 1)).collect();
+        let mut ok = true;
+        'o: for z in cell[2].saturating_sub(1)..=(cell[2] + 1).min(dims[2] - 1) {
+            for y in cell[1].saturating_sub(1)..=(cell[1] + 1).min(dims[1] - 1) {
+                for x in cell[0].saturating_sub(1)..=(cell[0] + 1).min(dims[0] - 1) {
+                    for &k in &grid[(z * dims[1] + y) * dims[0] + x] {
+                        let q = out[k as usize];
+                        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                        if d2 < 4.0 * r * r {
+                            ok = false;
+                            break 'o;
+                        }
+                    }
+                }
+            }
+        }
+        if ok {
+            grid[(cell[2] * dims[1] + cell[1]) * dims[0] + cell[0]].push(out.len() as u32);
+            out.push([p[0], p[1], p[2], r]);
+        }
+    }
+    Ok(out)
+}
+
+/// A scene with one of the shipped laws (the only combinations instantiated).
+pub enum AnyScene {
+    /// Linear spring + Coulomb.
+    LinearCoulomb(Scene<LinearCoulomb>),
+    /// Linear spring, frictionless.
+    FrictionlessLinear(Scene<FrictionlessLinear>),
+    /// Hertz-Mindlin.
+    HertzMindlin(Scene<HertzMindlin>),
+    /// Hertz-Mindlin with rolling resistance.
+    HertzMindlinRolling(Scene<HertzMindlinRolling>),
+    /// Hertz, frictionless.
+    FrictionlessHertz(Scene<FrictionlessHertz>),
+    /// Burgers.
+    Burgers(Scene<BurgersLaw>),
+}
+
+macro_rules! each {
+    ($self:ident, $s:ident => $e:expr) => {
+        match $self {
+            AnyScene::LinearCoulomb($s) => $e,
+            AnyScene::FrictionlessLinear($s) => $e,
+            AnyScene::HertzMindlin($s) => $e,
+            AnyScene::HertzMindlinRolling($s) => $e,
+            AnyScene::FrictionlessHertz($s) => $e,
+            AnyScene::Burgers($s) => $e,
+        }
+    };
+}
+
+impl AnyScene {
+    /// One step.
+    pub fn step(&mut self) -> StepReport {
+        each!(self, s => s.step())
+    }
+    /// Up to `n` steps.
+    pub fn run(&mut self, n: u64) -> StepReport {
+        each!(self, s => s.run(n))
+    }
+    /// The spheres.
+    pub fn spheres(&self) -> &Spheres {
+        each!(self, s => s.spheres())
+    }
+    /// The walls.
+    pub fn walls(&self) -> &[Wall] {
+        each!(self, s => s.walls())
+    }
+    /// Energies.
+    pub fn energy(&self) -> EnergyReport {
+        each!(self, s => s.energy())
+    }
+    /// Per-sphere contact counts.
+    pub fn contact_counts(&self) -> Vec<u32> {
+        each!(self, s => s.contact_counts())
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        each!(self, s => s.step_count())
+    }
+    /// Time step (s).
+    pub fn dt_s(&self) -> f64 {
+        each!(self, s => s.dt_s())
+    }
+    /// Bytes per neighbour slot.
+    pub fn bytes_per_contact(&self) -> usize {
+        each!(self, s => s.bytes_per_contact())
+    }
+    /// Last step report.
+    pub fn last_report(&self) -> StepReport {
+        each!(self, s => s.last_report())
+    }
+    /// Law name as in the scene file.
+    pub fn law_name(&self) -> &'static str {
+        match self {
+            AnyScene::LinearCoulomb(_) => "linear_coulomb",
+            AnyScene::FrictionlessLinear(_) => "frictionless_linear",
+            AnyScene::HertzMindlin(_) => "hertz_mindlin",
+            AnyScene::HertzMindlinRolling(_) => "hertz_mindlin_rolling",
+            AnyScene::FrictionlessHertz(_) => "frictionless_hertz",
+            AnyScene::Burgers(_) => "burgers",
+        }
+    }
+    /// Writes a checkpoint atomically.
+    pub fn write_checkpoint(&self, path: &Path) -> Result<(), DemError> {
+        each!(self, s => s.write_checkpoint(path))
+    }
+    /// Restores a checkpoint.
+    pub fn restore_checkpoint(&mut self, path: &Path) -> Result<(), DemError> {
+        each!(self, s => s.restore_checkpoint(path))
+    }
+}

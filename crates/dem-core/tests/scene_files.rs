@@ -1,0 +1,96 @@
+//! Scene files: the examples parse and build; bad files give clear errors naming the key and value, never a panic.
+
+use dem_core::SceneFile;
+use std::path::{Path, PathBuf};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/examples/dem")
+}
+
+#[test]
+fn generated_example_builds_and_runs() {
+    let f = SceneFile::load(&examples().join("small_generated_cylinder.toml")).unwrap();
+    let mut s = f.build().unwrap();
+    assert_eq!(s.spheres().len(), 200);
+    let r = s.run(200);
+    assert!(r.stop.is_none());
+    assert_eq!(s.law_name(), "linear_coulomb");
+}
+
+fn err_of(text: &str) -> String {
+    let p = Path::new("bad.toml");
+    match SceneFile::parse(text, p).and_then(|f| f.build().map(|_| ())) {
+        Ok(()) => panic!("accepted a bad scene:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const GOOD: &str = r#"
+[simulation]
+dt_s = 1e-6
+steps = 10
+gravity_m_s2 = [0.0, 0.0, -9.81]
+cundall_damping = 0.0
+[contact]
+law = "hertz_mindlin"
+[[materials]]
+density_kg_m3 = 2600.0
+youngs_modulus_pa = 5e7
+poisson_ratio = 0.3
+friction_coefficient = 0.7
+restitution = 0.5
+[particles]
+material = 0
+[particles.generate]
+count = 5
+radius_m = 0.001
+box_min_m = [0.0, 0.0, 0.0]
+box_max_m = [0.01, 0.01, 0.01]
+seed = 1
+"#;
+
+#[test]
+fn good_inline_scene_builds() {
+    let f = SceneFile::parse(GOOD, Path::new("good.toml")).unwrap();
+    assert_eq!(f.build().unwrap().spheres().len(), 5);
+}
+
+#[test]
+fn bad_scene_files_are_refused_clearly() {
+    let cases: Vec<(String, &str)> = vec![
+        (GOOD.replace("dt_s = 1e-6\n", ""), "dt_s"),
+        (GOOD.replace("cundall_damping = 0.0\n", ""), "cundall_damping"),
+        (GOOD.replace("dt_s = 1e-6", "dt_s = -1e-6"), "dt_s = -0.000001"),
+        (GOOD.replace("dt_s = 1e-6", "dt_s = 1e-3"), "exceeds"),
+        (GOOD.replace("dt_s = 1e-6", "dt_s = nan"), "dt_s = NaN"),
+        (GOOD.replace("restitution = 0.5", "restitution = 1.5"), "restitution = 1.5"),
+        (GOOD.replace("poisson_ratio = 0.3", "poisson_ratio = 0.7"), "poisson_ratio = 0.7"),
+        (GOOD.replace("youngs_modulus_pa = 5e7", "youngs_modulus_pa = 0.0"), "youngs_modulus_pa = 0"),
+        (GOOD.replace("hertz_mindlin", "hertz_mindlim"), "hertz_mindlim"),
+        (GOOD.replace("material = 0", "material = 3"), "material 3"),
+        (GOOD.replace("count = 5", "count = 5000"), "too full"),
+        (GOOD.replace("radius_m = 0.001", "radius_m = -0.001"), "radius_m = -0.001"),
+        (GOOD.replace("steps = 10", "steps = \"ten\""), "steps"),
+        (GOOD.replace("[contact]", "[contact]\nkt_over_kn = 0.3"), "kt_over_kn"),
+        (GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\""), "kt_over_kn is required"),
+        (GOOD.replace("law = \"hertz_mindlin\"", "law = \"burgers\""), "contact.burgers"),
+        (GOOD.to_string() + "[[walls]]\ntype = \"plane\"\npoint_m = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\n", "walls[0].normal"),
+        (GOOD.to_string() + "[[walls]]\ntype = \"cylinder\"\nbase_m = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nradius_m = 0.0005\nlength_m = 1.0\n", "cylinder radius"),
+        (GOOD.to_string() + "[[walls]]\ntype = \"cone\"\n", "cone"),
+        (GOOD.replace("[particles]", "[particles]\ncloud = \"nope.txt\""), "exactly one"),
+        (GOOD.replace("seed = 1", "seed = 1\nextra = 2"), "extra"),
+        ("not toml at all [".to_string(), "bad.toml"),
+    ];
+    for (text, needle) in cases {
+        let e = err_of(&text);
+        assert!(e.contains(needle), "expected {needle:?} in error: {e}");
+        assert!(e.len() < 2000);
+    }
+}
+
+#[test]
+fn missing_cloud_file_names_the_path() {
+    let text = GOOD.replace("[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, 0.0]\nbox_max_m = [0.01, 0.01, 0.01]\nseed = 1\n", "").replace("[particles]", "[particles]\ncloud = \"does_not_exist.txt\"");
+    let e = err_of(&text);
+    assert!(e.contains("does_not_exist.txt"), "{e}");
+}
