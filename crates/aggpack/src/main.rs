@@ -39,6 +39,10 @@ enum Command {
     Blend(cmd::blend::Args),
     /// Charts: `aggpack plot gradation FILE -o chart.svg|png`.
     Plot(cmd::plot::Args),
+    /// Linear-mixture packing model: VMA, controlling particle size, size ranges, DF, CN.
+    Packing(cmd::packing::Args),
+    /// Structure zones of a coarse/fine pair: CDT, DFT(k), zone (CP, CDP, FDP, FP).
+    Zones(cmd::zones::Args),
 }
 
 fn main() {
@@ -54,6 +58,8 @@ fn main() {
         Some(Command::Gradation(a)) => cmd::gradation::run(a),
         Some(Command::Blend(a)) => cmd::blend::run(a),
         Some(Command::Plot(a)) => cmd::plot::run(a),
+        Some(Command::Packing(a)) => cmd::packing::run(a),
+        Some(Command::Zones(a)) => cmd::zones::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -59,6 +59,7 @@ pub fn run(args: Args) -> Result<()> {
     // where `demo_section() -> anyhow::Result<String>` (it may call `super::demo::demo_blend()`).
     // -- demo sections from later crates: one line each --
     sections.push(super::compaction::demo_section()?);
+    sections.push(super::packing::demo_section()?);
     sections.push(super::shapes::demo_section()?);
     if args.json {
         let v = serde_json::json!({ "gradation": report, "sections": sections });

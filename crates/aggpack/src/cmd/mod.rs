@@ -5,6 +5,8 @@ pub mod compaction;
 pub mod demo;
 pub mod gradation;
 pub mod plot;
+pub mod packing;
+pub mod zones;
 pub mod voronoi;
 pub mod pack;
 pub mod volumetrics;

@@ -28,6 +28,8 @@ pub enum What {
     Gradation(GradationArgs),
     /// %Gmm against log N of a gyratory log, with the slope fit, Nini/Ndes and the locking point.
     Compaction(super::compaction::PlotArgs),
+    /// Packing density and zone boundaries against the fine fraction (Figure 3.12).
+    Zones(super::zones::PlotArgs),
 }
 
 /// Options of `aggpack plot gradation`.
@@ -53,6 +55,7 @@ pub struct GradationArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Compaction(a) => super::compaction::run_plot(a),
+        What::Zones(a) => super::zones::run_plot(a),
         What::Gradation(a) => {
             let f = read_gradation_file(&a.file)?;
             let mut overlays = Vec::new();
