@@ -266,3 +266,25 @@ mod tests {
         assert!(fit_points(&pts, FitBasis::PercentPassing).is_err());
     }
 }
+
+#[cfg(test)]
+mod selection_tests {
+    use super::*;
+
+    #[test]
+    fn sieve_selection_is_explicit() {
+        let sieves = [12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
+        let p: Vec<f64> = sieves.iter().map(|&s| rrsb_passing(s, 3.0, 0.8)).collect();
+        let mut p2 = p.clone();
+        p2[0] = 100.0; // a 12.5 mm point off the curve
+        let g = Gradation::new(sieves.to_vec(), p2).unwrap();
+        let all = fit(&g, &RrsbOptions::default()).unwrap();
+        let dropped = fit(&g, &RrsbOptions { sieves: SieveSelection::AtMostMm(9.5), ..Default::default() }).unwrap();
+        let only =
+            fit(&g, &RrsbOptions { sieves: SieveSelection::Only(sieves[1..].to_vec()), ..Default::default() }).unwrap();
+        assert_eq!(dropped.n_points, 8);
+        assert!((dropped.d_r_mm - 3.0).abs() < 1e-8 && (only.d_r_mm - dropped.d_r_mm).abs() < 1e-12);
+        assert!((all.d_r_mm - 3.0).abs() > 1e-4, "the 12.5 mm point must move the fit");
+        assert!(fit(&g, &RrsbOptions { sieves: SieveSelection::Only(vec![50.0, 0.01]), ..Default::default() }).is_err());
+    }
+}
