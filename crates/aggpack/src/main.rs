@@ -23,6 +23,8 @@ enum Command {
     /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
     Demo(cmd::demo::Args),
     // -- subcommands: one line per module, keep this list sorted by crate layer --
+    /// Discrete element runs: `dem run SCENE.toml [--json]` (dem-core; scenes in fixtures/examples/dem/).
+    Dem(cmd::dem::Args),
     /// Superpave volumetrics of a specimen (Va, VMA, VFA, Gse, Pba, Pbe, DP) and the M 323 checks.
     Volumetrics(cmd::volumetrics::Args),
     /// Gyratory compaction log: initial density, compaction slope, locking points, CEI, TDI.
@@ -50,6 +52,7 @@ fn main() {
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
+        Some(Command::Dem(a)) => cmd::dem::run(a),
         Some(Command::Volumetrics(a)) => cmd::volumetrics::run(a),
         Some(Command::Compaction(a)) => cmd::compaction::run(a),
         Some(Command::Voronoi(a)) => cmd::voronoi::run(a),

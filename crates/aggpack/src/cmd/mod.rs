@@ -2,6 +2,7 @@
 
 pub mod blend;
 pub mod compaction;
+pub mod dem;
 pub mod demo;
 pub mod gradation;
 pub mod plot;

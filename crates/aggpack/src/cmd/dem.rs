@@ -1,0 +1,196 @@
+//! `aggpack dem run SCENE.toml`: run a dem-core scene file (examples in `fixtures/examples/dem/`).
+//!
+//! Writes VTK (`particles_STEP.vtk`, `walls_STEP.vtk`), CSV (`particles_STEP.csv`) and checkpoints
+//! (`checkpoint.bin`, atomic) at the intervals of `[output]`, the final `x y z r` file, and a summary
+//! (`--json`: steps, wall time, particle-steps per second, energies, packing fraction and mean coordination
+//! number in the `[analysis]` box). A run stopped by the engine's detectors exits with status 1 and its report.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use dem_core::analysis::analyse_box;
+use dem_core::io::{write_cloud, write_csv, write_vtk_particles, write_vtk_walls};
+use dem_core::SceneFile;
+
+/// `aggpack dem ...`
+#[derive(Parser, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    command: DemCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum DemCommand {
+    /// Run a scene file.
+    Run(RunArgs),
+}
+
+#[derive(Parser, Debug)]
+struct RunArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Override `[simulation] steps`.
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Override `[simulation] threads` (results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Resume from a checkpoint written by the same scene; runs the remaining steps.
+    #[arg(long)]
+    resume: Option<PathBuf>,
+    /// Output directory (overrides `[output] dir`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Entry point.
+pub fn run(a: Args) -> Result<()> {
+    match a.command {
+        DemCommand::Run(r) => run_scene(r),
+    }
+}
+
+fn run_scene(a: RunArgs) -> Result<()> {
+    let mut file = SceneFile::load(&a.scene)?;
+    if let Some(t) = a.threads {
+        file.simulation.threads = Some(t);
+    }
+    let steps = a.steps.unwrap_or(file.simulation.steps);
+    let out_dir: PathBuf = match (&a.out, &file.output.dir) {
+        (Some(d), _) => d.clone(),
+        (None, Some(d)) => file.base_dir.join(d),
+        (None, None) => PathBuf::from("."),
+    };
+    let mut scene = file.build()?;
+    if let Some(ck) = &a.resume {
+        scene.restore_checkpoint(ck).with_context(|| format!("resuming from {}", ck.display()))?;
+    }
+    let o = file.output.clone();
+    let writes = o.vtk_every > 0 || o.csv_every > 0 || o.checkpoint_every > 0 || o.final_cloud.is_some();
+    if writes {
+        std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    }
+    let n = scene.spheres().len();
+    let start_step = scene.step_count();
+    let todo = steps.saturating_sub(start_step);
+    let bar = if a.quiet || a.json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(todo);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let extent = {
+        let sp = scene.spheres();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &sp.pos {
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        (0..3).map(|c| hi[c] - lo[c]).fold(0.0, f64::max).max(1e-3)
+    };
+    let t0 = Instant::now();
+    let mut stop = None;
+    let chunk = 100u64;
+    let mut done = 0u64;
+    while done < todo {
+        let k = chunk.min(todo - done);
+        for _ in 0..k {
+            let rep = scene.step();
+            done += 1;
+            let s = scene.step_count();
+            if rep.stop.is_some() {
+                stop = rep.stop;
+                break;
+            }
+            if o.vtk_every > 0 && s % o.vtk_every == 0 {
+                write_vtk_particles(&out_dir.join(format!("particles_{s:09}.vtk")), scene.spheres())?;
+                if !scene.walls().is_empty() {
+                    write_vtk_walls(&out_dir.join(format!("walls_{s:09}.vtk")), scene.walls(), extent)?;
+                }
+            }
+            if o.csv_every > 0 && s % o.csv_every == 0 {
+                write_csv(&out_dir.join(format!("particles_{s:09}.csv")), scene.spheres())?;
+            }
+            if o.checkpoint_every > 0 && s % o.checkpoint_every == 0 {
+                scene.write_checkpoint(&out_dir.join("checkpoint.bin"))?;
+            }
+        }
+        bar.set_position(done);
+        bar.set_message(format!("KE {:.3e} J", scene.last_report().kinetic_j));
+        if stop.is_some() {
+            break;
+        }
+    }
+    let wall_s = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    if let Some(f) = &o.final_cloud {
+        write_cloud(&out_dir.join(f), scene.spheres())?;
+    }
+    let e = scene.energy();
+    let z = scene.contact_counts();
+    let analysis = file.analysis.as_ref().map(|b| analyse_box(scene.spheres(), &z, b.box_min_m, b.box_max_m));
+    let z_all = z.iter().map(|&c| c as f64).sum::<f64>() / n.max(1) as f64;
+    let summary = serde_json::json!({
+        "scene": a.scene.display().to_string(),
+        "law": scene.law_name(),
+        "spheres": n,
+        "threads": file.simulation.threads.unwrap_or(1),
+        "steps": done,
+        "step_count": scene.step_count(),
+        "dt_s": scene.dt_s(),
+        "wall_time_s": wall_s,
+        "particle_steps_per_s": if wall_s > 0.0 { n as f64 * done as f64 / wall_s } else { 0.0 },
+        "bytes_per_contact": scene.bytes_per_contact(),
+        "energies_j": {
+            "kinetic": e.kinetic_j, "potential_gravity": e.potential_gravity_j, "elastic": e.elastic_j,
+            "wall_work": e.wall_work_j, "damping": e.damping_j, "friction": e.friction_j, "dissipated": e.dissipated_j,
+        },
+        "coordination_number_all": z_all,
+        "packing_fraction": analysis.map(|x| x.packing_fraction),
+        "packing_fraction_error": analysis.map(|x| x.packing_fraction_error),
+        "coordination_number": analysis.map(|x| x.coordination_number),
+        "spheres_in_box": analysis.map(|x| x.spheres_in_box),
+        "stopped": stop.map(|s| s.to_string()),
+        "out_dir": if writes { Some(out_dir.display().to_string()) } else { None },
+    });
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{} spheres, {} steps in {:.2} s ({:.3e} particle-steps/s), law {}",
+            n,
+            done,
+            wall_s,
+            summary["particle_steps_per_s"].as_f64().unwrap_or(0.0),
+            scene.law_name()
+        );
+        println!(
+            "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J; mean coordination {z_all:.3}",
+            e.kinetic_j, e.elastic_j, e.dissipated_j
+        );
+        if let Some(x) = analysis {
+            println!(
+                "box: packing fraction {:.4} (+-{:.4}), coordination {:.3} over {} spheres",
+                x.packing_fraction, x.packing_fraction_error, x.coordination_number, x.spheres_in_box
+            );
+        }
+    }
+    if let Some(s) = stop {
+        bail!("the run stopped: {s}");
+    }
+    Ok(())
+}
