@@ -534,3 +534,76 @@ fn t_5_5() -> Result<Vec<Cell>> {
     }
     Ok(c)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::Status;
+    use super::*;
+
+    fn cells(f: fn() -> Result<Vec<Cell>>) -> Vec<Cell> {
+        f().expect("table computes")
+    }
+
+    /// Table 4.4: filler volume within 1.3 cm3 and effective binder volume within 0.06 cm3 of the print
+    /// (the errors notes-ch3-5 reached), except the two rows whose printed VMA differs from Table 4.3.
+    #[test]
+    fn table_4_4_filler_and_effective_binder() {
+        let c = cells(t_4_4);
+        let vf: Vec<&Cell> = c.iter().filter(|c| c.label.ends_with("filler volume (cm3)")).collect();
+        assert_eq!(vf.len(), 15);
+        assert_eq!(vf.iter().filter(|c| c.status == Status::Pass).count(), 13);
+        for x in vf.iter().filter(|c| c.status != Status::Pass) {
+            assert!(x.label.starts_with("CP-25") || x.label.starts_with("CDP-8 (k=0.150)"), "{}", x.label);
+        }
+        let vbe: Vec<&Cell> = c.iter().filter(|c| c.label.contains("V_be given")).collect();
+        assert_eq!(vbe.len(), 15);
+        assert!(vbe.iter().all(|c| c.status == Status::Pass && c.abs_err() <= 0.06));
+        assert!(c.iter().all(|c| c.status != Status::Fail));
+    }
+
+    /// Table 4.13: the refit on the 15 mixture means is within 10 % of every printed coefficient but one
+    /// (the n term of the initial-density model, 11 %), and the published model's residual RMS on the
+    /// Table 4.8 inputs is within 6 % of its printed Root MSE.
+    #[test]
+    fn table_4_13_refit_within_ten_percent() {
+        let c = cells(t_4_13);
+        let coef: Vec<&Cell> = c
+            .iter()
+            .filter(|c| ["intercept", "RDPI", "dr", "n"].iter().any(|t| c.label.ends_with(&format!("/ {t}"))))
+            .collect();
+        assert_eq!(coef.len(), 8);
+        assert_eq!(coef.iter().filter(|c| c.rel_err() <= 0.10).count(), 7);
+        assert!(coef.iter().all(|c| c.rel_err() <= 0.12));
+        for x in c.iter().filter(|c| c.label.contains("rms residual")) {
+            assert!(x.rel_err() < 0.06, "{} {}", x.label, x.rel_err());
+        }
+    }
+
+    /// Table 4.10 does not refit from Table 4.8: the published models themselves leave residuals 3-5 times
+    /// their Root MSE on those inputs, so the regressors were the no-filler gradations (not tabulated).
+    #[test]
+    fn table_4_10_regressors_are_not_table_4_8() {
+        let c = cells(t_4_10);
+        for x in c.iter().filter(|c| c.label.contains("rms residual")) {
+            assert!(x.ours > 3.0 * x.published, "{} {} vs {}", x.label, x.ours, x.published);
+            assert_eq!(x.status, Status::Gap);
+        }
+    }
+
+    #[test]
+    fn chapter_2_refits_match_the_notes() {
+        // notes-ch2 section 5: Table 2.7 reproduces -21.323 + 50.109 CPD, F 67.26, R^2 0.745.
+        let c = cells(t_2_7);
+        assert!(c.iter().filter(|c| c.status == Status::Pass).count() == 4);
+        let r2 = c.iter().find(|c| c.label == "R^2").unwrap();
+        assert!((r2.ours - 0.745).abs() < 0.001);
+        // Table 2.9 refit: 1.532 + 0.980 DF - 0.0955 CN, R^2 0.799.
+        let c = cells(t_2_9);
+        let get = |l: &str| c.iter().find(|c| c.label == l).unwrap().ours;
+        assert!((get("Intercept / estimate") - 1.532).abs() < 0.001);
+        assert!((get("R^2") - 0.799).abs() < 0.001);
+        // Table 2.10 refit: CPS = -13.00 + 2.190 CS, R^2 0.529.
+        let c = cells(t_2_10);
+        assert!((c.iter().find(|c| c.label == "slope").unwrap().ours - 2.190).abs() < 0.001);
+    }
+}
