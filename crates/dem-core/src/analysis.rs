@@ -8,7 +8,7 @@ use crate::Spheres;
 pub struct BoxAnalysis {
     /// Solid volume fraction in the box.
     pub packing_fraction: f64,
-    /// Its quadrature error bound (+-), see [`analyse_box`].
+    /// Estimated standard error of the lattice quadrature (+-), see [`analyse_box`].
     pub packing_fraction_error: f64,
     /// Mean number of sphere-sphere contacts (overlap > 0) of spheres whose centre is in the box.
     pub coordination_number: f64,
@@ -19,10 +19,11 @@ pub struct BoxAnalysis {
 }
 
 /// Analyses the box `[lo, hi]`: the solid fraction by the midpoint rule on a regular lattice of spacing
-/// `h = min(r_min / 4, (V / 2e6)^(1/3))` (deterministic; the error of counting lattice points inside spheres is
-/// bounded by the lattice cells cut by sphere surfaces, about `3 h / r_min` of the solid volume in the worst
-/// case and typically far less, since the cut cells' errors cancel; the bound is reported as
-/// `packing_fraction_error`), and coordination numbers from `contacts` (per-sphere contact counts).
+/// `h = min(r_min / 4, (V / 2e6)^(1/3))` (deterministic). Only the lattice cells cut by sphere surfaces carry
+/// error, each at most h^3 and of either sign; treating them as independent gives the estimate reported as
+/// `packing_fraction_error`, sqrt(S / h^2) h^3 / V with S = 3 phi V / r_mean the sphere surface in the box (an
+/// estimate, not a bound; the one-sphere test checks it against the exact volume). Coordination numbers come
+/// from `contacts` (per-sphere contact counts).
 pub fn analyse_box(sp: &Spheres, contacts: &[u32], lo: V3, hi: V3) -> BoxAnalysis {
     let (r_min, r_max) = sp.radius_range();
     let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
@@ -104,7 +105,12 @@ pub fn analyse_box(sp: &Spheres, contacts: &[u32], lo: V3, hi: V3) -> BoxAnalysi
     let phi = inside as f64 / total;
     BoxAnalysis {
         packing_fraction: phi,
-        packing_fraction_error: 3.0 * h / r_min * phi,
+        packing_fraction_error: {
+            let r_mean = sp.radius.iter().sum::<f64>() / sp.len() as f64;
+            let surface = 3.0 * phi * vol / r_mean;
+            let cell = hs[0] * hs[1] * hs[2];
+            (surface / cell.powf(2.0 / 3.0)).sqrt() * cell / vol
+        },
         coordination_number: if nin > 0 { zsum as f64 / nin as f64 } else { 0.0 },
         coordination_number_all: z_all,
         spheres_in_box: nin,
@@ -121,7 +127,7 @@ mod tests {
         sp.push([0.5, 0.5, 0.5], [0.0; 3], 0.3, 1.0, 0);
         let a = analyse_box(&sp, &[0], [0.0; 3], [1.0; 3]);
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.027;
-        assert!((a.packing_fraction - exact).abs() < a.packing_fraction_error);
+        assert!((a.packing_fraction - exact).abs() < 3.0 * a.packing_fraction_error, "{a:?} vs {exact}");
         assert!((a.packing_fraction - exact).abs() < 2e-3 * exact, "{} vs {exact}", a.packing_fraction);
     }
 }
