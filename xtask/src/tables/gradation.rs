@@ -35,19 +35,9 @@ pub fn specs() -> Vec<super::TableSpec> {
             run: Some(section_3_5),
             pending: "",
         },
-        super::TableSpec {
-            id: "4.1",
-            title: "Representative sizes of stockpiles",
-            run: Some(table_4_1),
-            pending: "",
-        },
+        super::TableSpec { id: "4.1", title: "Representative sizes of stockpiles", run: Some(table_4_1), pending: "" },
         super::TableSpec { id: "4.7", title: "Bailey control sieves per NMAS", run: Some(table_4_7), pending: "" },
-        super::TableSpec {
-            id: "4.8",
-            title: "Gradation parameters d_r, n, RDPI",
-            run: Some(table_4_8),
-            pending: "",
-        },
+        super::TableSpec { id: "4.8", title: "Gradation parameters d_r, n, RDPI", run: Some(table_4_8), pending: "" },
     ]
 }
 
@@ -99,7 +89,10 @@ fn table_2_3() -> Result<Vec<Cell>> {
     let g = read_published_csv("table_2_1_gradation.csv")?;
     let p = read_published_csv("table_2_1_properties.csv")?;
     let prop = |name: &str, col: &str| -> Result<f64> {
-        let r = p.iter().find(|r| r.get("property").map(|s| s.as_str()) == Some(name)).ok_or_else(|| anyhow!(name.to_string()))?;
+        let r = p
+            .iter()
+            .find(|r| r.get("property").map(|s| s.as_str()) == Some(name))
+            .ok_or_else(|| anyhow!(name.to_string()))?;
         num(get(r, col)?, col)
     };
     let names = ["coarse", "medium", "fine"];
@@ -165,7 +158,13 @@ fn table_2_3() -> Result<Vec<Cell>> {
         let fpd = num(get(&r, "fine_packing_density")?, "fpd")?;
         let label = format!("{name} / coarse packing density");
         if name == "Block1-5" {
-            cells.push(Cell::gap(label, cpd, b.coarse_packing_density, 0.001, "typo: 0.517 printed, Eq 2.11a gives 0.501"));
+            cells.push(Cell::gap(
+                label,
+                cpd,
+                b.coarse_packing_density,
+                0.001,
+                "typo: 0.517 printed, Eq 2.11a gives 0.501",
+            ));
         } else if block >= 3 {
             cells.push(Cell::gap(
                 label,
@@ -215,7 +214,12 @@ fn table_4_1() -> Result<Vec<Cell>> {
     let mut cells = Vec::new();
     for (col, label) in [("limestone_pct_passing", "limestone"), ("bf_slag_pct_passing", "blast-furnace slag")] {
         let ours = representative_size_mm(&column(&rows, col)?, &m)?;
-        cells.push(Cell::compare(format!("{label} / representative size (mm)"), num(get(published, col)?, col)?, ours, 0.001));
+        cells.push(Cell::compare(
+            format!("{label} / representative size (mm)"),
+            num(get(published, col)?, col)?,
+            ours,
+            0.001,
+        ));
     }
     let col = "natural_sand_pct_passing";
     let ours = representative_size_mm(&column(&rows, col)?, &m)?;
@@ -243,7 +247,12 @@ fn table_4_7() -> Result<Vec<Cell>> {
                 "SCS" => cs.scs_mm,
                 _ => cs.tcs_mm,
             };
-            cells.push(Cell::compare(format!("NMAS {nmas} / {which} (mm)"), num(get(r, nmas_col)?, nmas_col)?, ours, 1e-9));
+            cells.push(Cell::compare(
+                format!("NMAS {nmas} / {which} (mm)"),
+                num(get(r, nmas_col)?, nmas_col)?,
+                ours,
+                1e-9,
+            ));
         }
     }
     Ok(cells)
@@ -274,10 +283,8 @@ fn chapter4_blends() -> Result<Vec<(String, Gradation)>> {
             }
             None => (name.clone(), name.clone()),
         };
-        let r42 = t42
-            .iter()
-            .find(|x| x.get("mixture_id") == Some(&k42))
-            .ok_or_else(|| anyhow!("table 4.2 has no {k42}"))?;
+        let r42 =
+            t42.iter().find(|x| x.get("mixture_id") == Some(&k42)).ok_or_else(|| anyhow!("table 4.2 has no {k42}"))?;
         let r46 = t46
             .iter()
             .find(|x| x.get("mixture").is_some_and(|m| *m == k46 || m.ends_with(&format!("(={k46})"))))
