@@ -13,6 +13,7 @@ mod convergence;
 mod convergence_dem;
 mod convergence_packing;
 mod fixtures;
+mod shapes;
 mod tables;
 mod voronoi;
 
@@ -35,12 +36,15 @@ enum Command {
     BenchVoronoi(voronoi::BenchArgs),
     /// Regenerate the committed voro++ fixtures of fixtures/voronoi (needs the voro++ tool).
     VoronoiFixtures(voronoi::FixtureArgs),
+    /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
+    ShapeMap(shapes::ShapeMapArgs),
     // -- further tasks: one line per module --
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::ShapeMap(a) => shapes::shape_map(a),
         Command::ReproduceTables(a) => tables::reproduce(a),
         Command::BenchPeers(a) => bench_peers::bench_peers(a),
         Command::Convergence(a) => convergence::run(a),
