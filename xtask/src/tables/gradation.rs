@@ -79,7 +79,7 @@ fn column(rows: &Rows, col: &str) -> Result<Gradation> {
             num(v, col)?
         });
     }
-    Ok(Gradation::new(s, p).with_context(|| format!("column {col}"))?)
+    Gradation::new(s, p).with_context(|| format!("column {col}"))
 }
 
 /// The fine-coarse RUW implied by Table 2.3's Block 4 FPD (0.680 x 2572); Table 2.1 prints 1616.3.
