@@ -13,6 +13,7 @@ mod convergence;
 mod convergence_dem;
 mod convergence_packing;
 mod fixtures;
+mod sgc;
 mod shapes;
 mod tables;
 mod voronoi;
@@ -38,6 +39,10 @@ enum Command {
     VoronoiFixtures(voronoi::FixtureArgs),
     /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
     ShapeMap(shapes::ShapeMapArgs),
+    /// Binary mixtures of Table 3.1 in the virtual compactor: density, CN_c, contact probabilities vs thresholds.
+    SgcBinary(sgc::StudyArgs),
+    /// Multi-size blends of the Table 3.4 stockpiles in the virtual compactor.
+    SgcMultisize(sgc::StudyArgs),
     // -- further tasks: one line per module --
 }
 
@@ -50,5 +55,7 @@ fn main() -> Result<()> {
         Command::Convergence(a) => convergence::run(a),
         Command::BenchVoronoi(a) => voronoi::bench(a),
         Command::VoronoiFixtures(a) => voronoi::fixtures(a),
+        Command::SgcBinary(a) => sgc::binary(a),
+        Command::SgcMultisize(a) => sgc::multisize(a),
     }
 }

@@ -45,6 +45,10 @@ enum Command {
     Packing(cmd::packing::Args),
     /// Structure zones of a coarse/fine pair: CDT, DFT(k), zone (CP, CDP, FDP, FP).
     Zones(cmd::zones::Args),
+    /// Virtual Superpave gyratory compactor: `sgc run SPEC.toml [--json]`.
+    Sgc(cmd::sgc::Args),
+    /// Sweeps of compactor runs in shards: `sweep run MANIFEST [--shard i/N]`, `sweep merge MANIFEST`.
+    Sweep(cmd::sweep::Args),
 }
 
 fn main() {
@@ -63,6 +67,8 @@ fn main() {
         Some(Command::Plot(a)) => cmd::plot::run(a),
         Some(Command::Packing(a)) => cmd::packing::run(a),
         Some(Command::Zones(a)) => cmd::zones::run(a),
+        Some(Command::Sgc(a)) => cmd::sgc::run(a),
+        Some(Command::Sweep(a)) => cmd::sweep::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

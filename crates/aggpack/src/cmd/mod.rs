@@ -12,3 +12,5 @@ pub mod voronoi;
 pub mod pack;
 pub mod volumetrics;
 pub mod shapes;
+pub mod sgc;
+pub mod sweep;

@@ -1,0 +1,130 @@
+//! `aggpack sgc run SPEC.toml [--json] [--threads N] [--quiet]`: one virtual gyratory compaction.
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use sgc_sim::compactor::{GyrationRecord, Observer, SgcReport};
+use sgc_sim::SgcSpec;
+
+/// Options of `aggpack sgc`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    action: Action,
+}
+
+#[derive(clap::Subcommand)]
+enum Action {
+    /// Run the compactor described by SPEC.toml (see fixtures/examples/sgc/).
+    Run(RunArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The SPEC.toml.
+    spec: std::path::PathBuf,
+    /// Print a JSON summary (gyrations, height_mm, pct_gmm, wall_time_s, speedup, ...).
+    #[arg(long)]
+    json: bool,
+    /// Worker threads (overrides the spec; results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+struct Bar {
+    bar: Option<ProgressBar>,
+}
+
+impl Observer for Bar {
+    fn phase(&mut self, name: &str, expected: u64) {
+        if let Some(b) = &self.bar {
+            b.set_length(expected.max(1));
+            b.set_position(0);
+            b.set_message(name.to_string());
+        }
+    }
+    fn progress(&mut self, steps: u64) {
+        if let Some(b) = &self.bar {
+            b.set_position(steps);
+        }
+    }
+    fn gyration(&mut self, r: &GyrationRecord) {
+        if let Some(b) = &self.bar {
+            b.set_message(format!("gyration {} h = {:.3} mm", r.gyration, r.height_mm));
+        }
+    }
+}
+
+/// The JSON summary of a run (keys promised by the CLI).
+pub fn summary(r: &SgcReport) -> serde_json::Value {
+    serde_json::json!({
+        "name": r.name,
+        "gyrations": r.gyrations.iter().map(|g| g.gyration).collect::<Vec<_>>(),
+        "height_mm": r.heights_mm(),
+        "pct_gmm": r.pct_gmm(),
+        "wall_time_s": r.wall_time_s,
+        "speedup": r.speedup,
+        "particles": r.particles,
+        "fine_mass_percent": r.fine_mass_percent,
+        "servo_mean_error": r.gyrations.iter().map(|g| g.servo_mean_error).collect::<Vec<_>>(),
+        "inertial_number": r.gyrations.iter().map(|g| g.inertial_number_gyration).collect::<Vec<_>>(),
+        "measures": r.measures,
+        "dt_s": r.dt_s,
+        "steps": r.steps,
+        "particle_steps_per_s": r.particle_steps_per_s,
+        "phase_times": r.phase_times,
+    })
+}
+
+/// Runs `aggpack sgc`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let Action::Run(a) = args.action;
+    let mut spec = SgcSpec::load(&a.spec).with_context(|| format!("reading {}", a.spec.display()))?;
+    if let Some(t) = a.threads {
+        spec.threads = t;
+        spec.validate()?;
+    }
+    let bar = if a.quiet || a.json {
+        None
+    } else {
+        let b = ProgressBar::new(1);
+        b.set_style(
+            ProgressStyle::with_template("{msg:32} [{bar:40}] {pos}/{len} steps {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        Some(b)
+    };
+    let mut obs = Bar { bar };
+    let report = sgc_sim::run(&spec, &mut obs)?;
+    if let Some(b) = &obs.bar {
+        b.finish_and_clear();
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary(&report))?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} particles ({:.1} % fines by mass), mould {} mm, S = {}, dt = {:.3e} s",
+        report.name, report.particles, report.fine_mass_percent, report.mould_diameter_mm, report.speedup, report.dt_s
+    );
+    println!("loaded height {:.3} mm", report.loaded_height_mm);
+    println!("{:>4} {:>10} {:>8} {:>10} {:>10}", "N", "h (mm)", "%Gmm", "servo err", "I");
+    for g in &report.gyrations {
+        println!(
+            "{:>4} {:>10.4} {:>8.3} {:>10.2e} {:>10.2e}",
+            g.gyration, g.height_mm, g.pct_gmm, g.servo_mean_error, g.inertial_number_gyration
+        );
+    }
+    let m = &report.measures;
+    println!(
+        "zone solid fraction {:.4}, CN_c {:?}, P(coarse contact) {:?}, P(fine contact) {:?}",
+        m.zone_solid_fraction, m.cn_c, m.coarse_contact_probability, m.fine_contact_probability
+    );
+    println!(
+        "wall time {:.2} s ({:.2e} particle-steps/s while gyrating)",
+        report.wall_time_s, report.particle_steps_per_s
+    );
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! `aggpack sweep run MANIFEST [--shard i/N] [--out DIR]` and `aggpack sweep merge MANIFEST [--out DIR]`.
+//!
+//! The shard comes from `--shard`, else from the launcher (Slurm array, `srun`, Open MPI, PMI): see
+//! `sgc_sim::sweep`. Each case is an `aggpack sgc` run; its JSON summary is stored per case.
+
+use anyhow::Context;
+use sgc_sim::sweep::{merge, run_shard, Manifest, Shard};
+use sgc_sim::SgcSpec;
+
+/// Options of `aggpack sweep`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    action: Action,
+}
+
+#[derive(clap::Subcommand)]
+enum Action {
+    /// Run one shard of the sweep (all of it without a launcher).
+    Run {
+        /// The manifest (TOML).
+        manifest: std::path::PathBuf,
+        /// Shard `i/N` (0-based); default: from the launcher's variables, else 0/1.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Output folder (default: `<manifest stem>.out` beside the manifest).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
+    /// Gather the shards into one JSON array (every case exactly once).
+    Merge {
+        /// The manifest (TOML).
+        manifest: std::path::PathBuf,
+        /// Output folder of the shards.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
+}
+
+fn out_dir(manifest: &std::path::Path, out: Option<std::path::PathBuf>) -> std::path::PathBuf {
+    out.unwrap_or_else(|| manifest.with_extension("out"))
+}
+
+/// Runs `aggpack sweep`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.action {
+        Action::Run { manifest, shard, out } => {
+            let m = Manifest::load(&manifest)?;
+            let shard = Shard::detect(shard.as_deref(), |k| std::env::var(k).ok())?;
+            let dir = out_dir(&manifest, out);
+            eprintln!(
+                "sweep {}: shard {}/{} ({:?}), {} cases in all",
+                m.name,
+                shard.index,
+                shard.count,
+                shard.source,
+                m.cases.len()
+            );
+            let rep = run_shard(&m, shard, &dir, |case| {
+                let spec = SgcSpec::from_value(case.spec.clone(), &case.id)?;
+                let spec = SgcSpec { seed: case.seed, name: case.id.clone(), ..spec };
+                let r = sgc_sim::run(&spec, &mut sgc_sim::Silent)?;
+                eprintln!("  case {} done in {:.1} s", case.id, r.wall_time_s);
+                Ok(super::sgc::summary(&r))
+            })
+            .with_context(|| format!("sweep {}", manifest.display()))?;
+            println!("{}", serde_json::to_string(&rep)?);
+        }
+        Action::Merge { manifest, out } => {
+            let m = Manifest::load(&manifest)?;
+            let merged = merge(&m, &out_dir(&manifest, out))?;
+            println!("{}", serde_json::to_string_pretty(&merged)?);
+        }
+    }
+    Ok(())
+}

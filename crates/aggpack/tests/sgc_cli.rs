@@ -1,0 +1,34 @@
+//! `aggpack sgc run SPEC --json` on the tiny example: the promised keys, one value per gyration.
+
+use std::process::Command;
+
+#[test]
+fn sgc_run_json_has_the_promised_keys() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = Command::new(env!("CARGO_BIN_EXE_aggpack"))
+        .args(["sgc", "run"])
+        .arg(root.join("fixtures/examples/sgc/tiny.toml"))
+        .arg("--json")
+        .output()
+        .expect("aggpack runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let n = v["gyrations"].as_array().expect("gyrations").len();
+    assert_eq!(n, 2);
+    assert_eq!(v["height_mm"].as_array().unwrap().len(), n);
+    assert_eq!(v["pct_gmm"].as_array().unwrap().len(), n);
+    assert!(v["wall_time_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["speedup"].as_f64(), Some(100.0));
+}
+
+#[test]
+fn sgc_run_refuses_a_bad_spec_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("sgc-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, "[mould]\ndiameter_mm = 9.0\n[specimen]\nkind = \"binary\"\nparticles = 10\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.001\nfine_mass_percent = 30.0\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_aggpack")).args(["sgc", "run"]).arg(&p).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("specimen.size_ratio"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
