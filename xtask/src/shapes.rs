@@ -29,6 +29,9 @@ pub struct ShapeMapArgs {
     no_clumps: bool,
 }
 
+/// One grid point of the map: (D2, D3, D8) and the five mean descriptors.
+type MapRow = ((f64, f64, f64), [f64; 5]);
+
 const D2S: [f64; 6] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.25];
 const D3S: [f64; 5] = [0.0, 0.025, 0.05, 0.075, 0.1];
 const D8S: [f64; 4] = [0.0, 0.01, 0.02, 0.03];
@@ -146,7 +149,7 @@ pub fn shape_map(a: ShapeMapArgs) -> Result<()> {
 
 /// Five panels (one per descriptor), each with three curves: the descriptor against D2 (D3 = D8 = 0),
 /// against D3 (D2 = D8 = 0) and against D8 (D2 = D3 = 0), on a common x axis 0..0.25.
-fn sweep_svg(rows: &[((f64, f64, f64), [f64; 5])]) -> String {
+fn sweep_svg(rows: &[MapRow]) -> String {
     let (w, h, pw, ph) = (1100.0, 260.0, 200.0, 180.0);
     let mut s = format!(
         "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='11'>\n"
