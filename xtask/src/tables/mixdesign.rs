@@ -72,7 +72,7 @@ fn t_2_5() -> Result<Vec<Cell>> {
     let t24 = read_published_csv("table_2_4.csv")?;
     let lab: Vec<f64> = t24.iter().map(|r| num(r, "lab_VMA_pct")).collect::<Result<_>>()?;
     let est: Vec<f64> = t24.iter().map(|r| num(r, "estimated_VMA_pct")).collect::<Result<_>>()?;
-    let fit = ols(&["estimated_VMA"], &[est.clone()], &lab)?;
+    let fit = ols(&["estimated_VMA"], std::slice::from_ref(&est), &lab)?;
     let reg = read_published_csv("table_2_5_regression.csv")?;
     let desc = read_published_csv("table_2_5_descriptive.csv")?;
     let why = "printed statistics are of another set of estimates (Table 2.5's est. VMA mean 17.3 vs Table 2.4's 15.80; notes-ch2 s5)";
