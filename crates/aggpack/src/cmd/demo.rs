@@ -10,8 +10,7 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 /// The embedded default input (the same file as `fixtures/examples/bailey_block1_luw.toml`).
-pub const DEFAULT_DESIGN_TOML: &str =
-    include_str!("../../../../fixtures/examples/bailey_block1_luw.toml");
+pub const DEFAULT_DESIGN_TOML: &str = include_str!("../../../../fixtures/examples/bailey_block1_luw.toml");
 
 /// Options of the demo.
 #[derive(clap::Args, Default)]
@@ -24,27 +23,16 @@ pub struct Args {
 /// The demo mixture: the Bailey blend of the embedded design (for other crates' demo sections:
 /// `super::demo::demo_blend()?.gradation`).
 pub fn demo_blend() -> Result<Blended> {
-    bailey_from_str(
-        DEFAULT_DESIGN_TOML,
-        "embedded demo design (bailey_block1_luw.toml)",
-        None,
-        None,
-    )
+    bailey_from_str(DEFAULT_DESIGN_TOML, "embedded demo design (bailey_block1_luw.toml)", None, None)
 }
 
 /// The gradation section of the demo: blend, volumetrics and the full gradation report.
 pub fn gradation_section() -> Result<(String, GradationReport)> {
     let b = demo_blend()?;
-    let report = GradationReport::build(
-        &b.gradation,
-        Some("Vavrik Block 1 at 100 % LUW".into()),
-        &ReportOptions::default(),
-    )?;
+    let report =
+        GradationReport::build(&b.gradation, Some("Vavrik Block 1 at 100 % LUW".into()), &ReportOptions::default())?;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "== Gradation: Vavrik Block 1 (CA medium + FA medium), CUW = 100 % LUW, 5 % filler =="
-    );
+    let _ = writeln!(s, "== Gradation: Vavrik Block 1 (CA medium + FA medium), CUW = 100 % LUW, 5 % filler ==");
     s.push_str(&blend_text(&b, &report));
     Ok((s, report))
 }

@@ -63,27 +63,12 @@ pub fn run(args: Args) -> Result<()> {
                 let g = read_gradation_file(o)?;
                 overlays.push((g.name.clone().unwrap_or_else(|| o.clone()), g.gradation));
             }
-            let title = a
-                .title
-                .clone()
-                .or(f.name.clone())
-                .unwrap_or_else(|| a.file.clone());
-            let report =
-                GradationReport::build(&f.gradation, f.name.clone(), &a.analysis.options()?)?;
-            let cp = report.control_points_nmas_mm.and_then(|n| {
-                a.analysis
-                    .options()
-                    .ok()
-                    .and_then(|o| o.control_points.for_nmas(n).cloned())
-            });
-            write_chart(
-                &a.output,
-                &title,
-                &f.gradation,
-                &overlays,
-                &report,
-                cp.as_ref(),
-            )
+            let title = a.title.clone().or(f.name.clone()).unwrap_or_else(|| a.file.clone());
+            let report = GradationReport::build(&f.gradation, f.name.clone(), &a.analysis.options()?)?;
+            let cp = report
+                .control_points_nmas_mm
+                .and_then(|n| a.analysis.options().ok().and_then(|o| o.control_points.for_nmas(n).cloned()));
+            write_chart(&a.output, &title, &f.gradation, &overlays, &report, cp.as_ref())
         }
     }
 }
@@ -112,13 +97,11 @@ pub fn write_chart(
     if lower.ends_with(".svg") {
         let root = SVGBackend::new(output, size).into_drawing_area();
         draw(&root, title, g, overlays, report, control)?;
-        root.present()
-            .map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
     } else if lower.ends_with(".png") {
         let root = BitMapBackend::new(output, size).into_drawing_area();
         draw(&root, title, g, overlays, report, control)?;
-        root.present()
-            .map_err(|e| anyhow!("writing {output}: {e:?}"))?;
+        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
     } else {
         bail!("output {output:?}: unknown format; use a .svg or .png file name");
     }
@@ -153,10 +136,7 @@ where
     sieves.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
     let xmax = t(sieves[0]) * 1.03;
     let mut chart = ChartBuilder::on(root)
-        .caption(
-            format!("{title}: 0.45-power gradation chart"),
-            ("sans-serif", 24),
-        )
+        .caption(format!("{title}: 0.45-power gradation chart"), ("sans-serif", 24))
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(60)
@@ -174,26 +154,13 @@ where
         .map_err(e)?;
     // Sieve grid lines and labels at x = d^0.45 (the engineer's 0.45-power axis).
     for &s in &sieves {
-        chart
-            .draw_series(LineSeries::new(
-                vec![(t(s), 0.0), (t(s), 100.0)],
-                RGBColor(220, 220, 220),
-            ))
-            .map_err(e)?;
+        chart.draw_series(LineSeries::new(vec![(t(s), 0.0), (t(s), 100.0)], RGBColor(220, 220, 220))).map_err(e)?;
         let (px, py) = chart.backend_coord(&(t(s), 0.0));
-        root.draw(&Text::new(
-            short_label(s),
-            (px - 12, py + 8),
-            ("sans-serif", 13).into_font(),
-        ))
-        .map_err(e)?;
+        root.draw(&Text::new(short_label(s), (px - 12, py + 8), ("sans-serif", 13).into_font())).map_err(e)?;
     }
     if let Some(a) = report.mdl_anchor_mm {
         chart
-            .draw_series(LineSeries::new(
-                vec![(0.0, 0.0), (t(a), 100.0)],
-                BLACK.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(vec![(0.0, 0.0), (t(a), 100.0)], BLACK.stroke_width(2)))
             .map_err(e)?
             .label(format!("maximum density line (to {} mm)", trim_mm(a)))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
@@ -204,15 +171,9 @@ where
             .points
             .iter()
             .map(|p| {
-                let (lo, hi) = (
-                    p.min.unwrap_or(p.max.unwrap_or(0.0) - 1.0),
-                    p.max.unwrap_or(100.0),
-                );
+                let (lo, hi) = (p.min.unwrap_or(p.max.unwrap_or(0.0) - 1.0), p.max.unwrap_or(100.0));
                 Rectangle::new(
-                    [
-                        (t(p.sieve_mm) - w, lo.max(0.0)),
-                        (t(p.sieve_mm) + w, hi.min(100.0)),
-                    ],
+                    [(t(p.sieve_mm) - w, lo.max(0.0)), (t(p.sieve_mm) + w, hi.min(100.0))],
                     RED.stroke_width(2),
                 )
             })
@@ -220,41 +181,26 @@ where
         chart
             .draw_series(boxes)
             .map_err(e)?
-            .label(format!(
-                "AASHTO M 323 control points (NMAS {} mm)",
-                trim_mm(c.nmas_mm)
-            ))
+            .label(format!("AASHTO M 323 control points (NMAS {} mm)", trim_mm(c.nmas_mm)))
             .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], RED.stroke_width(2)));
     }
     let palette = [BLUE, GREEN, MAGENTA, CYAN, RGBColor(200, 120, 0)];
     for (k, (name, o)) in overlays.iter().enumerate() {
         let col = palette[(k + 1) % palette.len()];
-        let pts: Vec<(f64, f64)> = o
-            .sieves_mm()
-            .iter()
-            .zip(o.percent_passing())
-            .map(|(&s, &p)| (t(s), p))
-            .collect();
+        let pts: Vec<(f64, f64)> = o.sieves_mm().iter().zip(o.percent_passing()).map(|(&s, &p)| (t(s), p)).collect();
         chart
             .draw_series(LineSeries::new(pts, col.stroke_width(1)))
             .map_err(e)?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(1)));
     }
-    let pts: Vec<(f64, f64)> = g
-        .sieves_mm()
-        .iter()
-        .zip(g.percent_passing())
-        .map(|(&s, &p)| (t(s), p))
-        .collect();
+    let pts: Vec<(f64, f64)> = g.sieves_mm().iter().zip(g.percent_passing()).map(|(&s, &p)| (t(s), p)).collect();
     chart
         .draw_series(LineSeries::new(pts.clone(), BLUE.stroke_width(3)))
         .map_err(e)?
         .label(report.name.clone().unwrap_or_else(|| "gradation".into()))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(3)));
-    chart
-        .draw_series(pts.iter().map(|&p| Circle::new(p, 4, BLUE.filled())))
-        .map_err(e)?;
+    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, BLUE.filled()))).map_err(e)?;
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
