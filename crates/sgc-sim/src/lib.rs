@@ -9,7 +9,23 @@
 //! * [`force_pdf`]: the normalised contact-force distribution (Eq 5.14) and its fit (Eq 5.15).
 //! * [`sweep`]: manifests of independent cases, shards from the launcher's rank variables, merge.
 //!
+//! * [`compactor`]: preparation, loading and gyration on `dem-core`, per-gyration outputs
+//!   ([`run`] with a [`SgcSpec`], see `fixtures/examples/sgc/` and `docs/sgc.md`).
+//!
 //! Accuracy and refusals are stated on each module.
+//!
+//! # Example
+//! ```
+//! use sgc_sim::kinematics::{Gyration, GyrationParams};
+//! use sgc_sim::vec3::{angle_between, dot};
+//!
+//! // T 312: 1.16 deg internal angle, 30 gyrations per minute.
+//! let g = Gyration::new(&GyrationParams::default(), [0.0, 0.0, 0.0575]).unwrap();
+//! let s = g.state(g.end_of_gyration_s(3) + 0.1);
+//! assert!((angle_between(s.axis, [0.0, 0.0, 1.0]) - 1.16f64.to_radians()).abs() < 1e-12);
+//! // No spin: the mould's angular velocity has no component along its axis.
+//! assert!(dot(s.angular_velocity_rad_s, s.axis).abs() < 1e-15);
+//! ```
 #![warn(missing_docs)]
 // Component loops `for i in 0..3` over 3-vectors read as the formulas do; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
