@@ -328,6 +328,7 @@ impl SceneBuilder {
             hist: Vec::new(),
             pair_f: Vec::new(),
             pair_t: Vec::new(),
+            own_ft: vec![[0.0; 6]; n],
             dt_s: dt,
             gravity,
             cundall,
@@ -554,6 +555,9 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
     pub(crate) pair_t: Vec<[f64; 6]>,
+    /// Per sphere, the sum of gravity and its own slots' force and torque, written by the pair kernel and read
+    /// by the gather (the gather's summation order, so results do not depend on it).
+    own_ft: Vec<[f64; 6]>,
     pub(crate) dt_s: f64,
     pub(crate) gravity: V3,
     pub(crate) cundall: f64,
@@ -865,8 +869,13 @@ impl<L: ContactLaw> Scene<L> {
         let pf = Shared::new(&mut self.pair_f);
         let pt = Shared::new(&mut self.pair_t);
         let parts = Shared::new(&mut self.partials);
+        let own = Shared::new(&mut self.own_ft);
+        let gravity = self.gravity;
         let torque_on = L::TANGENTIAL || L::ROLLING;
-        // Stage InteractionLoop: pair kernel over the half list, owners in fixed blocks.
+        debug_assert!(nl.partner.iter().all(|&j| (j as usize) < n));
+        debug_assert_eq!(nl.start.len(), n + 1);
+        // Stage InteractionLoop: pair kernel over the half list, owners in fixed blocks. The owner's side of the
+        // gather (gravity, then its own slots in slot order) is summed here, in the gather's order.
         run_blocks(self.pool.as_ref(), nb, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
@@ -877,15 +886,26 @@ impl<L: ContactLaw> Scene<L> {
                 let wi = sp.omega[i];
                 let mi = sp.mass_kg[i];
                 let mati = sp.material[i] as usize * nmat;
+                let mut fa = if sp.inv_mass[i] != 0.0 { scale(gravity, mi) } else { [0.0; 3] };
+                let mut ta = [0.0; 3];
                 for s in nl.start[i] as usize..nl.start[i + 1] as usize {
-                    let j = nl.partner[s] as usize;
-                    let d = sub(xi, sp.pos[j]);
-                    let rj = sp.radius[j];
+                    // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the collider,
+                    // checked on checkpoint restore), and all per-sphere arrays have length n.
+                    let (j, xj, rj) = unsafe {
+                        let j = *nl.partner.get_unchecked(s) as usize;
+                        (j, *sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
+                    };
+                    let d = sub(xi, xj);
                     let radsum = ri + rj;
                     let r2 = dot(d, d);
                     // SAFETY: slot s is owned by sphere i, which only block b processes.
                     let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
                     if r2 >= radsum * radsum {
+                        // The gather adds the (zero) slot force and torque: keep the same additions.
+                        fa = add(fa, [0.0; 3]);
+                        if torque_on {
+                            ta = add(ta, [0.0; 3]);
+                        }
                         // Separated: zero force; reset history and torques only if they were set (saves stores).
                         if *fs != [0.0; 3] || *hs != L::History::default() {
                             *fs = [0.0; 3];
@@ -901,11 +921,18 @@ impl<L: ContactLaw> Scene<L> {
                     let rinv = 1.0 / r;
                     let en = scale(d, rinv);
                     let delta = radsum - r;
-                    let vr = sub(vi, sp.vel[j]);
+                    // SAFETY: j < n, as above.
+                    let (vj, mj, wj, matj) = unsafe {
+                        (
+                            *sp.vel.get_unchecked(j),
+                            *sp.mass_kg.get_unchecked(j),
+                            *sp.omega.get_unchecked(j),
+                            *sp.material.get_unchecked(j),
+                        )
+                    };
+                    let vr = sub(vi, vj);
                     let vn = dot(vr, en);
-                    let mj = sp.mass_kg[j];
                     let (cri, crj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                    let wj = sp.omega[j];
                     let vtr = if L::TANGENTIAL {
                         let vt = axpy(vr, -vn, en);
                         let wr = add(scale(wi, cri), scale(wj, crj));
@@ -923,15 +950,17 @@ impl<L: ContactLaw> Scene<L> {
                         vn,
                         vtr,
                         w_rel: if L::ROLLING { sub(wi, wj) } else { [0.0; 3] },
-                        pair: mati + sp.material[j] as usize,
+                        pair: mati + matj as usize,
                     };
                     let out = law.interact(&g, hs, dt);
                     let f = axpy(out.tangential_n, out.normal_n, en);
                     *fs = f;
+                    fa = add(fa, f);
                     if torque_on {
                         let tor = cross(en, out.tangential_n);
                         let ti = add(scale(tor, -cri), out.rolling_nm);
                         let tj = sub(scale(tor, -crj), out.rolling_nm);
+                        ta = add(ta, ti);
                         // SAFETY: as above.
                         unsafe { *pt.at(s) = [ti[0], ti[1], ti[2], tj[0], tj[1], tj[2]] };
                     }
@@ -946,6 +975,8 @@ impl<L: ContactLaw> Scene<L> {
                         p.friction_w += out.friction_w;
                     }
                 }
+                // SAFETY: sphere i belongs to block b.
+                unsafe { *own.at(i) = [fa[0], fa[1], fa[2], ta[0], ta[1], ta[2]] };
             }
             // SAFETY: partial b belongs to block b.
             unsafe {
@@ -964,7 +995,6 @@ impl<L: ContactLaw> Scene<L> {
         let wall_cand_start = &self.wall_cand_start;
         let wall_cand = &self.wall_cand;
         let wp = Shared::new(&mut self.wall_partials);
-        let gravity = self.gravity;
         let alpha = self.cundall;
         let spm = &mut self.spheres;
         let force = Shared::new(&mut spm.force);
@@ -979,6 +1009,7 @@ impl<L: ContactLaw> Scene<L> {
         let material = &spm.material;
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
+        let own_ft = &self.own_ft;
         run_blocks(self.pool.as_ref(), nb, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
@@ -993,20 +1024,17 @@ impl<L: ContactLaw> Scene<L> {
             let mut fastest = (0.0f64, 0u32);
             for k in lo..hi {
                 let free = inv_m[k] != 0.0;
-                let mut f = if free { scale(gravity, mass[k]) } else { [0.0; 3] };
-                let mut t = [0.0; 3];
-                for s in nl.start[k] as usize..nl.start[k + 1] as usize {
-                    f = add(f, pair_f[s]);
-                    if torque_on {
-                        let q = &pair_t[s];
-                        t = add(t, [q[0], q[1], q[2]]);
-                    }
-                }
+                let o = own_ft[k];
+                let mut f = [o[0], o[1], o[2]];
+                let mut t = [o[3], o[4], o[5]];
                 for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
+                    // SAFETY: every reverse slot is a slot index < partner.len() = pair_f.len() (= pair_t.len()
+                    // when torques are on), built so by the collider and on restore.
                     let s = s as usize;
-                    f = sub(f, pair_f[s]);
+                    f = sub(f, unsafe { *pair_f.get_unchecked(s) });
                     if torque_on {
-                        let q = &pair_t[s];
+                        // SAFETY: as above.
+                        let q = unsafe { pair_t.get_unchecked(s) };
                         t = add(t, [q[3], q[4], q[5]]);
                     }
                 }
