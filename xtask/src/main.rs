@@ -37,19 +37,18 @@ enum Command {
     BenchVoronoi(voronoi::BenchArgs),
     /// Regenerate the committed voro++ fixtures of fixtures/voronoi (needs the voro++ tool).
     VoronoiFixtures(voronoi::FixtureArgs),
-    /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
-    ShapeMap(shapes::ShapeMapArgs),
     /// Binary mixtures of Table 3.1 in the virtual compactor: density, CN_c, contact probabilities vs thresholds.
     SgcBinary(sgc::StudyArgs),
     /// Multi-size blends of the Table 3.4 stockpiles in the virtual compactor.
     SgcMultisize(sgc::StudyArgs),
+    /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
+    ShapeMap(shapes::ShapeMapArgs),
     // -- further tasks: one line per module --
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::ShapeMap(a) => shapes::shape_map(a),
         Command::ReproduceTables(a) => tables::reproduce(a),
         Command::BenchPeers(a) => bench_peers::bench_peers(a),
         Command::Convergence(a) => convergence::run(a),
@@ -57,5 +56,6 @@ fn main() -> Result<()> {
         Command::VoronoiFixtures(a) => voronoi::fixtures(a),
         Command::SgcBinary(a) => sgc::binary(a),
         Command::SgcMultisize(a) => sgc::multisize(a),
+        Command::ShapeMap(a) => shapes::shape_map(a),
     }
 }

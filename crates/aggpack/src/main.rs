@@ -23,18 +23,16 @@ enum Command {
     /// Run the main job on the embedded default mixture (also what `aggpack` with no arguments does).
     Demo(cmd::demo::Args),
     // -- subcommands: one line per module, keep this list sorted by crate layer --
-    /// Discrete element runs: `dem run SCENE.toml [--json]` (dem-core; scenes in fixtures/examples/dem/).
-    Dem(cmd::dem::Args),
-    /// Superpave volumetrics of a specimen (Va, VMA, VFA, Gse, Pba, Pbe, DP) and the M 323 checks.
-    Volumetrics(cmd::volumetrics::Args),
-    /// Gyratory compaction log: initial density, compaction slope, locking points, CEI, TDI.
-    Compaction(cmd::compaction::Args),
     /// Bounded Voronoi cells of seeds (CSV x,y,z) in a box or prism: volume, centroid, neighbours.
     Voronoi(cmd::voronoi::Args),
     /// A constrained-Voronoi sample of shape-gen particles in a box or cylinder, as VTK.
     Pack(cmd::pack::Args),
     /// Virtual aggregate particles: `shapes generate` (descriptors from D2, D3, D8), `shapes fit` (the inverse).
     Shapes(cmd::shapes::Args),
+    /// Superpave volumetrics of a specimen (Va, VMA, VFA, Gse, Pba, Pbe, DP) and the M 323 checks.
+    Volumetrics(cmd::volumetrics::Args),
+    /// Gyratory compaction log: initial density, compaction slope, locking points, CEI, TDI.
+    Compaction(cmd::compaction::Args),
     /// Report on a gradation file: sieve table with MDL and control points, NMAS, Bailey, RRSB, RDPI.
     Gradation(cmd::gradation::Args),
     /// Blend stockpiles by mass, or by the Bailey method from a chosen unit weight.
@@ -45,6 +43,8 @@ enum Command {
     Packing(cmd::packing::Args),
     /// Structure zones of a coarse/fine pair: CDT, DFT(k), zone (CP, CDP, FDP, FP).
     Zones(cmd::zones::Args),
+    /// Discrete element runs: `dem run SCENE.toml [--json]` (dem-core; scenes in fixtures/examples/dem/).
+    Dem(cmd::dem::Args),
     /// Virtual Superpave gyratory compactor: `sgc run SPEC.toml [--json]`.
     Sgc(cmd::sgc::Args),
     /// Sweeps of compactor runs in shards: `sweep run MANIFEST [--shard i/N]`, `sweep merge MANIFEST`.
@@ -56,17 +56,17 @@ fn main() {
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
-        Some(Command::Dem(a)) => cmd::dem::run(a),
-        Some(Command::Volumetrics(a)) => cmd::volumetrics::run(a),
-        Some(Command::Compaction(a)) => cmd::compaction::run(a),
         Some(Command::Voronoi(a)) => cmd::voronoi::run(a),
         Some(Command::Pack(a)) => cmd::pack::run(a),
         Some(Command::Shapes(a)) => cmd::shapes::run(a),
+        Some(Command::Volumetrics(a)) => cmd::volumetrics::run(a),
+        Some(Command::Compaction(a)) => cmd::compaction::run(a),
         Some(Command::Gradation(a)) => cmd::gradation::run(a),
         Some(Command::Blend(a)) => cmd::blend::run(a),
         Some(Command::Plot(a)) => cmd::plot::run(a),
         Some(Command::Packing(a)) => cmd::packing::run(a),
         Some(Command::Zones(a)) => cmd::zones::run(a),
+        Some(Command::Dem(a)) => cmd::dem::run(a),
         Some(Command::Sgc(a)) => cmd::sgc::run(a),
         Some(Command::Sweep(a)) => cmd::sweep::run(a),
     };

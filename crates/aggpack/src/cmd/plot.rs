@@ -55,7 +55,6 @@ pub struct GradationArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Compaction(a) => super::compaction::run_plot(a),
-        What::Zones(a) => super::zones::run_plot(a),
         What::Gradation(a) => {
             let f = read_gradation_file(&a.file)?;
             let mut overlays = Vec::new();
@@ -70,6 +69,7 @@ pub fn run(args: Args) -> Result<()> {
                 .and_then(|n| a.analysis.options().ok().and_then(|o| o.control_points.for_nmas(n).cloned()));
             write_chart(&a.output, &title, &f.gradation, &overlays, &report, cp.as_ref())
         }
+        What::Zones(a) => super::zones::run_plot(a),
     }
 }
 
