@@ -38,6 +38,12 @@ pub fn specs() -> Vec<super::TableSpec> {
         super::TableSpec { id: "4.1", title: "Representative sizes of stockpiles", run: Some(table_4_1), pending: "" },
         super::TableSpec { id: "4.7", title: "Bailey control sieves per NMAS", run: Some(table_4_7), pending: "" },
         super::TableSpec { id: "4.8", title: "Gradation parameters d_r, n, RDPI", run: Some(table_4_8), pending: "" },
+        super::TableSpec {
+            id: "4.15",
+            title: "Vavrik gradation parameters d_r, n, RDPI from the Bailey blends",
+            run: Some(table_4_15),
+            pending: "",
+        },
     ]
 }
 
@@ -85,7 +91,9 @@ fn column(rows: &Rows, col: &str) -> Result<Gradation> {
 /// The fine-coarse RUW implied by Table 2.3's Block 4 FPD (0.680 x 2572); Table 2.1 prints 1616.3.
 const BLOCK4_RUW_KG_M3: f64 = 1749.0;
 
-fn table_2_3() -> Result<Vec<Cell>> {
+/// The 25 Vavrik Bailey blends of Table 2.3 (inputs: Table 2.1 stockpiles, 5 % filler), with
+/// their Table 2.3 rows (mixture, block, CUW).
+fn vavrik_blends() -> Result<Vec<(BTreeMap<String, String>, bailey::BaileyBlend)>> {
     let g = read_published_csv("table_2_1_gradation.csv")?;
     let p = read_published_csv("table_2_1_properties.csv")?;
     let prop = |name: &str, col: &str| -> Result<f64> {
@@ -104,9 +112,8 @@ fn table_2_3() -> Result<Vec<Cell>> {
         fa.push((column(&g, &format!("FA_{n}_pct_passing"))?, prop("RUW_kg_m3", &format!("FA_{n}"))?));
     }
     let (gsb_ca, gsb_fa) = (prop("Gsb", "CA_medium")?, prop("Gsb", "FA_medium")?);
-    let mut cells = Vec::new();
+    let mut out = Vec::new();
     for r in read_published_csv("table_2_3.csv")? {
-        let name = get(&r, "mixture")?.to_string();
         let block = num(get(&r, "block")?, "block")? as usize;
         let cuw = num(get(&r, "CUW_pct_of_LUW")?, "CUW")?;
         let (ci, fi) = match block {
@@ -139,6 +146,16 @@ fn table_2_3() -> Result<Vec<Cell>> {
             water: WaterDensity::DISSERTATION,
         };
         let b = bailey::design_blend(&d)?;
+        out.push((r, b));
+    }
+    Ok(out)
+}
+
+fn table_2_3() -> Result<Vec<Cell>> {
+    let mut cells = Vec::new();
+    for (r, b) in vavrik_blends()? {
+        let name = get(&r, "mixture")?.to_string();
+        let block = num(get(&r, "block")?, "block")? as usize;
         let f = fit(&b.gradation, &RrsbOptions::default())?;
         let dm = num(get(&r, "Dm_mm")?, "Dm")?;
         let n = num(get(&r, "n")?, "n")?;
@@ -190,12 +207,21 @@ fn section_3_5() -> Result<Vec<Cell>> {
     let m = RepresentativeSizeMethod::RrsbDefault;
     let coarse = representative_size_mm(&column(&rows, "coarse_pct_passing")?, &m)?;
     let fine = representative_size_mm(&column(&rows, "fine_pct_passing")?, &m)?;
-    // The published values are printed in the text of section 3.5 (Table 3.4 holds the inputs).
+    // The published values are printed in the text of section 3.5 (Table 3.4 holds the inputs);
+    // they are kept in fixtures/published/section_3_5_representative_sizes.csv.
+    let published = read_published_csv("section_3_5_representative_sizes.csv")?;
+    let size_of = |which: &str| -> Result<f64> {
+        let r = published
+            .iter()
+            .find(|r| r.get("stockpile").map(|s| s.as_str()) == Some(which))
+            .ok_or_else(|| anyhow!("section_3_5_representative_sizes.csv: no row {which}"))?;
+        num(get(r, "representative_size_mm")?, "representative_size_mm")
+    };
     Ok(vec![
-        Cell::compare("coarse stockpile / representative size (mm)", 6.54, coarse, 0.005),
+        Cell::compare("coarse stockpile / representative size (mm)", size_of("coarse")?, coarse, 0.005),
         Cell::gap(
             "fine stockpile / representative size (mm)",
-            1.11,
+            size_of("fine")?,
             fine,
             0.005,
             "no known convention reproduces both sizes: RRSB NLS on % passing gives 1.187 (+7 %); 63.2 % \
@@ -315,6 +341,44 @@ fn table_4_8() -> Result<Vec<Cell>> {
             0.5,
             "trend reproduces with the corrected sign of Eq 4.11; values differ by up to 2.3 (the authors' sieve \
              values and MDL size are not stated; D = 9.5 mm as printed adds an offset of about -2.5)",
+        ));
+    }
+    Ok(cells)
+}
+
+/// Table 4.15: d_r, n and RDPI of the 25 Vavrik mixtures, computed from the same Bailey blends
+/// as Table 2.3 (RRSB fit with the Table 2.3 options; RDPI as in Table 4.8: Eq 4.11 corrected
+/// sign, control sieves of NMAS 9.5 mm, MDL at 12.5 mm). The initial density and compaction
+/// slope columns are lab measurements (inputs), not compared.
+fn table_4_15() -> Result<Vec<Cell>> {
+    let t415 = read_published_csv("table_4_15_vavrik_parameters.csv")?;
+    let cs = control_sieves(9.5, ControlSieveOptions::default())?;
+    let why = "Table 4.15's d_r, n differ from Table 2.3's D_m, n for the same mixtures and its fitting \
+               convention (sieve set, basis, filler) is not stated; ours is the Table 2.3 procedure";
+    let mut cells = Vec::new();
+    for (r, b) in vavrik_blends()? {
+        let name = get(&r, "mixture")?.to_string();
+        let block = get(&r, "block")?.to_string();
+        let cuw = num(get(&r, "CUW_pct_of_LUW")?, "CUW")?;
+        let label = match cuw.round() as i64 {
+            100 => "LUW".to_string(),
+            c if c > 100 => format!("LUW+{}", c - 100),
+            c => format!("LUW-{}", 100 - c),
+        };
+        let row = t415
+            .iter()
+            .find(|x| x.get("block") == Some(&block) && x.get("CUW_label") == Some(&label))
+            .ok_or_else(|| anyhow!("table_4_15: no row for block {block} {label}"))?;
+        let f = fit(&b.gradation, &RrsbOptions::default())?;
+        cells.push(Cell::gap(format!("{name} / d_r (mm)"), num(get(row, "dr_mm")?, "dr")?, f.d_r_mm, 0.05, why));
+        cells.push(Cell::gap(format!("{name} / n"), num(get(row, "n")?, "n")?, f.n, 0.03, why));
+        let ours = rdpi(&b.gradation, &cs, 12.5, DiffSign::Corrected)?.rdpi;
+        cells.push(Cell::gap(
+            format!("{name} / RDPI (MDL D = 12.5 mm)"),
+            num(get(row, "RDPI")?, "RDPI")?,
+            ours,
+            0.5,
+            "the published RDPI all end in .7 (a constant offset); its sieve values and MDL size are not stated",
         ));
     }
     Ok(cells)

@@ -133,7 +133,6 @@ pub fn registry() -> Vec<TableSpec> {
         ("4.10", "Compaction models without filler (refit)", "mixdesign (issue 4)"),
         ("4.13", "Compaction models with filler (refit)", "mixdesign (issue 4)"),
         ("4.14-root", "Eq 4.14 root between CDP k", "mixdesign (issue 4)"),
-        ("4.15", "Vavrik gradation parameters", "mixdesign (issue 4)"),
         ("5.5", "Shape regressions (inverted Box-Cox)", "mixdesign (issue 4)"),
         ("5.7", "Contact-force PDF fits (DEM)", "sgc-sim (issue 7)"),
     ];
