@@ -51,7 +51,21 @@ enum Command {
     Sweep(cmd::sweep::Args),
 }
 
+/// Restores the default SIGPIPE action, so `aggpack ... | head` ends quietly like any Unix
+/// tool instead of panicking in `println!` when the reader closes the pipe.
+#[cfg(unix)]
+fn reset_sigpipe() {
+    // SAFETY: called once at start-up, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn reset_sigpipe() {}
+
 fn main() {
+    reset_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
