@@ -3,10 +3,10 @@
 //! being `sr = D_f / D_c`.
 //!
 //! The dissertation does not state its fit convention. Unweighted nonlinear least squares on %
-//! passing over all sieves (including the 0 and 100 % points) reproduces the coarse sizes
-//! exactly (6.54, 7.427, 7.295 mm) but not the fine ones (1.187 vs 1.11, 1.005 vs 1.056 mm);
-//! log-linear interpolation at 63.2 % passing gives 1.110 for the section 3.5 fine stockpile but
-//! 6.70 for the coarse one. Both are offered; the gap is documented in docs/REPRODUCTION.md.
+//! passing over all sieves (including the 0 and 100 % points) reproduces the published coarse
+//! sizes to their printed digits but misses the fine ones by 5-7 %; log-linear interpolation at
+//! 63.2 % passing matches the section 3.5 fine stockpile but not the coarse one. Both are
+//! offered; the figures and the gap are in docs/REPRODUCTION.md (`cargo xtask reproduce-tables`).
 
 use crate::curve::Gradation;
 use crate::error::GradationError;
