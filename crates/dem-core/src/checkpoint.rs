@@ -7,7 +7,7 @@
 //! run that wrote it (test `checkpoint_restart_is_bitwise`). Files are written atomically (temporary file,
 //! fsync, rename), so a killed run loses at most one checkpoint interval.
 //!
-//! Format: little-endian; magic `AGPKDEM1`, the law's type name, sizes, then the arrays as raw `f64`/`u32`
+//! Format: little-endian; magic `AGPKDEM2`, the law's type name, sizes, then the arrays as raw `f64`/`u32`
 //! bits. It is an internal format, tied to this version of dem-core.
 
 use std::path::Path;
@@ -18,7 +18,7 @@ use crate::math::V3;
 use crate::scene::Scene;
 use crate::walls::WallShape;
 
-const MAGIC: &[u8; 8] = b"AGPKDEM1";
+const MAGIC: &[u8; 8] = b"AGPKDEM2";
 
 struct W(Vec<u8>);
 impl W {
@@ -130,24 +130,28 @@ impl<L: ContactLaw> Scene<L> {
         w.v3s(&sp.force);
         w.v3s(&sp.torque);
         w.u64(self.walls.len() as u64);
-        for wall in &self.walls {
-            match wall.shape {
-                WallShape::Plane { point_m, normal } => {
-                    w.u64(0);
-                    w.v3s(&[point_m, normal]);
-                }
-                WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
-                    w.u64(1);
-                    w.v3s(&[base_m, axis]);
-                    w.f64s(&[radius_m, length_m]);
+        for (wall, prev) in self.walls.iter().zip(&self.wall_shape_prev) {
+            for shape in [wall.shape, *prev] {
+                match shape {
+                    WallShape::Plane { point_m, normal } => {
+                        w.u64(0);
+                        w.v3s(&[point_m, normal]);
+                    }
+                    WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
+                        w.u64(1);
+                        w.v3s(&[base_m, axis]);
+                        w.f64s(&[radius_m, length_m]);
+                    }
                 }
             }
             let m = wall.motion;
             w.v3s(&[m.velocity_m_s, m.angular_velocity_rad_s, m.pivot_m, wall.load.force_n, wall.load.moment_nm]);
             w.u64(wall.load.contacts as u64);
+            w.f64(wall.load.stiffness_n_m);
         }
         w.f64(self.wall_travel_m);
-        w.f64s(&self.wall_reach_m);
+        w.v3s(&[self.wall_ref_c]);
+        w.f64(self.wall_ref_r);
         let cl_n = self.clumps.as_ref().map(|c| c.len()).unwrap_or(0);
         w.u64(cl_n as u64);
         if let Some(c) = &self.clumps {
@@ -172,6 +176,7 @@ impl<L: ContactLaw> Scene<L> {
         let wc: Vec<u32> = self.wall_cand.iter().map(|&c| c as u32).collect();
         w.u32s(&wc);
         w.hist(&self.wall_hist);
+        w.v3s(&self.wall_f);
         let l = &self.ledger;
         w.f64s(&[
             l.initial_total_j,
@@ -227,23 +232,26 @@ impl<L: ContactLaw> Scene<L> {
         let torque = r.v3s(Some(n), "sphere torques")?;
         let nw = r.len(Some(self.walls.len()), "walls")?;
         let mut walls = self.walls.clone();
-        for wall in walls.iter_mut().take(nw) {
-            let tag = r.u64()?;
-            match (tag, &mut wall.shape) {
-                (0, WallShape::Plane { point_m, normal }) => {
-                    let v = r.v3s(Some(2), "plane")?;
-                    *point_m = v[0];
-                    *normal = v[1];
+        let mut prevs = self.wall_shape_prev.clone();
+        for (wall, prev) in walls.iter_mut().zip(prevs.iter_mut()).take(nw) {
+            for shape in [&mut wall.shape, prev] {
+                let tag = r.u64()?;
+                match (tag, shape) {
+                    (0, WallShape::Plane { point_m, normal }) => {
+                        let v = r.v3s(Some(2), "plane")?;
+                        *point_m = v[0];
+                        *normal = v[1];
+                    }
+                    (1, WallShape::Cylinder { base_m, axis, radius_m, length_m }) => {
+                        let v = r.v3s(Some(2), "cylinder")?;
+                        let s = r.f64s(Some(2), "cylinder")?;
+                        *base_m = v[0];
+                        *axis = v[1];
+                        *radius_m = s[0];
+                        *length_m = s[1];
+                    }
+                    _ => return Err(r.err("wall kinds differ from the scene's")),
                 }
-                (1, WallShape::Cylinder { base_m, axis, radius_m, length_m }) => {
-                    let v = r.v3s(Some(2), "cylinder")?;
-                    let s = r.f64s(Some(2), "cylinder")?;
-                    *base_m = v[0];
-                    *axis = v[1];
-                    *radius_m = s[0];
-                    *length_m = s[1];
-                }
-                _ => return Err(r.err("wall kinds differ from the scene's")),
             }
             let m = r.v3s(Some(5), "wall motion")?;
             wall.motion.velocity_m_s = m[0];
@@ -252,9 +260,11 @@ impl<L: ContactLaw> Scene<L> {
             wall.load.force_n = m[3];
             wall.load.moment_nm = m[4];
             wall.load.contacts = r.u64()? as usize;
+            wall.load.stiffness_n_m = r.f64()?;
         }
         let wall_travel = r.f64()?;
-        let wall_reach = r.f64s(Some(nw), "wall reach")?;
+        let wall_ref_c = r.v3s(Some(1), "wall reference centre")?[0];
+        let wall_ref_r = r.f64()?;
         let ncl = r.len(Some(self.clumps.as_ref().map(|c| c.len()).unwrap_or(0)), "clumps")?;
         let mut clumps = self.clumps.clone();
         if let Some(c) = clumps.as_mut() {
@@ -299,6 +309,7 @@ impl<L: ContactLaw> Scene<L> {
         let wcs = r.u32s("wall candidate starts")?;
         let wc = r.u32s("wall candidates")?;
         let wall_hist: Vec<L::History> = r.hist("wall histories")?;
+        let wall_f = r.v3s(Some(wc.len()), "wall contact forces")?;
         if (nw > 0 && (wcs.len() != n + 1 || wcs.last().copied() != Some(wc.len() as u32)))
             || wall_hist.len() != wc.len()
             || wc.iter().any(|&w| w as usize >= nw)
@@ -320,7 +331,10 @@ impl<L: ContactLaw> Scene<L> {
         sp.torque = torque;
         self.walls = walls;
         self.wall_travel_m = wall_travel;
-        self.wall_reach_m = wall_reach;
+        self.wall_ref_c = wall_ref_c;
+        self.wall_ref_r = wall_ref_r;
+        self.wall_shape_prev = prevs;
+        self.wall_f = wall_f;
         self.clumps = clumps;
         self.nl.restore(start, partner, at_build, builds);
         self.hist = hist;

@@ -72,6 +72,7 @@
 pub mod analysis;
 pub mod checkpoint;
 pub mod clump;
+pub mod contacts;
 pub mod error;
 pub mod io;
 pub mod law;
@@ -84,6 +85,7 @@ pub mod scene_file;
 pub mod walls;
 
 pub use clump::{ClumpQuadrature, Clumps, MassProperties};
+pub use contacts::{ContactForce, WallContactForce};
 pub use error::DemError;
 pub use law::ContactLaw;
 pub use material::Material;

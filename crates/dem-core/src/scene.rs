@@ -22,7 +22,7 @@ use crate::math::{
 };
 use crate::neighbor::{BuildInput, NeighborList};
 use crate::particles::{Spheres, FREE};
-use crate::walls::{sphere_wall, Wall, WallLoad};
+use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 256;
@@ -313,6 +313,7 @@ impl SceneBuilder {
             *f = [0.0; 3];
         }
         let nw = walls.len();
+        let wall_shape_prev = walls.iter().map(|w| w.shape).collect();
         let mut scene = Scene {
             law,
             materials: self.materials.clone(),
@@ -322,8 +323,11 @@ impl SceneBuilder {
             wall_cand_start: Vec::new(),
             wall_cand: Vec::new(),
             wall_hist: Vec::new(),
+            wall_f: Vec::new(),
             wall_travel_m: 0.0,
-            wall_reach_m: vec![0.0; nw],
+            wall_ref_c: [0.0; 3],
+            wall_ref_r: 0.0,
+            wall_shape_prev,
             nl: NeighborList::new(skin),
             hist: Vec::new(),
             pair_f: Vec::new(),
@@ -547,10 +551,16 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) wall_cand: Vec<u16>,
     /// Contact history of each wall candidate.
     pub(crate) wall_hist: Vec<L::History>,
+    /// Force on the sphere of each wall candidate in the last step (N); meaningful only where in touch.
+    pub(crate) wall_f: Vec<V3>,
     /// Largest distance a wall point near the spheres may have travelled since the last rebuild (m).
     pub(crate) wall_travel_m: f64,
-    /// Per wall, the largest distance from its pivot to a sphere at the last rebuild (m).
-    pub(crate) wall_reach_m: Vec<f64>,
+    /// Centre of the spheres at the last rebuild (m), for bounds on wall travel.
+    pub(crate) wall_ref_c: V3,
+    /// Radius about `wall_ref_c` holding every sphere with its radius and a skin at the last rebuild (m).
+    pub(crate) wall_ref_r: f64,
+    /// Wall shapes the last force evaluation used (to bound edits made through `wall_mut`).
+    pub(crate) wall_shape_prev: Vec<WallShape>,
     pub(crate) nl: NeighborList,
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
@@ -576,6 +586,11 @@ pub struct Scene<L: ContactLaw> {
 }
 
 impl<L: ContactLaw> Scene<L> {
+    /// The user index (order of addition to the builder) of the sphere stored at `internal`.
+    #[inline]
+    pub(crate) fn user_index(&self, internal: usize) -> usize {
+        internal
+    }
     /// The spheres.
     pub fn spheres(&self) -> &Spheres {
         &self.spheres
@@ -588,7 +603,10 @@ impl<L: ContactLaw> Scene<L> {
     pub fn walls(&self) -> &[Wall] {
         &self.walls
     }
-    /// A wall, to change its prescribed motion between steps.
+    /// A wall, to change its prescribed motion or its geometry between steps. Edits of the geometry are
+    /// safe: before the next step the engine bounds how far the edit moved the wall surface near the spheres
+    /// and adds it to the wall travel, so the wall candidate lists are rebuilt once it reaches skin/2
+    /// (a plate moved by editing `shape` cannot pass through spheres unseen).
     pub fn wall_mut(&mut self, i: usize) -> Option<&mut Wall> {
         self.walls.get_mut(i)
     }
@@ -720,11 +738,13 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_cand_start.reserve(n + 1);
         self.wall_cand_start.push(0);
         let r_max = self.spheres.radius_range().1;
-        for (w, wall) in self.walls.iter().enumerate() {
-            let piv = wall.motion.pivot_m;
-            let reach = self.spheres.pos.iter().map(|x| crate::math::norm(sub(*x, piv))).fold(0.0, f64::max);
-            self.wall_reach_m[w] = reach + r_max + skin;
-        }
+        let (lo, hi) = self.spheres.pos.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), x| {
+            ([lo[0].min(x[0]), lo[1].min(x[1]), lo[2].min(x[2])], [hi[0].max(x[0]), hi[1].max(x[1]), hi[2].max(x[2])])
+        });
+        let c = scale(add(lo, hi), 0.5);
+        let reach = self.spheres.pos.iter().map(|x| crate::math::norm(sub(*x, c))).fold(0.0, f64::max);
+        self.wall_ref_c = c;
+        self.wall_ref_r = reach + r_max + skin;
         for k in 0..n {
             let x = self.spheres.pos[k];
             let r = self.spheres.radius[k];
@@ -739,6 +759,8 @@ impl<L: ContactLaw> Scene<L> {
             }
             self.wall_cand_start.push(self.wall_cand.len() as u32);
         }
+        self.wall_f.clear();
+        self.wall_f.resize(self.wall_cand.len(), [0.0; 3]);
     }
 
     /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
@@ -787,14 +809,16 @@ impl<L: ContactLaw> Scene<L> {
             unsafe { *parts.at(b) = p };
         });
         let mut travel: f64 = 0.0;
-        for (w, wall) in self.walls.iter_mut().enumerate() {
-            wall.advance(dt);
+        let (c, reach) = (self.wall_ref_c, self.wall_ref_r);
+        for (wall, prev) in self.walls.iter_mut().zip(self.wall_shape_prev.iter_mut()) {
+            // Edits through `wall_mut` since the last step, then the prescribed motion of this step.
+            let edit = crate::walls::shape_change_bound(prev, &wall.shape, c, reach);
             let m = wall.motion;
-            travel = travel.max(
-                (crate::math::norm(m.velocity_m_s)
-                    + crate::math::norm(m.angular_velocity_rad_s) * self.wall_reach_m[w])
-                    * dt,
-            );
+            let arm = crate::math::norm(sub(m.pivot_m, c)) + reach;
+            wall.advance(dt);
+            let moved = (crate::math::norm(m.velocity_m_s) + crate::math::norm(m.angular_velocity_rad_s) * arm) * dt;
+            travel = travel.max(edit + moved);
+            *prev = wall.shape;
         }
         self.wall_travel_m += travel;
         if let Some(cl) = self.clumps.as_mut() {
@@ -992,6 +1016,7 @@ impl<L: ContactLaw> Scene<L> {
         let nw = self.walls.len();
         let walls = &self.walls;
         let wh = Shared::new(&mut self.wall_hist);
+        let wf = Shared::new(&mut self.wall_f);
         let wall_cand_start = &self.wall_cand_start;
         let wall_cand = &self.wall_cand;
         let wp = Shared::new(&mut self.wall_partials);
@@ -1071,6 +1096,8 @@ impl<L: ContactLaw> Scene<L> {
                         };
                         let out = law.interact(&g, hs, dt);
                         let fw = axpy(out.tangential_n, out.normal_n, en);
+                        // SAFETY: candidate cidx belongs to sphere k, so to block b.
+                        unsafe { *wf.at(cidx) = fw };
                         f = add(f, fw);
                         if torque_on {
                             t = add(t, add(scale(cross(en, out.tangential_n), -cr), out.rolling_nm));
@@ -1093,6 +1120,7 @@ impl<L: ContactLaw> Scene<L> {
                             acc[3 + a] -= mo[a];
                         }
                         acc[6] += 1.0;
+                        acc[7] += out.stiffness_n_m;
                     }
                 }
                 if CUNDALL && free {
@@ -1267,6 +1295,7 @@ impl<L: ContactLaw> Scene<L> {
                     load.moment_nm[c] += a[3 + c];
                 }
                 load.contacts += a[6] as usize;
+                load.stiffness_n_m += a[7];
             }
             wall.load = load;
         }

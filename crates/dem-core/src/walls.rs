@@ -50,6 +50,10 @@ pub struct WallLoad {
     pub moment_nm: V3,
     /// Number of sphere contacts.
     pub contacts: usize,
+    /// Sum over the contacts of the normal tangent stiffness k_n the law used (N/m): the gain of a wall servo
+    /// (PFC's v = alpha (F_target - F) / (K dt)). Hertz: 4/3 Y* sqrt(R* delta); linear: k_n; Burgers: the
+    /// Maxwell spring K_mn R_ave.
+    pub stiffness_n_m: f64,
 }
 
 /// A wall with its motion and last load.
@@ -205,5 +209,27 @@ pub fn sphere_wall(shape: &WallShape, x: V3, r: f64) -> Option<(V3, f64, V3)> {
             let u = scale(radial, 1.0 / rho);
             Some((scale(u, -1.0), overlap, add(add(base_m, scale(axis, h)), scale(u, radius_m))))
         }
+    }
+}
+
+/// An upper bound on how far any point of the wall surface within `reach` of `c` moved between the shapes
+/// `a` and `b` (m), infinite when the kind of wall changed. Plane: |change of the signed distance at c| +
+/// reach |change of the normal|; cylinder: |change of the base| + 2 (|c - base| + reach) |change of the axis|
+/// + |change of the radius| + |change of the length|.
+pub fn shape_change_bound(a: &WallShape, b: &WallShape, c: V3, reach: f64) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    match (*a, *b) {
+        (WallShape::Plane { point_m: p0, normal: n0 }, WallShape::Plane { point_m: p1, normal: n1 }) => {
+            (dot(sub(c, p1), n1) - dot(sub(c, p0), n0)).abs() + reach * norm(sub(n1, n0))
+        }
+        (
+            WallShape::Cylinder { base_m: b0, axis: a0, radius_m: r0, length_m: l0 },
+            WallShape::Cylinder { base_m: b1, axis: a1, radius_m: r1, length_m: l1 },
+        ) => {
+            norm(sub(b1, b0)) + 2.0 * (norm(sub(c, b0)) + reach) * norm(sub(a1, a0)) + (r1 - r0).abs() + (l1 - l0).abs()
+        }
+        _ => f64::INFINITY,
     }
 }

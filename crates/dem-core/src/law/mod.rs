@@ -100,6 +100,8 @@ pub struct LawOutput {
     pub damping_w: f64,
     /// Power dissipated by Coulomb sliding in this contact (W).
     pub friction_w: f64,
+    /// Normal tangent stiffness the normal part used (N/m), [`NormalResponse::kn`].
+    pub stiffness_n_m: f64,
 }
 
 /// A critical time-step estimate.
@@ -229,7 +231,8 @@ impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLa
         let n = self.normal.respond(g, &mut h.0, dt_s);
         let gamma_n = self.damping.gamma_n(g, &n);
         let normal_n = n.force_n - gamma_n * g.vn;
-        let mut out = LawOutput { normal_n, damping_w: gamma_n * g.vn * g.vn, ..LawOutput::default() };
+        let mut out =
+            LawOutput { normal_n, damping_w: gamma_n * g.vn * g.vn, stiffness_n_m: n.kn, ..LawOutput::default() };
         if T::ACTIVE {
             let (ft, dw, fw) = self.tangential.force(g, &n, normal_n, &self.damping, &mut h.1, dt_s);
             out.tangential_n = ft;
