@@ -1,10 +1,7 @@
 //! `aggpack dem run`: the JSON summary of a small scene and a clear error on a bad file.
 
-use std::process::Command;
-
-fn aggpack() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_aggpack"))
-}
+mod common;
+use common::aggpack;
 
 #[test]
 fn dem_run_json_summary() {
@@ -32,8 +29,7 @@ fn dem_run_json_summary() {
 
 #[test]
 fn dem_run_bad_scene_fails_with_message() {
-    let dir = std::env::temp_dir().join(format!("aggpack-dem-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("dem-bad");
     let p = dir.join("bad.toml");
     std::fs::write(&p, "[simulation]\ndt_s = -1.0\n").unwrap();
     let o = aggpack().args(["dem", "run"]).arg(&p).output().unwrap();

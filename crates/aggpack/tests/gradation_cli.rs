@@ -2,24 +2,12 @@
 //! bad-input table `fixtures/examples/bad/cases.csv` through the binary: exit code 1 with the
 //! message on stderr, 2 for usage errors, never a panic.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn aggpack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aggpack")).args(args).current_dir(root()).output().expect("run aggpack")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+mod common;
+use common::{output, text};
 
 #[test]
 fn no_arguments_runs_the_demo() {
-    let o = aggpack(&[]);
+    let o = output(&[]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let s = text(&o.stdout);
     assert!(s.contains("Vavrik Block 1"), "{s}");
@@ -29,7 +17,7 @@ fn no_arguments_runs_the_demo() {
 
 #[test]
 fn gradation_json_has_the_documented_keys() {
-    let o = aggpack(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--json"]);
+    let o = output(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for k in ["nmas_mm", "max_size_mm", "rdpi", "sieves"] {
@@ -46,9 +34,9 @@ fn gradation_json_has_the_documented_keys() {
 
 #[test]
 fn blend_by_mass_and_by_bailey_agree() {
-    let m = aggpack(&["blend", "fixtures/examples/blend_block1_luw.toml", "--json"]);
+    let m = output(&["blend", "fixtures/examples/blend_block1_luw.toml", "--json"]);
     assert_eq!(m.status.code(), Some(0), "{}", text(&m.stderr));
-    let b = aggpack(&["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--json"]);
+    let b = output(&["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--json"]);
     assert_eq!(b.status.code(), Some(0), "{}", text(&b.stderr));
     let (m, b): (serde_json::Value, serde_json::Value) =
         (serde_json::from_slice(&m.stdout).unwrap(), serde_json::from_slice(&b.stdout).unwrap());
@@ -56,7 +44,7 @@ fn blend_by_mass_and_by_bailey_agree() {
     let d = (m["report"]["rrsb"]["dr_mm"].as_f64().unwrap() - b["report"]["rrsb"]["dr_mm"].as_f64().unwrap()).abs();
     assert!(d < 0.01, "{d}");
     assert_eq!(b["method"], "bailey");
-    let s = aggpack(&[
+    let s = output(&[
         "blend",
         "--stockpile",
         "fixtures/examples/vavrik_ca_medium.toml=60",
@@ -70,17 +58,16 @@ fn blend_by_mass_and_by_bailey_agree() {
 
 #[test]
 fn plot_writes_svg_and_png() {
-    let dir = std::env::temp_dir().join(format!("aggpack-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("plot");
     for ext in ["svg", "png"] {
         let out = dir.join(format!("chart.{ext}"));
-        let o = aggpack(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", out.to_str().unwrap()]);
+        let o = output(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", out.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
         assert!(std::fs::metadata(&out).unwrap().len() > 1000);
     }
     let svg = std::fs::read_to_string(dir.join("chart.svg")).unwrap();
     assert!(svg.contains("#8") && svg.contains("maximum density line"));
-    let o = aggpack(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", "chart.gif"]);
+    let o = output(&["plot", "gradation", "fixtures/examples/vavrik_ca_medium.toml", "-o", "chart.gif"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("use a .svg or .png"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -88,15 +75,15 @@ fn plot_writes_svg_and_png() {
 
 #[test]
 fn bad_input_table_through_the_cli() {
-    let bad = root().join("fixtures/examples/bad");
+    let bad = common::fixture("fixtures/examples/bad");
     let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(bad.join("cases.csv")).unwrap();
     let mut n = 0;
     for rec in rdr.records() {
         let rec = rec.unwrap();
         let path = format!("fixtures/examples/bad/{}", &rec[0]);
         let o = match &rec[1] {
-            "gradation" => aggpack(&["gradation", &path]),
-            "blend" => aggpack(&["blend", &path]),
+            "gradation" => output(&["gradation", &path]),
+            "blend" => output(&["blend", &path]),
             other => panic!("unknown command {other}"),
         };
         let err = text(&o.stderr);
@@ -117,10 +104,10 @@ fn usage_errors_exit_2() {
         &["plot", "gradation", "x.toml"],
         &["blend", "--cuw-pct", "100"],
     ] {
-        let o = aggpack(args);
+        let o = output(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
     }
-    let o = aggpack(&["gradation", "does-not-exist.toml"]);
+    let o = output(&["gradation", "does-not-exist.toml"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("does-not-exist.toml"));
 }
@@ -128,21 +115,42 @@ fn usage_errors_exit_2() {
 #[test]
 fn extreme_cases_are_refused_or_reported() {
     // a one-size (step) gradation: the RRSB fit is refused with a note, the rest is reported
-    let dir = std::env::temp_dir().join(format!("aggpack-step-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("step");
     let f = dir.join("step.toml");
     std::fs::write(&f, "sieves = [12.5, 9.5, 4.75]\npercent_passing = [100, 100, 0]\n").unwrap();
-    let o = aggpack(&["gradation", f.to_str().unwrap(), "--json"]);
+    let o = output(&["gradation", f.to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["rrsb"].is_null());
     assert!(v["notes"].to_string().contains("RRSB fit"));
     // all 100 % (filler-like): NMAS undefined, reported as null with the reason
     std::fs::write(&f, "sieves = [0.6, 0.3]\npercent_passing = [100, 100]\n").unwrap();
-    let o = aggpack(&["gradation", f.to_str().unwrap(), "--json"]);
+    let o = output(&["gradation", f.to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["nmas_mm"].is_null());
     assert!(!text(&o.stdout).contains("NaN"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn gradation_from_a_workbook_matches_the_csv() {
+    let csv = output(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--json"]);
+    let xlsx = output(&["gradation", "fixtures/examples/gradation_block1_luw.xlsx", "--json"]);
+    assert_eq!(xlsx.status.code(), Some(0), "{}", text(&xlsx.stderr));
+    assert_eq!(text(&xlsx.stdout), text(&csv.stdout));
+    let bad = [
+        (vec!["--sheet", "Bad cell"], "Bad cell!C6"),
+        (vec!["--sheet", "Nope"], "\"Gradation\", \"Bad cell\", \"No header\""),
+        (vec!["--sheet", "No header"], "no header row"),
+    ];
+    for (extra, want) in bad {
+        let args = [&["gradation", "fixtures/examples/gradation_block1_luw.xlsx"][..], &extra].concat();
+        let o = output(&args);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}");
+        assert!(text(&o.stderr).contains(want), "{extra:?}: {}", text(&o.stderr));
+    }
+    let o = output(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--sheet", "Gradation"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("not a workbook"), "{}", text(&o.stderr));
 }

@@ -1,25 +1,12 @@
 //! The `volumetrics`, `compaction` and `plot compaction` commands on the fixtures and on bad input:
 //! every bad input exits 1 with a message naming the field or file, never a panic.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn aggpack(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_aggpack")).current_dir(root()).args(args).output().expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod common;
+use common::run;
 
 #[test]
 fn volumetrics_flags_json_keys() {
-    let (rc, out, err) = aggpack(&[
+    let (rc, out, err) = run(&[
         "volumetrics",
         "--gmb",
         "2.442",
@@ -42,7 +29,7 @@ fn volumetrics_flags_json_keys() {
     }
     assert!((v["vma_pct"].as_f64().unwrap() - 14.44417314095449).abs() < 1e-9);
     // Without P200 there is no dust proportion key.
-    let (_, out, _) = aggpack(&[
+    let (_, out, _) = run(&[
         "volumetrics",
         "--gmb",
         "2.442",
@@ -62,7 +49,7 @@ fn volumetrics_flags_json_keys() {
 
 #[test]
 fn volumetrics_file_with_spec_checks() {
-    let (rc, out, err) = aggpack(&["volumetrics", "fixtures/examples/specimen_example.toml", "--json"]);
+    let (rc, out, err) = run(&["volumetrics", "fixtures/examples/specimen_example.toml", "--json"]);
     assert_eq!(rc, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["spec"]["pass"], serde_json::Value::Bool(false));
@@ -73,9 +60,9 @@ fn volumetrics_file_with_spec_checks() {
 fn compaction_csv_and_xlsx_agree() {
     let args =
         |f: &'static str| vec!["compaction", f, "--gmm", "2.500", "--final-gmb", "2.428", "--mass", "4700", "--json"];
-    let (rc, csv, err) = aggpack(&args("fixtures/examples/sgc_log_example.csv"));
+    let (rc, csv, err) = run(&args("fixtures/examples/sgc_log_example.csv"));
     assert_eq!(rc, 0, "{err}");
-    let (rc, xlsx, err) = aggpack(&args("fixtures/examples/sgc_log_example.xlsx"));
+    let (rc, xlsx, err) = run(&args("fixtures/examples/sgc_log_example.xlsx"));
     assert_eq!(rc, 0, "{err}");
     let a: serde_json::Value = serde_json::from_str(&csv).unwrap();
     let b: serde_json::Value = serde_json::from_str(&xlsx).unwrap();
@@ -92,7 +79,7 @@ fn compaction_csv_and_xlsx_agree() {
 fn plot_compaction_writes_svg() {
     let out = std::env::temp_dir().join(format!("aggpack_curve_{}.svg", std::process::id()));
     let o = out.to_string_lossy().to_string();
-    let (rc, _, err) = aggpack(&[
+    let (rc, _, err) = run(&[
         "plot",
         "compaction",
         "fixtures/examples/sgc_log_example.csv",
@@ -112,6 +99,13 @@ fn plot_compaction_writes_svg() {
 #[test]
 fn bad_input_is_a_clear_error() {
     let log = "fixtures/examples/sgc_log_example.csv";
+    // A valid `volumetrics` call (Gmb 2.4, Pb 5 %) with extra flags.
+    let vol = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut v =
+            vec!["volumetrics", "--gmb", "2.4", "--gmm", "2.535", "--pb", "5", "--gsb", "2.703", "--gb", "1.03"];
+        v.extend_from_slice(extra);
+        v
+    };
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["volumetrics"], "--gmb"),
         (vec!["volumetrics", "--gmb", "2.6", "--gmm", "2.535", "--pb", "5.3", "--gsb", "2.703", "--gb", "1.03"], "gmb"),
@@ -120,41 +114,8 @@ fn bad_input_is_a_clear_error() {
             vec!["volumetrics", "--gmb", "2.4", "--gmm", "2.535", "--pb", "120", "--gsb", "2.703", "--gb", "1.03"],
             "pb_pct",
         ),
-        (
-            vec![
-                "volumetrics",
-                "--gmb",
-                "2.4",
-                "--gmm",
-                "2.535",
-                "--pb",
-                "5",
-                "--gsb",
-                "2.703",
-                "--gb",
-                "1.03",
-                "--p200=-3",
-            ],
-            "p200_pct",
-        ),
-        (
-            vec![
-                "volumetrics",
-                "--gmb",
-                "2.4",
-                "--gmm",
-                "2.535",
-                "--pb",
-                "5",
-                "--gsb",
-                "2.703",
-                "--gb",
-                "1.03",
-                "--nmas",
-                "11",
-            ],
-            "NMAS",
-        ),
+        (vol(&["--p200=-3"]), "p200_pct"),
+        (vol(&["--nmas", "11"]), "NMAS"),
         (vec!["volumetrics", "/nonexistent/specimen.toml"], "nonexistent"),
         (vec!["volumetrics", log], "not a specimen file"),
         (vec!["compaction", "fixtures/examples/specimen_example.toml", "--gmm", "2.5", "--final-gmb", "2.4"], "header"),
@@ -171,7 +132,7 @@ fn bad_input_is_a_clear_error() {
         (vec!["plot", "compaction", log, "--gmm", "2.5", "--final-gmb", "2.428", "-o", "/tmp/x.pdf"], ".svg"),
     ];
     for (args, needle) in cases {
-        let (rc, _, err) = aggpack(&args);
+        let (rc, _, err) = run(&args);
         assert_eq!(rc, 1, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: expected '{needle}' in: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
@@ -180,8 +141,7 @@ fn bad_input_is_a_clear_error() {
 
 #[test]
 fn malformed_logs() {
-    let dir = std::env::temp_dir().join(format!("aggpack_md_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("md");
     let cases = [
         ("gyration,height_mm\n1,120\n2,abc\n", "abc"),
         ("gyration,height_mm\n1,120\n1,119\n", "increase"),
@@ -193,7 +153,7 @@ fn malformed_logs() {
     for (i, (text, needle)) in cases.iter().enumerate() {
         let p = dir.join(format!("log{i}.csv"));
         std::fs::write(&p, text).unwrap();
-        let (rc, _, err) = aggpack(&["compaction", p.to_str().unwrap(), "--gmm", "2.5", "--final-gmb", "2.3"]);
+        let (rc, _, err) = run(&["compaction", p.to_str().unwrap(), "--gmm", "2.5", "--final-gmb", "2.3"]);
         assert_eq!(rc, 1, "{text}: {err}");
         assert!(err.contains(needle), "{text}: expected '{needle}' in {err}");
     }

@@ -1,26 +1,16 @@
 //! `aggpack packing`, `aggpack zones` and `aggpack plot zones` end to end: JSON keys the issue names,
 //! the examples in `fixtures/examples/`, and bad input (exit 1, a message naming the field, no panic).
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::run;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn aggpack(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_aggpack")).current_dir(root()).args(args).output().expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+/// The binary blend of the zone tests: void ratios and size ratio.
+const BLEND: [&str; 6] = ["--coarse-void-ratio", "0.69", "--fine-void-ratio", "0.42", "--size-ratio", "0.1435"];
 
 #[test]
 fn packing_json() {
     for f in ["fixtures/examples/packing_block1_luw.toml", "fixtures/examples/packing_sieves_example.toml"] {
-        let (rc, out, err) = aggpack(&["packing", f, "--json"]);
+        let (rc, out, err) = run(&["packing", f, "--json"]);
         assert_eq!(rc, 0, "{f}: {err}");
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         for k in ["vma_pct", "predictive_cps_mm", "cps_mm", "coordination_number"] {
@@ -30,28 +20,15 @@ fn packing_json() {
         assert!(v["size_ranges"]["mpsr_lower_mm"].as_f64().is_some());
         assert!(v["disruption"]["disruption_factor"].as_f64().is_some());
     }
-    let (rc, out, _) = aggpack(&["packing", "fixtures/examples/packing_block1_luw.toml"]);
+    let (rc, out, _) = run(&["packing", "fixtures/examples/packing_block1_luw.toml"]);
     assert_eq!(rc, 0);
     assert!(out.contains("VMA") && out.contains("CPS") && out.contains("DF") && out.contains("CN"));
 }
 
 #[test]
 fn zones_json_keys() {
-    let base = [
-        "zones",
-        "--coarse-void-ratio",
-        "0.69",
-        "--fine-void-ratio",
-        "0.42",
-        "--size-ratio",
-        "0.1435",
-        "--gsb-coarse",
-        "2.556",
-        "--gsb-fine",
-        "2.612",
-        "--json",
-    ];
-    let (rc, out, err) = aggpack(&base);
+    let base = [&["zones"][..], &BLEND, &["--gsb-coarse", "2.556", "--gsb-fine", "2.612", "--json"]].concat();
+    let (rc, out, err) = run(&base);
     assert_eq!(rc, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in ["mff_cdt_pct", "mff_dft_k1_pct", "mff_dft_k2_pct"] {
@@ -60,7 +37,7 @@ fn zones_json_keys() {
     assert!(v.get("mff_dft_k_pct").is_none());
     let mut with_k = base.to_vec();
     with_k.extend(["--k", "0.3", "--mff", "40"]);
-    let (rc, out, _) = aggpack(&with_k);
+    let (rc, out, _) = run(&with_k);
     assert_eq!(rc, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["mff_dft_k_pct"].as_f64().is_some());
@@ -69,7 +46,7 @@ fn zones_json_keys() {
 
 #[test]
 fn zones_from_stockpile_files() {
-    let (rc, out, err) = aggpack(&[
+    let (rc, out, err) = run(&[
         "zones",
         "--coarse-void-ratio",
         "0.9",
@@ -89,22 +66,10 @@ fn zones_from_stockpile_files() {
 
 #[test]
 fn plot_zones_writes_a_chart() {
-    let dir = std::env::temp_dir().join(format!("aggpack-plot-zones-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("plot-zones");
     let p = dir.join("zones.svg");
     let ps = p.to_str().unwrap();
-    let (rc, _, err) = aggpack(&[
-        "plot",
-        "zones",
-        "--coarse-void-ratio",
-        "0.69",
-        "--fine-void-ratio",
-        "0.42",
-        "--size-ratio",
-        "0.1435",
-        "-o",
-        ps,
-    ]);
+    let (rc, _, err) = run(&[&["plot", "zones"][..], &BLEND, &["-o", ps]].concat());
     assert_eq!(rc, 0, "{err}");
     assert!(std::fs::read_to_string(&p).unwrap().contains("<svg"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -126,13 +91,12 @@ fn bad_input_is_a_clear_error() {
         (&["packing", "no/such/file.toml"], "no/such/file.toml"),
     ];
     for (args, needle) in cases {
-        let (rc, _, err) = aggpack(args);
+        let (rc, _, err) = run(args);
         assert_eq!(rc, 1, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
-    let dir = std::env::temp_dir().join(format!("aggpack-bad-packing-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("bad-packing");
     for (text, needle) in [
         ("coarse_packing_density = 0.5\nrrsb = { size_mm = 4.0, n = 1.0 }", "fine_packing_density"),
         ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = -4.0, n = 1.0 }", "size_mm"),
@@ -142,7 +106,7 @@ fn bad_input_is_a_clear_error() {
     ] {
         let p = dir.join("bad.toml");
         std::fs::write(&p, text).unwrap();
-        let (rc, _, err) = aggpack(&["packing", p.to_str().unwrap()]);
+        let (rc, _, err) = run(&["packing", p.to_str().unwrap()]);
         assert_eq!(rc, 1, "{text}: {err}");
         assert!(err.contains(needle), "{text}: {err}");
         assert!(!err.contains("panicked"), "{text}: {err}");

@@ -1,13 +1,13 @@
 //! `aggpack sgc run SPEC --json` on the tiny example: the promised keys, one value per gyration.
 
-use std::process::Command;
+mod common;
+use common::aggpack;
 
 #[test]
 fn sgc_run_json_has_the_promised_keys() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let out = Command::new(env!("CARGO_BIN_EXE_aggpack"))
+    let out = aggpack()
         .args(["sgc", "run"])
-        .arg(root.join("fixtures/examples/sgc/tiny.toml"))
+        .arg(common::fixture("fixtures/examples/sgc/tiny.toml"))
         .arg("--json")
         .output()
         .expect("aggpack runs");
@@ -23,11 +23,10 @@ fn sgc_run_json_has_the_promised_keys() {
 
 #[test]
 fn sgc_run_refuses_a_bad_spec_naming_the_field() {
-    let dir = std::env::temp_dir().join(format!("sgc-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("sgc-cli");
     let p = dir.join("bad.toml");
     std::fs::write(&p, "[mould]\ndiameter_mm = 9.0\n[specimen]\nkind = \"binary\"\nparticles = 10\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.001\nfine_mass_percent = 30.0\n").unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_aggpack")).args(["sgc", "run"]).arg(&p).output().unwrap();
+    let out = aggpack().args(["sgc", "run"]).arg(&p).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("specimen.size_ratio"));
     let _ = std::fs::remove_dir_all(&dir);

@@ -1,15 +1,11 @@
 //! `aggpack shapes generate` and `aggpack shapes fit` end to end.
 
-use std::process::Command;
-
-fn aggpack() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_aggpack"))
-}
+mod common;
+use common::aggpack;
 
 #[test]
 fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {
-    let dir = std::env::temp_dir().join(format!("aggpack_shapes_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("shapes");
     let obj = dir.join("p.obj");
     let vtk = dir.join("p.vtk");
     let out = aggpack()

@@ -1,13 +1,10 @@
 //! `aggpack voronoi` and `aggpack pack` end to end, against the committed voro++ fixture.
 
-use std::process::Command;
-
-fn aggpack() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_aggpack"))
-}
+mod common;
+use common::aggpack;
 
 fn fixture(name: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/voronoi").join(name)
+    common::fixture("fixtures/voronoi").join(name)
 }
 
 #[test]
@@ -41,8 +38,7 @@ fn voronoi_json_gives_voro_plus_plus_neighbours_in_seed_order() {
 
 #[test]
 fn voronoi_refuses_bad_input_with_a_message() {
-    let dir = std::env::temp_dir().join(format!("aggpack-voronoi-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("voronoi-cli");
     let cases = [
         ("x,y,z\n0.5,0.5,0.5\n0.5,0.5,0.5\n", "coincide"),
         ("x,y,z\n0.5,nope,0.5\n", "column y"),
@@ -64,8 +60,7 @@ fn voronoi_refuses_bad_input_with_a_message() {
 
 #[test]
 fn pack_writes_contained_particles() {
-    let dir = std::env::temp_dir().join(format!("aggpack-pack-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("pack-cli");
     let vtk = dir.join("pack.vtk");
     let out = aggpack()
         .args(["pack", "-n", "30", "--box", "0,0,0,1,1,1", "--mesh-level", "2", "--json", "-o"])

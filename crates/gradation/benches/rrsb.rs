@@ -2,10 +2,9 @@
 //! fit's error against a noise-free synthetic curve, so that error and time are reported together.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use gradation::bailey::{self, BaileyDesign, CoarseStockpile, FillerAddition, FineStockpile};
+use gradation::bailey::{self, BaileyDesign, FillerAddition, Stockpile};
 use gradation::rrsb::{fit, fit_points, rrsb_passing, FitBasis, RrsbOptions};
 use gradation::Gradation;
-use units_and_materials::WaterDensity;
 
 const S: [f64; 9] = [12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
 
@@ -14,25 +13,25 @@ fn bench(c: &mut Criterion) {
     let fa = Gradation::new(S.to_vec(), vec![100.0, 100.0, 97.0, 82.5, 65.0, 45.0, 16.0, 1.9, 0.2]).unwrap();
     let mf = Gradation::new(S.to_vec(), vec![100.0, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0, 99.0, 88.0]).unwrap();
     let design = BaileyDesign {
-        cuw_pct_of_luw: 100.0,
-        coarse: vec![CoarseStockpile {
-            name: "CA",
-            gradation: &ca,
-            share_pct: 100.0,
-            loose_unit_weight_kg_m3: 1420.8,
-            bulk_specific_gravity: 2.692,
-        }],
-        fine: vec![FineStockpile {
-            name: "FA",
-            gradation: &fa,
-            share_pct: 100.0,
-            rodded_unit_weight_kg_m3: 1806.9,
-            bulk_specific_gravity: 2.572,
-        }],
         filler: Some(FillerAddition { name: "MF", gradation: &mf, mass_pct: 5.0 }),
-        pcs_mm: 2.36,
-        correction: bailey::PcsCorrection::Ec044,
-        water: WaterDensity::DISSERTATION,
+        ..BaileyDesign::new(
+            100.0,
+            vec![Stockpile {
+                name: "CA",
+                gradation: &ca,
+                share_pct: 100.0,
+                unit_weight_kg_m3: 1420.8,
+                bulk_specific_gravity: 2.692,
+            }],
+            vec![Stockpile {
+                name: "FA",
+                gradation: &fa,
+                share_pct: 100.0,
+                unit_weight_kg_m3: 1806.9,
+                bulk_specific_gravity: 2.572,
+            }],
+            2.36,
+        )
     };
     let b = bailey::design_blend(&design).unwrap();
     c.bench_function("bailey_design_block1_luw", |x| x.iter(|| bailey::design_blend(black_box(&design)).unwrap()));

@@ -155,32 +155,19 @@ pub fn ratios(g: &Gradation, cs: &ControlSieves) -> Result<BaileyRatios, Gradati
     })
 }
 
-/// A coarse stockpile in a Bailey blend.
+/// A stockpile in a Bailey blend, coarse or fine. The unit weight is the one the method places
+/// it at: the loose unit weight (AASHTO T 19 shovelling) for a coarse stockpile, the dry-rodded
+/// unit weight for a fine one ([`BaileyDesign::coarse`], [`BaileyDesign::fine`]).
 #[derive(Debug, Clone, Copy)]
-pub struct CoarseStockpile<'a> {
+pub struct Stockpile<'a> {
     /// Name (for reports).
     pub name: &'a str,
     /// Gradation.
     pub gradation: &'a Gradation,
-    /// Share of the coarse blend, % by volume (all coarse shares sum to 100).
+    /// Share of its group (coarse or fine), % by volume (the shares of a group sum to 100).
     pub share_pct: f64,
-    /// Loose unit weight, kg/m3 (AASHTO T 19 shovelling).
-    pub loose_unit_weight_kg_m3: f64,
-    /// Bulk specific gravity.
-    pub bulk_specific_gravity: f64,
-}
-
-/// A fine stockpile in a Bailey blend.
-#[derive(Debug, Clone, Copy)]
-pub struct FineStockpile<'a> {
-    /// Name.
-    pub name: &'a str,
-    /// Gradation.
-    pub gradation: &'a Gradation,
-    /// Share of the fine blend, % by volume (all fine shares sum to 100).
-    pub share_pct: f64,
-    /// Dry-rodded unit weight, kg/m3.
-    pub rodded_unit_weight_kg_m3: f64,
+    /// Loose (coarse) or dry-rodded (fine) unit weight, kg/m3.
+    pub unit_weight_kg_m3: f64,
     /// Bulk specific gravity.
     pub bulk_specific_gravity: f64,
 }
@@ -214,10 +201,10 @@ pub struct BaileyDesign<'a> {
     /// Chosen unit weight in % of the coarse loose unit weight (90-110 in the dissertation;
     /// < 90 is a fine-graded mixture).
     pub cuw_pct_of_luw: f64,
-    /// Coarse stockpiles.
-    pub coarse: Vec<CoarseStockpile<'a>>,
-    /// Fine stockpiles.
-    pub fine: Vec<FineStockpile<'a>>,
+    /// Coarse stockpiles, each with its loose unit weight.
+    pub coarse: Vec<Stockpile<'a>>,
+    /// Fine stockpiles, each with its dry-rodded unit weight.
+    pub fine: Vec<Stockpile<'a>>,
     /// Optional mineral filler.
     pub filler: Option<FillerAddition<'a>>,
     /// The primary control sieve at which the correction is made (2.36 mm for the Vavrik mixes).
@@ -226,6 +213,22 @@ pub struct BaileyDesign<'a> {
     pub correction: PcsCorrection,
     /// Water density (the dissertation: 1000 kg/m3).
     pub water: WaterDensity,
+}
+
+impl<'a> BaileyDesign<'a> {
+    /// A design without filler, with the E-C044 PCS correction and the dissertation's water
+    /// density (1000 kg/m3); set [`BaileyDesign::filler`] and the other fields to change them.
+    pub fn new(cuw_pct_of_luw: f64, coarse: Vec<Stockpile<'a>>, fine: Vec<Stockpile<'a>>, pcs_mm: f64) -> Self {
+        BaileyDesign {
+            cuw_pct_of_luw,
+            coarse,
+            fine,
+            filler: None,
+            pcs_mm,
+            correction: PcsCorrection::Ec044,
+            water: WaterDensity::DISSERTATION,
+        }
+    }
 }
 
 /// Result of the Bailey volumetric blend design.
@@ -298,14 +301,19 @@ pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError>
     };
     pos("water_density_kg_m3", rho_w)?;
     pos("pcs_mm", d.pcs_mm)?;
-    let mut coarse_mass = Vec::new();
-    let mut solid = 0.0;
-    for c in &d.coarse {
-        let cuw = d.cuw_pct_of_luw / 100.0 * pos("loose_unit_weight_kg_m3", c.loose_unit_weight_kg_m3)?;
-        let m = c.share_pct / 100.0 * cuw;
-        solid += m / (pos("bulk_specific_gravity", c.bulk_specific_gravity)? * rho_w);
-        coarse_mass.push(m);
-    }
+    // Mass per unit volume of each stockpile at its unit weight (times `factor`), and the solid
+    // volume fraction they fill.
+    let placed = |group: &[Stockpile<'_>], factor: f64, uw_field: &'static str| -> Result<_, GradationError> {
+        let mut mass = Vec::with_capacity(group.len());
+        let mut solid = 0.0;
+        for s in group {
+            let m = s.share_pct / 100.0 * (factor * pos(uw_field, s.unit_weight_kg_m3)?);
+            solid += m / (pos("bulk_specific_gravity", s.bulk_specific_gravity)? * rho_w);
+            mass.push(m);
+        }
+        Ok((mass, solid))
+    };
+    let (coarse_mass, solid) = placed(&d.coarse, d.cuw_pct_of_luw / 100.0, "loose_unit_weight_kg_m3")?;
     let vca = 1.0 - solid;
     if vca <= 0.0 {
         return Err(GradationError::InvalidParameter {
@@ -314,13 +322,9 @@ pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError>
             range: "low enough to leave voids in the coarse aggregate",
         });
     }
-    let mut fine_mass = Vec::new();
-    let mut fine_solid = 0.0;
-    for f in &d.fine {
-        let ruw = pos("rodded_unit_weight_kg_m3", f.rodded_unit_weight_kg_m3)?;
-        fine_mass.push(vca * f.share_pct / 100.0 * ruw);
-        fine_solid += f.share_pct / 100.0 * ruw / (pos("bulk_specific_gravity", f.bulk_specific_gravity)? * rho_w);
-    }
+    // The fine aggregate fills the coarse voids at its rodded unit weight.
+    let (rodded_mass, fine_solid) = placed(&d.fine, 1.0, "rodded_unit_weight_kg_m3")?;
+    let fine_mass: Vec<f64> = rodded_mass.iter().map(|m| vca * m).collect();
     let mc: f64 = coarse_mass.iter().sum();
     let mf: f64 = fine_mass.iter().sum();
     let ca0 = 100.0 * mc / (mc + mf);
@@ -351,22 +355,17 @@ pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError>
         None => 0.0,
     };
     fa -= filler_pct;
-    let mut parts: Vec<(String, f64)> = Vec::new();
-    let mut comps: Vec<(&Gradation, f64)> = Vec::new();
-    for (c, m) in d.coarse.iter().zip(&coarse_mass) {
-        let w = ca * m / mc;
-        parts.push((c.name.to_string(), w));
-        comps.push((c.gradation, w));
-    }
-    for (f, m) in d.fine.iter().zip(&fine_mass) {
-        let w = fa * m / mf;
-        parts.push((f.name.to_string(), w));
-        comps.push((f.gradation, w));
-    }
-    if let Some(f) = &d.filler {
-        parts.push((f.name.to_string(), filler_pct));
-        comps.push((f.gradation, filler_pct));
-    }
+    let weighted: Vec<(&str, &Gradation, f64)> = d
+        .coarse
+        .iter()
+        .zip(&coarse_mass)
+        .map(|(c, m)| (c, ca * m / mc))
+        .chain(d.fine.iter().zip(&fine_mass).map(|(f, m)| (f, fa * m / mf)))
+        .map(|(s, w)| (s.name, s.gradation, w))
+        .chain(d.filler.iter().map(|f| (f.name, f.gradation, filler_pct)))
+        .collect();
+    let parts: Vec<(String, f64)> = weighted.iter().map(|(n, _, w)| (n.to_string(), *w)).collect();
+    let comps: Vec<(&Gradation, f64)> = weighted.iter().map(|(_, g, w)| (*g, *w)).collect();
     let gradation = blend(&comps)?;
     Ok(BaileyBlend {
         coarse_pct: ca,

@@ -195,4 +195,14 @@ pub enum GradationError {
         /// What was found.
         found: String,
     },
+    /// A worksheet that is not in the workbook.
+    #[error("{context}: no worksheet \"{sheet}\"; the workbook has {available}")]
+    MissingSheet {
+        /// The file.
+        context: String,
+        /// The sheet asked for.
+        sheet: String,
+        /// The sheets there are, quoted and comma-separated.
+        available: String,
+    },
 }

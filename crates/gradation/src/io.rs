@@ -510,11 +510,11 @@ impl BaileyDesignFile {
                 .coarse
                 .iter()
                 .zip(&cn)
-                .map(|((g, s), n)| CoarseStockpile {
+                .map(|((g, s), n)| Stockpile {
                     name: n,
                     gradation: &g.gradation,
                     share_pct: *s,
-                    loose_unit_weight_kg_m3: g.loose_unit_weight_kg_m3.unwrap_or(f64::NAN),
+                    unit_weight_kg_m3: g.loose_unit_weight_kg_m3.unwrap_or(f64::NAN),
                     bulk_specific_gravity: g.bulk_specific_gravity.unwrap_or(f64::NAN),
                 })
                 .collect(),
@@ -522,11 +522,11 @@ impl BaileyDesignFile {
                 .fine
                 .iter()
                 .zip(&fname)
-                .map(|((g, s), n)| FineStockpile {
+                .map(|((g, s), n)| Stockpile {
                     name: n,
                     gradation: &g.gradation,
                     share_pct: *s,
-                    rodded_unit_weight_kg_m3: g.rodded_unit_weight_kg_m3.unwrap_or(f64::NAN),
+                    unit_weight_kg_m3: g.rodded_unit_weight_kg_m3.unwrap_or(f64::NAN),
                     bulk_specific_gravity: g.bulk_specific_gravity.unwrap_or(f64::NAN),
                 })
                 .collect(),

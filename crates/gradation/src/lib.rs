@@ -15,7 +15,7 @@
 //!   squares with the basis and the sieve set as explicit options.
 //! * [`representative`]: the section 3.5 representative size; [`rdpi`]: Eqs 4.11-4.13 with the
 //!   corrected sign; [`particles`]: Eq 3.14 (corrected) particle counts for DEM samples.
-//! * [`io`]: TOML and CSV input.
+//! * [`io`]: TOML and CSV input; `xlsx` (feature `xlsx`): the CSV's columns from a workbook sheet.
 //!
 //! Accuracy: everything except the RRSB fit is closed-form arithmetic (exact to rounding). The
 //! fit converges to `1e-8` relative on synthetic data; against the dissertation it reproduces
@@ -52,6 +52,8 @@ pub mod report;
 pub mod representative;
 pub mod rrsb;
 pub mod superpave;
+#[cfg(feature = "xlsx")]
+pub mod xlsx;
 
 pub use blend::{blend, blend_specific_gravity};
 pub use curve::{Gradation, PASSING_EPS_PCT};

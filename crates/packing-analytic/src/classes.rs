@@ -167,6 +167,17 @@ pub fn sieve_classes(
     Ok(out)
 }
 
+/// A binary test mixture: a 10 mm class with volume fraction `x_coarse` and packing density
+/// `rho_c`, and a `10 ratio` mm class with the rest at `rho_f` (shared by the model tests).
+#[cfg(test)]
+pub(crate) fn binary_for_tests(ratio: f64, x_coarse: f64, rho_c: f64, rho_f: f64) -> Mixture {
+    Mixture::new(&[
+        SizeClass { diameter_mm: 10.0, volume_fraction: x_coarse, initial_packing_density: rho_c },
+        SizeClass { diameter_mm: 10.0 * ratio, volume_fraction: 1.0 - x_coarse, initial_packing_density: rho_f },
+    ])
+    .unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

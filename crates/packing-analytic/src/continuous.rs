@@ -26,6 +26,7 @@ use crate::error::{in_range, positive, PackingError};
 use crate::interaction::{
     filling_b, mixing_c, occupation_a, CCoefficients, MIXING_CUTOFF_RATIO, YU_STANDISH_LIMIT_RATIO,
 };
+use crate::optimize::golden_section_max;
 use crate::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
 
@@ -423,7 +424,9 @@ impl ContinuousModel {
         let k = (0..pts.len()).max_by(|&a, &b| pts[a].specific_volume.total_cmp(&pts[b].specific_volume)).unwrap_or(0);
         let a = pts[k.saturating_sub(1)].size_mm.ln();
         let b = pts[(k + 1).min(pts.len() - 1)].size_mm.ln();
-        let best = golden_max(a, b, |u| self.evaluate(u.exp()).map(|p| p.specific_volume).unwrap_or(f64::NEG_INFINITY));
+        let best = golden_section_max(a, b, 1e-9, |u| {
+            self.evaluate(u.exp()).map(|p| p.specific_volume).unwrap_or(f64::NEG_INFINITY)
+        });
         let refined = self.evaluate(best.exp())?;
         let p = if refined.specific_volume >= pts[k].specific_volume { refined } else { pts[k] };
         check_physical(&p)?;
@@ -601,32 +604,6 @@ fn check_physical(p: &ControlPoint) -> Result<(), PackingError> {
 /// Whether a control point's rho0 is outside the fit range of Eq 2.6.
 pub fn extrapolated(p: &ControlPoint) -> bool {
     p.zone_fraction > 0.0 && (p.rho0 < MIXTURE_FIT_RANGE_RHO0.0 || p.rho0 > MIXTURE_FIT_RANGE_RHO0.1)
-}
-
-fn golden_max(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..200 {
-        if (b - a).abs() < 1e-9 {
-            break;
-        }
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    0.5 * (a + b)
 }
 
 #[cfg(test)]

@@ -177,13 +177,7 @@ mod tests {
     use crate::furnas;
     use approx::assert_relative_eq;
 
-    fn mix(ratio: f64, x: f64, b1: f64, b2: f64) -> Mixture {
-        Mixture::new(&[
-            SizeClass { diameter_mm: 10.0, volume_fraction: x, initial_packing_density: b1 },
-            SizeClass { diameter_mm: 10.0 * ratio, volume_fraction: 1.0 - x, initial_packing_density: b2 },
-        ])
-        .unwrap()
-    }
+    use crate::classes::binary_for_tests as mix;
 
     /// Size ratio -> 0: the virtual packing density follows the Furnas lines, to O(r^0.5) from
     /// a = sqrt(1.02 r).

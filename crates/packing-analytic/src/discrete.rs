@@ -372,13 +372,7 @@ mod tests {
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
-    fn binary(ratio: f64, x_coarse: f64, rho_c: f64, rho_f: f64) -> Mixture {
-        Mixture::new(&[
-            SizeClass { diameter_mm: 10.0, volume_fraction: x_coarse, initial_packing_density: rho_c },
-            SizeClass { diameter_mm: 10.0 * ratio, volume_fraction: 1.0 - x_coarse, initial_packing_density: rho_f },
-        ])
-        .unwrap()
-    }
+    use crate::classes::binary_for_tests as binary;
 
     /// Exact limit: ratio -> 0, the linear model is the Furnas/Westman two-line closed form.
     /// A(r) = 1 - 2r + O(r), B(r) = 1 - 0.5r + O(r^2), so the error is O(r) with a unit constant.

@@ -8,15 +8,12 @@
 use super::Cell;
 use crate::fixtures::read_published_csv;
 use anyhow::{anyhow, Context, Result};
-use gradation::bailey::{
-    self, control_sieves, BaileyDesign, CoarseStockpile, ControlSieveOptions, FillerAddition, FineStockpile,
-};
+use gradation::bailey::{self, control_sieves, BaileyDesign, ControlSieveOptions, FillerAddition, Stockpile};
 use gradation::rdpi::{rdpi, DiffSign};
 use gradation::representative::{representative_size_mm, RepresentativeSizeMethod};
 use gradation::rrsb::{fit, FitBasis, RrsbOptions, SieveSelection};
 use gradation::Gradation;
 use std::collections::BTreeMap;
-use units_and_materials::WaterDensity;
 
 type Rows = Vec<BTreeMap<String, String>>;
 
@@ -125,25 +122,25 @@ fn vavrik_blends() -> Result<Vec<(BTreeMap<String, String>, bailey::BaileyBlend)
         };
         let ruw = if block == 4 { BLOCK4_RUW_KG_M3 } else { fa[fi].1 };
         let d = BaileyDesign {
-            cuw_pct_of_luw: cuw,
-            coarse: vec![CoarseStockpile {
-                name: "CA",
-                gradation: &ca[ci].0,
-                share_pct: 100.0,
-                loose_unit_weight_kg_m3: ca[ci].1,
-                bulk_specific_gravity: gsb_ca,
-            }],
-            fine: vec![FineStockpile {
-                name: "FA",
-                gradation: &fa[fi].0,
-                share_pct: 100.0,
-                rodded_unit_weight_kg_m3: ruw,
-                bulk_specific_gravity: gsb_fa,
-            }],
             filler: Some(FillerAddition { name: "MF", gradation: &filler, mass_pct: 5.0 }),
-            pcs_mm: 2.36,
-            correction: bailey::PcsCorrection::Ec044,
-            water: WaterDensity::DISSERTATION,
+            ..BaileyDesign::new(
+                cuw,
+                vec![Stockpile {
+                    name: "CA",
+                    gradation: &ca[ci].0,
+                    share_pct: 100.0,
+                    unit_weight_kg_m3: ca[ci].1,
+                    bulk_specific_gravity: gsb_ca,
+                }],
+                vec![Stockpile {
+                    name: "FA",
+                    gradation: &fa[fi].0,
+                    share_pct: 100.0,
+                    unit_weight_kg_m3: ruw,
+                    bulk_specific_gravity: gsb_fa,
+                }],
+                2.36,
+            )
         };
         let b = bailey::design_blend(&d)?;
         out.push((r, b));

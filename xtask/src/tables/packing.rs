@@ -8,6 +8,7 @@ use super::Cell;
 use crate::fixtures::read_published_csv;
 use anyhow::{anyhow, Context, Result};
 use packing_analytic::cpm::{compressible_packing_model, residual_packing_density, K_POURING, K_RODDING};
+use packing_analytic::optimize::golden_section_min;
 use packing_analytic::skeleton::{
     coordination_number, disruption_factor, size_ranges, CoordinationOptions, DisruptionOptions, NeighbourSet,
     VoidReading,
@@ -164,7 +165,7 @@ fn table_2_4() -> Result<Vec<Cell>> {
     let sse = |lnk: f64| {
         cpm_vma(lnk.exp()).map(|v| v.iter().zip(&lab).map(|(a, b)| (a - b).powi(2)).sum::<f64>()).unwrap_or(f64::MAX)
     };
-    let k_pooled = golden_min(0.0, 1000f64.ln(), sse).exp();
+    let k_pooled = golden_section_min(0.0, 1000f64.ln(), 1e-7, sse).exp();
     let cpm = cpm_vma(k_pooled)?;
     let why_cpm = format!(
         "de Larrard CPM, one K = {k_pooled:.2} fitted to the 25 lab VMA: a different model, compared for reference"
@@ -194,28 +195,6 @@ fn cpm_mixture(m: &Vavrik) -> Result<Mixture> {
         .map(|c| SizeClass { initial_packing_density: if c.diameter_mm >= 2.36 { beta_c } else { beta_f }, ..c })
         .collect();
     Ok(Mixture::new(&classes)?)
-}
-
-fn golden_min(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    while b - a > 1e-7 {
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    0.5 * (a + b)
 }
 
 const WHY_26_CPS: &str = "CPS of Table 2.6 does not follow from the text (notes-ch2 section 3): the corrected model's \

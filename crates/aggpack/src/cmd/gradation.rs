@@ -1,4 +1,4 @@
-//! `aggpack gradation FILE [--json]`: the gradation report (sieve table with passing, MDL and
+//! `aggpack gradation FILE [--sheet NAME] [--json]`: the gradation report (sieve table with passing, MDL and
 //! control points, NMAS, Bailey sieves and ratios, RRSB fit, RDPI). JSON schema:
 //! `docs/gradation-json-schema.md`.
 
@@ -111,8 +111,12 @@ impl AnalysisArgs {
 /// Options of `aggpack gradation`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Gradation file: TOML (`sieves`, `percent_passing`) or CSV (`sieve_mm,percent_passing`).
+    /// Gradation file: TOML (`sieves`, `percent_passing`), CSV (`sieve_mm,percent_passing`) or a
+    /// workbook (`.xlsx`, `.xls`, `.ods`: the CSV's columns under a header row on one sheet).
     pub file: String,
+    /// Worksheet of a workbook (default: the first).
+    #[arg(long)]
+    pub sheet: Option<String>,
     /// Print the report as JSON (schema: docs/gradation-json-schema.md).
     #[arg(long)]
     pub json: bool,
@@ -121,27 +125,50 @@ pub struct Args {
     pub analysis: AnalysisArgs,
 }
 
-/// Reads a gradation file (TOML or CSV by extension); errors name the file.
+/// Whether a path names a workbook (`.xlsx`, `.xlsm`, `.xls`, `.ods`).
+pub fn is_workbook(path: &str) -> bool {
+    let p = path.to_ascii_lowercase();
+    [".xlsx", ".xlsm", ".xls", ".ods"].iter().any(|e| p.ends_with(e))
+}
+
+/// Reads a gradation file (TOML, CSV or the first sheet of a workbook, by extension); errors
+/// name the file.
 pub fn read_gradation_file(path: &str) -> Result<GradationFile> {
-    let s = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
-    Ok(io::from_str_by_name(&s, path)?)
+    read_gradation_sheet(path, None)
+}
+
+/// As [`read_gradation_file`], with the worksheet of a workbook (refused for other files).
+pub fn read_gradation_sheet(path: &str, sheet: Option<&str>) -> Result<GradationFile> {
+    Ok(read_any(Path::new(path), sheet)?)
+}
+
+fn read_any(path: &Path, sheet: Option<&str>) -> Result<GradationFile, gradation::GradationError> {
+    let ps = path.display().to_string();
+    if is_workbook(&ps) {
+        return gradation::xlsx::from_xlsx_path(path, sheet);
+    }
+    if let Some(s) = sheet {
+        return Err(gradation::GradationError::Parse {
+            context: ps,
+            message: format!("--sheet \"{s}\" given, but this is not a workbook (.xlsx, .xls, .ods)"),
+        });
+    }
+    let s = std::fs::read_to_string(path)
+        .map_err(|e| gradation::GradationError::Parse { context: ps.clone(), message: e.to_string() })?;
+    io::from_str_by_name(&s, &ps)
 }
 
 /// A loader for `file = "..."` references, relative to the directory of `base`.
 pub fn loader(base: &str) -> impl FnMut(&str) -> Result<GradationFile, gradation::GradationError> + '_ {
     move |f: &str| {
         let dir = Path::new(base).parent().unwrap_or(Path::new("."));
-        let p = dir.join(f);
-        let ps = p.display().to_string();
-        let s = std::fs::read_to_string(&p)
-            .map_err(|e| gradation::GradationError::Parse { context: ps.clone(), message: e.to_string() })?;
-        io::from_str_by_name(&s, &ps)
+        read_any(&dir.join(f), None)
     }
 }
 
 /// Runs `aggpack gradation`.
 pub fn run(args: Args) -> Result<()> {
-    let f = read_gradation_file(&args.file)?;
+    let f = read_gradation_sheet(&args.file, args.sheet.as_deref())?;
     let report = GradationReport::build(&f.gradation, f.name.clone(), &args.analysis.options()?)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);

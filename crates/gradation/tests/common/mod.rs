@@ -1,11 +1,10 @@
 //! Shared loaders of the dissertation fixtures (`fixtures/published/`) for the table tests.
 #![allow(dead_code)]
 
-use gradation::bailey::{self, BaileyBlend, BaileyDesign, CoarseStockpile, FillerAddition, FineStockpile};
+use gradation::bailey::{self, BaileyBlend, BaileyDesign, FillerAddition, Stockpile};
 use gradation::Gradation;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use units_and_materials::WaterDensity;
 
 pub type Rows = Vec<BTreeMap<String, String>>;
 
@@ -103,25 +102,25 @@ pub fn vavrik_blend(v: &Vavrik, block: usize, cuw_pct: f64, fix_block4_ruw: bool
     let (ci, fi) = block_stockpiles(block);
     let ruw = if block == 4 && fix_block4_ruw { BLOCK4_RUW_KG_M3 } else { v.ruw_fa[fi] };
     let d = BaileyDesign {
-        cuw_pct_of_luw: cuw_pct,
-        coarse: vec![CoarseStockpile {
-            name: "CA",
-            gradation: &v.ca[ci],
-            share_pct: 100.0,
-            loose_unit_weight_kg_m3: v.luw[ci],
-            bulk_specific_gravity: v.gsb_ca,
-        }],
-        fine: vec![FineStockpile {
-            name: "FA",
-            gradation: &v.fa[fi],
-            share_pct: 100.0,
-            rodded_unit_weight_kg_m3: ruw,
-            bulk_specific_gravity: v.gsb_fa,
-        }],
         filler: (filler_pct > 0.0).then_some(FillerAddition { name: "MF", gradation: &v.filler, mass_pct: filler_pct }),
-        pcs_mm: 2.36,
-        correction: bailey::PcsCorrection::Ec044,
-        water: WaterDensity::DISSERTATION,
+        ..BaileyDesign::new(
+            cuw_pct,
+            vec![Stockpile {
+                name: "CA",
+                gradation: &v.ca[ci],
+                share_pct: 100.0,
+                unit_weight_kg_m3: v.luw[ci],
+                bulk_specific_gravity: v.gsb_ca,
+            }],
+            vec![Stockpile {
+                name: "FA",
+                gradation: &v.fa[fi],
+                share_pct: 100.0,
+                unit_weight_kg_m3: ruw,
+                bulk_specific_gravity: v.gsb_fa,
+            }],
+            2.36,
+        )
     };
     bailey::design_blend(&d).unwrap()
 }
