@@ -154,3 +154,57 @@ fn gradation_from_a_workbook_matches_the_csv() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("not a workbook"), "{}", text(&o.stderr));
 }
+
+/// `--restricted-zone` shades the Superpave zone of the gradation's NMAS (9.5 mm here): the SVG
+/// polygon's corners sit on the sieve grid lines at the MDL (to the 12.5 mm maximum size, rounded
+/// to 0.1) plus or minus 0, 3, 2, 0 points at 2.36, 1.18, 0.6, 0.3 mm.
+#[test]
+fn plot_gradation_restricted_zone_polygon() {
+    let dir = common::temp_dir("plot-rz");
+    let svg_path = dir.join("rz.svg");
+    let f = "fixtures/examples/gradation_block1_luw.csv";
+    let o = output(&["plot", "gradation", f, "--restricted-zone", "-o", svg_path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    // The `points="x,y x,y"` of every SVG element accepted by `keep`.
+    let points = |keep: &dyn Fn(&str) -> bool| -> Vec<Vec<(f64, f64)>> {
+        svg.split('<')
+            .filter(|e| keep(e))
+            .filter_map(|e| e.split("points=\"").nth(1).and_then(|r| r.split('"').next()))
+            .map(|p| {
+                p.split_whitespace()
+                    .map(|xy| {
+                        let (x, y) = xy.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    // The sieve grid lines (light grey), coarse to fine: the gradation's own sieves.
+    let grid = points(&|e| e.starts_with("polyline") && e.contains("#DCDCDC"));
+    let sieves = [12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
+    assert_eq!(grid.len(), sieves.len());
+    let x_of = |d: f64| grid[sieves.iter().position(|&s| s == d).unwrap()][0].0;
+    let (y0, y100) = (grid[0][0].1, grid[0][1].1);
+    let zone = [(2.36, 0.0), (1.18, 3.0), (0.6, 2.0), (0.3, 0.0)];
+    let mdl = |d: f64| (1000.0 * (d / 12.5f64).powf(0.45)).round() / 10.0;
+    let expected: Vec<(f64, f64)> = zone
+        .iter()
+        .map(|&(d, w)| (d, mdl(d) - w))
+        .chain(zone.iter().rev().map(|&(d, w)| (d, mdl(d) + w)))
+        .map(|(d, p)| (x_of(d), y0 + (y100 - y0) * p / 100.0))
+        .collect();
+    let polys = points(&|e| e.starts_with("polygon"));
+    assert_eq!(polys.len(), 1, "one restricted-zone polygon");
+    assert_eq!(polys[0].len(), expected.len());
+    for (got, want) in polys[0].iter().zip(&expected) {
+        assert!((got.0 - want.0).abs() <= 1.0 && (got.1 - want.1).abs() <= 1.0, "{got:?} vs {want:?}");
+    }
+    assert!(svg.contains("Superpave restricted zone (NMAS 9.5 mm"));
+    // Without the flag there is no zone.
+    let o = output(&["plot", "gradation", f, "-o", svg_path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(!std::fs::read_to_string(&svg_path).unwrap().contains("<polygon"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,5 +1,5 @@
 //! Superpave gradation rules: NMAS and maximum size, the 0.45-power maximum density line (MDL),
-//! and the AASHTO M 323 control points kept as data.
+//! and the AASHTO M 323 control points and the (pre-2002) Superpave restricted zone kept as data.
 //!
 //! * NMAS: one sieve larger than the first sieve that retains more than `threshold_pct` of the
 //!   aggregate (retained on that sieve alone). Superpave (AASHTO M 323) uses 10 %; the Bailey
@@ -142,6 +142,17 @@ pub struct NmasControlPoints {
     pub points: Vec<ControlPoint>,
 }
 
+impl NmasControlPoints {
+    /// The band between the points' lower and upper bounds as a closed polygon in
+    /// (sieve mm, % passing): the lower bounds coarse to fine, then the upper bounds fine to coarse;
+    /// a point without `min` uses 0, one without `max` 100. Used to draw the restricted zone.
+    pub fn polygon(&self) -> Vec<(f64, f64)> {
+        let lower = self.points.iter().map(|p| (p.sieve_mm, p.min.unwrap_or(0.0)));
+        let upper = self.points.iter().rev().map(|p| (p.sieve_mm, p.max.unwrap_or(100.0)));
+        lower.chain(upper).collect()
+    }
+}
+
 /// A table of control points per NMAS, read from TOML (the format of
 /// `data/aashto_m323_control_points.toml`, shipped with the crate).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,6 +163,10 @@ pub struct ControlPointTable {
     pub nmas: Vec<NmasControlPoints>,
 }
 
+/// The shipped Superpave restricted-zone table, in the control-point format (see the file's
+/// header for which numbers are unverified).
+pub const RESTRICTED_ZONE_TOML: &str = include_str!("../data/superpave_restricted_zone.toml");
+
 /// The shipped AASHTO M 323 table (see the file's header for which numbers are unverified).
 pub const AASHTO_M323_TOML: &str = include_str!("../data/aashto_m323_control_points.toml");
 
@@ -161,6 +176,15 @@ impl ControlPointTable {
         // The shipped file is tested (`shipped_table_parses`); a failure here is a build defect.
         Self::from_toml_str(AASHTO_M323_TOML, "aashto_m323_control_points.toml")
             .unwrap_or_else(|e| panic!("shipped control-point table is invalid: {e}"))
+    }
+
+    /// The shipped Superpave restricted zone (removed from M 323 in 2002; an optional overlay).
+    /// Each entry's points are the zone's bounds per sieve; [`check_control_points`] on it tells
+    /// where a gradation passes *through* the zone (`pass = true` there).
+    pub fn superpave_restricted_zone() -> ControlPointTable {
+        // The shipped file is tested (`restricted_zone_is_the_mdl_band`); a failure is a build defect.
+        Self::from_toml_str(RESTRICTED_ZONE_TOML, "superpave_restricted_zone.toml")
+            .unwrap_or_else(|e| panic!("shipped restricted-zone table is invalid: {e}"))
     }
 
     /// Parses and validates a user table (`context` names the file in errors).
@@ -257,6 +281,42 @@ mod tests {
         let p = t.for_nmas(12.5).unwrap();
         assert!(p.points.iter().any(|p| p.sieve_mm == 2.36 && p.min == Some(28.0)));
         assert!(ControlPointTable::from_toml_str("source = 1", "x").is_err());
+    }
+
+    /// Every bound of the shipped restricted zone is the MDL to the maximum size (the Superpave
+    /// sieve above the NMAS), rounded to 0.1, plus or minus 0, 2 or 3 points; the band is closed.
+    #[test]
+    fn restricted_zone_is_the_mdl_band() {
+        let t = ControlPointTable::superpave_restricted_zone();
+        assert_eq!(t.nmas.len(), 5);
+        for n in &t.nmas {
+            let k = SUPERPAVE_SERIES_MM.iter().position(|&s| s == n.nmas_mm).unwrap();
+            let max_size = SUPERPAVE_SERIES_MM[k - 1];
+            for p in &n.points {
+                let mdl = (mdl_percent_passing(p.sieve_mm, max_size).unwrap() * 10.0).round() / 10.0;
+                let (lo, hi) = (p.min.unwrap(), p.max.unwrap());
+                let w = 0.5 * (hi - lo);
+                assert!(
+                    (0.5 * (lo + hi) - mdl).abs() < 0.051,
+                    "NMAS {} sieve {}: {lo}-{hi} vs MDL {mdl}",
+                    n.nmas_mm,
+                    p.sieve_mm
+                );
+                assert!([0.0, 2.0, 3.0].iter().any(|&x| (w - x).abs() < 1e-9), "half-width {w}");
+            }
+            let poly = n.polygon();
+            assert_eq!(poly.len(), 2 * n.points.len());
+            assert_eq!(poly[0].0, poly[poly.len() - 1].0);
+        }
+        // A gradation on the MDL passes through the zone; one well below it does not.
+        let zone = t.for_nmas(12.5).unwrap();
+        let sieves = vec![19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
+        let on: Vec<f64> = sieves.iter().map(|&d| mdl_percent_passing(d, 19.0).unwrap()).collect();
+        let below: Vec<f64> = on.iter().map(|p| p * 0.7).collect();
+        let g_on = Gradation::new(sieves.clone(), on).unwrap();
+        let g_below = Gradation::new(sieves, below).unwrap();
+        assert!(check_control_points(&g_on, zone).iter().filter(|c| c.point.min < c.point.max).all(|c| c.pass));
+        assert!(check_control_points(&g_below, zone).iter().all(|c| !c.pass));
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! `aggpack plot gradation FILE -o chart.svg|png`: the 0.45-power gradation chart as engineers
 //! expect it (x = sieve^0.45 with sieve labels, y = % passing), with the maximum density line,
-//! the AASHTO M 323 control points as box markers, and optional stockpile overlays.
+//! the AASHTO M 323 control points as box markers, optionally the Superpave restricted zone of the
+//! gradation's NMAS (`--restricted-zone`, a shaded band), and optional stockpile overlays.
 
 use super::gradation::{read_gradation_file, AnalysisArgs};
 use anyhow::{anyhow, bail, Result};
 use gradation::report::GradationReport;
+use gradation::superpave::{ControlPointTable, NmasControlPoints};
 use gradation::Gradation;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -46,6 +48,10 @@ pub struct GradationArgs {
     /// Chart title (default: the gradation's name or file name).
     #[arg(long)]
     pub title: Option<String>,
+    /// Shade the Superpave restricted zone for the gradation's NMAS (pre-2002 M 323; the shipped
+    /// table `crates/gradation/data/superpave_restricted_zone.toml`).
+    #[arg(long)]
+    pub restricted_zone: bool,
     /// Analysis options (NMAS rule, MDL anchor, control points).
     #[command(flatten)]
     pub analysis: AnalysisArgs,
@@ -67,7 +73,21 @@ pub fn run(args: Args) -> Result<()> {
             let cp = report
                 .control_points_nmas_mm
                 .and_then(|n| a.analysis.options().ok().and_then(|o| o.control_points.for_nmas(n).cloned()));
-            write_chart(&a.output, &title, &f.gradation, &overlays, &report, cp.as_ref())
+            let zone = if a.restricted_zone {
+                let z =
+                    report.nmas_mm.and_then(|n| ControlPointTable::superpave_restricted_zone().for_nmas(n).cloned());
+                if z.is_none() {
+                    eprintln!(
+                        "note: no Superpave restricted zone for NMAS {} (the table covers 9.5-37.5 mm); drawn without",
+                        report.nmas_mm.map(|n| format!("{n} mm")).unwrap_or_else(|| "undefined".into())
+                    );
+                }
+                z
+            } else {
+                None
+            };
+            let marks = Marks { control: cp.as_ref(), restricted_zone: zone.as_ref() };
+            write_chart(&a.output, &title, &f.gradation, &overlays, &report, marks)
         }
         What::Zones(a) => super::zones::run_plot(a),
     }
@@ -81,6 +101,15 @@ fn short_label(size_mm: f64) -> String {
     }
 }
 
+/// Specification marks drawn on the chart: M 323 control points and the restricted zone.
+#[derive(Clone, Copy, Default)]
+pub struct Marks<'a> {
+    /// Control points (boxes).
+    pub control: Option<&'a NmasControlPoints>,
+    /// Restricted zone (a shaded band between its bounds).
+    pub restricted_zone: Option<&'a NmasControlPoints>,
+}
+
 /// Writes the chart to `.svg` or `.png` (chosen by the extension).
 pub fn write_chart(
     output: &str,
@@ -88,7 +117,7 @@ pub fn write_chart(
     g: &Gradation,
     overlays: &[(String, Gradation)],
     report: &GradationReport,
-    control: Option<&gradation::superpave::NmasControlPoints>,
+    marks: Marks<'_>,
 ) -> Result<()> {
     // A second registration (in tests running in one process) is harmless.
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -96,11 +125,11 @@ pub fn write_chart(
     let size = (1100, 700);
     if lower.ends_with(".svg") {
         let root = SVGBackend::new(output, size).into_drawing_area();
-        draw(&root, title, g, overlays, report, control)?;
+        draw(&root, title, g, overlays, report, marks)?;
         root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
     } else if lower.ends_with(".png") {
         let root = BitMapBackend::new(output, size).into_drawing_area();
-        draw(&root, title, g, overlays, report, control)?;
+        draw(&root, title, g, overlays, report, marks)?;
         root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
     } else {
         bail!("output {output:?}: unknown format; use a .svg or .png file name");
@@ -114,7 +143,7 @@ fn draw<DB: DrawingBackend>(
     g: &Gradation,
     overlays: &[(String, Gradation)],
     report: &GradationReport,
-    control: Option<&gradation::superpave::NmasControlPoints>,
+    marks: Marks<'_>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -126,7 +155,7 @@ where
     for (_, o) in overlays {
         sieves.extend_from_slice(o.sieves_mm());
     }
-    if let Some(c) = control {
+    for c in [marks.control, marks.restricted_zone].into_iter().flatten() {
         sieves.extend(c.points.iter().map(|p| p.sieve_mm));
     }
     if let Some(a) = report.mdl_anchor_mm {
@@ -158,6 +187,18 @@ where
         let (px, py) = chart.backend_coord(&(t(s), 0.0));
         root.draw(&Text::new(short_label(s), (px - 12, py + 8), ("sans-serif", 13).into_font())).map_err(e)?;
     }
+    if let Some(z) = marks.restricted_zone {
+        let poly: Vec<(f64, f64)> = z.polygon().into_iter().map(|(d, p)| (t(d), p)).collect();
+        let fill = RGBColor(255, 140, 0);
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly.clone(), fill.mix(0.35).filled())))
+            .map_err(e)?
+            .label(format!("Superpave restricted zone (NMAS {} mm; removed from M 323 in 2002)", trim_mm(z.nmas_mm)))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], fill.mix(0.35).filled()));
+        let mut outline = poly;
+        outline.push(outline[0]);
+        chart.draw_series(std::iter::once(PathElement::new(outline, fill.stroke_width(1)))).map_err(e)?;
+    }
     if let Some(a) = report.mdl_anchor_mm {
         chart
             .draw_series(LineSeries::new(vec![(0.0, 0.0), (t(a), 100.0)], BLACK.stroke_width(2)))
@@ -165,7 +206,7 @@ where
             .label(format!("maximum density line (to {} mm)", trim_mm(a)))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     }
-    if let Some(c) = control {
+    if let Some(c) = marks.control {
         let w = xmax * 0.008;
         let boxes: Vec<_> = c
             .points
