@@ -124,6 +124,8 @@ impl<L: ContactLaw> Scene<L> {
         w.f64(self.time_s);
         w.f64(self.dt_s);
         let sp = &self.spheres;
+        w.u32s(&self.user_of);
+        w.u64(self.next_sort_step);
         w.v3s(&sp.pos);
         w.v3s(&sp.vel);
         w.v3s(&sp.omega);
@@ -225,6 +227,14 @@ impl<L: ContactLaw> Scene<L> {
             return Err(r.err(&format!("dt {dt:e} s differs from the scene's {:e} s", self.dt_s)));
         }
         let n = self.spheres.len();
+        let user_of = r.u32s("sphere order")?;
+        let mut seen = vec![false; n];
+        if user_of.len() != n
+            || user_of.iter().any(|&u| (u as usize) >= n || std::mem::replace(&mut seen[u as usize], true))
+        {
+            return Err(r.err("sphere order is not a permutation of the scene's spheres"));
+        }
+        let next_sort_step = r.u64()?;
         let pos = r.v3s(Some(n), "sphere positions")?;
         let vel = r.v3s(Some(n), "sphere velocities")?;
         let omega = r.v3s(Some(n), "sphere angular velocities")?;
@@ -320,7 +330,26 @@ impl<L: ContactLaw> Scene<L> {
         if r.at != bytes.len() {
             return Err(r.err("trailing bytes"));
         }
-        // All read and checked: commit.
+        // All read and checked: commit. First bring the static per-sphere data (radius, mass, material, clump
+        // membership) from this scene's storage order into the checkpoint's.
+        let mut here = vec![0u32; n];
+        for (k, &u) in self.user_of.iter().enumerate() {
+            here[u as usize] = k as u32;
+        }
+        let order: Vec<u32> = user_of.iter().map(|&u| here[u as usize]).collect();
+        let mut inv = vec![0u32; n];
+        for (k, &o) in order.iter().enumerate() {
+            inv[o as usize] = k as u32;
+        }
+        self.spheres.permute(&order);
+        if let Some(c) = clumps.as_mut() {
+            for m in c.members.iter_mut() {
+                *m = inv[*m as usize];
+            }
+        }
+        self.user_of = user_of;
+        self.next_sort_step = next_sort_step;
+        self.invalidate_views();
         self.step = step;
         self.time_s = time;
         let sp = &mut self.spheres;

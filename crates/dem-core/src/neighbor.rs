@@ -52,6 +52,86 @@ pub struct BuildInput<'a> {
     pub radius: &'a [f64],
     /// Clump index per sphere (empty for a sphere-only scene): members of one clump never interact.
     pub body: &'a [u32],
+    /// Tie-break key for ownership between equal radii (the user's sphere index, so that ownership, and with
+    /// it the sign convention of every history, does not change when the storage is re-ordered); empty: the
+    /// storage index.
+    pub tie: &'a [u32],
+}
+
+/// The cell grid of a build: lower corner, cells per axis, inverse edge.
+struct Grid {
+    lo: V3,
+    dims: [usize; 3],
+    inv: f64,
+}
+
+impl Grid {
+    /// Edge `2 r_min + skin`, grown until there are at most 8 n + 64 cells.
+    fn new(pos: &[V3], r_min: f64, skin: f64) -> Grid {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in pos {
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        let mut edge = 2.0 * r_min + skin;
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let max_cells = (8 * pos.len() + 64) as f64;
+        loop {
+            let cells: f64 = ext.iter().map(|e| (e / edge).floor() + 1.0).product();
+            if cells <= max_cells {
+                break;
+            }
+            edge *= 1.25;
+        }
+        let dims = [(ext[0] / edge) as usize + 1, (ext[1] / edge) as usize + 1, (ext[2] / edge) as usize + 1];
+        Grid { lo, dims, inv: 1.0 / edge }
+    }
+
+    #[inline]
+    fn cell(&self, p: &V3) -> [usize; 3] {
+        [
+            (((p[0] - self.lo[0]) * self.inv) as usize).min(self.dims[0] - 1),
+            (((p[1] - self.lo[1]) * self.inv) as usize).min(self.dims[1] - 1),
+            (((p[2] - self.lo[2]) * self.inv) as usize).min(self.dims[2] - 1),
+        ]
+    }
+
+    #[inline]
+    fn id(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn len(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+}
+
+/// A spatial order of the spheres (LAMMPS `atom_modify sort`): the storage index of the sphere to put at each
+/// position, sorted by cell of the neighbour grid (z, then y, then x), ties by storage index, so the result is
+/// deterministic. Spheres close in space end up close in memory.
+pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
+    let n = pos.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let r_min = radius.iter().fold(f64::INFINITY, |a, &r| a.min(r));
+    let g = Grid::new(pos, r_min, skin);
+    let mut count = vec![0u32; g.len() + 1];
+    let cells: Vec<u32> = pos.iter().map(|p| g.id(g.cell(p)) as u32).collect();
+    for &c in &cells {
+        count[c as usize + 1] += 1;
+    }
+    for k in 0..g.len() {
+        count[k + 1] += count[k];
+    }
+    let mut order = vec![0u32; n];
+    for (i, &c) in cells.iter().enumerate() {
+        order[count[c as usize] as usize] = i as u32;
+        count[c as usize] += 1;
+    }
+    order
 }
 
 impl NeighborList {
@@ -87,37 +167,12 @@ impl NeighborList {
             self.start.push(0);
             return;
         }
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
-        for (p, &r) in inp.pos.iter().zip(inp.radius) {
-            for c in 0..3 {
-                lo[c] = lo[c].min(p[c]);
-                hi[c] = hi[c].max(p[c]);
-            }
-            r_min = r_min.min(r);
-            r_max = r_max.max(r);
-        }
+        let r_min = inp.radius.iter().fold(f64::INFINITY, |a, &r| a.min(r));
         let skin = self.skin_m;
-        let mut edge = 2.0 * r_min + skin;
-        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
-        let max_cells = (8 * n + 64) as f64;
-        loop {
-            let cells: f64 = ext.iter().map(|e| (e / edge).floor() + 1.0).product();
-            if cells <= max_cells {
-                break;
-            }
-            edge *= 1.25;
-        }
-        let dims = [(ext[0] / edge) as usize + 1, (ext[1] / edge) as usize + 1, (ext[2] / edge) as usize + 1];
-        let ncell = dims[0] * dims[1] * dims[2];
-        let inv = 1.0 / edge;
-        let cell_of = |p: &V3| -> [usize; 3] {
-            [
-                (((p[0] - lo[0]) * inv) as usize).min(dims[0] - 1),
-                (((p[1] - lo[1]) * inv) as usize).min(dims[1] - 1),
-                (((p[2] - lo[2]) * inv) as usize).min(dims[2] - 1),
-            ]
-        };
+        let grid = Grid::new(inp.pos, r_min, skin);
+        let (dims, inv) = (grid.dims, grid.inv);
+        let ncell = grid.len();
+        let cell_of = |p: &V3| grid.cell(p);
         // Counting sort of spheres into cells.
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
@@ -141,6 +196,7 @@ impl NeighborList {
             }
         }
         let has_body = !inp.body.is_empty();
+        let tie = |k: usize| if inp.tie.is_empty() { k as u32 } else { inp.tie[k] };
         self.start.push(0);
         let mut scratch: Vec<u32> = Vec::with_capacity(64);
         for i in 0..n {
@@ -165,7 +221,7 @@ impl NeighborList {
                     for &j in &self.cell_items[a..b] {
                         let j = j as usize;
                         let rj = inp.radius[j];
-                        if !(rj < ri || (rj == ri && j > i)) {
+                        if !(rj < ri || (rj == ri && tie(j) > tie(i))) {
                             continue;
                         }
                         if has_body && inp.body[i] != crate::particles::FREE && inp.body[i] == inp.body[j] {
@@ -198,22 +254,7 @@ impl NeighborList {
             self.partner.extend_from_slice(&scratch);
             self.start.push(self.partner.len() as u32);
         }
-        // Reverse index.
-        self.rev_start.clear();
-        self.rev_start.resize(n + 1, 0);
-        for &j in &self.partner {
-            self.rev_start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.rev_start[k + 1] += self.rev_start[k];
-        }
-        self.rev_slot.clear();
-        self.rev_slot.resize(self.partner.len(), 0);
-        let mut fill: Vec<u32> = self.rev_start[..n].to_vec();
-        for (s, &j) in self.partner.iter().enumerate() {
-            self.rev_slot[fill[j as usize] as usize] = s as u32;
-            fill[j as usize] += 1;
-        }
+        self.build_reverse(n);
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(inp.pos);
         self.builds += 1;
@@ -226,6 +267,46 @@ impl NeighborList {
         self.partner = partner;
         self.pos_at_build = pos_at_build;
         self.builds = builds;
+        self.build_reverse(n);
+    }
+
+    /// Renumbers the spheres: the sphere stored at `order[k]` moves to `k` (`inv` is the inverse). Each owner
+    /// keeps its pairs, re-sorted by the partners' new indices. Returns, for each new slot, its old slot, so
+    /// the caller can move per-slot data.
+    pub(crate) fn renumber(&mut self, order: &[u32], inv: &[u32]) -> Vec<u32> {
+        let n = order.len();
+        if self.start.len() != n + 1 {
+            return Vec::new();
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        let mut partner = Vec::with_capacity(self.partner.len());
+        let mut map = Vec::with_capacity(self.partner.len());
+        let mut row: Vec<(u32, u32)> = Vec::with_capacity(64);
+        start.push(0);
+        for &o in order {
+            let o = o as usize;
+            row.clear();
+            for s in self.start[o]..self.start[o + 1] {
+                row.push((inv[self.partner[s as usize] as usize], s));
+            }
+            row.sort_unstable();
+            for &(j, s) in &row {
+                partner.push(j);
+                map.push(s);
+            }
+            start.push(partner.len() as u32);
+        }
+        self.start = start;
+        self.partner = partner;
+        if self.pos_at_build.len() == n {
+            self.pos_at_build = order.iter().map(|&o| self.pos_at_build[o as usize]).collect();
+        }
+        self.build_reverse(n);
+        map
+    }
+
+    /// The reverse index (`rev_start`, `rev_slot`) of the current list.
+    fn build_reverse(&mut self, n: usize) {
         self.rev_start.clear();
         self.rev_start.resize(n + 1, 0);
         for &j in &self.partner {
@@ -278,7 +359,7 @@ mod tests {
             rad.push(if k % 50 == 0 { 0.05 } else { 0.0005 + 0.002 * rng.random::<f64>() });
         }
         let mut nl = NeighborList::new(0.001);
-        nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[] }, |_, _| {});
+        nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[] }, |_, _| {});
         let mut got = vec![];
         for i in 0..pos.len() {
             for s in nl.start[i]..nl.start[i + 1] {

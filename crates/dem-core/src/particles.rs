@@ -58,6 +58,52 @@ impl Spheres {
         self.material.push(material);
     }
 
+    /// Re-orders the storage: the sphere at `order[k]` moves to `k`.
+    pub(crate) fn permute(&mut self, order: &[u32]) {
+        fn perm<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            if v.len() == order.len() {
+                *v = order.iter().map(|&o| v[o as usize]).collect();
+            }
+        }
+        perm(&mut self.pos, order);
+        perm(&mut self.vel, order);
+        perm(&mut self.omega, order);
+        perm(&mut self.force, order);
+        perm(&mut self.torque, order);
+        perm(&mut self.radius, order);
+        perm(&mut self.mass_kg, order);
+        perm(&mut self.inv_mass, order);
+        perm(&mut self.inv_inertia, order);
+        perm(&mut self.material, order);
+        perm(&mut self.body, order);
+    }
+
+    /// A copy in another order: the sphere stored at `k` goes to `dest[k]` (a permutation).
+    pub(crate) fn scattered(&self, dest: &[u32]) -> Spheres {
+        fn scat<T: Copy>(v: &[T], dest: &[u32]) -> Vec<T> {
+            let mut out = v.to_vec();
+            if v.len() == dest.len() {
+                for (k, &d) in dest.iter().enumerate() {
+                    out[d as usize] = v[k];
+                }
+            }
+            out
+        }
+        Spheres {
+            pos: scat(&self.pos, dest),
+            vel: scat(&self.vel, dest),
+            omega: scat(&self.omega, dest),
+            force: scat(&self.force, dest),
+            torque: scat(&self.torque, dest),
+            radius: scat(&self.radius, dest),
+            mass_kg: scat(&self.mass_kg, dest),
+            inv_mass: scat(&self.inv_mass, dest),
+            inv_inertia: scat(&self.inv_inertia, dest),
+            material: scat(&self.material, dest),
+            body: scat(&self.body, dest),
+        }
+    }
+
     /// Smallest and largest radius (m).
     pub fn radius_range(&self) -> (f64, f64) {
         self.radius.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)))

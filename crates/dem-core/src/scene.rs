@@ -27,6 +27,10 @@ use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 256;
 
+/// Steps between spatial sorts of the sphere storage (done at the next neighbour rebuild; LAMMPS's default
+/// `atom_modify sort 1000`).
+pub const SORT_INTERVAL_STEPS: u64 = 1000;
+
 /// A sphere to add.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SphereSpec {
@@ -329,6 +333,10 @@ impl SceneBuilder {
             wall_ref_r: 0.0,
             wall_shape_prev,
             nl: NeighborList::new(skin),
+            user_of: (0..n as u32).collect(),
+            next_sort_step: SORT_INTERVAL_STEPS,
+            user_view: std::sync::OnceLock::new(),
+            user_clumps: std::sync::OnceLock::new(),
             hist: Vec::new(),
             pair_f: Vec::new(),
             pair_t: Vec::new(),
@@ -349,6 +357,7 @@ impl SceneBuilder {
             critical: crit,
             last: StepReport::default(),
         };
+        scene.sort_spheres();
         scene.rebuild_neighbours();
         // Initial overlap check and forces at t = 0 (velocity Verlet needs them).
         scene.forces_and_final_kick(false);
@@ -562,6 +571,15 @@ pub struct Scene<L: ContactLaw> {
     /// Wall shapes the last force evaluation used (to bound edits made through `wall_mut`).
     pub(crate) wall_shape_prev: Vec<WallShape>,
     pub(crate) nl: NeighborList,
+    /// User index (order of addition) of the sphere stored at each position: the storage is sorted spatially
+    /// (see [`SORT_INTERVAL_STEPS`]); every public output is in user order.
+    pub(crate) user_of: Vec<u32>,
+    /// The step from which the next neighbour rebuild also sorts the storage.
+    pub(crate) next_sort_step: u64,
+    /// The spheres in user order, made on demand after each step.
+    user_view: std::sync::OnceLock<Spheres>,
+    /// The clumps with member indices in user order, made on demand after each step.
+    user_clumps: std::sync::OnceLock<Option<Clumps>>,
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
     pub(crate) pair_t: Vec<[f64; 6]>,
@@ -589,15 +607,32 @@ impl<L: ContactLaw> Scene<L> {
     /// The user index (order of addition to the builder) of the sphere stored at `internal`.
     #[inline]
     pub(crate) fn user_index(&self, internal: usize) -> usize {
-        internal
+        self.user_of[internal] as usize
     }
-    /// The spheres.
+    /// The spheres, in user order (the order they were added: free spheres first, then clump members clump by
+    /// clump). The engine stores them sorted in space; this is a copy in user order made on the first call
+    /// after each step (O(N)), so read it when needed rather than every step of a long run.
     pub fn spheres(&self) -> &Spheres {
-        &self.spheres
+        self.user_view.get_or_init(|| self.spheres.scattered(&self.user_of))
     }
-    /// The clumps, if any.
+    /// The clumps, if any, with member indices in user order (a copy made on the first call after each step).
     pub fn clumps(&self) -> Option<&Clumps> {
-        self.clumps.as_ref()
+        self.user_clumps
+            .get_or_init(|| {
+                self.clumps.as_ref().map(|c| {
+                    let mut c = c.clone();
+                    for m in c.members.iter_mut() {
+                        *m = self.user_of[*m as usize];
+                    }
+                    c
+                })
+            })
+            .as_ref()
+    }
+    /// Drops the user-order copies (the state changed).
+    pub(crate) fn invalidate_views(&mut self) {
+        self.user_view.take();
+        self.user_clumps.take();
     }
     /// The walls (geometry, motion, last load).
     pub fn walls(&self) -> &[Wall] {
@@ -646,7 +681,12 @@ impl<L: ContactLaw> Scene<L> {
     pub fn critical_dt(&self) -> CriticalDt {
         self.critical
     }
-    /// The neighbour list.
+    /// The user index of the sphere at each storage position (the engine sorts its storage spatially every
+    /// [`SORT_INTERVAL_STEPS`] steps, at a neighbour rebuild, for memory locality).
+    pub fn storage_order(&self) -> &[u32] {
+        &self.user_of
+    }
+    /// The neighbour list (sphere indices are the engine's storage order, not the user's).
     pub fn neighbour_list(&self) -> &NeighborList {
         &self.nl
     }
@@ -670,6 +710,7 @@ impl<L: ContactLaw> Scene<L> {
         if let Some(s) = self.stopped {
             return StepReport { stop: Some(s), ..self.last };
         }
+        self.invalidate_views();
         let dt = self.dt_s;
         self.first_half();
         let max_disp2 = self.partials.iter().map(|p| p.max_disp2).fold(0.0, f64::max);
@@ -681,6 +722,10 @@ impl<L: ContactLaw> Scene<L> {
         }
         let rebuilt = self.nl.needs_rebuild(max_disp2) || 2.0 * self.wall_travel_m > self.nl.skin_m;
         if rebuilt {
+            if self.step >= self.next_sort_step {
+                self.sort_spheres();
+                self.next_sort_step = self.step + SORT_INTERVAL_STEPS;
+            }
             self.rebuild_neighbours();
         }
         self.forces_and_final_kick(true);
@@ -701,18 +746,70 @@ impl<L: ContactLaw> Scene<L> {
         rep
     }
 
+    /// Stops with `particle` given in storage order.
     fn stop_now(&mut self, reason: StopReason, particle: usize) -> StepReport {
+        let particle = self.user_index(particle);
         let s = StopReport { reason, step: self.step, particle, suggested_dt_s: 0.5 * self.dt_s };
         self.stopped = Some(s);
         self.last = StepReport { step: self.step, time_s: self.time_s, stop: Some(s), ..self.last };
         self.last
     }
 
+    /// Sorts the sphere storage spatially (cell order, ties by storage index) and moves every per-sphere and
+    /// per-slot array with it; `user_of` keeps the user order. Ownership of a pair does not change (ties are
+    /// broken by user index), so histories keep their sign.
+    fn sort_spheres(&mut self) {
+        let order = crate::neighbor::spatial_order(&self.spheres.pos, &self.spheres.radius, self.nl.skin_m);
+        if order.iter().enumerate().all(|(k, &o)| k == o as usize) {
+            return;
+        }
+        let n = order.len();
+        let mut inv = vec![0u32; n];
+        for (k, &o) in order.iter().enumerate() {
+            inv[o as usize] = k as u32;
+        }
+        self.spheres.permute(&order);
+        self.user_of = order.iter().map(|&o| self.user_of[o as usize]).collect();
+        if let Some(cl) = self.clumps.as_mut() {
+            for m in cl.members.iter_mut() {
+                *m = inv[*m as usize];
+            }
+        }
+        let map = self.nl.renumber(&order, &inv);
+        if !map.is_empty() {
+            self.hist = map.iter().map(|&s| self.hist[s as usize]).collect();
+            self.pair_f = map.iter().map(|&s| self.pair_f[s as usize]).collect();
+            if !self.pair_t.is_empty() {
+                self.pair_t = map.iter().map(|&s| self.pair_t[s as usize]).collect();
+            }
+        }
+        if self.wall_cand_start.len() == n + 1 {
+            let mut start = Vec::with_capacity(n + 1);
+            let mut cand = Vec::with_capacity(self.wall_cand.len());
+            let mut hist = Vec::with_capacity(self.wall_cand.len());
+            let mut wf = Vec::with_capacity(self.wall_cand.len());
+            start.push(0u32);
+            for &o in &order {
+                for c in self.wall_cand_start[o as usize] as usize..self.wall_cand_start[o as usize + 1] as usize {
+                    cand.push(self.wall_cand[c]);
+                    hist.push(self.wall_hist[c]);
+                    wf.push(self.wall_f[c]);
+                }
+                start.push(cand.len() as u32);
+            }
+            self.wall_cand_start = start;
+            self.wall_cand = cand;
+            self.wall_hist = hist;
+            self.wall_f = wf;
+        }
+    }
+
     fn rebuild_neighbours(&mut self) {
         let old_hist = std::mem::take(&mut self.hist);
         let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64);
         let body: &[u32] = &self.spheres.body;
-        self.nl.build(&BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body }, |_, old| {
+        let inp = BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of };
+        self.nl.build(&inp, |_, old| {
             new_hist.push(old.map(|o| old_hist[o]).unwrap_or_default());
         });
         self.hist = new_hist;
@@ -1233,7 +1330,7 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
-    /// Number of sphere-sphere contacts (overlap > 0) of each sphere.
+    /// Number of sphere-sphere contacts (overlap > 0) of each sphere, in user order.
     pub fn contact_counts(&self) -> Vec<u32> {
         let sp = &self.spheres;
         let mut z = vec![0u32; sp.len()];
@@ -1243,8 +1340,8 @@ impl<L: ContactLaw> Scene<L> {
                 let d = sub(sp.pos[i], sp.pos[j]);
                 let radsum = sp.radius[i] + sp.radius[j];
                 if dot(d, d) < radsum * radsum {
-                    z[i] += 1;
-                    z[j] += 1;
+                    z[self.user_of[i] as usize] += 1;
+                    z[self.user_of[j] as usize] += 1;
                 }
             }
         }
@@ -1309,8 +1406,9 @@ impl<L: ContactLaw> Scene<L> {
             let s = StopReport { reason, step, particle, suggested_dt_s: suggested };
             Some(s)
         };
+        let user = |k: u32| self.user_of[k as usize] as usize;
         if let Some(i) = nonfinite {
-            rep.stop = stop(StopReason::NonFinite, i as usize);
+            rep.stop = stop(StopReason::NonFinite, user(i));
         } else if rep.max_overlap_ratio > self.overlap_limit {
             let (i, j, w) = ratio_at;
             let (ri, rj) = (
@@ -1319,20 +1417,20 @@ impl<L: ContactLaw> Scene<L> {
             );
             rep.stop = stop(
                 StopReason::ExcessiveOverlap {
-                    i: i as usize,
-                    j: (j != u32::MAX).then_some(j as usize),
+                    i: user(i),
+                    j: (j != u32::MAX).then(|| user(j)),
                     wall: (w != u32::MAX).then_some(w as usize),
                     overlap_m: rep.max_overlap_ratio * ri.min(rj),
                     ratio: rep.max_overlap_ratio,
                 },
-                i as usize,
+                user(i),
             );
         } else if self.step > 0 {
             let budget = self.ledger.initial_total_j + self.ledger.wall_work_pos_j - pe;
             let floor = 1e-3 * (self.ledger.initial_total_j - self.ledger.initial_potential_j).abs() + 1e-300;
             if rep.kinetic_j > 2.0 * budget.max(0.0) + floor {
                 rep.stop =
-                    stop(StopReason::EnergyBlowUp { kinetic_j: rep.kinetic_j, budget_j: budget }, fastest.1 as usize);
+                    stop(StopReason::EnergyBlowUp { kinetic_j: rep.kinetic_j, budget_j: budget }, user(fastest.1));
             }
         }
         if rep.stop.is_some() {

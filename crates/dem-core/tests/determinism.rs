@@ -1,7 +1,7 @@
 //! Determinism: 1 vs 2 threads, rerun, and checkpoint-restart, compared bit for bit.
 
 use dem_core::law::HertzMindlin;
-use dem_core::{ClumpSpec, Material, Scene, SceneBuilder, SphereSpec, Wall, WallMotion};
+use dem_core::{ClumpSpec, Material, Scene, SceneBuilder, SphereSpec, StopReason, Wall, WallMotion};
 use rand::{Rng, SeedableRng};
 
 /// A small frictional scene with walls (one moving and rotating), clumps and more than one parallel block.
@@ -16,7 +16,8 @@ fn scene(threads: usize) -> Scene<HertzMindlin> {
         for iy in 0..8 {
             for ix in 0..8 {
                 let p = [1.2e-3 + 2.05e-3 * ix as f64, 1.2e-3 + 2.05e-3 * iy as f64, 1.2e-3 + 2.05e-3 * iz as f64];
-                let v = [rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2)];
+                // Fast enough (1 m/s) that spheres change cells, so the spatial re-sorts change the storage order.
+                let v = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
                 if k % 50 == 7 && ix < 7 {
                     let a = [p[0] - 0.4e-3, p[1], p[2]];
                     let q = [p[0] + 0.4e-3, p[1], p[2]];
@@ -98,6 +99,96 @@ fn one_and_two_threads_and_rerun_are_bitwise_identical() {
     assert_eq!(fa, fingerprint(&b), "1 vs 2 threads differ");
     assert_eq!(fa, fingerprint(&c), "rerun differs");
     assert!(a.neighbour_list().builds > 1, "the run must cross neighbour-list rebuilds");
+}
+
+#[test]
+fn checkpoint_across_spatial_sorts_resumes_bitwise() {
+    // Checkpoint after the first re-sort (step >= 1000), resume through the next one.
+    let mut straight = scene(1);
+    straight.run(2300);
+    let mut first = scene(2);
+    first.run(1100);
+    let order_1100 = first.storage_order().to_vec();
+    let bytes = first.checkpoint_bytes();
+    drop(first);
+    let mut resumed = scene(1);
+    assert_ne!(resumed.storage_order(), &order_1100[..], "the storage was re-sorted before the checkpoint");
+    resumed.restore_checkpoint_bytes(&bytes, std::path::Path::new("memory")).unwrap();
+    assert_eq!(resumed.storage_order(), &order_1100[..]);
+    resumed.run(1200);
+    assert_ne!(resumed.storage_order(), &order_1100[..], "the storage was re-sorted after the checkpoint");
+    assert_eq!(fingerprint(&straight), fingerprint(&resumed));
+    assert_eq!(straight.contact_forces(), resumed.contact_forces());
+    assert_eq!(straight.wall_contact_forces(), resumed.wall_contact_forces());
+    assert_eq!(straight.contact_counts(), resumed.contact_counts());
+}
+
+/// Every public output is in the user's order although the engine stores the spheres sorted in space.
+#[test]
+fn outputs_are_in_user_order_after_spatial_sorts() {
+    let m = Material::settle_benchmark();
+    let mut b = SceneBuilder::new();
+    let id = b.material(m);
+    let mut specs = Vec::new();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+    // A shuffled lattice, so the user order is far from the spatial order.
+    let mut cells: Vec<usize> = (0..512).collect();
+    for k in (1..cells.len()).rev() {
+        cells.swap(k, rng.random_range(0..=k));
+    }
+    for &c in &cells[..400] {
+        let (ix, iy, iz) = (c % 8, (c / 8) % 8, c / 64);
+        let p = [1.2e-3 + 2.1e-3 * ix as f64, 1.2e-3 + 2.1e-3 * iy as f64, 1.2e-3 + 2.1e-3 * iz as f64];
+        let s = SphereSpec { pos_m: p, vel_m_s: [0.0; 3], radius_m: 1e-3, material: id };
+        specs.push(s);
+        b.sphere(s);
+    }
+    let members = vec![([8e-3, 8e-3, 20e-3], 0.8e-3), ([9e-3, 8e-3, 20e-3], 0.8e-3)];
+    b.clump(ClumpSpec { members: members.clone(), vel_m_s: [0.0; 3], material: id });
+    // User sphere 137 is shot into the floor: the overlap stop must name it.
+    let fast = 137;
+    b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]));
+    b.dt_s(2e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0);
+    let mut sc: Scene<HertzMindlin> = b.build(HertzMindlin::from_materials(&[m])).unwrap();
+    assert!(sc.storage_order().iter().enumerate().any(|(k, &u)| k != u as usize), "storage is sorted");
+    let sp = sc.spheres();
+    for (k, s) in specs.iter().enumerate() {
+        assert_eq!(sp.pos[k], s.pos_m);
+    }
+    let cl = sc.clumps().unwrap();
+    assert_eq!(cl.members, vec![400, 401]);
+    assert_eq!(sp.pos[400], members[0].0);
+    sc.run(1500); // crosses the re-sort at step 1000
+    let sp = sc.spheres();
+    for (k, s) in specs.iter().enumerate() {
+        // Fell under gravity from its own start, nothing else: same x, y to rounding of the contacts.
+        assert!((sp.pos[k][0] - s.pos_m[0]).abs() < 1e-4 && (sp.pos[k][1] - s.pos_m[1]).abs() < 1e-4, "{k}");
+    }
+    // Now shoot sphere `fast` into the floor (a new scene: same order, one velocity changed).
+    let mut b2 = SceneBuilder::new();
+    let id2 = b2.material(m);
+    for (k, s) in specs.iter().enumerate() {
+        let v = if k == fast { [0.0, 0.0, -500.0] } else { [0.0; 3] };
+        b2.sphere(SphereSpec { vel_m_s: v, material: id2, ..*s });
+    }
+    b2.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]));
+    b2.dt_s(2e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).allow_unsafe_dt(true);
+    let mut sc2: Scene<HertzMindlin> = b2.build(HertzMindlin::from_materials(&[m])).unwrap();
+    let rep = sc2.run(100);
+    let stop = rep.stop.expect("the fast sphere must stop the run");
+    // It hits the sphere below it in the lattice, or the floor if there is none.
+    let p = specs[fast].pos_m;
+    let below = specs
+        .iter()
+        .position(|s| s.pos_m[0] == p[0] && s.pos_m[1] == p[1] && (p[2] - s.pos_m[2] - 2.1e-3).abs() < 1e-9);
+    match (stop.reason, below) {
+        (StopReason::ExcessiveOverlap { i, j: Some(j), .. }, Some(k)) => {
+            assert!((i, j) == (fast, k) || (i, j) == (k, fast), "{stop}");
+            assert!(stop.particle == fast || stop.particle == k);
+        }
+        (StopReason::ExcessiveOverlap { i, j: None, wall: Some(0), .. }, None) => assert_eq!(i, fast),
+        _ => panic!("unexpected stop {stop} (sphere below: {below:?})"),
+    }
 }
 
 #[test]

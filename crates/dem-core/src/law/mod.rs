@@ -172,6 +172,13 @@ pub trait DampingPart: Send + Sync + 'static {
     fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64;
     /// Tangential damping coefficient for tangential stiffness `kt` (N s/m).
     fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64;
+    /// The same coefficient when the caller also knows `sqrt_kt_over_sn` = sqrt(k_t / S_n), S_n = 2 Y* sqrt(R* d)
+    /// the stiffness of Hertz damping (Mindlin: sqrt(4 G* / Y*), a per-pair constant). A part whose damping
+    /// scales as sqrt(stiffness) then gets gamma_t = gamma_n sqrt(k_t / S_n) without a second square root.
+    #[inline(always)]
+    fn gamma_t_given_ratio(&self, g: &ContactGeom, _n: &NormalResponse, kt: f64, _sqrt_kt_over_sn: f64) -> f64 {
+        self.gamma_t(g, kt)
+    }
 }
 
 /// Tangential part: friction.

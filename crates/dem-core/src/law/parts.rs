@@ -169,6 +169,12 @@ impl DampingPart for HertzRestitutionDamping {
     fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64 {
         -2.0 * SQRT_FIVE_OVER_SIX * self.beta.get(g.pair) * (kt * g.m_eff_kg).sqrt()
     }
+    /// gamma_t = gamma_n sqrt(k_t / S_n): the same expression (sqrt(S_t m*) = sqrt(S_n m*) sqrt(S_t / S_n)),
+    /// and after inlining the square root of gamma_n is shared with the normal damping.
+    #[inline(always)]
+    fn gamma_t_given_ratio(&self, g: &ContactGeom, n: &NormalResponse, _kt: f64, sqrt_kt_over_sn: f64) -> f64 {
+        self.gamma_n(g, n) * sqrt_kt_over_sn
+    }
 }
 
 // ---------------------------------------------------------------- tangential parts
@@ -280,6 +286,8 @@ impl TangentialPart for LinearCoulombFriction {
 pub struct MindlinFriction {
     g_eff: PairTable<f64>,
     mu: PairTable<f64>,
+    /// sqrt(k_t / S_n) = sqrt(8 G* / (2 Y*)) with the Hertz normal part (S_n = 2 Y* sqrt(R* d)).
+    sqrt_kt_over_sn: PairTable<f64>,
 }
 
 impl MindlinFriction {
@@ -288,6 +296,9 @@ impl MindlinFriction {
         MindlinFriction {
             g_eff: PairTable::build(m, effective_shear_modulus),
             mu: PairTable::build(m, |a, b| pair_mean(a.friction_coefficient, b.friction_coefficient)),
+            sqrt_kt_over_sn: PairTable::build(m, |a, b| {
+                (4.0 * effective_shear_modulus(a, b) / effective_youngs_modulus(a, b)).sqrt()
+            }),
         }
     }
 }
@@ -306,7 +317,10 @@ impl TangentialPart for MindlinFriction {
         dt_s: f64,
     ) -> (V3, f64, f64) {
         let kt = 8.0 * self.g_eff.get(g.pair) * n.scale;
-        history_spring(g, kt, d.gamma_t(g, kt), self.mu.get(g.pair), fn_total, s, dt_s)
+        let ratio = self.sqrt_kt_over_sn.get(g.pair);
+        // The ratio assumes the Hertz normal part (k_n = 4/3 Y* sqrt(R* d)), as in every shipped law.
+        debug_assert!(n.kn == 0.0 || ((ratio * ratio * 1.5 * n.kn) / kt - 1.0).abs() < 1e-9);
+        history_spring(g, kt, d.gamma_t_given_ratio(g, n, kt, ratio), self.mu.get(g.pair), fn_total, s, dt_s)
     }
     fn energy(&self, g: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * 8.0 * self.g_eff.get(g.pair) * n.scale * dot(*s, *s)
