@@ -281,14 +281,22 @@ fn table_4_7() -> Result<Vec<Cell>> {
     Ok(cells)
 }
 
-/// The chapter-4 blends (notes-ch3-5 section 2): `(1-f)[(1-p_f) 0.5 (LS + slag) + p_f sand] + f filler`.
-fn chapter4_blends() -> Result<Vec<(String, Gradation)>> {
+/// The chapter-4 stockpiles of Table 4.1: the 50/50 limestone + slag coarse blend, the natural
+/// sand and the mineral filler.
+fn chapter4_stockpiles() -> Result<(Gradation, Gradation, Gradation)> {
     let t41 = read_published_csv("table_4_1_stockpiles.csv")?;
     let ls = column(&t41, "limestone_pct_passing")?;
     let sl = column(&t41, "bf_slag_pct_passing")?;
     let sand = column(&t41, "natural_sand_pct_passing")?;
     let mf = column(&t41, "mineral_filler_pct_passing")?;
-    let coarse = gradation::blend(&[(&ls, 50.0), (&sl, 50.0)])?;
+    Ok((gradation::blend(&[(&ls, 50.0), (&sl, 50.0)])?, sand, mf))
+}
+
+/// The chapter-4 blends (notes-ch3-5 section 2): `(1-f)[(1-p_f) 0.5 (LS + slag) + p_f sand] + f filler`,
+/// `p_f` from the corrected Table 4.2 and `f` from Table 4.6; `with_filler = false` takes `f = 0`
+/// (the mixtures of Table 4.9).
+fn chapter4_blends(with_filler: bool) -> Result<Vec<(String, Gradation)>> {
+    let (coarse, sand, mf) = chapter4_stockpiles()?;
     let t42 = read_published_csv("table_4_2_gradation_info.csv")?;
     let t46 = read_published_csv("table_4_6_final_design.csv")?;
     let mut out = Vec::new();
@@ -313,24 +321,48 @@ fn chapter4_blends() -> Result<Vec<(String, Gradation)>> {
             .find(|x| x.get("mixture").is_some_and(|m| *m == k46 || m.ends_with(&format!("(={k46})"))))
             .ok_or_else(|| anyhow!("table 4.6 has no {k46}"))?;
         let pf = num(get(r42, "pct_fine")?, "pct_fine")?;
-        let f = num(get(r46, "percent_filler")?, "percent_filler")?;
+        let f = if with_filler { num(get(r46, "percent_filler")?, "percent_filler")? } else { 0.0 };
         let agg = 100.0 - f;
-        let g = gradation::blend(&[(&coarse, agg * (100.0 - pf) / 100.0), (&sand, agg * pf / 100.0), (&mf, f)])?;
-        out.push((name, g));
+        let mut parts = vec![(&coarse, agg * (100.0 - pf) / 100.0), (&sand, agg * pf / 100.0)];
+        if f > 0.0 {
+            parts.push((&mf, f));
+        }
+        out.push((name, gradation::blend(&parts)?));
     }
+    Ok(out)
+}
+
+/// The Table 4.8 fit convention: Eq 4.10 on % retained over the sieves 9.5 mm and finer.
+const TABLE_4_8_RRSB: RrsbOptions =
+    RrsbOptions { basis: FitBasis::PercentRetained, sieves: SieveSelection::AtMostMm(9.5) };
+
+/// RDPI, d_r and n of a chapter-4 gradation as Table 4.8 computes them (Eq 4.10 fit above; RDPI of
+/// Eq 4.11 with the corrected sign, control sieves of NMAS 9.5 mm, MDL to 12.5 mm).
+fn chapter4_parameters(g: &Gradation) -> Result<(f64, f64, f64)> {
+    let f = fit(g, &TABLE_4_8_RRSB)?;
+    let cs = control_sieves(9.5, ControlSieveOptions::default())?;
+    Ok((rdpi(g, &cs, 12.5, DiffSign::Corrected)?.rdpi, f.d_r_mm, f.n))
+}
+
+/// The 17 mixtures of Table 4.9 without filler, named as there ("Only Coarse", the 15 blends,
+/// "Only Fine"), with their (RDPI, d_r mm, n) computed as Table 4.8 does for the filler blends.
+pub(crate) fn chapter4_no_filler_parameters() -> Result<Vec<(String, (f64, f64, f64))>> {
+    let (coarse, sand, _) = chapter4_stockpiles()?;
+    let mut out = vec![("Only Coarse".to_string(), chapter4_parameters(&coarse)?)];
+    for (name, g) in chapter4_blends(false)? {
+        out.push((name.clone(), chapter4_parameters(&g).with_context(|| name)?));
+    }
+    out.push(("Only Fine".to_string(), chapter4_parameters(&sand)?));
     Ok(out)
 }
 
 fn table_4_8() -> Result<Vec<Cell>> {
     let t48 = read_published_csv("table_4_8_gradation_parameters.csv")?;
-    let opts = RrsbOptions { basis: FitBasis::PercentRetained, sieves: SieveSelection::AtMostMm(9.5) };
-    let cs = control_sieves(9.5, ControlSieveOptions::default())?;
     let mut cells = Vec::new();
-    for ((name, g), r) in chapter4_blends()?.iter().zip(&t48) {
-        let f = fit(g, &opts)?;
-        cells.push(Cell::compare(format!("{name} / d_r (mm)"), num(get(r, "dr_mm")?, "dr")?, f.d_r_mm, 0.1));
-        cells.push(Cell::compare(format!("{name} / n"), num(get(r, "n")?, "n")?, f.n, 0.05));
-        let ours = rdpi(g, &cs, 12.5, DiffSign::Corrected)?.rdpi;
+    for ((name, g), r) in chapter4_blends(true)?.iter().zip(&t48) {
+        let (ours, d_r_mm, n) = chapter4_parameters(g)?;
+        cells.push(Cell::compare(format!("{name} / d_r (mm)"), num(get(r, "dr_mm")?, "dr")?, d_r_mm, 0.1));
+        cells.push(Cell::compare(format!("{name} / n"), num(get(r, "n")?, "n")?, n, 0.05));
         cells.push(Cell::gap(
             format!("{name} / RDPI (MDL D = 12.5 mm)"),
             num(get(r, "RDPI")?, "RDPI")?,

@@ -302,19 +302,62 @@ fn gradation_params(name: &str) -> Result<GradationParams> {
     Ok(GradationParams { rdpi: num(r, "RDPI")?, dr_mm: num(r, "dr_mm")?, n: num(r, "n")? })
 }
 
-/// Refit of a Table 4.10/4.13 pair: regressors from Table 4.8, responses min-max normalised from
-/// `compaction` (mixture names mapped by `map`).
-fn refit_models(compaction: &str, models: &str, map: fn(&str) -> String, why: &str) -> Result<Vec<Cell>> {
-    let t48 = read_published_csv("table_4_8_gradation_parameters.csv")?;
+/// Gradation regressors (RDPI, d_r mm, n) per mixture name.
+type Regressors = Vec<(String, (f64, f64, f64))>;
+
+/// The Table 4.8 regressors (the filler blends), as printed.
+fn table_4_8_regressors() -> Result<Regressors> {
+    read_published_csv("table_4_8_gradation_parameters.csv")?
+        .iter()
+        .map(|r| {
+            let m = r.get("mixture").ok_or_else(|| anyhow!("mixture column"))?;
+            Ok((m.clone(), (num(r, "RDPI")?, num(r, "dr_mm")?, num(r, "n")?)))
+        })
+        .collect()
+}
+
+/// How a refit is judged.
+struct Judge<'a> {
+    /// `Some(reason)`: cells out of tolerance are GAPs for this reason; `None`: they FAIL.
+    why: Option<&'a str>,
+    /// Relative tolerance of the coefficients.
+    coef_rel: f64,
+    /// Absolute tolerance of R^2 and adjusted R^2.
+    r2_abs: f64,
+    /// Relative tolerance of the root MSE.
+    rmse_rel: f64,
+    /// Judge the published model on our inputs by its root MSE, sqrt(SSE / (n - 4)), instead of the
+    /// plain rms residual sqrt(SSE / n) (right when the refit is on the same n as the publication).
+    dof_corrected: bool,
+}
+
+impl Judge<'_> {
+    fn cell(&self, label: String, published: f64, ours: f64, tol: f64) -> Cell {
+        match self.why {
+            Some(w) => Cell::gap(label, published, ours, tol, w),
+            None => Cell::compare(label, published, ours, tol),
+        }
+    }
+}
+
+/// Refit of a Table 4.10/4.13 pair: regressors `x` (named `inputs` in the labels), responses min-max
+/// normalised over the same mixtures from `compaction` (mixture names mapped by `map`).
+fn refit_models(
+    x: &Regressors,
+    inputs: &str,
+    compaction: &str,
+    models: &str,
+    map: fn(&str) -> String,
+    judge: &Judge<'_>,
+) -> Result<Vec<Cell>> {
     let tc = read_published_csv(compaction)?;
     let tm = read_published_csv(models)?;
     let (mut rdpi, mut dr, mut n, mut id, mut cs) = (vec![], vec![], vec![], vec![], vec![]);
-    for r in &t48 {
-        let m = r.get("mixture").ok_or_else(|| anyhow!("mixture column"))?;
+    for (m, (a, b, c)) in x {
         let rc = by_key(&tc, "mixture", &map(m))?;
-        rdpi.push(num(r, "RDPI")?);
-        dr.push(num(r, "dr_mm")?);
-        n.push(num(r, "n")?);
+        rdpi.push(*a);
+        dr.push(*b);
+        n.push(*c);
         id.push(num(rc, "initial_density_pctGmm_ave")?);
         cs.push(num(rc, "compaction_slope_ave")?);
     }
@@ -331,13 +374,13 @@ fn refit_models(compaction: &str, models: &str, map: fn(&str) -> String, why: &s
                 .find(|r| r.get("term").map(|v| v == term).unwrap_or(false))
                 .ok_or_else(|| anyhow!("{model} {term}"))?;
             let p = num(r, "estimate")?;
-            c.push(Cell::gap(format!("{model} / {term}"), p, fit.coefficients[j].estimate, 0.1 * p.abs(), why));
+            c.push(judge.cell(format!("{model} / {term}"), p, fit.coefficients[j].estimate, judge.coef_rel * p.abs()));
         }
         let r0 = rows.first().ok_or_else(|| anyhow!("{model} rows"))?;
-        c.push(Cell::gap(format!("{model} / R^2"), num(r0, "R2")?, fit.r2, 0.02, why));
-        c.push(Cell::gap(format!("{model} / adj R^2"), num(r0, "adj_R2")?, fit.adj_r2, 0.02, why));
+        c.push(judge.cell(format!("{model} / R^2"), num(r0, "R2")?, fit.r2, judge.r2_abs));
+        c.push(judge.cell(format!("{model} / adj R^2"), num(r0, "adj_R2")?, fit.adj_r2, judge.r2_abs));
         let rm = num(r0, "root_mse")?;
-        c.push(Cell::gap(format!("{model} / root MSE"), rm, fit.root_mse, 0.2 * rm, why));
+        c.push(judge.cell(format!("{model} / root MSE"), rm, fit.root_mse, judge.rmse_rel * rm));
         // The published model itself on the tabulated inputs: its residual RMS should be near its Root MSE.
         let coef: Vec<f64> = ["intercept", "RDPI", "dr", "n"]
             .iter()
@@ -348,32 +391,47 @@ fn refit_models(compaction: &str, models: &str, map: fn(&str) -> String, why: &s
                     .and_then(|r| num(r, "estimate"))
             })
             .collect::<Result<_>>()?;
-        let m = y.len() as f64;
+        let m = if judge.dof_corrected { y.len() as f64 - 4.0 } else { y.len() as f64 };
         let rms = ((0..y.len())
             .map(|i| coef[0] + coef[1] * cols[0][i] + coef[2] * cols[1][i] + coef[3] * cols[2][i] - y[i])
             .map(|r| r * r)
             .sum::<f64>()
             / m)
             .sqrt();
-        c.push(Cell::gap(
-            format!("{model} / published model's rms residual on Table 4.8 inputs"),
-            rm,
-            rms,
-            0.2 * rm,
-            why,
-        ));
+        let what = if judge.dof_corrected { "root MSE" } else { "rms residual" };
+        c.push(judge.cell(format!("{model} / published model's {what} on {inputs}"), rm, rms, judge.rmse_rel * rm));
     }
     Ok(c)
 }
 
+/// Table 4.10 on the 17 mixtures of Table 4.9 (adj R^2 0.9454 from R^2 0.9557 with 3 regressors
+/// implies n = 17: Only Coarse and Only Fine are in), with the no-filler gradation parameters
+/// computed as Table 4.8 (`tables::gradation::chapter4_no_filler_parameters`).
 fn t_4_10() -> Result<Vec<Cell>> {
-    refit_models(
+    let x = super::gradation::chapter4_no_filler_parameters()?;
+    let mut c = refit_models(
+        &x,
+        "computed no-filler inputs",
         "table_4_9_compaction_no_filler.csv",
         "table_4_10_models_no_filler.csv",
         |m| m.to_string(),
-        "the no-filler gradation parameters are not tabulated (Table 4.8 is of the filler blends): the published model itself leaves rms 0.22/0.43 on Table 4.8 inputs",
-    )
+        &Judge { why: None, coef_rel: 0.01, r2_abs: 0.002, rmse_rel: 0.02, dof_corrected: true },
+    )?;
+    // The evidence that the regressors are not those of Table 4.8 (the filler blends).
+    let t48 = refit_models(
+        &table_4_8_regressors()?,
+        "Table 4.8 inputs",
+        "table_4_9_compaction_no_filler.csv",
+        "table_4_10_models_no_filler.csv",
+        |m| m.to_string(),
+        &Judge { why: Some(WHY_4_10_T48), coef_rel: 0.1, r2_abs: 0.02, rmse_rel: 0.2, dof_corrected: false },
+    )?;
+    c.extend(t48.into_iter().filter(|c| c.label.contains("rms residual")));
+    Ok(c)
 }
+
+const WHY_4_10_T48: &str =
+    "Table 4.8 holds the filler blends' parameters, not the regressors of Table 4.10 (evidence only)";
 
 /// Table 4.12 carries the reversed CDP labels of Table 4.2 (tables/NOTES.md).
 fn unreverse_cdp(m: &str) -> String {
@@ -386,10 +444,18 @@ fn unreverse_cdp(m: &str) -> String {
 
 fn t_4_13() -> Result<Vec<Cell>> {
     refit_models(
+        &table_4_8_regressors()?,
+        "Table 4.8 inputs",
         "table_4_12_compaction_with_filler.csv",
         "table_4_13_models_with_filler.csv",
         unreverse_cdp,
-        "refit on the 15 mixture means; the dissertation probably fitted replicates (not tabulated)",
+        &Judge {
+            why: Some("refit on the 15 mixture means; the dissertation probably fitted replicates (not tabulated)"),
+            coef_rel: 0.1,
+            r2_abs: 0.02,
+            rmse_rel: 0.2,
+            dof_corrected: false,
+        },
     )
 }
 
@@ -579,12 +645,24 @@ mod tests {
         }
     }
 
-    /// Table 4.10 does not refit from Table 4.8: the published models themselves leave residuals 3-5 times
-    /// their Root MSE on those inputs, so the regressors were the no-filler gradations (not tabulated).
+    /// Table 4.10 refits from the computed no-filler gradations of the 17 Table 4.9 mixtures: every
+    /// coefficient within 1 %, R^2 within 0.002 and the root MSE within 2 %, the published models' own
+    /// root MSE on our inputs within 2 % of the printed one; on the Table 4.8 (filler) inputs the
+    /// published models leave residuals over 3 times their root MSE.
     #[test]
-    fn table_4_10_regressors_are_not_table_4_8() {
+    fn table_4_10_refits_from_the_no_filler_gradations() {
         let c = cells(t_4_10);
-        for x in c.iter().filter(|c| c.label.contains("rms residual")) {
+        let (ours, t48): (Vec<&Cell>, Vec<&Cell>) = c.iter().partition(|c| !c.label.contains("Table 4.8 inputs"));
+        assert_eq!(ours.len(), 16);
+        for x in &ours {
+            assert_eq!(x.status, Status::Pass, "{} {} vs {}", x.label, x.ours, x.published);
+        }
+        assert!(ours
+            .iter()
+            .filter(|c| c.label.ends_with("/ RDPI") || c.label.ends_with("/ n"))
+            .all(|c| c.rel_err() < 0.005));
+        assert_eq!(t48.len(), 2);
+        for x in t48 {
             assert!(x.ours > 3.0 * x.published, "{} {} vs {}", x.label, x.ours, x.published);
             assert_eq!(x.status, Status::Gap);
         }
