@@ -36,6 +36,10 @@ use serde::Serialize;
 /// Regularity of a convex particle (where A - A_hull <= 10^-6 A).
 pub const REGULARITY_CLAMP: f64 = 6.0;
 
+/// Runs of the inscribed-sphere search in [`descriptors`] (the centroid and the best screened
+/// point; see [`largest_inscribed_sphere_screened`]).
+pub const INSCRIBED_RUNS: usize = 2;
+
 /// Relative margin below R_insc for a vertex to count as a corner in [`roundness`].
 pub const CORNER_TOLERANCE: f64 = 0.01;
 
@@ -73,12 +77,15 @@ pub fn descriptors(mesh: &TriMesh) -> Result<ShapeDescriptors> {
     mesh.validate()?;
     let mp = mesh.mass_properties()?;
     let frame = mp.principal_frame();
-    let extents = principal_extents(mesh, mp.centroid, &frame.axes);
+    let extents_along_axes = axis_extents(mesh, mp.centroid, &frame.axes);
+    let mut extents = extents_along_axes;
+    extents.sort_by(|a, b| b.total_cmp(a));
     if extents[2].is_nan() || extents[2] <= 0.0 {
         return Err(ShapeError::DegenerateMesh { reason: "zero principal extent (flat mesh)", value: extents[2] });
     }
     let (_, r_circ) = minimum_enclosing_sphere(&mesh.vertices)?;
-    let (_, r_insc) = largest_inscribed_sphere(mesh, mp.centroid)?;
+    let (_, r_insc) =
+        largest_inscribed_sphere_screened(mesh, mp.centroid, &frame.axes, extents_along_axes, INSCRIBED_RUNS)?;
     let area = mesh.area();
     let hull_area = convex_hull_area(&mesh.vertices)?;
     let (roundness, corner_area_fraction) = roundness(mesh, r_insc);
@@ -100,6 +107,13 @@ pub fn descriptors(mesh: &TriMesh) -> Result<ShapeDescriptors> {
 
 /// Extents (max - min of the vertex projections) along the three axes, sorted L >= I >= S.
 pub fn principal_extents(mesh: &TriMesh, centroid: [f64; 3], axes: &[[f64; 3]; 3]) -> [f64; 3] {
+    let mut e = axis_extents(mesh, centroid, axes);
+    e.sort_by(|a, b| b.total_cmp(a));
+    e
+}
+
+/// Extents (max - min of the vertex projections) along each of the three axes, in axis order.
+pub fn axis_extents(mesh: &TriMesh, centroid: [f64; 3], axes: &[[f64; 3]; 3]) -> [f64; 3] {
     let mut e = [0.0; 3];
     for (k, ax) in axes.iter().enumerate() {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -110,7 +124,6 @@ pub fn principal_extents(mesh: &TriMesh, centroid: [f64; 3], axes: &[[f64; 3]; 3
         }
         e[k] = hi - lo;
     }
-    e.sort_by(|a, b| b.total_cmp(a));
     e
 }
 
@@ -227,13 +240,165 @@ fn ball4(p0: [f64; 3], p1: [f64; 3], p2: [f64; 3], p3: [f64; 3]) -> ([f64; 3], f
     (centre, norm(x))
 }
 
-/// Largest inscribed sphere (centre, radius): maximises the distance to the surface over interior
-/// points by Nelder-Mead from `start` (the centroid), with one restart; the radius is resolved to
-/// about 1e-6 of itself. The distance is exact (point-triangle, Ericson 2005) with faces grouped
-/// in clusters of 16 consecutive faces (the subdivision children of one level-2 face of the
-/// geodesic sphere) and pruned by bounding spheres. The optimum is checked to be inside the mesh
-/// by ray-crossing parity; if it is not, the centroid's distance is returned.
+/// Largest inscribed sphere (centre, radius): the local maximum, nearest the centroid `start`, of
+/// the distance to the surface over interior points, by sequential linear programming
+/// ([`largest_inscribed_sphere_slp`]). The distance is exact (point-triangle, Ericson 2005) with
+/// faces grouped in clusters of 16 consecutive faces (the subdivision children of one level-2
+/// face of the geodesic sphere) and pruned by bounding spheres. The optimum is checked to be
+/// inside the mesh by ray-crossing parity; if it is not, the centroid's distance is returned.
 pub fn largest_inscribed_sphere(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64; 3], f64)> {
+    largest_inscribed_sphere_slp(mesh, start).map(|(x, r, _)| (x, r))
+}
+
+/// Sequential linear programming for the largest inscribed sphere (the Chebyshev centre of the
+/// faces nearest the current point, iterated). At the point x every face f whose distance can be
+/// the smallest within the trust box |delta|_inf <= T has the model d_f + g_f . delta, which is a
+/// lower bound of its true distance (the distance to a convex set is convex) and exact for a face
+/// touched in its interior; the small LP max t s.t. t <= every model, |delta|_inf <= T is solved
+/// by [`chebyshev_step`] with constraint generation (the 8 nearest faces, then the 8 most violated
+/// ones per round), and x + delta is accepted: its exact distance is at least t, so every step is an
+/// improvement. T doubles when the step reaches the box and shrinks to twice the step otherwise;
+/// the iteration stops when the LP predicts a gain below 1e-10 of the radius (no ascent direction
+/// of the model is left: a local maximum, certified for the linearised faces). Returns (centre,
+/// radius, iterations). Compared with a 6000-evaluation Nelder-Mead reference over 200 particles
+/// in docs/PERFORMANCE.md.
+pub fn largest_inscribed_sphere_slp(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64; 3], f64, usize)> {
+    SurfaceDistance::new(mesh).inscribed_slp(start)
+}
+
+impl SurfaceDistance {
+    /// [`largest_inscribed_sphere_slp`] on a prepared surface.
+    fn inscribed_slp(&self, start: [f64; 3]) -> Result<([f64; 3], f64, usize)> {
+        let dist = self;
+        let d0 = dist.distance(start);
+        if (d0.is_nan() || d0 <= 0.0) || !dist.inside(start) {
+            return Err(ShapeError::DegenerateMesh { reason: "centroid is not inside the mesh", value: d0 });
+        }
+        let (mut x, mut d) = (start, d0);
+        let mut trust = 0.02 * d0;
+        let mut iterations = 0;
+        let mut models = Vec::new();
+        let mut work = Vec::new();
+        while iterations < MAX_SLP_ITERATIONS {
+            iterations += 1;
+            dist.face_models(x, d + 2.0 * 3f64.sqrt() * trust, &mut models);
+            if models.is_empty() {
+                break;
+            }
+            let first = models.len().min(8);
+            if models.len() > first {
+                models.select_nth_unstable_by(first, |a, b| a.d.total_cmp(&b.d));
+            }
+            work.clear();
+            work.extend_from_slice(&models[..first]);
+            let mut step = None;
+            for _ in 0..models.len() {
+                let Some((delta, t)) = chebyshev_step(&work, trust) else { break };
+                let before = work.len();
+                let mut violated: Vec<(f64, usize)> = models
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, f)| {
+                        let v = t - (f.d + dot(f.g, delta));
+                        (v > 1e-10 * d0).then_some((v, i))
+                    })
+                    .collect();
+                if violated.is_empty() {
+                    step = Some((delta, t));
+                    break;
+                }
+                violated.sort_by(|a, b| b.0.total_cmp(&a.0));
+                work.extend(violated.iter().take(8).map(|&(_, i)| models[i]));
+                if work.len() == before || work.len() > MAX_LP_ROWS {
+                    break;
+                }
+            }
+            let Some((delta, t)) = step else { break };
+            if t - d <= 1e-10 * d0 {
+                break;
+            }
+            let y = [x[0] + delta[0], x[1] + delta[1], x[2] + delta[2]];
+            let dy = dist.distance(y);
+            if dy.is_nan() || dy <= d {
+                // rounding: the model promised more than the exact distance gives
+                trust *= 0.25;
+                if trust < 1e-12 * d0 {
+                    break;
+                }
+                continue;
+            }
+            let size = delta.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            trust =
+                if size >= 0.999 * trust { (2.0 * trust).min(TRUST_CAP * d0) } else { (2.0 * size).max(1e-12 * d0) };
+            x = y;
+            d = dy;
+        }
+        if x != start && !dist.inside(x) {
+            return Ok((start, d0, iterations));
+        }
+        Ok((x, d, iterations))
+    }
+}
+
+/// Largest inscribed sphere (centre, radius) of a mesh, searched from the centroid `start` and
+/// from the best screened points along the principal axes `axes` (rows, as
+/// [`crate::mesh::PrincipalFrame::axes`]) with extents `extents`: the exact distance to the
+/// surface is evaluated at `start` and at start +- f e_k a_k (f = 0.15, 0.3; 13 points), and
+/// [`largest_inscribed_sphere_slp`] runs from `start` and from the `runs - 1` screened points of
+/// largest distance (inside the mesh); the best local maximum is kept. A star-shaped,
+/// non-convex particle has several local maxima: over 200 particles of the default spectrum the
+/// maximum nearest the centroid is below the largest found by 7 full starts in 45 % of the
+/// particles (by up to 31 %); with `runs = 2` (the default of [`descriptors`]) see the figures
+/// in docs/PERFORMANCE.md.
+pub fn largest_inscribed_sphere_screened(
+    mesh: &TriMesh,
+    start: [f64; 3],
+    axes: &[[f64; 3]; 3],
+    extents: [f64; 3],
+    runs: usize,
+) -> Result<([f64; 3], f64)> {
+    let dist = SurfaceDistance::new(mesh);
+    let (mut best_x, mut best, _) = dist.inscribed_slp(start)?;
+    if runs <= 1 {
+        return Ok((best_x, best));
+    }
+    let mut screened: Vec<(f64, [f64; 3])> = Vec::with_capacity(12);
+    for (k, ax) in axes.iter().enumerate() {
+        for f in [-0.3, -0.15, 0.15, 0.3] {
+            let h = f * extents[k];
+            let x = [start[0] + h * ax[0], start[1] + h * ax[1], start[2] + h * ax[2]];
+            screened.push((dist.distance(x), x));
+        }
+    }
+    screened.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut done = 1;
+    for &(_, x) in &screened {
+        if done >= runs {
+            break;
+        }
+        if !dist.inside(x) {
+            continue;
+        }
+        done += 1;
+        if let Ok((y, r, _)) = dist.inscribed_slp(x) {
+            if r > best {
+                (best_x, best) = (y, r);
+            }
+        }
+    }
+    Ok((best_x, best))
+}
+
+/// The previous method, kept as the reference of the accuracy comparison: Nelder-Mead on the
+/// exact distance from `start` with steps 0.25 R, then one restart with steps 0.05 R, with the
+/// evaluation budgets `budget` (the accuracy/time knob: [200, 100] was the old default). The
+/// simplex often stops on the budget, not on its tolerance 1e-6 R (the objective is a minimum of
+/// distances, non-smooth at the optimum), so its result depends on the budget.
+pub fn largest_inscribed_sphere_nelder_mead(
+    mesh: &TriMesh,
+    start: [f64; 3],
+    budget: [usize; 2],
+) -> Result<([f64; 3], f64)> {
     let dist = SurfaceDistance::new(mesh);
     let d0 = dist.distance(start);
     if (d0.is_nan() || d0 <= 0.0) || !inside(mesh, start) {
@@ -241,8 +406,10 @@ pub fn largest_inscribed_sphere(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64
     }
     let (mut best_x, mut best) = (start, d0);
     let mut h = 0.25 * d0;
-    for budget in [200, 100] {
-        let m = nelder_mead(|x| -dist.distance(*x), best_x, [h, -h, h], 1e-6 * d0, 1e-10 * d0, budget);
+    let local = std::cell::RefCell::new(LocalDistance::new(&dist, start, LOCAL_BALL * d0, LOCAL_BALL * d0));
+    for budget in budget {
+        let f = |x: &[f64; 3]| -local.borrow_mut().distance(&dist, *x);
+        let m = nelder_mead(f, best_x, [h, -h, h], 1e-6 * d0, 1e-10 * d0, budget);
         let gain = -m.value - best;
         if gain > 0.0 {
             best = -m.value;
@@ -259,36 +426,227 @@ pub fn largest_inscribed_sphere(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64
     Ok((best_x, best))
 }
 
+/// Largest trust box of [`largest_inscribed_sphere_slp`], relative to the start distance (larger
+/// boxes take longer steps but linearise many more faces).
+const TRUST_CAP: f64 = 0.1;
+
+/// Iteration limit of [`largest_inscribed_sphere_slp`] (the median run takes about 9).
+const MAX_SLP_ITERATIONS: usize = 60;
+
+/// Largest LP of one step of [`largest_inscribed_sphere_slp`]; a step whose constraint generation
+/// would exceed it ends the iteration (at the last accepted point).
+const MAX_LP_ROWS: usize = 96;
+
+/// The linear model of one face's distance at the current point: d_f + g_f . delta, with
+/// g_f = (x - q_f)/|x - q_f| the unit direction from the face's closest point. The distance to a
+/// convex set is convex, so the model never exceeds the true distance (a certified lower bound).
+#[derive(Clone, Copy, Debug)]
+struct FaceModel {
+    d: f64,
+    g: [f64; 3],
+}
+
+/// Maximises t subject to t <= d_f + g_f . delta for every model and |delta_i| <= trust: the
+/// Chebyshev centre of the linearised faces in a box, by the dense simplex method on the
+/// tableau (Dantzig 1963) with Bland's rule against cycling. Variables are shifted to be
+/// non-negative: delta = u - trust, t = s + t0 with t0 chosen so that u = s = 0 is feasible.
+/// Returns (delta, t); `None` if the pivot limit is reached (never seen; the caller stops).
+fn chebyshev_step(models: &[FaceModel], trust: f64) -> Option<([f64; 3], f64)> {
+    let m = models.len();
+    let rows = m + 3;
+    let cols = 4 + rows + 1; // u1 u2 u3 s | slacks | rhs
+    let rhs = cols - 1;
+    let t0 = models.iter().map(|f| f.d - trust * (f.g[0] + f.g[1] + f.g[2])).fold(f64::INFINITY, f64::min);
+    let mut tab = vec![0.0; rows * cols];
+    let mut basis: Vec<usize> = (0..rows).map(|r| 4 + r).collect();
+    for (r, f) in models.iter().enumerate() {
+        let row = &mut tab[r * cols..(r + 1) * cols];
+        row[..3].copy_from_slice(&[-f.g[0], -f.g[1], -f.g[2]]);
+        row[3] = 1.0;
+        row[4 + r] = 1.0;
+        row[rhs] = (f.d - t0 - trust * (f.g[0] + f.g[1] + f.g[2])).max(0.0);
+    }
+    for i in 0..3 {
+        let r = m + i;
+        tab[r * cols + i] = 1.0;
+        tab[r * cols + 4 + r] = 1.0;
+        tab[r * cols + rhs] = 2.0 * trust;
+    }
+    // reduced costs of the maximisation of s: z_j - c_j, entering where negative
+    let mut obj = vec![0.0; cols];
+    obj[3] = -1.0;
+    let eps = 1e-12;
+    for _ in 0..(50 * rows) {
+        let Some(enter) = (0..rhs).find(|&j| obj[j] < -eps) else {
+            let mut z = [0.0; 4];
+            for (r, &b) in basis.iter().enumerate() {
+                if b < 4 {
+                    z[b] = tab[r * cols + rhs];
+                }
+            }
+            return Some(([z[0] - trust, z[1] - trust, z[2] - trust], z[3] + t0));
+        };
+        let mut leave: Option<(usize, f64)> = None;
+        for r in 0..rows {
+            let a = tab[r * cols + enter];
+            if a > eps {
+                let ratio = tab[r * cols + rhs] / a;
+                let better = match leave {
+                    None => true,
+                    Some((l, best)) => ratio < best - 1e-15 || (ratio <= best + 1e-15 && basis[r] < basis[l]),
+                };
+                if better {
+                    leave = Some((r, ratio));
+                }
+            }
+        }
+        let (lr, _) = leave?;
+        let p = tab[lr * cols + enter];
+        for c in 0..cols {
+            tab[lr * cols + c] /= p;
+        }
+        let pivot_row: Vec<f64> = tab[lr * cols..(lr + 1) * cols].to_vec();
+        for r in 0..rows {
+            if r == lr {
+                continue;
+            }
+            let f = tab[r * cols + enter];
+            if f != 0.0 {
+                for c in 0..cols {
+                    tab[r * cols + c] -= f * pivot_row[c];
+                }
+            }
+        }
+        let f = obj[enter];
+        for c in 0..cols {
+            obj[c] -= f * pivot_row[c];
+        }
+        basis[lr] = enter;
+    }
+    None
+}
+
 /// Point-in-mesh test by the parity of ray crossings (Moeller-Trumbore) along a fixed direction
 /// with irrational components, so that hits on edges have measure zero.
 pub fn inside(mesh: &TriMesh, x: [f64; 3]) -> bool {
-    let dir = [0.573_462_981_3, 0.613_281_742_9, 0.543_218_919_7];
-    let mut crossings = 0usize;
-    for f in &mesh.faces {
-        let (a, b, c) = (mesh.vertices[f[0] as usize], mesh.vertices[f[1] as usize], mesh.vertices[f[2] as usize]);
-        let e1 = sub(b, a);
-        let e2 = sub(c, a);
-        let pv = cross(dir, e2);
-        let det = dot(e1, pv);
-        if det.abs() < 1e-300 {
-            continue;
-        }
-        let inv = 1.0 / det;
-        let tv = sub(x, a);
-        let u = dot(tv, pv) * inv;
-        if !(0.0..=1.0).contains(&u) {
-            continue;
-        }
-        let qv = cross(tv, e1);
-        let v = dot(dir, qv) * inv;
-        if v < 0.0 || u + v > 1.0 {
-            continue;
-        }
-        if dot(e2, qv) * inv > 0.0 {
-            crossings += 1;
-        }
-    }
+    let crossings = mesh.faces.iter().filter(|f| ray_crosses(x, &f.map(|i| mesh.vertices[i as usize]))).count();
     crossings % 2 == 1
+}
+
+/// The fixed ray direction of [`inside`] (irrational components, unit length to 1e-10).
+const RAY: [f64; 3] = [0.573_462_981_3, 0.613_281_742_9, 0.543_218_919_7];
+
+/// Whether the ray x + t RAY, t > 0, crosses the triangle (Moeller-Trumbore).
+fn ray_crosses(x: [f64; 3], t: &[[f64; 3]; 3]) -> bool {
+    let (a, b, c) = (t[0], t[1], t[2]);
+    let e1 = sub(b, a);
+    let e2 = sub(c, a);
+    let pv = cross(RAY, e2);
+    let det = dot(e1, pv);
+    if det.abs() < 1e-300 {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let tv = sub(x, a);
+    let u = dot(tv, pv) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let qv = cross(tv, e1);
+    let v = dot(RAY, qv) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    dot(e2, qv) * inv > 0.0
+}
+
+/// Largest radius (relative to the start distance) of the ball over which [`LocalDistance`] keeps
+/// its candidate faces.
+const LOCAL_BALL: f64 = 0.3;
+
+/// The exact distance restricted to the faces that can be nearest anywhere in a ball B(x0, rho):
+/// for x in the ball, d(x) <= d(x0) + rho, and a face whose bounding-sphere lower bound at x0
+/// exceeds d(x0) + 2 rho is farther than that from every x in the ball, so leaving it out changes
+/// no distance (the result is the same number as [`SurfaceDistance::distance`]). A query outside
+/// the ball rebuilds the set around the query point with twice the miss distance as radius; when the last queries all fell in the inner
+/// quarter of the ball (a converging simplex), the ball shrinks to twice their spread, so the
+/// late evaluations of a minimiser scan a few dozen faces instead of thousands.
+struct LocalDistance {
+    centre: [f64; 3],
+    rho: f64,
+    rho_max: f64,
+    candidates: Vec<u32>,
+    /// Queries in the current window, its first query and the largest distance from it.
+    hits: usize,
+    anchor: [f64; 3],
+    spread: f64,
+}
+
+impl LocalDistance {
+    fn new(dist: &SurfaceDistance, centre: [f64; 3], rho: f64, rho_max: f64) -> Self {
+        let mut l =
+            LocalDistance { centre, rho, rho_max, candidates: Vec::new(), hits: 0, anchor: centre, spread: 0.0 };
+        l.rebuild(dist, centre, rho);
+        l
+    }
+
+    fn rebuild(&mut self, dist: &SurfaceDistance, centre: [f64; 3], rho: f64) {
+        let d0 = dist.distance(centre);
+        let reach = d0 + 2.0 * rho;
+        self.candidates.clear();
+        for (k, (c, r)) in dist.clusters.iter().enumerate() {
+            if norm(sub(centre, *c)) - r > reach {
+                continue;
+            }
+            let lo = k * CLUSTER;
+            let hi = (lo + CLUSTER).min(dist.tris.len());
+            for f in lo..hi {
+                let (c, r) = dist.spheres[f];
+                if norm(sub(centre, c)) - r <= reach {
+                    self.candidates.push(f as u32);
+                }
+            }
+        }
+        self.centre = centre;
+        self.rho = rho;
+        self.hits = 0;
+        self.spread = 0.0;
+    }
+
+    fn distance(&mut self, dist: &SurfaceDistance, p: [f64; 3]) -> f64 {
+        let m = norm(sub(p, self.centre));
+        if m > self.rho {
+            self.rebuild(dist, p, (2.0 * m).min(self.rho_max));
+        } else {
+            // a window of queries around its first one: shrink the ball once 16 of them stayed close
+            if self.hits == 0 {
+                self.anchor = p;
+            }
+            self.hits += 1;
+            self.spread = self.spread.max(norm(sub(p, self.anchor)));
+            if self.hits >= 16 {
+                if self.spread < 0.25 * self.rho {
+                    let (c, rho) = (self.anchor, (2.0 * self.spread).max(1e-9 * self.rho_max));
+                    self.rebuild(dist, c, rho);
+                } else {
+                    self.hits = 0;
+                    self.spread = 0.0;
+                }
+            }
+        }
+        let mut best2 = f64::INFINITY;
+        for &f in &self.candidates {
+            let (c, r) = dist.spheres[f as usize];
+            let dc = norm(sub(p, c)) - r;
+            if dc > 0.0 && dc * dc >= best2 {
+                continue;
+            }
+            let q = closest_point_on_triangle(p, &dist.tris[f as usize]);
+            let d = sub(p, q);
+            best2 = best2.min(dot(d, d));
+        }
+        best2.sqrt()
+    }
 }
 
 /// Exact unsigned distance from a point to a triangle mesh, with bounding-sphere pruning.
@@ -303,16 +661,58 @@ const CLUSTER: usize = 16;
 impl SurfaceDistance {
     fn new(mesh: &TriMesh) -> Self {
         let tris: Vec<[[f64; 3]; 3]> = mesh.faces.iter().map(|f| f.map(|i| mesh.vertices[i as usize])).collect();
-        let bound = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
-            let pts: Vec<[f64; 3]> = pts.collect();
+        // bounding sphere about the mean of the points
+        let bound = |pts: &[[f64; 3]]| {
             let n = pts.len() as f64;
             let c = pts.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]);
-            let r = pts.iter().map(|p| norm(sub(*p, c))).fold(0.0, f64::max);
-            (c, r)
+            let r2 = pts.iter().map(|p| dot(sub(*p, c), sub(*p, c))).fold(0.0, f64::max);
+            (c, r2.sqrt())
         };
-        let spheres = tris.iter().map(|t| bound(&mut t.iter().copied())).collect();
-        let clusters = tris.chunks(CLUSTER).map(|ch| bound(&mut ch.iter().flat_map(|t| t.iter().copied()))).collect();
+        let spheres = tris.iter().map(|t| bound(t)).collect();
+        let clusters = tris.chunks(CLUSTER).map(|ch| bound(ch.as_flattened())).collect();
         SurfaceDistance { tris, spheres, clusters }
+    }
+
+    /// The linear models (see [`FaceModel`]) of every face whose exact distance from `p` is at
+    /// most `reach`.
+    fn face_models(&self, p: [f64; 3], reach: f64, out: &mut Vec<FaceModel>) {
+        out.clear();
+        for (k, (c, r)) in self.clusters.iter().enumerate() {
+            if norm(sub(p, *c)) - r > reach {
+                continue;
+            }
+            let lo = k * CLUSTER;
+            let hi = (lo + CLUSTER).min(self.tris.len());
+            for f in lo..hi {
+                let (c, r) = self.spheres[f];
+                if norm(sub(p, c)) - r > reach {
+                    continue;
+                }
+                let q = closest_point_on_triangle(p, &self.tris[f]);
+                let v = sub(p, q);
+                let d = norm(v);
+                if d <= reach && d > 0.0 {
+                    out.push(FaceModel { d, g: [v[0] / d, v[1] / d, v[2] / d] });
+                }
+            }
+        }
+    }
+
+    /// [`inside`] with the clusters' bounding spheres pruning the faces the ray cannot cross.
+    fn inside(&self, x: [f64; 3]) -> bool {
+        let mut crossings = 0usize;
+        for (k, (c, r)) in self.clusters.iter().enumerate() {
+            let w = sub(*c, x);
+            let t = dot(w, RAY);
+            let d2 = if t >= 0.0 { dot(w, w) - t * t } else { dot(w, w) };
+            if d2 > r * r {
+                continue;
+            }
+            let lo = k * CLUSTER;
+            let hi = (lo + CLUSTER).min(self.tris.len());
+            crossings += self.tris[lo..hi].iter().filter(|t| ray_crosses(x, t)).count();
+        }
+        crossings % 2 == 1
     }
 
     fn distance(&self, p: [f64; 3]) -> f64 {
@@ -400,25 +800,25 @@ fn closest_point_on_triangle(p: [f64; 3], t: &[[f64; 3]; 3]) -> [f64; 3] {
 /// normal (the linear terms tilt the normal); (2) the curvature tensor is fitted to the normal
 /// curvatures kappa_ij = -2 n.(p_j - p_i)/|p_j - p_i|^2, which are exact chords on a sphere.
 pub fn max_principal_curvatures(mesh: &TriMesh) -> Vec<f64> {
-    let normals = refined_normals(mesh);
-    let nb = mesh.neighbours();
+    let nb = Rings::new(mesh);
+    let normals = refined_normals_with(mesh, &nb);
     mesh.vertices
         .iter()
         .enumerate()
         .map(|(i, &p)| {
-            let ring: Vec<[f64; 3]> = nb[i].iter().map(|&j| sub(mesh.vertices[j as usize], p)).collect();
+            let ring = nb.ring(i).iter().map(|&j| sub(mesh.vertices[j as usize], p));
             let n = normals[i];
             // stage 2: curvature tensor from chord normal curvatures
             let (e1, e2) = tangent_frame(n);
             let mut m = [[0.0; 3]; 3];
             let mut rhs = [0.0; 3];
-            for d in &ring {
-                let dd = dot(*d, *d);
+            for d in ring {
+                let dd = dot(d, d);
                 if dd <= 0.0 {
                     continue;
                 }
-                let kappa = -2.0 * dot(*d, n) / dd;
-                let (x, y) = (dot(*d, e1), dot(*d, e2));
+                let kappa = -2.0 * dot(d, n) / dd;
+                let (x, y) = (dot(d, e1), dot(d, e2));
                 let tl = (x * x + y * y).sqrt();
                 if tl <= 0.0 {
                     continue;
@@ -448,8 +848,69 @@ pub fn max_principal_curvatures(mesh: &TriMesh) -> Vec<f64> {
 /// least-squares quadric height fit h = d x + e y + a x^2 + b xy + c y^2 to the 1-ring (stage 1 of
 /// [`max_principal_curvatures`]). On the 2562-vertex sphere it is radial to ~1e-6 rad.
 pub fn refined_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
+    refined_normals_with(mesh, &Rings::new(mesh))
+}
+
+/// The 1-ring neighbours of every vertex in one flat array (compressed rows), built once for the
+/// normals and the curvatures.
+struct Rings {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Rings {
+    fn new(mesh: &TriMesh) -> Rings {
+        // each directed edge of a closed mesh appears once per face; collect both directions
+        let n = mesh.vertices.len();
+        let mut count = vec![0u32; n + 1];
+        for f in &mesh.faces {
+            for &v in f {
+                count[v as usize + 1] += 2;
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; count[n] as usize];
+        for f in &mesh.faces {
+            for k in 0..3 {
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                items[fill[a as usize] as usize] = b;
+                fill[a as usize] += 1;
+                items[fill[b as usize] as usize] = a;
+                fill[b as usize] += 1;
+            }
+        }
+        // sort and remove repeats in place, row by row
+        let mut start = Vec::with_capacity(n + 1);
+        let mut out = 0usize;
+        start.push(0);
+        for i in 0..n {
+            let (lo, hi) = (count[i] as usize, count[i + 1] as usize);
+            items[lo..hi].sort_unstable();
+            let mut last = u32::MAX;
+            for k in lo..hi {
+                let v = items[k];
+                if v != last {
+                    items[out] = v;
+                    out += 1;
+                    last = v;
+                }
+            }
+            start.push(out as u32);
+        }
+        items.truncate(out);
+        Rings { start, items }
+    }
+
+    fn ring(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+fn refined_normals_with(mesh: &TriMesh, nb: &Rings) -> Vec<[f64; 3]> {
     let normals = mesh.vertex_normals();
-    let nb = mesh.neighbours();
     mesh.vertices
         .iter()
         .enumerate()
@@ -458,7 +919,7 @@ pub fn refined_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
             let (e1, e2) = tangent_frame(n);
             let mut m5 = [[0.0; 5]; 5];
             let mut r5 = [0.0; 5];
-            for &j in &nb[i] {
+            for &j in nb.ring(i) {
                 let d = sub(mesh.vertices[j as usize], p);
                 let (x, y, h) = (dot(d, e1), dot(d, e2), dot(d, n));
                 let row = [x, y, x * x, x * y, y * y];

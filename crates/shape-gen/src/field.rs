@@ -35,6 +35,11 @@ pub trait RadiusField: Sync {
     }
     /// One realisation: r_i for every vertex i.
     fn sample(&self, rng: &mut dyn rand::RngCore) -> Vec<f64>;
+    /// One realisation per generator, consuming each generator exactly as [`RadiusField::sample`]
+    /// does (the default calls it in turn; [`ShField`] does one matrix product for the batch).
+    fn sample_many(&self, rngs: &mut [rand_pcg::Pcg64]) -> Vec<Vec<f64>> {
+        rngs.iter_mut().map(|r| self.sample(r)).collect()
+    }
 }
 
 /// Legendre polynomials P_0..=P_lmax at x (Bonnet's recurrence).
@@ -180,6 +185,30 @@ impl RadiusField for ShField {
             .chunks_exact(nh)
             .map(|row| 1.0 + row[..self.active].iter().zip(a).map(|(y, c)| y * c).sum::<f64>())
             .collect()
+    }
+
+    /// The batch as one matrix product r = 1 + Y A (faer, sequential, so deterministic): the
+    /// basis Y (vertices x harmonics) is read once for the batch instead of once per particle,
+    /// which is what bounds the single draw (memory traffic of the 2562 x 621 basis at degree 24).
+    /// The radii equal [`RadiusField::sample`]'s up to the summation order (1e-15 relative, tested).
+    fn sample_many(&self, rngs: &mut [rand_pcg::Pcg64]) -> Vec<Vec<f64>> {
+        let (n, k, nh) = (self.basis.n_vertices, rngs.len(), self.basis.n_harmonics);
+        if self.active == 0 || k == 0 {
+            return rngs.iter_mut().map(|r| self.sample(r)).collect();
+        }
+        let mut coef = faer::Mat::<f64>::zeros(self.active, k);
+        for (j, rng) in rngs.iter_mut().enumerate() {
+            for (h, &s) in self.sigma.iter().enumerate() {
+                let z: f64 = rng.sample(StandardNormal);
+                if h < self.active {
+                    coef[(h, j)] = s * z;
+                }
+            }
+        }
+        let y = faer::MatRef::from_row_major_slice_with_stride(&self.basis.rows, n, self.active, nh);
+        let mut r = faer::Mat::<f64>::zeros(n, k);
+        faer::linalg::matmul::matmul(r.as_mut(), faer::Accum::Replace, y, coef.as_ref(), 1.0, faer::Par::Seq);
+        (0..k).map(|j| (0..n).map(|i| 1.0 + r[(i, j)]).collect()).collect()
     }
 }
 

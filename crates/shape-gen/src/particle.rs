@@ -48,6 +48,14 @@ pub struct Generator<F: RadiusField> {
     pub max_attempts: usize,
 }
 
+/// Particles per matrix product in [`Generator::population`].
+pub const POPULATION_BATCH: usize = 32;
+
+/// The random stream of particle `index` of population `seed` (`Pcg64` stream `index`).
+pub fn particle_rng(seed: u64, index: u64) -> Pcg64 {
+    Pcg64::new(u128::from(seed) << 1 | 1, u128::from(index))
+}
+
 /// The mesh level of the dissertation (2562 vertices).
 pub const DISSERTATION_MESH_LEVEL: u32 = 4;
 
@@ -97,12 +105,12 @@ impl<F: RadiusField> Generator<F> {
     /// `seed`, so populations are reproducible and can be generated in parallel.
     /// Returns the particle and the number of draws it took.
     pub fn generate(&self, seed: u64, index: u64) -> Result<(Particle, usize)> {
-        let mut rng = Pcg64::new(u128::from(seed) << 1 | 1, u128::from(index));
+        let mut rng = particle_rng(seed, index);
         let mut min_radius = f64::NAN;
         for attempt in 1..=self.max_attempts {
             let r = self.field.sample(&mut rng);
             min_radius = r.iter().cloned().fold(f64::INFINITY, f64::min);
-            if min_radius > self.min_radius && r.iter().all(|x| x.is_finite()) {
+            if self.admissible(&r) {
                 return Ok((Particle::from_radii(&self.sphere, r), attempt));
             }
         }
@@ -114,21 +122,59 @@ impl<F: RadiusField> Generator<F> {
         })
     }
 
-    /// `n` particles of the population `seed`, in parallel (rayon), in index order.
-    pub fn population(&self, seed: u64, n: usize) -> Result<Vec<Particle>> {
-        (0..n as u64).into_par_iter().map(|i| self.generate(seed, i).map(|(p, _)| p)).collect()
+    fn admissible(&self, r: &[f64]) -> bool {
+        r.iter().cloned().fold(f64::INFINITY, f64::min) > self.min_radius && r.iter().all(|x| x.is_finite())
     }
 
-    /// `n` particles and their descriptors, in parallel, in index order.
-    pub fn population_with_descriptors(&self, seed: u64, n: usize) -> Result<Vec<(Particle, ShapeDescriptors)>> {
-        (0..n as u64)
-            .into_par_iter()
-            .map(|i| {
-                let (p, _) = self.generate(seed, i)?;
-                let d = p.descriptors()?;
-                Ok((p, d))
+    /// Particles `indices` of the population `seed`: the first draws of the whole batch in one
+    /// [`RadiusField::sample_many`], then [`Generator::generate`] for any index whose first draw
+    /// is rejected (it redraws the same stream, so the result is the same particle).
+    fn batch(&self, seed: u64, indices: std::ops::Range<u64>) -> Result<Vec<Particle>> {
+        let mut rngs: Vec<Pcg64> = indices.clone().map(|i| particle_rng(seed, i)).collect();
+        let first = self.field.sample_many(&mut rngs);
+        indices
+            .zip(first)
+            .map(|(i, r)| {
+                if self.admissible(&r) {
+                    Ok(Particle::from_radii(&self.sphere, r))
+                } else {
+                    self.generate(seed, i).map(|(p, _)| p)
+                }
             })
             .collect()
+    }
+
+    /// `n` particles of the population `seed`, in index order: batches of [`POPULATION_BATCH`]
+    /// consecutive indices in parallel (rayon), each drawn by one matrix product. Particle i is
+    /// [`Generator::generate`]`(seed, i)` up to rounding of the summation order (1e-15 relative),
+    /// whatever the thread count: same seed, same population.
+    pub fn population(&self, seed: u64, n: usize) -> Result<Vec<Particle>> {
+        let batches: Vec<Vec<Particle>> = (0..n.div_ceil(POPULATION_BATCH))
+            .into_par_iter()
+            .map(|b| {
+                let lo = (b * POPULATION_BATCH) as u64;
+                self.batch(seed, lo..(lo + POPULATION_BATCH as u64).min(n as u64))
+            })
+            .collect::<Result<_>>()?;
+        Ok(batches.into_iter().flatten().collect())
+    }
+
+    /// `n` particles and their descriptors, in parallel, in index order (as [`Generator::population`]).
+    pub fn population_with_descriptors(&self, seed: u64, n: usize) -> Result<Vec<(Particle, ShapeDescriptors)>> {
+        let batches: Vec<Vec<(Particle, ShapeDescriptors)>> = (0..n.div_ceil(POPULATION_BATCH))
+            .into_par_iter()
+            .map(|b| {
+                let lo = (b * POPULATION_BATCH) as u64;
+                let ps = self.batch(seed, lo..(lo + POPULATION_BATCH as u64).min(n as u64))?;
+                ps.into_par_iter()
+                    .map(|p| {
+                        let d = p.descriptors()?;
+                        Ok((p, d))
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<_>>()?;
+        Ok(batches.into_iter().flatten().collect())
     }
 }
 
@@ -144,6 +190,39 @@ mod tests {
         assert!(a.radii.iter().zip(&b.radii).all(|(x, y)| x.to_bits() == y.to_bits()));
         let (c, _) = g.generate(42, 4).unwrap();
         assert_ne!(a.radii, c.radii);
+    }
+
+    #[test]
+    fn population_equals_generate_up_to_rounding_and_repeats_bit_for_bit() {
+        let g = Generator::spherical_harmonic(&Spectrum::new(0.1, 0.05, 0.02), 3).unwrap();
+        let pop = g.population(9, 70).unwrap();
+        assert_eq!(pop.len(), 70);
+        for (i, p) in pop.iter().enumerate() {
+            let (q, _) = g.generate(9, i as u64).unwrap();
+            let worst = p.radii.iter().zip(&q.radii).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            // 621 products of size ~0.1 summed in another order: a few ulps of r ~ 1
+            assert!(worst < 64.0 * f64::EPSILON, "particle {i}: {worst}");
+        }
+        let again = g.population(9, 70).unwrap();
+        assert!(pop.iter().zip(&again).all(|(a, b)| a
+            .radii
+            .iter()
+            .zip(&b.radii)
+            .all(|(x, y)| x.to_bits() == y.to_bits())));
+    }
+
+    #[test]
+    fn population_redraws_rejected_particles_like_generate() {
+        // point sd ~0.5: many first draws have a negative radius and are redrawn from their stream
+        let mut g = Generator::spherical_harmonic(&Spectrum::new(0.3, 0.15, 0.05), 2).unwrap();
+        g.max_attempts = 1000;
+        let pop = g.population(4, 40).unwrap();
+        for (i, p) in pop.iter().enumerate() {
+            let (q, _) = g.generate(4, i as u64).unwrap();
+            assert!(p.radii.iter().all(|&r| r > 0.0));
+            let worst = p.radii.iter().zip(&q.radii).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(worst < 64.0 * f64::EPSILON, "particle {i}: {worst}");
+        }
     }
 
     #[test]
