@@ -29,18 +29,41 @@
 //! `V_mastic = output.mastic_volume_mm3`: 0 reports the packing of the simulated particles (the
 //! dissertation's "packing density"); a mix whose mastic lives only in the contact law must give
 //! its mastic volume to report %Gmm.
+//!
+//! # Final state
+//! Solid fraction, CN_c and contact probabilities in the central zone ([`crate::measure`]), and the normalised
+//! contact-force distribution with its Eq 5.15 fit ([`crate::force_pdf::of_scene`], from dem-core's contact
+//! list with the forces of the last step).
+//!
+//! # Contact laws
+//! [`CompactorLaw`] composes the compactor with a dem-core law: linear spring + Coulomb (Table 3.1),
+//! Hertz-Mindlin, or Burgers (Table 5.4 mastic, dashpots divided by the speed-up so that the Deborah numbers are
+//! the machine's: [`crate::spec::burgers_for_speedup`], notes-sgc 3.3). The servo's stiffness estimate per plate
+//! contact is the law's tangent (Burgers: the Maxwell spring, the largest instantaneous tangent). The time step
+//! is the builder's (dem-core's critical step times its default safety fraction for the law).
+//!
+//! # Checkpoint and resume
+//! A [`Gyrator`] is the whole state of the gyration phase: the dem-core scene, the step counter, the servo's
+//! per-gyration accumulators, the records so far, the loaded height (which fixes the pivot, the mould length and
+//! the speed cap) and the wall times. [`Gyrator::checkpoint_bytes`] writes it with the dem-core checkpoint;
+//! [`Gyrator::from_checkpoint_bytes`] rebuilds the scene from the spec (the cloud is a function of the seed) and
+//! restores it, so a resumed run continues bit for bit (test: records and final measures `to_bits`-identical
+//! to the uninterrupted run, even on another thread count). [`run`] writes a checkpoint every
+//! `output.checkpoint_every` gyrations (atomic replace: temporary file, fsync, rename); preparation and loading
+//! are not checkpointed (minutes, against the hours of gyration). Nothing random runs after the cloud.
 
 use crate::error::SgcError;
 use crate::kinematics::Gyration;
 use crate::measure::{coarse_coordination, contact_probability, contacts_by_overlap, solid_fraction, CentralZone};
 use crate::servo::RamServo;
-use crate::spec::{ContactModel, SgcSpec};
+use crate::spec::{ContactModel, MaterialSpec, OutputSpec, SgcSpec};
 use crate::specimen::{cloud, particles, ParticleSet};
 use crate::vec3::{scale, sub, V3};
-use dem_core::law::{HertzMindlin, LinearCoulomb};
+use dem_core::law::{BurgersLaw, HertzMindlin, LinearCoulomb};
 use dem_core::{ContactLaw, Material, Scene, SceneBuilder, SphereSpec, Wall, WallLoad, WallMotion, WallShape};
 use serde::Serialize;
 use std::f64::consts::PI;
+use std::path::Path;
 use std::time::Instant;
 
 /// What one gyration produced.
@@ -70,6 +93,49 @@ pub struct GyrationRecord {
     pub inertial_number_plate: f64,
     /// Sphere-sphere contacts.
     pub contacts: usize,
+}
+
+impl GyrationRecord {
+    /// Words of [`GyrationRecord::to_words`].
+    pub const WORDS: usize = 13;
+
+    /// The record as raw words (integers, and `f64` bits), for checkpoints and bitwise comparisons.
+    pub fn to_words(&self) -> [u64; Self::WORDS] {
+        [
+            u64::from(self.gyration),
+            self.height_mm.to_bits(),
+            self.pct_gmm.to_bits(),
+            self.servo_mean_error.to_bits(),
+            self.servo_max_abs_error.to_bits(),
+            self.kinetic_j.to_bits(),
+            self.elastic_j.to_bits(),
+            self.wall_work_j.to_bits(),
+            self.dissipated_j.to_bits(),
+            self.inertial_number_gyration.to_bits(),
+            self.inertial_number_plate.to_bits(),
+            self.contacts as u64,
+            0,
+        ]
+    }
+
+    /// The inverse of [`GyrationRecord::to_words`].
+    pub fn from_words(w: &[u64; Self::WORDS]) -> Self {
+        let f = f64::from_bits;
+        GyrationRecord {
+            gyration: w[0] as u32,
+            height_mm: f(w[1]),
+            pct_gmm: f(w[2]),
+            servo_mean_error: f(w[3]),
+            servo_max_abs_error: f(w[4]),
+            kinetic_j: f(w[5]),
+            elastic_j: f(w[6]),
+            wall_work_j: f(w[7]),
+            dissipated_j: f(w[8]),
+            inertial_number_gyration: f(w[9]),
+            inertial_number_plate: f(w[10]),
+            contacts: w[11] as usize,
+        }
+    }
 }
 
 /// Measurements on the final state (section 3.3's zone: r < 3R/4, H/4..3H/4).
@@ -133,6 +199,9 @@ pub struct SgcReport {
     pub gyrations: Vec<GyrationRecord>,
     /// Final-state measures.
     pub measures: FinalMeasures,
+    /// Normalised contact-force distribution of the final state (Eq 5.14) and its Eq 5.15 fit; `None` when
+    /// `output.force_pdf` is off or the state has too few contacts for the fit.
+    pub force_pdf: Option<crate::force_pdf::ForcePdf>,
     /// Wall time of the whole run, s.
     pub wall_time_s: f64,
     /// Wall time per phase.
@@ -172,9 +241,56 @@ pub trait Observer {
 pub struct Silent;
 impl Observer for Silent {}
 
-/// Runs the compactor described by `spec`.
-pub fn run(spec: &SgcSpec, observer: &mut dyn Observer) -> Result<SgcReport, SgcError> {
-    spec.validate()?;
+/// A contact law the compactor can run: how the spec builds it and how the ram servo estimates the stiffness of
+/// one sphere-plate contact (its gain is `alpha / (K_c dt)`, [`crate::servo`]).
+pub trait CompactorLaw: ContactLaw + Sized {
+    /// The spec's name of the law.
+    const MODEL: ContactModel;
+    /// The law for `spec` (Burgers: the dashpots scaled with the speed-up, see [`MaterialSpec::burgers_params_at`]).
+    fn from_spec(spec: &SgcSpec, mats: &[Material; 2]) -> Result<Self, SgcError>;
+    /// Tangent normal stiffness of a plate contact of a sphere of radius `r_m` carrying `f_n`, N/m.
+    fn plate_contact_stiffness(m: &MaterialSpec, r_m: f64, f_n: f64) -> f64;
+}
+
+impl CompactorLaw for LinearCoulomb {
+    const MODEL: ContactModel = ContactModel::LinearCoulomb;
+    fn from_spec(spec: &SgcSpec, mats: &[Material; 2]) -> Result<Self, SgcError> {
+        Ok(LinearCoulomb::from_materials(mats, spec.material.poisson_ratio))
+    }
+    /// `k_n = 2 E r` (R* = r against a wall).
+    fn plate_contact_stiffness(m: &MaterialSpec, r_m: f64, _f_n: f64) -> f64 {
+        2.0 * m.youngs_modulus_pa * r_m
+    }
+}
+
+impl CompactorLaw for HertzMindlin {
+    const MODEL: ContactModel = ContactModel::HertzMindlin;
+    fn from_spec(_spec: &SgcSpec, mats: &[Material; 2]) -> Result<Self, SgcError> {
+        Ok(HertzMindlin::from_materials(mats))
+    }
+    /// `2 Y* sqrt(r delta)` with `delta = (3 f / (4 Y* sqrt r))^(2/3)` (Hertz, wall of the same material).
+    fn plate_contact_stiffness(m: &MaterialSpec, r_m: f64, f_n: f64) -> f64 {
+        let ystar = m.youngs_modulus_pa / (1.0 - m.poisson_ratio * m.poisson_ratio) / 2.0;
+        let delta = (3.0 * f_n.max(1e-9) / (4.0 * ystar * r_m.sqrt())).powf(2.0 / 3.0);
+        2.0 * ystar * (r_m * delta).sqrt()
+    }
+}
+
+impl CompactorLaw for BurgersLaw {
+    const MODEL: ContactModel = ContactModel::Burgers;
+    fn from_spec(spec: &SgcSpec, mats: &[Material; 2]) -> Result<Self, SgcError> {
+        let p = spec.material.burgers_params_at(spec.gyration.kinematics.speedup);
+        BurgersLaw::new(&p, mats).map_err(|e| SgcError::Data { what: "material.burgers", detail: e.to_string() })
+    }
+    /// The instantaneous tangent of a Burgers contact is at most the Maxwell spring `K_mn = k_mn R_ave`
+    /// (notes-sgc 4.1, 5; R_ave = r for a wall contact).
+    fn plate_contact_stiffness(m: &MaterialSpec, r_m: f64, _f_n: f64) -> f64 {
+        m.burgers_params().normal_per_r()[0] * r_m
+    }
+}
+
+/// The aggregate and wall materials of the spec.
+fn materials(spec: &SgcSpec) -> [Material; 2] {
     let m = &spec.material;
     let particle = Material {
         density_kg_m3: m.density_kg_m3,
@@ -188,31 +304,82 @@ pub fn run(spec: &SgcSpec, observer: &mut dyn Observer) -> Result<SgcReport, Sgc
         friction_coefficient: m.wall_friction_angle_deg.unwrap_or(m.friction_angle_deg).to_radians().tan(),
         ..particle
     };
-    let mats = [particle, wall];
-    let e = m.youngs_modulus_pa;
-    match m.contact {
-        ContactModel::LinearCoulomb => {
-            // Wall contact of the linear law: k_n = 2 E r (R* = r against a wall).
-            let law = LinearCoulomb::from_materials(&mats, m.poisson_ratio);
-            run_with(spec, &mats, law, move |r_max: f64, _f: f64| 2.0 * e * r_max, observer)
+    [particle, wall]
+}
+
+/// Runs the compactor described by `spec`: preparation, loading, `spec.gyration.gyrations` gyrations, with a
+/// checkpoint every `spec.output.checkpoint_every` gyrations.
+pub fn run(spec: &SgcSpec, observer: &mut dyn Observer) -> Result<SgcReport, SgcError> {
+    spec.validate()?;
+    match spec.material.contact {
+        ContactModel::LinearCoulomb => drive(Gyrator::<LinearCoulomb>::prepare(spec, observer)?, spec, observer),
+        ContactModel::HertzMindlin => drive(Gyrator::<HertzMindlin>::prepare(spec, observer)?, spec, observer),
+        ContactModel::Burgers => drive(Gyrator::<BurgersLaw>::prepare(spec, observer)?, spec, observer),
+    }
+}
+
+/// Continues a run from the checkpoint `path` written by [`run`] (or [`Gyrator::write_checkpoint`]) with the
+/// same spec, up to `spec.gyration.gyrations` (which may exceed the original run's: the run is extended).
+/// The per-gyration records and the final measures are bitwise those of the uninterrupted run; only the wall
+/// times differ (they add the time spent before the checkpoint).
+pub fn resume(spec: &SgcSpec, path: &Path, observer: &mut dyn Observer) -> Result<SgcReport, SgcError> {
+    spec.validate()?;
+    match spec.material.contact {
+        ContactModel::LinearCoulomb => drive(Gyrator::<LinearCoulomb>::resume(spec, path)?, spec, observer),
+        ContactModel::HertzMindlin => drive(Gyrator::<HertzMindlin>::resume(spec, path)?, spec, observer),
+        ContactModel::Burgers => drive(Gyrator::<BurgersLaw>::resume(spec, path)?, spec, observer),
+    }
+}
+
+/// Gyrates to `spec.gyration.gyrations`, with VTK snapshots and checkpoints, then measures.
+fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Observer) -> Result<SgcReport, SgcError> {
+    let n_gyr = spec.gyration.gyrations;
+    if g.gyrations_done() > n_gyr {
+        return Err(SgcError::Param {
+            field: "gyration.gyrations",
+            value: f64::from(n_gyr),
+            expected: "at least the gyrations already done in the checkpoint",
+        });
+    }
+    let total_steps = (g.gyr.end_of_gyration_s(n_gyr) / g.dt).ceil() as u64;
+    obs.phase("gyrate", total_steps);
+    let ckpt = spec.output.checkpoint_path(&spec.name);
+    while g.gyrations_done() < n_gyr {
+        if let Some(rec) = g.step()? {
+            let every = spec.output.vtk_every;
+            if every > 0 && rec.gyration.is_multiple_of(every) {
+                let dir = std::path::PathBuf::from(spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into()));
+                crate::vtk::write_spheres(
+                    &dir.join(format!("{}_{:04}.vtk", spec.name, rec.gyration)),
+                    &g.scene.spheres().pos,
+                    &g.scene.spheres().radius,
+                    &g.set.is_coarse,
+                )?;
+            }
+            let every = spec.output.checkpoint_every;
+            if every > 0 && rec.gyration.is_multiple_of(every) {
+                g.write_checkpoint(&ckpt)?;
+            }
+            obs.gyration(&rec);
         }
-        ContactModel::HertzMindlin => {
-            // Tangent stiffness of a Hertz wall contact carrying f: 2 Y* sqrt(r delta),
-            // delta = (3 f / (4 Y* sqrt r))^(2/3).
-            let ystar = e / (1.0 - m.poisson_ratio * m.poisson_ratio) / 2.0;
-            let law = HertzMindlin::from_materials(&mats);
-            run_with(
-                spec,
-                &mats,
-                law,
-                move |r: f64, f: f64| {
-                    let delta = (3.0 * f.max(1e-9) / (4.0 * ystar * r.sqrt())).powf(2.0 / 3.0);
-                    2.0 * ystar * (r * delta).sqrt()
-                },
-                observer,
-            )
+        if g.k.is_multiple_of(1000) {
+            obs.progress(g.k);
         }
     }
+    g.finish(spec.output.force_pdf)
+}
+
+/// What the scene build fixes (a function of the spec alone, so a resumed run rebuilds it identically).
+struct Setup {
+    set: ParticleSet,
+    radius: f64,
+    area: f64,
+    v_solid: f64,
+    r_max: f64,
+    bin_h: f64,
+    margin: f64,
+    ids: WallIds,
+    dt: f64,
 }
 
 struct WallIds {
@@ -235,27 +402,31 @@ fn stopped<L: ContactLaw>(scene: &Scene<L>) -> Result<(), SgcError> {
 }
 
 /// Force of the specimen on the top plate along `+e_z` and the plate's contact stiffness.
-fn top_load(load: &WallLoad, r_max: f64, k_contact: &impl Fn(f64, f64) -> f64) -> (f64, f64) {
+fn top_load<L: CompactorLaw>(load: &WallLoad, r_max: f64, m: &MaterialSpec) -> (f64, f64) {
     let f = load.force_n[2];
     let k = if load.contacts > 0 {
-        load.contacts as f64 * k_contact(r_max, f.max(0.0) / load.contacts as f64)
+        load.contacts as f64 * L::plate_contact_stiffness(m, r_max, f.max(0.0) / load.contacts as f64)
     } else {
         0.0
     };
     (f, k)
 }
 
-fn run_with<L: ContactLaw>(
-    spec: &SgcSpec,
-    mats: &[Material; 2],
-    law: L,
-    k_contact: impl Fn(f64, f64) -> f64,
-    obs: &mut dyn Observer,
-) -> Result<SgcReport, SgcError> {
-    let t0 = Instant::now();
-    let mut times = PhaseTimes::default();
+/// The cloud in the bin and the scene: plates, mould, gravity, the dt of the builder.
+fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError> {
+    if spec.material.contact != L::MODEL {
+        return Err(SgcError::Data {
+            what: "material.contact",
+            detail: format!(
+                "the spec asks for {:?}, the compactor was built for {:?}",
+                spec.material.contact,
+                L::MODEL
+            ),
+        });
+    }
+    let mats = materials(spec);
+    let law = L::from_spec(spec, &mats)?;
     let set: ParticleSet = particles(&spec.specimen)?;
-    let n = set.radii_m.len();
     let radius = 0.5e-3 * spec.mould.diameter_mm;
     let area = PI * radius * radius;
     let v_solid = set.solid_volume_m3();
@@ -283,36 +454,44 @@ fn run_with<L: ContactLaw>(
         mould: b
             .wall(Wall::cylinder([0.0, 0.0, -margin], [0.0, 0.0, 1.0], radius, bin_h + 2.0 * margin).with_material(mw)),
     };
-    let g = 9.81;
-    b.gravity_m_s2([0.0, 0.0, -g])
+    b.gravity_m_s2([0.0, 0.0, -GRAVITY])
         .cundall_damping(spec.material.cundall_damping)
         .threads(spec.threads)
         .overlap_limit(spec.material.overlap_limit);
     let crit = b.critical_dt(&law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
     let dt = crit.dt_s * crit.default_safety;
     b.dt_s(dt);
-    let mut scene = b.build(law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
-    times.build_s = t0.elapsed().as_secs_f64();
+    let scene = b.build(law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
+    Ok((scene, Setup { set, radius, area, v_solid, r_max, bin_h, margin, ids, dt }))
+}
 
-    // --- Gravity deposition.
-    let t1 = Instant::now();
+const GRAVITY: f64 = 9.81;
+
+/// Gravity deposition until at rest (module docs, phase 2).
+fn settle<L: CompactorLaw>(
+    scene: &mut Scene<L>,
+    su: &Setup,
+    spec: &SgcSpec,
+    obs: &mut dyn Observer,
+) -> Result<(), SgcError> {
+    let n = su.set.radii_m.len();
     let rho = spec.material.density_kg_m3;
-    let m_mean = rho * v_solid / n as f64;
-    let d_mean = 2.0 * set.radii_m.iter().sum::<f64>() / n as f64;
-    let ke_rest = spec.preparation.rest_kinetic_ratio * n as f64 * m_mean * g * d_mean;
-    let t_fall = (2.0 * bin_h / g).sqrt();
-    let max_settle_steps = (spec.preparation.max_settle_s / dt).ceil() as u64;
-    obs.phase("settle", (t_fall / dt) as u64);
+    let m_mean = rho * su.v_solid / n as f64;
+    let d_mean = 2.0 * su.set.radii_m.iter().sum::<f64>() / n as f64;
+    let ke_rest = spec.preparation.rest_kinetic_ratio * n as f64 * m_mean * GRAVITY * d_mean;
+    let t_fall = (2.0 * su.bin_h / GRAVITY).sqrt();
+    let max_settle_steps = (spec.preparation.max_settle_s / su.dt).ceil() as u64;
+    obs.phase("settle", (t_fall / su.dt) as u64);
     let mut k = 0u64;
     loop {
         let rep = scene.run(100);
         k += 100;
-        stopped(&scene)?;
+        stopped(scene)?;
         if k.is_multiple_of(1000) {
             obs.progress(k);
         }
         if scene.time_s() > t_fall && rep.kinetic_j < ke_rest {
-            break;
+            return Ok(());
         }
         if k >= max_settle_steps {
             return Err(SgcError::Simulation {
@@ -321,27 +500,34 @@ fn run_with<L: ContactLaw>(
             });
         }
     }
-    times.settle_s = t1.elapsed().as_secs_f64();
+}
 
-    // --- Loading.
-    let t2 = Instant::now();
+/// Seats the ram (module docs, phase 3); returns the loaded height, m.
+fn load<L: CompactorLaw>(
+    scene: &mut Scene<L>,
+    su: &Setup,
+    spec: &SgcSpec,
+    obs: &mut dyn Observer,
+) -> Result<f64, SgcError> {
+    let dt = su.dt;
+    let (top, r_max) = (su.ids.top, su.r_max);
     let pressure = spec.loading.pressure_kpa * 1e3;
-    let servo0 = RamServo::for_pressure(pressure, area, spec.loading.gain_factor, 1.0)?;
+    let servo0 = RamServo::for_pressure(pressure, su.area, spec.loading.gain_factor, 1.0)?;
     let f_t = servo0.target_force_n();
     let top_z = scene.spheres().pos.iter().zip(&scene.spheres().radius).map(|(x, r)| x[2] + r).fold(0.0, f64::max);
     // Move the plate down to just above the highest particle in one step through its prescribed
     // motion (not by editing its shape), so that the engine sees the travel and rebuilds its wall
     // candidate lists.
-    let drop = plate_height(&scene, ids.top) - (top_z + 0.05 * r_max);
-    if let Some(w) = scene.wall_mut(ids.top) {
+    let drop = plate_height(scene, top) - (top_z + 0.05 * r_max);
+    if let Some(w) = scene.wall_mut(top) {
         w.motion.velocity_m_s = [0.0, 0.0, -drop / dt];
     }
     scene.step();
-    stopped(&scene)?;
-    if let Some(w) = scene.wall_mut(ids.top) {
+    stopped(scene)?;
+    if let Some(w) = scene.wall_mut(top) {
         w.motion.velocity_m_s = [0.0; 3];
     }
-    let k_one = k_contact(r_max, 0.02 * f_t);
+    let k_one = L::plate_contact_stiffness(&spec.material, r_max, 0.02 * f_t);
     let approach = (spec.loading.approach_speed_mm_s * 1e-3).min(RamServo::safe_approach_speed(f_t, k_one, dt, 0.02));
     let servo_load = servo0.with_max_speed(approach)?;
     let hold_steps = (spec.loading.seated_hold_s / dt).ceil() as u64;
@@ -351,8 +537,8 @@ fn run_with<L: ContactLaw>(
     let ramp_steps = (spec.loading.load_ramp_s / dt).ceil().max(1.0);
     let (mut win_sum, mut win_n) = (0.0, 0u64);
     loop {
-        let load = scene.wall_load(ids.top).unwrap_or_default();
-        let (f, kc) = top_load(&load, r_max, &k_contact);
+        let load = scene.wall_load(top).unwrap_or_default();
+        let (f, kc) = top_load::<L>(&load, r_max, &spec.material);
         let frac = ((k + 1) as f64 / ramp_steps).min(1.0);
         let servo_k = servo_load.with_target(f_t * frac)?;
         if frac >= 1.0 {
@@ -360,17 +546,17 @@ fn run_with<L: ContactLaw>(
             win_n += 1;
             if win_n >= hold_steps {
                 if (win_sum / win_n as f64).abs() < spec.loading.seated_tolerance {
-                    break;
+                    return Ok(plate_height(scene, top));
                 }
                 (win_sum, win_n) = (0.0, 0);
             }
         }
         let v = servo_k.plate_speed(f, kc, dt);
-        if let Some(w) = scene.wall_mut(ids.top) {
+        if let Some(w) = scene.wall_mut(top) {
             w.motion.velocity_m_s = [0.0, 0.0, -v];
         }
         scene.step();
-        stopped(&scene)?;
+        stopped(scene)?;
         k += 1;
         if k.is_multiple_of(1000) {
             obs.progress(k);
@@ -385,36 +571,151 @@ fn run_with<L: ContactLaw>(
             });
         }
     }
-    let h0 = plate_height(&scene, ids.top);
-    times.load_s = t2.elapsed().as_secs_f64();
+}
 
-    // --- Gyration.
-    let t3 = Instant::now();
-    let pivot: V3 = [0.0, 0.0, 0.5 * h0];
-    let gyr = Gyration::new(&spec.gyration.kinematics, pivot)?;
-    let theta = gyr.internal_angle_rad();
-    let omega = gyr.angular_frequency_rad_s();
-    let servo_gyr = servo0.with_max_speed(spec.loading.gyration_speed_cap_factor * h0 * theta.max(1e-6) * omega)?;
-    let mould_len = h0 + 2.0 * margin;
-    let n_gyr = spec.gyration.gyrations;
-    let t_total = gyr.end_of_gyration_s(n_gyr);
-    let total_steps = (t_total / dt).ceil() as u64;
-    let d_c = set.coarse_diameter_m;
-    let sqrt_rho_p = (rho / pressure).sqrt();
-    let v_extra = spec.output.mastic_volume_mm3 * 1e-9;
-    obs.phase("gyrate", total_steps);
-    let mut records = Vec::with_capacity(n_gyr as usize);
-    let (mut err_sum, mut err_max, mut speed_sum, mut count) = (0.0, 0.0f64, 0.0, 0u64);
-    let mut next = 1u32;
-    let step0 = scene.step_count();
-    let mut k = 0u64;
-    while next <= n_gyr {
-        let t = k as f64 * dt;
-        let st = gyr.state(t);
-        let load = scene.wall_load(ids.top).unwrap_or_default();
-        let (f, kc) = top_load(&load, r_max, &k_contact);
-        let v = servo_gyr.plate_speed(f, kc, dt);
-        if let Some(w) = scene.wall_mut(ids.mould) {
+/// A loaded specimen in the mould, gyrating: the compactor's state between steps.
+///
+/// [`Gyrator::prepare`] builds, deposits and loads it; [`Gyrator::step`] advances one DEM step of the gyration
+/// (kinematics of the mould, ram servo, one `dem-core` step); [`Gyrator::checkpoint_bytes`] /
+/// [`Gyrator::from_checkpoint_bytes`] save and restore it at any step, bit for bit; [`Gyrator::finish`] measures
+/// the final state. [`run`] and [`resume`] drive it.
+pub struct Gyrator<L: CompactorLaw> {
+    scene: Scene<L>,
+    spec: SgcSpec,
+    set: ParticleSet,
+    ids: WallIds,
+    gyr: Gyration,
+    servo: RamServo,
+    dt: f64,
+    h0: f64,
+    radius: f64,
+    area: f64,
+    v_solid: f64,
+    r_max: f64,
+    mould_len: f64,
+    pivot: V3,
+    /// Steps done in the gyration phase.
+    k: u64,
+    /// Number of the gyration being done (1-based).
+    next: u32,
+    /// Scene step count when the gyration phase started.
+    step0: u64,
+    records: Vec<GyrationRecord>,
+    err_sum: f64,
+    err_max: f64,
+    speed_sum: f64,
+    count: u64,
+    times: PhaseTimes,
+    /// Gyration and total wall time before this session (resumed runs), s.
+    gyrate_before_s: f64,
+    wall_before_s: f64,
+    started: Instant,
+    gyrate_started: Instant,
+}
+
+const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC1";
+
+/// Reads a checkpoint's little-endian words.
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let s =
+            self.b.get(self.at..self.at.saturating_add(n)).ok_or_else(|| format!("truncated at byte {}", self.at))?;
+        self.at += n;
+        Ok(s)
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().map_err(|_| "truncated".to_string())?))
+    }
+}
+
+/// The spec with what a resumed run may change cleared (threads, gyration count, name, output files).
+fn spec_key(spec: &SgcSpec) -> String {
+    let mut s = spec.clone();
+    s.name.clear();
+    s.threads = 1;
+    s.gyration.gyrations = 0;
+    s.output = OutputSpec { mastic_volume_mm3: spec.output.mastic_volume_mm3, ..OutputSpec::default() };
+    serde_json::to_string(&s).unwrap_or_default()
+}
+
+impl<L: CompactorLaw> Gyrator<L> {
+    /// Builds the scene, deposits the cloud, seats the ram: ready for the first gyration step.
+    pub fn prepare(spec: &SgcSpec, obs: &mut dyn Observer) -> Result<Self, SgcError> {
+        spec.validate()?;
+        let t0 = Instant::now();
+        let (mut scene, su) = build::<L>(spec)?;
+        let mut times = PhaseTimes { build_s: t0.elapsed().as_secs_f64(), ..PhaseTimes::default() };
+        let t1 = Instant::now();
+        settle(&mut scene, &su, spec, obs)?;
+        times.settle_s = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        let h0 = load(&mut scene, &su, spec, obs)?;
+        times.load_s = t2.elapsed().as_secs_f64();
+        let step0 = scene.step_count();
+        Self::assemble(spec, scene, su, h0, step0, times, t0)
+    }
+
+    fn assemble(
+        spec: &SgcSpec,
+        scene: Scene<L>,
+        su: Setup,
+        h0: f64,
+        step0: u64,
+        times: PhaseTimes,
+        started: Instant,
+    ) -> Result<Self, SgcError> {
+        let pivot: V3 = [0.0, 0.0, 0.5 * h0];
+        let gyr = Gyration::new(&spec.gyration.kinematics, pivot)?;
+        let theta = gyr.internal_angle_rad();
+        let omega = gyr.angular_frequency_rad_s();
+        let servo = RamServo::for_pressure(spec.loading.pressure_kpa * 1e3, su.area, spec.loading.gain_factor, 1.0)?
+            .with_max_speed(spec.loading.gyration_speed_cap_factor * h0 * theta.max(1e-6) * omega)?;
+        Ok(Gyrator {
+            scene,
+            spec: spec.clone(),
+            ids: su.ids,
+            gyr,
+            servo,
+            dt: su.dt,
+            h0,
+            radius: su.radius,
+            area: su.area,
+            v_solid: su.v_solid,
+            r_max: su.r_max,
+            mould_len: h0 + 2.0 * su.margin,
+            pivot,
+            k: 0,
+            next: 1,
+            step0,
+            records: Vec::with_capacity(spec.gyration.gyrations as usize),
+            err_sum: 0.0,
+            err_max: 0.0,
+            speed_sum: 0.0,
+            count: 0,
+            times,
+            gyrate_before_s: 0.0,
+            wall_before_s: 0.0,
+            started,
+            gyrate_started: Instant::now(),
+            set: su.set,
+        })
+    }
+
+    /// One step of the gyration phase; returns the record of a gyration that this step completed.
+    pub fn step(&mut self) -> Result<Option<GyrationRecord>, SgcError> {
+        let dt = self.dt;
+        let t = self.k as f64 * dt;
+        let st = self.gyr.state(t);
+        let load = self.scene.wall_load(self.ids.top).unwrap_or_default();
+        let (f, kc) = top_load::<L>(&load, self.r_max, &self.spec.material);
+        let v = self.servo.plate_speed(f, kc, dt);
+        let (pivot, radius, mould_len) = (self.pivot, self.radius, self.mould_len);
+        if let Some(w) = self.scene.wall_mut(self.ids.mould) {
             w.shape = WallShape::Cylinder {
                 base_m: sub(pivot, scale(st.axis, 0.5 * mould_len)),
                 axis: st.axis,
@@ -427,96 +728,228 @@ fn run_with<L: ContactLaw>(
                 pivot_m: pivot,
             };
         }
-        if let Some(w) = scene.wall_mut(ids.top) {
+        if let Some(w) = self.scene.wall_mut(self.ids.top) {
             w.motion.velocity_m_s = [0.0, 0.0, -v];
         }
-        let rep = scene.step();
-        stopped(&scene)?;
-        k += 1;
-        if t >= gyr.tilt_ramp_s() {
-            let e = servo_gyr.relative_error(f);
-            err_sum += e;
-            err_max = err_max.max(e.abs());
-            speed_sum += v.abs();
-            count += 1;
+        let rep = self.scene.step();
+        stopped(&self.scene)?;
+        self.k += 1;
+        if t >= self.gyr.tilt_ramp_s() {
+            let e = self.servo.relative_error(f);
+            self.err_sum += e;
+            self.err_max = self.err_max.max(e.abs());
+            self.speed_sum += v.abs();
+            self.count += 1;
         }
-        if k.is_multiple_of(1000) {
-            obs.progress(k);
+        if (self.k as f64 * dt) < self.gyr.end_of_gyration_s(self.next) {
+            return Ok(None);
         }
-        if k as f64 * dt >= gyr.end_of_gyration_s(next) {
-            let h = plate_height(&scene, ids.top);
-            let en = scene.energy();
-            let cnt = count.max(1) as f64;
-            let rec = GyrationRecord {
-                gyration: next,
-                height_mm: h * 1e3,
-                pct_gmm: 100.0 * (v_solid + v_extra) * theta.cos() / (area * h),
-                servo_mean_error: err_sum / cnt,
-                servo_max_abs_error: err_max,
-                kinetic_j: en.kinetic_j,
-                elastic_j: en.elastic_j,
-                wall_work_j: en.wall_work_j,
-                dissipated_j: en.dissipated_j,
-                inertial_number_gyration: theta * omega * d_c * sqrt_rho_p,
-                inertial_number_plate: speed_sum / cnt / h * d_c * sqrt_rho_p,
-                contacts: rep.contacts,
-            };
-            obs.gyration(&rec);
-            if spec.output.vtk_every > 0 && next.is_multiple_of(spec.output.vtk_every) {
-                let dir = std::path::PathBuf::from(spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into()));
-                crate::vtk::write_spheres(
-                    &dir.join(format!("{}_{:04}.vtk", spec.name, next)),
-                    &scene.spheres().pos,
-                    &scene.spheres().radius,
-                    &set.is_coarse,
-                )?;
-            }
-            records.push(rec);
-            (err_sum, err_max, speed_sum, count) = (0.0, 0.0, 0.0, 0);
-            next += 1;
-        }
+        let h = plate_height(&self.scene, self.ids.top);
+        let en = self.scene.energy();
+        let cnt = self.count.max(1) as f64;
+        let theta = self.gyr.internal_angle_rad();
+        let omega = self.gyr.angular_frequency_rad_s();
+        let sqrt_rho_p = (self.spec.material.density_kg_m3 / (self.spec.loading.pressure_kpa * 1e3)).sqrt();
+        let d_c = self.set.coarse_diameter_m;
+        let v_extra = self.spec.output.mastic_volume_mm3 * 1e-9;
+        let rec = GyrationRecord {
+            gyration: self.next,
+            height_mm: h * 1e3,
+            pct_gmm: 100.0 * (self.v_solid + v_extra) * theta.cos() / (self.area * h),
+            servo_mean_error: self.err_sum / cnt,
+            servo_max_abs_error: self.err_max,
+            kinetic_j: en.kinetic_j,
+            elastic_j: en.elastic_j,
+            wall_work_j: en.wall_work_j,
+            dissipated_j: en.dissipated_j,
+            inertial_number_gyration: theta * omega * d_c * sqrt_rho_p,
+            inertial_number_plate: self.speed_sum / cnt / h * d_c * sqrt_rho_p,
+            contacts: rep.contacts,
+        };
+        self.records.push(rec);
+        (self.err_sum, self.err_max, self.speed_sum, self.count) = (0.0, 0.0, 0.0, 0);
+        self.next += 1;
+        Ok(Some(rec))
     }
-    let gyration_steps = scene.step_count() - step0;
-    times.gyrate_s = t3.elapsed().as_secs_f64();
 
-    // --- Final measures.
-    let h = plate_height(&scene, ids.top);
-    let pos = scene.spheres().pos.clone();
-    let radii = scene.spheres().radius.clone();
-    let zone = CentralZone::dissertation([0.0, 0.0], radius, 0.0, h)?;
-    let zone_sf = solid_fraction(&pos, &radii, &zone)?.solid_fraction;
-    let pairs = contacts_by_overlap(&pos, &radii, 0.0)?;
-    let coord = coarse_coordination(&pos, &set.is_coarse, &pairs, &zone).ok();
-    let pc = contact_probability(&pos, &radii, &set.is_coarse, &zone, true, 0.02).ok().map(|p| p.probability);
-    let pf = contact_probability(&pos, &radii, &set.is_coarse, &zone, false, 0.02).ok().map(|p| p.probability);
-    let measures = FinalMeasures {
-        zone_solid_fraction: zone_sf,
-        specimen_solid_fraction: v_solid * theta.cos() / (area * h),
-        cn_c: coord.map(|c| c.cn_c),
-        coarse_contact_probability: pc,
-        fine_contact_probability: pf,
-        coarse_in_zone: coord.map_or(0, |c| c.coarse_in_zone),
-    };
-    let wall_time_s = t0.elapsed().as_secs_f64();
-    Ok(SgcReport {
-        name: spec.name.clone(),
-        seed: spec.seed,
-        speedup: spec.gyration.kinematics.speedup,
-        particles: n,
-        coarse_particles: set.coarse_count(),
-        fine_mass_percent: set.fine_mass_percent,
-        mould_diameter_mm: spec.mould.diameter_mm,
-        dt_s: dt,
-        steps: scene.step_count(),
-        gyration_steps,
-        gyration_period_s: gyr.period_s(),
-        loaded_height_mm: h0 * 1e3,
-        gyrations: records,
-        measures,
-        wall_time_s,
-        phase_times: times,
-        particle_steps_per_s: n as f64 * gyration_steps as f64 / times.gyrate_s.max(1e-9),
-    })
+    /// Gyrations completed.
+    pub fn gyrations_done(&self) -> u32 {
+        self.next - 1
+    }
+    /// Records of the gyrations completed.
+    pub fn records(&self) -> &[GyrationRecord] {
+        &self.records
+    }
+    /// The DEM scene (read it with any `dem-core` or [`crate::measure`] / [`crate::force_pdf`] function).
+    pub fn scene(&self) -> &Scene<L> {
+        &self.scene
+    }
+    /// The DEM scene, mutable: stepping it directly bypasses the mould kinematics and the servo (benchmarks).
+    pub fn scene_mut(&mut self) -> &mut Scene<L> {
+        &mut self.scene
+    }
+    /// Height of the top plate above the bottom plate, m.
+    pub fn height_m(&self) -> f64 {
+        plate_height(&self.scene, self.ids.top)
+    }
+    /// The time step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt
+    }
+
+    /// The checkpoint: format `AGPKSGC1`, the spec key (the spec without threads, gyration count, name and
+    /// output files, as JSON), the compactor state as raw `f64` bits (loaded height, step counters, servo
+    /// accumulators, per-gyration records, wall times), then the `dem-core` checkpoint
+    /// (`Scene::checkpoint_bytes`). Little-endian; tied to this version.
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        let mut w = Vec::with_capacity(1 << 16);
+        let u = |w: &mut Vec<u8>, v: u64| w.extend_from_slice(&v.to_le_bytes());
+        w.extend_from_slice(CKPT_MAGIC);
+        let key = spec_key(&self.spec);
+        u(&mut w, key.len() as u64);
+        w.extend_from_slice(key.as_bytes());
+        let t = self.times;
+        let gyrate_s = self.gyrate_before_s + self.gyrate_started.elapsed().as_secs_f64();
+        let wall_s = self.wall_before_s + self.started.elapsed().as_secs_f64();
+        for v in
+            [self.h0, self.err_sum, self.err_max, self.speed_sum, t.build_s, t.settle_s, t.load_s, gyrate_s, wall_s]
+        {
+            u(&mut w, v.to_bits());
+        }
+        for v in [self.k, u64::from(self.next), self.step0, self.count, self.records.len() as u64] {
+            u(&mut w, v);
+        }
+        for r in &self.records {
+            for v in r.to_words() {
+                u(&mut w, v);
+            }
+        }
+        let dem = self.scene.checkpoint_bytes();
+        u(&mut w, dem.len() as u64);
+        w.extend_from_slice(&dem);
+        w
+    }
+
+    /// Writes [`Gyrator::checkpoint_bytes`] atomically (temporary file, fsync, rename).
+    pub fn write_checkpoint(&self, path: &Path) -> Result<(), SgcError> {
+        dem_core::io::write_atomic(path, &self.checkpoint_bytes())
+            .map_err(|e| SgcError::Data { what: "checkpoint", detail: e.to_string() })
+    }
+
+    /// Reads a checkpoint file (see [`Gyrator::from_checkpoint_bytes`]).
+    pub fn resume(spec: &SgcSpec, path: &Path) -> Result<Self, SgcError> {
+        let bytes = std::fs::read(path).map_err(|source| SgcError::Io { path: path.display().to_string(), source })?;
+        Self::from_checkpoint_bytes(spec, &bytes, path)
+    }
+
+    /// Rebuilds the scene from `spec` (a function of the spec alone) and restores the state of `bytes`; refuses
+    /// a checkpoint of another spec (other than threads, gyration count, name and output files), of another
+    /// contact law, or a damaged one. `path` names the source in errors.
+    pub fn from_checkpoint_bytes(spec: &SgcSpec, bytes: &[u8], path: &Path) -> Result<Self, SgcError> {
+        spec.validate()?;
+        let t0 = Instant::now();
+        let bad = |m: String| SgcError::Data { what: "checkpoint", detail: format!("{}: {m}", path.display()) };
+        let mut r = Reader { b: bytes, at: 0 };
+        if r.take(8).map_err(&bad)? != CKPT_MAGIC.as_slice() {
+            return Err(bad("not an sgc-sim checkpoint".into()));
+        }
+        let key_len = r.u64().map_err(&bad)? as usize;
+        let key = r.take(key_len).map_err(&bad)?;
+        if key != spec_key(spec).as_bytes() {
+            return Err(bad(
+                "written for another spec (only threads, gyration.gyrations, name and output files may change)".into(),
+            ));
+        }
+        let mut f = [0.0; 9];
+        for x in f.iter_mut() {
+            *x = f64::from_bits(r.u64().map_err(&bad)?);
+        }
+        let mut n = [0u64; 5];
+        for x in n.iter_mut() {
+            *x = r.u64().map_err(&bad)?;
+        }
+        if n[4] > bytes.len() as u64 {
+            return Err(bad("damaged record count".into()));
+        }
+        let mut records = Vec::with_capacity(n[4] as usize);
+        for _ in 0..n[4] {
+            let mut words = [0u64; GyrationRecord::WORDS];
+            for x in words.iter_mut() {
+                *x = r.u64().map_err(&bad)?;
+            }
+            records.push(GyrationRecord::from_words(&words));
+        }
+        let dem_len = r.u64().map_err(&bad)? as usize;
+        let dem = r.take(dem_len).map_err(&bad)?;
+        if r.at != bytes.len() {
+            return Err(bad("trailing bytes".into()));
+        }
+        if n[1] == 0 || n[1] > u64::from(u32::MAX) || records.len() as u64 != n[1] - 1 {
+            return Err(bad("inconsistent gyration counters".into()));
+        }
+        let (mut scene, su) = build::<L>(spec)?;
+        scene
+            .restore_checkpoint_bytes(dem, path)
+            .map_err(|e| SgcError::Data { what: "checkpoint", detail: e.to_string() })?;
+        let times = PhaseTimes { build_s: f[4], settle_s: f[5], load_s: f[6], gyrate_s: 0.0 };
+        let mut g = Self::assemble(spec, scene, su, f[0], n[2], times, t0)?;
+        (g.err_sum, g.err_max, g.speed_sum) = (f[1], f[2], f[3]);
+        (g.k, g.next, g.count) = (n[0], n[1] as u32, n[3]);
+        g.records = records;
+        g.gyrate_before_s = f[7];
+        g.wall_before_s = f[8];
+        Ok(g)
+    }
+
+    /// Measures the final state (module docs) and returns the report.
+    pub fn finish(self, with_force_pdf: bool) -> Result<SgcReport, SgcError> {
+        let gyrate_s = self.gyrate_before_s + self.gyrate_started.elapsed().as_secs_f64();
+        let mut times = self.times;
+        times.gyrate_s = gyrate_s;
+        let theta = self.gyr.internal_angle_rad();
+        let h = plate_height(&self.scene, self.ids.top);
+        let pos = self.scene.spheres().pos.clone();
+        let radii = self.scene.spheres().radius.clone();
+        let set = &self.set;
+        let zone = CentralZone::dissertation([0.0, 0.0], self.radius, 0.0, h)?;
+        let zone_sf = solid_fraction(&pos, &radii, &zone)?.solid_fraction;
+        let pairs = contacts_by_overlap(&pos, &radii, 0.0)?;
+        let coord = coarse_coordination(&pos, &set.is_coarse, &pairs, &zone).ok();
+        let pc = contact_probability(&pos, &radii, &set.is_coarse, &zone, true, 0.02).ok().map(|p| p.probability);
+        let pf = contact_probability(&pos, &radii, &set.is_coarse, &zone, false, 0.02).ok().map(|p| p.probability);
+        let measures = FinalMeasures {
+            zone_solid_fraction: zone_sf,
+            specimen_solid_fraction: self.v_solid * theta.cos() / (self.area * h),
+            cn_c: coord.map(|c| c.cn_c),
+            coarse_contact_probability: pc,
+            fine_contact_probability: pf,
+            coarse_in_zone: coord.map_or(0, |c| c.coarse_in_zone),
+        };
+        let force_pdf = if with_force_pdf { crate::force_pdf::of_scene(&self.scene).ok() } else { None };
+        let n = set.radii_m.len();
+        let gyration_steps = self.scene.step_count() - self.step0;
+        let spec = &self.spec;
+        Ok(SgcReport {
+            name: spec.name.clone(),
+            seed: spec.seed,
+            speedup: spec.gyration.kinematics.speedup,
+            particles: n,
+            coarse_particles: set.coarse_count(),
+            fine_mass_percent: set.fine_mass_percent,
+            mould_diameter_mm: spec.mould.diameter_mm,
+            dt_s: self.dt,
+            steps: self.scene.step_count(),
+            gyration_steps,
+            gyration_period_s: self.gyr.period_s(),
+            loaded_height_mm: self.h0 * 1e3,
+            gyrations: self.records,
+            measures,
+            force_pdf,
+            wall_time_s: self.wall_before_s + self.started.elapsed().as_secs_f64(),
+            phase_times: times,
+            particle_steps_per_s: n as f64 * gyration_steps as f64 / gyrate_s.max(1e-9),
+        })
+    }
 }
 
 #[cfg(test)]
@@ -547,26 +980,91 @@ gyrations = 2
         .unwrap()
     }
 
-    struct Print;
-    impl Observer for Print {
-        fn phase(&mut self, name: &str, _e: u64) {
-            eprintln!("phase {name}");
+    /// Every field of a report except the wall times, with floats as bits.
+    fn bits(r: &SgcReport) -> Vec<(String, u64)> {
+        fn walk(prefix: String, v: &serde_json::Value, out: &mut Vec<(String, u64)>) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    for (k, x) in m {
+                        if !matches!(k.as_str(), "wall_time_s" | "phase_times" | "particle_steps_per_s") {
+                            walk(format!("{prefix}.{k}"), x, out);
+                        }
+                    }
+                }
+                serde_json::Value::Array(a) => {
+                    for (k, x) in a.iter().enumerate() {
+                        walk(format!("{prefix}[{k}]"), x, out);
+                    }
+                }
+                serde_json::Value::Number(n) => {
+                    out.push((prefix, n.as_u64().unwrap_or_else(|| n.as_f64().unwrap_or(f64::NAN).to_bits())))
+                }
+                serde_json::Value::Bool(b) => out.push((prefix, u64::from(*b))),
+                serde_json::Value::Null => out.push((prefix, u64::MAX)),
+                serde_json::Value::String(s) => out.push((format!("{prefix}={s}"), 0)),
+            }
         }
+        let mut out = Vec::new();
+        walk(String::new(), &serde_json::to_value(r).unwrap(), &mut out);
+        out
+    }
+
+    /// Keeps a copy of the checkpoint written after gyration 1 (the observer hears of a gyration after its
+    /// checkpoint is on disk), as if the run had been killed then.
+    struct KeepFirst {
+        from: std::path::PathBuf,
+        to: std::path::PathBuf,
+    }
+    impl Observer for KeepFirst {
         fn gyration(&mut self, r: &GyrationRecord) {
             eprintln!("{r:?}");
+            if r.gyration == 1 {
+                std::fs::copy(&self.from, &self.to).unwrap();
+            }
         }
     }
 
     #[test]
-    fn tiny_compaction_is_deterministic_and_physical() {
-        let spec = tiny_spec();
-        let a = run(&spec, &mut Print).unwrap();
+    fn tiny_compaction_is_deterministic_physical_and_resumes_bitwise() {
+        let dir = std::env::temp_dir().join(format!("sgc-ckpt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (ckpt, ckpt1) = (dir.join("tiny.sgc-checkpoint"), dir.join("tiny-g1.sgc-checkpoint"));
+        let mut spec = tiny_spec();
+        spec.output.checkpoint_every = 1;
+        spec.output.checkpoint_file = Some(ckpt.display().to_string());
+        let a = run(&spec, &mut KeepFirst { from: ckpt.clone(), to: ckpt1.clone() }).unwrap();
         eprintln!("{:?} {:?} steps {} dt {}", a.phase_times, a.measures, a.steps, a.dt_s);
-        let b = run(&spec, &mut Silent).unwrap();
-        assert_eq!(a.gyrations.len(), 2);
+        // The run resumed from the checkpoint of gyration 1, on another thread count, is the same run.
+        let mut rest = spec.clone();
+        rest.threads = 2;
+        let b = resume(&rest, &ckpt1, &mut Silent).unwrap();
+        assert_eq!(b.gyrations.len(), 2);
         for (x, y) in a.gyrations.iter().zip(&b.gyrations) {
-            assert_eq!(x.height_mm.to_bits(), y.height_mm.to_bits());
+            assert_eq!(x.to_words(), y.to_words(), "{x:?} vs {y:?}");
         }
+        let (ba, bb) = (bits(&a), bits(&b));
+        assert!(ba.len() > 40 && a.force_pdf.is_some(), "{:?}", a.force_pdf);
+        assert_eq!(ba, bb);
+        // A checkpoint of another spec, a damaged one, or one asked to shrink the run is refused.
+        let mut other = spec.clone();
+        other.seed += 1;
+        let e = resume(&other, &ckpt1, &mut Silent).unwrap_err().to_string();
+        assert!(e.contains("another spec"), "{e}");
+        let bytes = std::fs::read(&ckpt1).unwrap();
+        let cut = dir.join("cut.sgc-checkpoint");
+        std::fs::write(&cut, &bytes[..bytes.len() - 9]).unwrap();
+        assert!(resume(&spec, &cut, &mut Silent).is_err());
+        let mut shrink = spec.clone();
+        shrink.gyration.gyrations = 0;
+        assert!(resume(&shrink, &ckpt1, &mut Silent).is_err());
+        let mut hertz = spec.clone();
+        hertz.material.contact = ContactModel::HertzMindlin;
+        assert!(Gyrator::<LinearCoulomb>::resume(&hertz, &ckpt1).is_err());
+        // The last checkpoint is that of gyration 2: resuming it gyrates no further and measures the same state.
+        assert_eq!(bits(&resume(&spec, &ckpt, &mut Silent).unwrap()), bits(&a));
+        std::fs::remove_dir_all(&dir).ok();
+
+        assert_eq!(a.gyrations.len(), 2);
         assert!(a.measures.cn_c.is_some() && a.measures.zone_solid_fraction > 0.3);
         let curve = a.curve().unwrap();
         assert_eq!(curve.gyrations(), &[1, 2]);
@@ -581,5 +1079,32 @@ gyrations = 2
             assert!(g.servo_mean_error.abs() < 0.01 && g.servo_max_abs_error < 0.05, "{g:?}");
             assert!(g.inertial_number_gyration < 2e-3 && g.kinetic_j.is_finite());
         }
+    }
+
+    /// Table 5.4's Burgers mastic at S = 200 with the Deborah-keeping dashpots, at the builder's dt (0.3 of
+    /// sqrt(m / K_mn)): the run stays finite, the ram holds its pressure, and the law in the scene carries the
+    /// scaled dashpots.
+    #[test]
+    fn burgers_compaction_is_finite_at_the_builders_dt() {
+        let mut spec = tiny_spec();
+        spec.material.contact = ContactModel::Burgers;
+        spec.gyration.gyrations = 1;
+        spec.gyration.kinematics.speedup = 200.0;
+        spec.output.force_pdf = false;
+        // The Burgers specimen creeps (Kelvin element, tau_k / S = 4 ms against T_gyr = 20 ms): at the default
+        // cap 0.1 h theta omega the plate cannot follow in the first gyration and the mean force falls 1.2 % short
+        // (measured: -1.24 %, max 3.8 %); a cap of 0.3 (the plate's strain rate still a third of the
+        // gyration's) holds it within 0.05 % (docs/sgc.md).
+        spec.loading.gyration_speed_cap_factor = 0.3;
+        let g = Gyrator::<BurgersLaw>::prepare(&spec, &mut Silent).unwrap();
+        let scaled = spec.material.burgers_params_at(200.0);
+        assert_eq!(g.scene().law().normal.constants_per_r(), scaled.normal_per_r());
+        assert_eq!(scaled.eta_k_pa_s, dem_core::law::BurgersParams::table_5_4_example().eta_k_pa_s / 200.0);
+        let r = drive(g, &spec, &mut Silent).unwrap();
+        eprintln!("burgers {:?} dt {} steps {}", r.gyrations, r.dt_s, r.steps);
+        let rec = &r.gyrations[0];
+        assert!(rec.height_mm.is_finite() && rec.height_mm > 0.0 && rec.height_mm < r.loaded_height_mm * 1.01);
+        assert!(rec.kinetic_j.is_finite() && rec.elastic_j.is_finite() && rec.pct_gmm > 40.0 && rec.pct_gmm < 74.05);
+        assert!(rec.servo_mean_error.abs() < 0.01 && rec.servo_max_abs_error < 0.05, "{rec:?}");
     }
 }

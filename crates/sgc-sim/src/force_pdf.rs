@@ -22,6 +22,73 @@
 
 use crate::error::SgcError;
 use crate::vec3::{add, norm, V3};
+use dem_core::{ContactLaw, Scene};
+
+/// Binning of [`of_scene_with`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ForcePdfOptions {
+    /// Histogram range `[0, max)` in units of the mean force (default 5: Figure 5.23 shows 0-5).
+    pub max_normalised: f64,
+    /// Number of bins (default 50: width 0.1 mean forces).
+    pub bins: usize,
+    /// Count the sphere-wall contacts too (default false: the packing's own contacts, as Eq 5.14 reads).
+    pub include_walls: bool,
+}
+
+impl Default for ForcePdfOptions {
+    fn default() -> Self {
+        ForcePdfOptions { max_normalised: 5.0, bins: 50, include_walls: false }
+    }
+}
+
+/// The normalised contact-force distribution of one state and its Eq 5.15 fit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ForcePdf {
+    /// Contacts counted.
+    pub contacts: usize,
+    /// Mean total contact force `mean(F_t)`, N (Eq 5.14a's denominator).
+    pub mean_force_n: f64,
+    /// Largest normalised force.
+    pub max_normalised_force: f64,
+    /// Histogram of `F_norm` (Eq 5.14a).
+    pub histogram: Histogram,
+    /// Eq 5.15 fitted to the histogram.
+    pub fit: ForcePdfFit,
+}
+
+/// [`ForcePdf`] of total contact forces `F_t,i` (N): normalisation (Eq 5.14a), histogram, fit (Eq 5.15).
+pub fn of_total_forces(total_n: &[f64], opts: &ForcePdfOptions) -> Result<ForcePdf, SgcError> {
+    let f = normalised_forces(total_n)?;
+    let h = histogram(&f, opts.max_normalised, opts.bins)?;
+    let fit = fit_eq_5_15(&h)?;
+    Ok(ForcePdf {
+        contacts: f.len(),
+        mean_force_n: total_n.iter().sum::<f64>() / total_n.len() as f64,
+        max_normalised_force: f.iter().cloned().fold(0.0, f64::max),
+        histogram: h,
+        fit,
+    })
+}
+
+/// The total force `F_t,i = |F_n,i + F_s,i|` (Eq 5.14b) of every contact in touch in the last step of any
+/// `dem-core` scene (`Scene::contact_forces`, and `Scene::wall_contact_forces` with `include_walls`), N.
+pub fn scene_total_forces<L: ContactLaw>(scene: &Scene<L>, include_walls: bool) -> Vec<f64> {
+    let mut out: Vec<f64> = scene.contact_forces().iter().map(|c| norm(c.force_on_i_n())).collect();
+    if include_walls {
+        out.extend(scene.wall_contact_forces().iter().map(|c| norm(c.force_on_sphere_n())));
+    }
+    out
+}
+
+/// [`ForcePdf`] of any `dem-core` state with the default binning ([`ForcePdfOptions`]).
+pub fn of_scene<L: ContactLaw>(scene: &Scene<L>) -> Result<ForcePdf, SgcError> {
+    of_scene_with(scene, &ForcePdfOptions::default())
+}
+
+/// [`ForcePdf`] of any `dem-core` state (the contacts of its last step).
+pub fn of_scene_with<L: ContactLaw>(scene: &Scene<L>, opts: &ForcePdfOptions) -> Result<ForcePdf, SgcError> {
+    of_total_forces(&scene_total_forces(scene, opts.include_walls), opts)
+}
 
 /// `F_t,i = |F_n,i + F_s,i|` per contact (Eq 5.14b), N.
 pub fn total_force_magnitudes(normal_n: &[V3], shear_n: &[V3]) -> Result<Vec<f64>, SgcError> {

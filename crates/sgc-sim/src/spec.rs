@@ -8,6 +8,7 @@
 
 use crate::error::SgcError;
 use crate::kinematics::GyrationParams;
+use dem_core::law::BurgersParams;
 use serde::{Deserialize, Serialize};
 
 /// A complete compactor run.
@@ -68,6 +69,11 @@ pub enum ContactModel {
     LinearCoulomb,
     /// Hertz-Mindlin with tangential history (LIGGGHTS `hertz tangential history`).
     HertzMindlin,
+    /// Burgers visco-elastic contacts (mastic between aggregates; Eqs 5.11-5.12, Table 5.4), normal and shear,
+    /// with a Coulomb slider (`dem_core::law::BurgersLaw`). Parameters from `material.burgers` (default: the
+    /// Table 5.4 values); with `material.burgers_keep_deborah` (default) both dashpots of both directions are
+    /// divided by the speed-up, which keeps every Deborah number `tau / T_gyr` of the machine (notes-sgc 3.3).
+    Burgers,
 }
 
 /// Aggregate material (Table 3.1 defaults).
@@ -94,6 +100,49 @@ pub struct MaterialSpec {
     /// E = 5e7 Pa at 600 kPa gives mean overlaps of about 4 % of the radius and strong force chains
     /// of 5-10 times the mean force, so the default is 0.5 (dem-core's own default, 0.25, stops them).
     pub overlap_limit: f64,
+    /// Burgers parameters for `contact = "burgers"` (Eqs 5.11-5.12 inputs, Table 5.4 units: Pa, Pa s); `None`
+    /// takes the dissertation's Table 5.4 values. Ignored by the other contact models.
+    pub burgers: Option<BurgersParams>,
+    /// Divide the Burgers dashpots (eta_m, eta_k; both directions) by the speed-up `S`, so that every
+    /// relaxation time scales with the gyration period and the Deborah numbers `tau / T_gyr` stay those of
+    /// the machine at `S = 1` (notes-sgc 3.3; time-temperature superposition of the whole test). `false` keeps
+    /// the dashpots, which makes the mastic `S` times more viscous relative to the gyration.
+    pub burgers_keep_deborah: bool,
+}
+
+impl MaterialSpec {
+    /// The Burgers parameters before time scaling (`burgers`, or Table 5.4's).
+    pub fn burgers_params(&self) -> BurgersParams {
+        self.burgers.unwrap_or_else(BurgersParams::table_5_4_example)
+    }
+
+    /// The Burgers parameters the scene uses at speed-up `speedup`: [`burgers_for_speedup`] when
+    /// `burgers_keep_deborah`, else unchanged.
+    pub fn burgers_params_at(&self, speedup: f64) -> BurgersParams {
+        let p = self.burgers_params();
+        if self.burgers_keep_deborah {
+            burgers_for_speedup(&p, speedup)
+        } else {
+            p
+        }
+    }
+}
+
+/// Burgers parameters for a gyration sped up by `speedup`: both dashpot viscosities divided by `S`, springs
+/// unchanged (notes-sgc 3.3). Every relaxation time `tau = C / K` of Eqs 5.11-5.12 (normal and shear, Maxwell and
+/// Kelvin) is then `S` times shorter, like the gyration period, so the Deborah numbers of [`deborah_numbers`]
+/// are unchanged.
+pub fn burgers_for_speedup(p: &BurgersParams, speedup: f64) -> BurgersParams {
+    BurgersParams { eta_m_pa_s: p.eta_m_pa_s / speedup, eta_k_pa_s: p.eta_k_pa_s / speedup, ..*p }
+}
+
+/// Deborah numbers `tau / T_gyr` of the four Burgers elements for a gyration period `period_s`, from the contact
+/// constants of Eqs 5.11-5.12 (`tau = C / K`, independent of R_ave): `[normal Maxwell, normal Kelvin,
+/// shear Maxwell, shear Kelvin]`. Table 5.4 at the machine's 2 s: about `[30, 0.22, 40, 0.22]`.
+pub fn deborah_numbers(p: &BurgersParams, period_s: f64) -> [f64; 4] {
+    let n = p.normal_per_r();
+    let s = p.shear_per_r();
+    [n[1] / n[0] / period_s, n[3] / n[2] / period_s, s[1] / s[0] / period_s, s[3] / s[2] / period_s]
 }
 
 impl Default for MaterialSpec {
@@ -108,6 +157,8 @@ impl Default for MaterialSpec {
             cundall_damping: 0.0,
             wall_friction_angle_deg: None,
             overlap_limit: 0.5,
+            burgers: None,
+            burgers_keep_deborah: true,
         }
     }
 }
@@ -218,7 +269,7 @@ impl Default for GyrationSpec {
 }
 
 /// Outputs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSpec {
     /// Mastic (or binder and fines) volume not represented by particles, mm3: added to the solid
@@ -228,6 +279,35 @@ pub struct OutputSpec {
     pub vtk_every: u32,
     /// Folder of the VTK snapshots.
     pub vtk_dir: Option<String>,
+    /// Write a checkpoint every this many gyrations (0: none; CLI `--checkpoint-every`). The file holds the
+    /// compactor's state and the dem-core checkpoint, is replaced atomically (temporary file, fsync, rename),
+    /// and `aggpack sgc run SPEC --resume FILE` continues the run bit for bit.
+    pub checkpoint_every: u32,
+    /// The checkpoint file (default `<name>.sgc-checkpoint` in the working directory).
+    pub checkpoint_file: Option<String>,
+    /// Compute the normalised contact-force distribution (Eq 5.14) and its Eq 5.15 fit on the final state
+    /// (default true; it costs one pass over the contacts).
+    pub force_pdf: bool,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            mastic_volume_mm3: 0.0,
+            vtk_every: 0,
+            vtk_dir: None,
+            checkpoint_every: 0,
+            checkpoint_file: None,
+            force_pdf: true,
+        }
+    }
+}
+
+impl OutputSpec {
+    /// Where checkpoints of the run named `name` go.
+    pub fn checkpoint_path(&self, name: &str) -> std::path::PathBuf {
+        self.checkpoint_file.clone().unwrap_or_else(|| format!("{name}.sgc-checkpoint")).into()
+    }
 }
 
 fn positive(field: &'static str, v: f64) -> Result<(), SgcError> {
@@ -361,9 +441,85 @@ impl SgcSpec {
                 expected: ">= 0",
             });
         }
+        if m.contact == ContactModel::Burgers {
+            m.burgers_params()
+                .validate()
+                .map_err(|e| SgcError::Data { what: "material.burgers", detail: e.to_string() })?;
+        }
         if self.threads == 0 {
             return Err(SgcError::Param { field: "threads", value: 0.0, expected: ">= 1" });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// notes-sgc 3.3: dividing both dashpots by S keeps every Deborah number tau / T_gyr when the gyration
+    /// period is divided by S; not scaling them multiplies each by S.
+    #[test]
+    fn dashpot_scaling_keeps_the_deborah_numbers() {
+        let p = BurgersParams::table_5_4_example();
+        let machine = deborah_numbers(&p, 2.0);
+        // Table 5.4 at 30 gyrations per minute: Maxwell ~ eta_m / E_m / 2 s ~ 30, Kelvin eta_k / E_k / 2 s ~ 0.22.
+        assert!((machine[0] / 30.2 - 1.0).abs() < 0.01 && (machine[1] / 0.2218 - 1.0).abs() < 0.01, "{machine:?}");
+        for s in [1.0, 10.0, 50.0, 100.0, 1000.0] {
+            let scaled = deborah_numbers(&burgers_for_speedup(&p, s), 2.0 / s);
+            for (a, b) in scaled.iter().zip(&machine) {
+                assert!((a / b - 1.0).abs() < 1e-14, "S = {s}: {scaled:?} vs {machine:?}");
+            }
+            let unscaled = deborah_numbers(&p, 2.0 / s);
+            assert!((unscaled[1] / machine[1] / s - 1.0).abs() < 1e-14);
+        }
+        // The spec applies it by default and not when told otherwise; springs never change.
+        let mut m = MaterialSpec { contact: ContactModel::Burgers, ..MaterialSpec::default() };
+        assert_eq!(m.burgers_params_at(40.0).eta_m_pa_s, p.eta_m_pa_s / 40.0);
+        assert_eq!(m.burgers_params_at(40.0).e_m_pa, p.e_m_pa);
+        m.burgers_keep_deborah = false;
+        assert_eq!(m.burgers_params_at(40.0), p);
+    }
+
+    /// Every example spec of fixtures/examples/sgc (the sweep manifests aside) parses and validates.
+    #[test]
+    fn example_specs_parse() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/examples/sgc");
+        let mut n = 0;
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if p.extension().is_some_and(|x| x == "toml") && !name.starts_with("sweep") {
+                let s = SgcSpec::load(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+                if name.starts_with("burgers") {
+                    assert_eq!(s.material.contact, ContactModel::Burgers);
+                    assert_eq!(s.material.burgers_params(), BurgersParams::table_5_4_example());
+                }
+                n += 1;
+            }
+        }
+        assert!(n >= 2, "{n} example specs in {}", dir.display());
+    }
+
+    #[test]
+    fn burgers_spec_parses_and_refuses_bad_parameters() {
+        let text = r#"
+[mould]
+diameter_mm = 20.0
+[material]
+contact = "burgers"
+burgers = { e_agg_pa = 55e9, nu_agg = 0.3, nu_mastic = 0.5, e_m_pa = 2e7, eta_m_pa_s = 1e9, e_k_pa = 2e7, eta_k_pa_s = 1e7 }
+[specimen]
+kind = "binary"
+particles = 100
+coarse_diameter_mm = 2.0
+size_ratio = 0.5
+fine_mass_percent = 0.0
+"#;
+        let s = SgcSpec::parse(text, "t").unwrap();
+        assert_eq!(s.material.burgers_params().e_m_pa, 2e7);
+        let bad = text.replace("eta_k_pa_s = 1e7", "eta_k_pa_s = -1.0");
+        let e = SgcSpec::parse(&bad, "t").unwrap_err().to_string();
+        assert!(e.contains("eta_k"), "{e}");
     }
 }

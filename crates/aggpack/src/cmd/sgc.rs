@@ -1,4 +1,5 @@
-//! `aggpack sgc run SPEC.toml [--json] [--threads N] [--quiet]`: one virtual gyratory compaction.
+//! `aggpack sgc run SPEC.toml [--json] [--threads N] [--quiet] [--checkpoint-every K] [--checkpoint-file F]
+//! [--resume FILE]`: one virtual gyratory compaction, checkpointed and resumable.
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -31,6 +32,15 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Write a checkpoint every K gyrations (overrides `output.checkpoint_every`; 0: none).
+    #[arg(long, value_name = "K")]
+    checkpoint_every: Option<u32>,
+    /// The checkpoint file (overrides `output.checkpoint_file`; default `<name>.sgc-checkpoint`).
+    #[arg(long, value_name = "FILE")]
+    checkpoint_file: Option<std::path::PathBuf>,
+    /// Continue from this checkpoint (written with the same SPEC; `gyration.gyrations` may be larger).
+    #[arg(long, value_name = "FILE")]
+    resume: Option<std::path::PathBuf>,
 }
 
 struct Bar {
@@ -75,6 +85,7 @@ pub fn summary(r: &SgcReport) -> serde_json::Value {
         "steps": r.steps,
         "particle_steps_per_s": r.particle_steps_per_s,
         "phase_times": r.phase_times,
+        "force_pdf": r.force_pdf,
     })
 }
 
@@ -84,8 +95,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut spec = SgcSpec::load(&a.spec).with_context(|| format!("reading {}", a.spec.display()))?;
     if let Some(t) = a.threads {
         spec.threads = t;
-        spec.validate()?;
     }
+    if let Some(k) = a.checkpoint_every {
+        spec.output.checkpoint_every = k;
+    }
+    if let Some(f) = &a.checkpoint_file {
+        spec.output.checkpoint_file = Some(f.display().to_string());
+    }
+    spec.validate()?;
     let bar = if a.quiet || a.json {
         None
     } else {
@@ -97,7 +114,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(b)
     };
     let mut obs = Bar { bar };
-    let report = sgc_sim::run(&spec, &mut obs)?;
+    let report = match &a.resume {
+        Some(f) => {
+            sgc_sim::compactor::resume(&spec, f, &mut obs).with_context(|| format!("resuming from {}", f.display()))?
+        }
+        None => sgc_sim::run(&spec, &mut obs)?,
+    };
     if let Some(b) = &obs.bar {
         b.finish_and_clear();
     }
@@ -122,6 +144,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "zone solid fraction {:.4}, CN_c {:?}, P(coarse contact) {:?}, P(fine contact) {:?}",
         m.zone_solid_fraction, m.cn_c, m.coarse_contact_probability, m.fine_contact_probability
     );
+    if let Some(p) = &report.force_pdf {
+        println!(
+            "contact forces: {} contacts, mean {:.4e} N, Eq 5.15 fit P1 {:.4} P2 {:.4} P3 {:.4} P4 {:.4} (R^2 {:.3})",
+            p.contacts, p.mean_force_n, p.fit.p1, p.fit.p2, p.fit.p3, p.fit.p4, p.fit.r_squared
+        );
+    }
     println!(
         "wall time {:.2} s ({:.2e} particle-steps/s while gyrating)",
         report.wall_time_s, report.particle_steps_per_s
