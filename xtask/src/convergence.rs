@@ -23,7 +23,7 @@ pub enum Study {
     /// Continuous linear-mixture model: VMA error vs a converged quadrature and run time, as the points grow.
     Packing(crate::convergence_packing::PackingArgs),
     /// Gyratory compactor: h(N) error against the slowest gyration speed, and wall time, per speed-up.
-    Sgc(crate::sgc::ConvergenceArgs),
+    Sgc(crate::convergence_sgc::SgcConvergenceArgs),
     // -- convergence studies: one variant per study --
 }
 
@@ -32,7 +32,7 @@ pub fn run(a: ConvergenceArgs) -> Result<()> {
     match a.study {
         Study::Dem(x) => crate::convergence_dem::run(x),
         Study::Packing(x) => crate::convergence_packing::run(x),
-        Study::Sgc(x) => crate::sgc::convergence(x),
+        Study::Sgc(x) => crate::convergence_sgc::run(x),
         // -- convergence dispatch: one arm per study --
     }
 }

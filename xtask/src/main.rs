@@ -12,6 +12,7 @@ mod bench_peers;
 mod convergence;
 mod convergence_dem;
 mod convergence_packing;
+mod convergence_sgc;
 mod fixtures;
 mod sgc;
 mod shapes;

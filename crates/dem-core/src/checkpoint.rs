@@ -301,21 +301,11 @@ impl<L: ContactLaw> Scene<L> {
         let pair_f = r.v3s(Some(partner.len()), "pair forces")?;
         let m = partner.len();
         let pt_flat = r.f64s(None, "pair torques")?;
-        if pt_flat.len() != if L::TANGENTIAL || L::ROLLING { 6 * m } else { 0 } || hist.len() != m {
+        if pt_flat.len() != if L::TANGENTIAL || L::ROLLING { 3 * m } else { 0 } || hist.len() != m {
             return Err(r.err("inconsistent pair arrays"));
         }
-        let pair_t: Vec<[f64; 6]> = (0..pt_flat.len() / 6)
-            .map(|k| {
-                [
-                    pt_flat[6 * k],
-                    pt_flat[6 * k + 1],
-                    pt_flat[6 * k + 2],
-                    pt_flat[6 * k + 3],
-                    pt_flat[6 * k + 4],
-                    pt_flat[6 * k + 5],
-                ]
-            })
-            .collect();
+        let pair_t: Vec<V3> =
+            (0..pt_flat.len() / 3).map(|k| [pt_flat[3 * k], pt_flat[3 * k + 1], pt_flat[3 * k + 2]]).collect();
         let wcs = r.u32s("wall candidate starts")?;
         let wc = r.u32s("wall candidates")?;
         let wall_hist: Vec<L::History> = r.hist("wall histories")?;
@@ -369,6 +359,9 @@ impl<L: ContactLaw> Scene<L> {
         self.hist = hist;
         self.pair_f = pair_f;
         self.pair_t = pair_t;
+        // Conservative: every slot may be set; the next evaluation resets the separated ones to what they
+        // already hold (zeros and default histories), so the run continues bit for bit.
+        self.active = vec![true; m];
         self.wall_cand_start = wcs;
         self.wall_cand = wc.into_iter().map(|w| w as u16).collect();
         self.wall_hist = wall_hist;

@@ -340,6 +340,7 @@ impl SceneBuilder {
             hist: Vec::new(),
             pair_f: Vec::new(),
             pair_t: Vec::new(),
+            active: Vec::new(),
             own_ft: vec![[0.0; 6]; n],
             dt_s: dt,
             gravity,
@@ -582,7 +583,12 @@ pub struct Scene<L: ContactLaw> {
     user_clumps: std::sync::OnceLock<Option<Clumps>>,
     pub(crate) hist: Vec<L::History>,
     pub(crate) pair_f: Vec<V3>,
-    pub(crate) pair_t: Vec<[f64; 6]>,
+    /// Per slot, the partner's torque (N m); only with friction or rolling (the owner's side is summed in the
+    /// pair kernel).
+    pub(crate) pair_t: Vec<V3>,
+    /// Per slot: whether its force, torque or history may be non-zero (it touched at its last evaluation), so
+    /// separated slots cost a one-byte load instead of reading their force and history.
+    pub(crate) active: Vec<bool>,
     /// Per sphere, the sum of gravity and its own slots' force and torque, written by the pair kernel and read
     /// by the gather (the gather's summation order, so results do not depend on it).
     own_ft: Vec<[f64; 6]>,
@@ -698,11 +704,15 @@ impl<L: ContactLaw> Scene<L> {
     pub fn stopped(&self) -> Option<StopReport> {
         self.stopped
     }
-    /// Bytes stored per neighbour-list slot: partner and reverse index, pair force, pair torques (only with
-    /// friction or rolling), and the law's history.
+    /// Bytes stored per neighbour-list slot: partner and reverse index, pair force, the partner's torque (only
+    /// with friction or rolling), the law's history and the slot's activity flag.
     pub fn bytes_per_contact(&self) -> usize {
-        let torque = if L::TANGENTIAL || L::ROLLING { std::mem::size_of::<[f64; 6]>() } else { 0 };
-        2 * std::mem::size_of::<u32>() + std::mem::size_of::<V3>() + torque + std::mem::size_of::<L::History>()
+        let torque = if L::TANGENTIAL || L::ROLLING { std::mem::size_of::<V3>() } else { 0 };
+        2 * std::mem::size_of::<u32>()
+            + std::mem::size_of::<V3>()
+            + torque
+            + std::mem::size_of::<L::History>()
+            + std::mem::size_of::<bool>()
     }
 
     /// Advances one step and reports. Once a stop was detected, does nothing and returns the stop again.
@@ -782,6 +792,7 @@ impl<L: ContactLaw> Scene<L> {
             if !self.pair_t.is_empty() {
                 self.pair_t = map.iter().map(|&s| self.pair_t[s as usize]).collect();
             }
+            self.active = map.iter().map(|&s| self.active[s as usize]).collect();
         }
         if self.wall_cand_start.len() == n + 1 {
             let mut start = Vec::with_capacity(n + 1);
@@ -817,8 +828,11 @@ impl<L: ContactLaw> Scene<L> {
         let m = self.nl.len();
         self.pair_f.resize(m, [0.0; 3]);
         if L::TANGENTIAL || L::ROLLING {
-            self.pair_t.resize(m, [0.0; 6]);
+            self.pair_t.resize(m, [0.0; 3]);
         }
+        // Slots moved: mark all possibly set, so the next evaluation resets the separated ones.
+        self.active.clear();
+        self.active.resize(m, true);
     }
 
     /// Wall candidates: walls within r + skin of each sphere; histories carried over by (sphere, wall).
@@ -989,6 +1003,7 @@ impl<L: ContactLaw> Scene<L> {
         let hist = Shared::new(&mut self.hist);
         let pf = Shared::new(&mut self.pair_f);
         let pt = Shared::new(&mut self.pair_t);
+        let act = Shared::new(&mut self.active);
         let parts = Shared::new(&mut self.partials);
         let own = Shared::new(&mut self.own_ft);
         let gravity = self.gravity;
@@ -1020,24 +1035,25 @@ impl<L: ContactLaw> Scene<L> {
                     let radsum = ri + rj;
                     let r2 = dot(d, d);
                     // SAFETY: slot s is owned by sphere i, which only block b processes.
-                    let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
+                    let active = unsafe { act.at(s) };
                     if r2 >= radsum * radsum {
-                        // The gather adds the (zero) slot force and torque: keep the same additions.
-                        fa = add(fa, [0.0; 3]);
-                        if torque_on {
-                            ta = add(ta, [0.0; 3]);
-                        }
-                        // Separated: zero force; reset history and torques only if they were set (saves stores).
-                        if *fs != [0.0; 3] || *hs != L::History::default() {
-                            *fs = [0.0; 3];
-                            if torque_on {
-                                // SAFETY: as above.
-                                unsafe { *pt.at(s) = [0.0; 6] };
+                        // Separated: zero force; reset force, torque and history only if they were set.
+                        if *active {
+                            // SAFETY: as above.
+                            unsafe {
+                                *pf.at(s) = [0.0; 3];
+                                if torque_on {
+                                    *pt.at(s) = [0.0; 3];
+                                }
+                                *hist.at(s) = L::History::default();
                             }
-                            *hs = L::History::default();
+                            *active = false;
                         }
                         continue;
                     }
+                    *active = true;
+                    // SAFETY: as above.
+                    let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
                     let r = r2.sqrt();
                     let rinv = 1.0 / r;
                     let en = scale(d, rinv);
@@ -1083,7 +1099,7 @@ impl<L: ContactLaw> Scene<L> {
                         let tj = sub(scale(tor, -crj), out.rolling_nm);
                         ta = add(ta, ti);
                         // SAFETY: as above.
-                        unsafe { *pt.at(s) = [ti[0], ti[1], ti[2], tj[0], tj[1], tj[2]] };
+                        unsafe { *pt.at(s) = tj };
                     }
                     p.contacts += 1;
                     let rmin = ri.min(rj);
@@ -1156,8 +1172,7 @@ impl<L: ContactLaw> Scene<L> {
                     f = sub(f, unsafe { *pair_f.get_unchecked(s) });
                     if torque_on {
                         // SAFETY: as above.
-                        let q = unsafe { pair_t.get_unchecked(s) };
-                        t = add(t, [q[3], q[4], q[5]]);
+                        t = add(t, unsafe { *pair_t.get_unchecked(s) });
                     }
                 }
                 // SAFETY: sphere k belongs to block b.
@@ -1171,7 +1186,9 @@ impl<L: ContactLaw> Scene<L> {
                         // SAFETY: candidate cidx belongs to sphere k, so to block b.
                         let hs = unsafe { wh.at(cidx) };
                         let Some((en, delta, c)) = sphere_wall(&wall.shape, x, r) else {
-                            *hs = L::History::default();
+                            if *hs != L::History::default() {
+                                *hs = L::History::default();
+                            }
                             continue;
                         };
                         let vw = wall.velocity_at(c);
