@@ -6,22 +6,9 @@ use common::run;
 
 #[test]
 fn volumetrics_flags_json_keys() {
-    let (rc, out, err) = run(&[
-        "volumetrics",
-        "--gmb",
-        "2.442",
-        "--gmm",
-        "2.535",
-        "--pb",
-        "5.3",
-        "--gsb",
-        "2.703",
-        "--gb",
-        "1.030",
-        "--p200",
-        "5.9",
-        "--json",
-    ]);
+    // The worked example of the crate's volumetrics test (Gmb 2.442, Gmm 2.535, Pb 5.3 %, Gsb 2.703, Gb 1.030).
+    let example = ["volumetrics", "--gmb", "2.442", "--gmm", "2.535", "--pb", "5.3", "--gsb", "2.703", "--gb", "1.030"];
+    let (rc, out, err) = run(&[&example[..], &["--p200", "5.9", "--json"]].concat());
     assert_eq!(rc, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in ["va_pct", "vma_pct", "vfa_pct", "gse", "pba_pct", "pbe_pct", "dust_proportion"] {
@@ -29,20 +16,7 @@ fn volumetrics_flags_json_keys() {
     }
     assert!((v["vma_pct"].as_f64().unwrap() - 14.44417314095449).abs() < 1e-9);
     // Without P200 there is no dust proportion key.
-    let (_, out, _) = run(&[
-        "volumetrics",
-        "--gmb",
-        "2.442",
-        "--gmm",
-        "2.535",
-        "--pb",
-        "5.3",
-        "--gsb",
-        "2.703",
-        "--gb",
-        "1.03",
-        "--json",
-    ]);
+    let (_, out, _) = run(&[&example[..], &["--json"]].concat());
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v.get("dust_proportion").is_none());
 }

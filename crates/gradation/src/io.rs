@@ -37,6 +37,17 @@ pub struct GradationFile {
 }
 
 impl GradationFile {
+    /// A gradation without name or stockpile properties (what a CSV or a worksheet holds).
+    pub fn bare(gradation: Gradation) -> GradationFile {
+        GradationFile {
+            name: None,
+            gradation,
+            bulk_specific_gravity: None,
+            loose_unit_weight_kg_m3: None,
+            rodded_unit_weight_kg_m3: None,
+        }
+    }
+
     /// The record as a [`AggregateStockpile`] of `units-and-materials` (validated there);
     /// a missing specific gravity is an error naming the field.
     pub fn to_stockpile(&self, context: &str) -> Result<AggregateStockpile, GradationError> {
@@ -267,13 +278,7 @@ pub fn from_csv_str(s: &str, context: &str) -> Result<GradationFile, GradationEr
     }
     let gradation = Gradation::new(sieves, passing)
         .map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
-    Ok(GradationFile {
-        name: None,
-        gradation,
-        bulk_specific_gravity: None,
-        loose_unit_weight_kg_m3: None,
-        rodded_unit_weight_kg_m3: None,
-    })
+    Ok(GradationFile::bare(gradation))
 }
 
 /// Parses by file extension: `.csv` as CSV, anything else as TOML.

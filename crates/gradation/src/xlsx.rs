@@ -97,13 +97,7 @@ pub fn from_range(range: &Range<Data>, context: &str, sheet: &str) -> Result<Gra
         context: format!("{context}: rows below the header {}", cell_ref(header, is_col)),
         message: e.to_string(),
     })?;
-    Ok(GradationFile {
-        name: None,
-        gradation,
-        bulk_specific_gravity: None,
-        loose_unit_weight_kg_m3: None,
-        rodded_unit_weight_kg_m3: None,
-    })
+    Ok(GradationFile::bare(gradation))
 }
 
 /// `0 -> A`, `25 -> Z`, `26 -> AA`.

@@ -52,15 +52,10 @@ fn get<'a>(r: &'a BTreeMap<String, String>, key: &str) -> Result<&'a str> {
     r.get(key).map(|s| s.as_str()).ok_or_else(|| anyhow!("missing column {key}"))
 }
 
-/// Printed 2.38 and 0.08 mm are the standard 2.36 and 0.075 mm sieves.
+/// The standard sieve of a printed size (tables/NOTES.md: printed 2.38 and 0.08 mm are the 2.36
+/// and 0.075 mm sieves); a size that is no standard sieve stays as printed.
 fn standard_sieve(printed: f64) -> f64 {
-    if (printed - 2.38).abs() < 1e-9 {
-        2.36
-    } else if (printed - 0.08).abs() < 1e-9 {
-        0.075
-    } else {
-        printed
-    }
+    units_and_materials::sieves::standard_sieve_near(printed).map_or(printed, |s| s.size_mm)
 }
 
 /// A column of a gradation table: blanks before the first value are 100 %, after it 0 %.
@@ -344,9 +339,12 @@ fn chapter4_parameters(g: &Gradation) -> Result<(f64, f64, f64)> {
     Ok((rdpi(g, &cs, 12.5, DiffSign::Corrected)?.rdpi, f.d_r_mm, f.n))
 }
 
+/// (RDPI, d_r mm, n) per mixture name.
+pub(crate) type NamedParameters = Vec<(String, (f64, f64, f64))>;
+
 /// The 17 mixtures of Table 4.9 without filler, named as there ("Only Coarse", the 15 blends,
 /// "Only Fine"), with their (RDPI, d_r mm, n) computed as Table 4.8 does for the filler blends.
-pub(crate) fn chapter4_no_filler_parameters() -> Result<Vec<(String, (f64, f64, f64))>> {
+pub(crate) fn chapter4_no_filler_parameters() -> Result<NamedParameters> {
     let (coarse, sand, _) = chapter4_stockpiles()?;
     let mut out = vec![("Only Coarse".to_string(), chapter4_parameters(&coarse)?)];
     for (name, g) in chapter4_blends(false)? {

@@ -303,7 +303,7 @@ fn gradation_params(name: &str) -> Result<GradationParams> {
 }
 
 /// Gradation regressors (RDPI, d_r mm, n) per mixture name.
-type Regressors = Vec<(String, (f64, f64, f64))>;
+type Regressors = super::gradation::NamedParameters;
 
 /// The Table 4.8 regressors (the filler blends), as printed.
 fn table_4_8_regressors() -> Result<Regressors> {

@@ -20,15 +20,10 @@ pub fn read_csv(name: &str) -> Rows {
         .collect()
 }
 
-/// Printed 2.38 and 0.08 mm are the standard 2.36 and 0.075 mm sieves (tables/NOTES.md).
+/// The standard sieve of a printed size (tables/NOTES.md: printed 2.38 and 0.08 mm are the 2.36
+/// and 0.075 mm sieves); a size that is no standard sieve stays as printed.
 pub fn standard_sieve(printed: f64) -> f64 {
-    if (printed - 2.38).abs() < 1e-9 {
-        2.36
-    } else if (printed - 0.08).abs() < 1e-9 {
-        0.075
-    } else {
-        printed
-    }
+    units_and_materials::sieves::standard_sieve_near(printed).map_or(printed, |s| s.size_mm)
 }
 
 /// A column of a gradation table; blank cells are `blank` (0 below, 100 above the data).
