@@ -48,7 +48,7 @@ fn benches(c: &mut Criterion) {
     let cells: Vec<Cell> = tessellate(&d, &seeds, &tp).unwrap();
     let pts = ellipsoid_points(642);
     let unit = 4.0 / 3.0 * std::f64::consts::PI * 0.35;
-    let fp = FillParams { target_solid_fraction: 0.5, seed: 1, orientation_trials: 2 };
+    let fp = FillParams { target_solid_fraction: 0.5, seed: 1, orientation_trials: 2, optimise_evaluations: 0 };
     g.bench_function("fill_2000_cells_642_vertices", |b| b.iter(|| fill_cells(&cells, &pts, unit, &fp).unwrap()));
     g.finish();
 }

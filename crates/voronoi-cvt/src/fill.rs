@@ -14,7 +14,17 @@
 //! the same solid fraction `phi` of its cell where that fits; the dissertation section 6.3.2). So
 //! the achieved solid fraction is at most the target, and below it where cells are too slender
 //! (Packing2D's note: "the obtained solid fraction is systematically smaller than the prescribed
-//! value"). The centre `c` is the cell centroid.
+//! value").
+//!
+//! **Placement.** With `optimise_evaluations = 0` the centre `c` is the cell centroid and the
+//! orientation the best of `orientation_trials` random ones (the dissertation's rule). Otherwise
+//! the placement is optimised (notes-shape section 2 suggests Nelder-Mead over the 6 degrees of
+//! freedom): for a fixed rotation the best centre and scale are an exact linear program, because
+//! vertex i stays in face j for all i if and only if `n_j . c + s sigma_j <= h_j` with the support
+//! value `sigma_j = max_i n_j . R q_i` ([`best_centre`]: max s over (c, s), 7 variables and one
+//! row per face); the rotation (a rotation vector applied after the best random one) is then
+//! optimised by Nelder-Mead on that LP optimum ([`optimise_placement`]). Containment stays exact
+//! (the same vertex test; tested to 1e-12).
 
 use crate::{Cell, VoronoiError};
 use rand::{Rng, SeedableRng};
@@ -103,11 +113,14 @@ pub struct FillParams {
     /// Random orientations tried per cell; the one with the largest `s_max` is kept (1: plain
     /// random orientation, as the dissertation).
     pub orientation_trials: usize,
+    /// Objective evaluations of the placement optimisation (centre by LP, rotation by
+    /// Nelder-Mead; module docs); 0 keeps the centroid and the random orientation.
+    pub optimise_evaluations: usize,
 }
 
 impl Default for FillParams {
     fn default() -> Self {
-        Self { target_solid_fraction: 0.6, seed: 0, orientation_trials: 1 }
+        Self { target_solid_fraction: 0.6, seed: 0, orientation_trials: 1, optimise_evaluations: 0 }
     }
 }
 
@@ -116,7 +129,7 @@ impl Default for FillParams {
 pub struct Placement {
     /// The seed (cell) index.
     pub cell: usize,
-    /// The particle centre (the cell centroid).
+    /// The particle centre (the cell centroid, or the optimised centre).
     pub center: [f64; 3],
     /// The orientation.
     pub rotation: Rotation,
@@ -183,7 +196,15 @@ pub fn fill_cells(
     let mut placements = Vec::with_capacity(cells.len());
     let (mut solid, mut total, mut capped) = (0.0, 0.0, 0);
     for cell in cells {
-        let Some(p) = fill_cell(cell, vertices, unit_volume, phi, params.orientation_trials, &mut rng) else {
+        let Some(p) = fill_cell(
+            cell,
+            vertices,
+            unit_volume,
+            phi,
+            params.orientation_trials,
+            params.optimise_evaluations,
+            &mut rng,
+        ) else {
             continue;
         };
         capped += (p.max_scale < p.target_scale) as usize;
@@ -195,15 +216,18 @@ pub fn fill_cells(
 }
 
 /// Places one particle in one cell (the step of [`fill_cells`], for a population of different
-/// particles): centre at the centroid, the best of `orientation_trials` random orientations,
-/// scale `min(s_max, s_target)` for the solid fraction `phi`. `None` for an empty cell. The
-/// particle is not checked here (see [`check_particle`]).
+/// particles): the best of `orientation_trials` random orientations at the centroid, then, when
+/// `optimise_evaluations > 0`, [`optimise_placement`] from there; scale `min(s_max, s_target)`
+/// for the solid fraction `phi`. `None` for an empty cell. The particle is not checked here
+/// (see [`check_particle`]); its vertices must surround the origin (a star-shaped particle
+/// around its centre).
 pub fn fill_cell(
     cell: &Cell,
     vertices: &[[f64; 3]],
     unit_volume: f64,
     phi: f64,
     orientation_trials: usize,
+    optimise_evaluations: usize,
     rng: &mut impl Rng,
 ) -> Option<Placement> {
     if cell.is_empty() || cell.volume <= 0.0 {
@@ -217,19 +241,157 @@ pub fn fill_cell(
             best = Some((r, s));
         }
     }
-    let (rotation, s_max) = best?;
+    let (mut rotation, mut s_max) = best?;
+    let mut center = cell.centroid;
+    if optimise_evaluations > 0 {
+        if let Some((c, r, s)) = optimise_placement(cell, vertices, &rotation, optimise_evaluations) {
+            if s > s_max {
+                (center, rotation, s_max) = (c, r, s);
+            }
+        }
+    }
     let target_scale = (phi * cell.volume / unit_volume).cbrt();
     let scale = s_max.min(target_scale);
     let v = unit_volume * scale * scale * scale;
     Some(Placement {
         cell: cell.seed,
-        center: cell.centroid,
+        center,
         rotation,
         scale,
         max_scale: s_max,
         target_scale,
         solid_fraction: v / cell.volume,
     })
+}
+
+/// The centre and the largest scale of the particle in the cell for a fixed `rotation`: the
+/// linear program max s subject to n_j . c + s sigma_j <= h_j for every face j, with
+/// sigma_j = max_i n_j . R q_i (module docs; exact). The centre is written c = c0 + u - w with
+/// c0 the cell centroid and u, w >= 0, so that the origin of the LP is feasible.
+/// `None` for an empty cell or an unbounded program (a particle that does not surround its
+/// centre).
+pub fn best_centre(cell: &Cell, rotation: &Rotation, vertices: &[[f64; 3]]) -> Option<([f64; 3], f64)> {
+    if cell.faces.is_empty() {
+        return None;
+    }
+    let c0 = cell.centroid;
+    let mut a = Vec::with_capacity(cell.faces.len() * 7);
+    let mut b = Vec::with_capacity(cell.faces.len());
+    for f in &cell.faces {
+        let n = f.normal;
+        // R^T n, so that n . R q = (R^T n) . q
+        let rn = [
+            rotation[0][0] * n[0] + rotation[1][0] * n[1] + rotation[2][0] * n[2],
+            rotation[0][1] * n[0] + rotation[1][1] * n[1] + rotation[2][1] * n[2],
+            rotation[0][2] * n[0] + rotation[1][2] * n[1] + rotation[2][2] * n[2],
+        ];
+        let sigma =
+            vertices.iter().map(|q| rn[0] * q[0] + rn[1] * q[1] + rn[2] * q[2]).fold(f64::NEG_INFINITY, f64::max);
+        a.extend_from_slice(&[n[0], n[1], n[2], -n[0], -n[1], -n[2], sigma]);
+        b.push(f.offset - crate::clip::dot(n, c0));
+    }
+    let x = crate::lp::maximise(&a, &b, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])?;
+    let c = [c0[0] + x[0] - x[3], c0[1] + x[1] - x[4], c0[2] + x[2] - x[5]];
+    // The LP optimum is exact up to rounding; take the exact vertex-wise scale at that centre.
+    Some((c, max_scale(cell, c, rotation, vertices)))
+}
+
+/// The rotation exp([omega]) R0 of the rotation vector omega (Rodrigues' formula).
+pub fn rotation_from_vector(omega: [f64; 3], r0: &Rotation) -> Rotation {
+    let t = (omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]).sqrt();
+    let e = if t < 1e-300 {
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    } else {
+        let k = [omega[0] / t, omega[1] / t, omega[2] / t];
+        let (s, c) = t.sin_cos();
+        let v = 1.0 - c;
+        [
+            [c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s],
+            [k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s],
+            [k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v],
+        ]
+    };
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = (0..3).map(|k| e[i][k] * r0[k][j]).sum();
+        }
+    }
+    r
+}
+
+/// The best placement found from the orientation `r0`: Nelder-Mead (standard coefficients,
+/// initial steps 0.4 rad) over the rotation vector, each evaluation the exact LP
+/// [`best_centre`], `evaluations` evaluations at most. Returns (centre, rotation, s_max).
+pub fn optimise_placement(
+    cell: &Cell,
+    vertices: &[[f64; 3]],
+    r0: &Rotation,
+    evaluations: usize,
+) -> Option<([f64; 3], Rotation, f64)> {
+    let eval = |w: &[f64; 3]| -> f64 {
+        match best_centre(cell, &rotation_from_vector(*w, r0), vertices) {
+            Some((_, s)) if s.is_finite() => -s,
+            _ => f64::INFINITY,
+        }
+    };
+    let w = nelder_mead_3(eval, [0.0; 3], 0.4, evaluations);
+    let r = rotation_from_vector(w, r0);
+    let (c, s) = best_centre(cell, &r, vertices)?;
+    Some((c, r, s))
+}
+
+/// Nelder-Mead (1965) in three dimensions with coefficients 1, 2, 0.5, 0.5, from `x0` with the
+/// initial step `step` on every axis, for `max_evals` evaluations (or a simplex below 1e-9).
+fn nelder_mead_3(mut f: impl FnMut(&[f64; 3]) -> f64, x0: [f64; 3], step: f64, max_evals: usize) -> [f64; 3] {
+    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
+    pts.push((x0, f(&x0)));
+    for i in 0..3 {
+        let mut x = x0;
+        x[i] += step;
+        pts.push((x, f(&x)));
+    }
+    let mut evals = 4;
+    while evals < max_evals {
+        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let size = pts[1..]
+            .iter()
+            .map(|p| (0..3).map(|k| (p.0[k] - pts[0].0[k]).abs()).fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        if size < 1e-9 {
+            break;
+        }
+        let c = [0, 1, 2].map(|k| (pts[0].0[k] + pts[1].0[k] + pts[2].0[k]) / 3.0);
+        let worst = pts[3];
+        let lin = |t: f64| [0, 1, 2].map(|k| c[k] + t * (worst.0[k] - c[k]));
+        let xr = lin(-1.0);
+        let fr = f(&xr);
+        evals += 1;
+        if fr < pts[0].1 {
+            let xe = lin(-2.0);
+            let fe = f(&xe);
+            evals += 1;
+            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < pts[2].1 {
+            pts[3] = (xr, fr);
+        } else {
+            let xc = if fr < worst.1 { lin(-0.5) } else { lin(0.5) };
+            let fc = f(&xc);
+            evals += 1;
+            if fc < worst.1.min(fr) {
+                pts[3] = (xc, fc);
+            } else {
+                let best = pts[0].0;
+                for p in pts.iter_mut().skip(1) {
+                    p.0 = [0, 1, 2].map(|k| best[k] + 0.5 * (p.0[k] - best[k]));
+                    p.1 = f(&p.0);
+                }
+                evals += 3;
+            }
+        }
+    }
+    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+    pts[0].0
 }
 
 /// The volume of a closed triangulated surface around the origin (divergence theorem: the sum

@@ -7,7 +7,9 @@ use voronoi_cvt::cvt::{
     coefficient_of_variation, power_newton, random_moves, DistributionError, KolmogorovSmirnov, PowerNewtonParams,
     RandomMoveParams, TargetVolumes, Wasserstein,
 };
-use voronoi_cvt::fill::{containment_violation, fill_cells, max_scale, mesh_volume, random_rotation, FillParams};
+use voronoi_cvt::fill::{
+    best_centre, containment_violation, fill_cells, max_scale, mesh_volume, random_rotation, FillParams,
+};
 use voronoi_cvt::{tessellate, tessellate_power, Cell, CellSummary, Domain, TessellationParams, VoronoiError};
 
 fn tp() -> TessellationParams {
@@ -135,6 +137,44 @@ fn largest_scale_of_an_octahedron_in_a_cube_is_the_half_side() {
 }
 
 #[test]
+fn best_centre_of_an_octahedron_in_an_off_centre_box_cell() {
+    // Two seeds split the cube at x = 0.3, their bisector.
+    let d = Domain::unit_cube();
+    let cells: Vec<Cell> = tessellate(&d, &[[0.15, 0.5, 0.5], [0.45, 0.5, 0.5]], &tp()).unwrap();
+    let octa =
+        [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    // the cell is [0, 0.3] x [0, 1]^2: the octahedron fits at scale 0.15, centred at x = 0.15
+    let (c, s) = best_centre(&cells[0], &id, &octa).unwrap();
+    assert_relative_eq!(s, 0.15, max_relative = 1e-12);
+    assert_relative_eq!(c[0], 0.15, max_relative = 1e-12);
+    // in the cell [0.3, 1] x [0, 1]^2 the width 0.7 limits it: scale 0.35 at x = 0.65
+    let (c, s) = best_centre(&cells[1], &id, &octa).unwrap();
+    assert_relative_eq!(s, 0.35, max_relative = 1e-12);
+    assert_relative_eq!(c[0], 0.65, max_relative = 1e-12);
+}
+
+#[test]
+fn optimised_placement_fills_more_and_stays_inside() {
+    let d = Domain::unit_cube();
+    let mut rng = Pcg64::seed_from_u64(31);
+    let seeds = d.random_seeds(40, &mut rng);
+    let cells: Vec<Cell> = tessellate(&d, &seeds, &tp()).unwrap();
+    let (v, t) = ellipsoid(1.0, 0.7, 0.5);
+    let unit = mesh_volume(&v, &t).unwrap();
+    let plain = FillParams { target_solid_fraction: 1.0, seed: 3, orientation_trials: 1, optimise_evaluations: 0 };
+    let opt = FillParams { optimise_evaluations: 120, ..plain };
+    let a = fill_cells(&cells, &v, unit, &plain).unwrap();
+    let b = fill_cells(&cells, &v, unit, &opt).unwrap();
+    for ((pa, pb), c) in a.placements.iter().zip(&b.placements).zip(&cells) {
+        assert!(containment_violation(c, pb, &v) <= 1e-12, "cell {}", c.seed);
+        // the optimum starts from the same orientation at the LP centre, so it is never smaller
+        assert!(pb.max_scale >= pa.max_scale * (1.0 - 1e-12));
+    }
+    assert!(b.solid_fraction > 1.5 * a.solid_fraction, "{} vs {}", b.solid_fraction, a.solid_fraction);
+}
+
+#[test]
 fn filled_particles_lie_inside_their_cells() {
     let d = Domain::unit_cube();
     let mut rng = Pcg64::seed_from_u64(23);
@@ -144,9 +184,13 @@ fn filled_particles_lie_inside_their_cells() {
     let unit = mesh_volume(&v, &t).unwrap();
     assert_relative_eq!(unit, 4.0 / 3.0 * std::f64::consts::PI * 0.35, max_relative = 3e-2);
     for phi in [0.01, 0.3, 1.0] {
-        let r =
-            fill_cells(&cells, &v, unit, &FillParams { target_solid_fraction: phi, seed: 9, orientation_trials: 2 })
-                .unwrap();
+        let r = fill_cells(
+            &cells,
+            &v,
+            unit,
+            &FillParams { target_solid_fraction: phi, seed: 9, orientation_trials: 2, optimise_evaluations: 0 },
+        )
+        .unwrap();
         assert_eq!(r.placements.len(), 150);
         for (p, c) in r.placements.iter().zip(&cells) {
             let worst = containment_violation(c, p, &v);

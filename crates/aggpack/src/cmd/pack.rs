@@ -4,8 +4,9 @@
 //! distribution with `--cv` (or the volumes of `--volumes FILE`, one column `volume`), by the
 //! power-diagram Newton method (`--method power`, default) or the dissertation's random moves
 //! (`--method moves`); each cell gets one star-shaped particle from `shape-gen` (spectrum
-//! `--d2 --d3 --d8`, geodesic mesh `--mesh-level`), randomly oriented, as large as the cell allows
-//! and scaled to `--solid-fraction`. Writes the particles (`-o`, legacy VTK polydata) and
+//! `--d2 --d3 --d8`, geodesic mesh `--mesh-level`), randomly oriented, moved and turned to be as
+//! large as the cell allows (`--optimise N` evaluations; 0: at the centroid) and scaled to
+//! `--solid-fraction`. Writes the particles (`-o`, legacy VTK polydata) and
 //! optionally the cells (`--cells-vtk`).
 
 use anyhow::{bail, Context, Result};
@@ -77,6 +78,10 @@ pub struct Args {
     /// Random orientations tried per cell (the best fit is kept).
     #[arg(long, default_value_t = 1)]
     pub orientation_trials: usize,
+    /// Evaluations of the placement optimisation per cell (centre and scale by LP, rotation by
+    /// Nelder-Mead); 0 keeps the dissertation's centroid and random orientation.
+    #[arg(long, default_value_t = 100)]
+    pub optimise: usize,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -206,8 +211,15 @@ pub fn run(args: Args) -> Result<()> {
         let unit_volume = particle.mesh.mass_properties().context("particle volume")?.volume;
         check_particle(&particle.mesh.vertices, unit_volume)?;
         nverts = particle.mesh.vertices.len();
-        let Some(p) = fill_cell(cell, &particle.mesh.vertices, unit_volume, phi, args.orientation_trials, &mut rng)
-        else {
+        let Some(p) = fill_cell(
+            cell,
+            &particle.mesh.vertices,
+            unit_volume,
+            phi,
+            args.orientation_trials,
+            args.optimise,
+            &mut rng,
+        ) else {
             continue;
         };
         worst = worst.max(containment_violation(cell, &p, &particle.mesh.vertices));
