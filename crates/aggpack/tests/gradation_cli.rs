@@ -30,6 +30,7 @@ fn gradation_json_has_the_documented_keys() {
     assert!(v["rrsb"]["n"].is_number());
     assert_eq!(v["nmas_mm"].as_f64(), Some(9.5));
     assert_eq!(v["bailey"]["pcs_mm"].as_f64(), Some(2.36));
+    assert_eq!(v["restricted_zone_inside_mm"].as_array().map(|a| a.len()), Some(0), "clear of the zone");
 }
 
 #[test]
@@ -150,6 +151,13 @@ fn gradation_from_a_workbook_matches_the_csv() {
         assert_eq!(o.status.code(), Some(1), "{extra:?}");
         assert!(text(&o.stderr).contains(want), "{extra:?}: {}", text(&o.stderr));
     }
+    let dir = common::temp_dir("plot-xlsx");
+    let svg = dir.join("x.svg");
+    let plot = ["plot", "gradation", "fixtures/examples/gradation_block1_luw.xlsx", "--sheet", "Gradation", "-o"];
+    let o = output(&[&plot[..], &[svg.to_str().unwrap()]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    std::fs::remove_dir_all(&dir).ok();
     let o = output(&["gradation", "fixtures/examples/gradation_block1_luw.csv", "--sheet", "Gradation"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("not a workbook"), "{}", text(&o.stderr));

@@ -135,6 +135,10 @@ pub struct GradationReport {
     pub mdl_anchor_mm: Option<f64>,
     /// Control-point NMAS used (when the table has the NMAS).
     pub control_points_nmas_mm: Option<f64>,
+    /// The sieves of the Superpave restricted zone (pre-2002 M 323, for the NMAS) at which the
+    /// gradation lies inside the zone's bounds; empty when it stays clear, `None` when the shipped
+    /// zone table has no entry for the NMAS (4.75 mm, or NMAS undefined).
+    pub restricted_zone_inside_mm: Option<Vec<f64>>,
     /// Sieve table.
     pub sieves: Vec<SieveRow>,
     /// Bailey analysis.
@@ -168,6 +172,11 @@ impl GradationReport {
             MdlAnchor::Nmas => nmas,
         };
         let cp = nmas.and_then(|n| o.control_points.for_nmas(n));
+        let restricted_zone_inside_mm = nmas
+            .and_then(|n| superpave::ControlPointTable::superpave_restricted_zone().for_nmas(n).cloned())
+            .map(|z| {
+                superpave::check_control_points(g, &z).iter().filter(|c| c.pass).map(|c| c.point.sieve_mm).collect()
+            });
         let mut sieves = Vec::new();
         for ((&s, &p), &r) in g.sieves_mm().iter().zip(g.percent_passing()).zip(&g.retained_per_fraction()) {
             let point = cp.and_then(|c| c.points.iter().find(|q| (q.sieve_mm - s).abs() < 1e-6 * s));
@@ -251,6 +260,7 @@ impl GradationReport {
             nmas_threshold_pct: o.nmas_threshold_pct,
             mdl_anchor_mm: anchor,
             control_points_nmas_mm: cp.map(|c| c.nmas_mm),
+            restricted_zone_inside_mm,
             sieves,
             bailey,
             rrsb,
@@ -300,6 +310,14 @@ impl GradationReport {
                 None => "; no control points for this NMAS".into(),
             }
         );
+        if let Some(z) = &self.restricted_zone_inside_mm {
+            let at: Vec<String> = z.iter().map(|d| format!("{d}")).collect();
+            let _ = writeln!(
+                s,
+                "Superpave restricted zone (pre-2002 M 323): {}",
+                if at.is_empty() { "clear of it".to_string() } else { format!("inside it at {} mm", at.join(", ")) }
+            );
+        }
         if let Some(b) = &self.bailey {
             let _ = writeln!(
                 s,
@@ -335,5 +353,46 @@ impl GradationReport {
             let _ = writeln!(s, "note: {n}");
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::superpave::mdl_percent_passing;
+
+    const SIEVES: [f64; 10] = [19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
+
+    /// 100 % down to 12.5 mm, 95 % at 9.5 mm (NMAS 9.5 mm), then `scale` times the MDL to 12.5 mm.
+    fn scaled_mdl(scale: f64) -> Gradation {
+        let p: Vec<f64> = SIEVES
+            .iter()
+            .map(|&d| match d {
+                d if d >= 12.5 => 100.0,
+                d if d >= 9.5 => 95.0,
+                d => scale * mdl_percent_passing(d, 12.5).unwrap(),
+            })
+            .collect();
+        Gradation::new(SIEVES.to_vec(), p).unwrap()
+    }
+
+    /// A 9.5 mm NMAS gradation on the MDL lies inside the restricted zone at every zone sieve with a
+    /// band (1.18 and 0.6 mm; the 2.36 and 0.3 mm points have zero width and the MDL is rounded there);
+    /// one at 80 % of the MDL is clear of it; a 4.75 mm NMAS has no zone.
+    #[test]
+    fn restricted_zone_in_the_report() {
+        let o = ReportOptions::default();
+        let on = GradationReport::build(&scaled_mdl(1.0), None, &o).unwrap();
+        assert_eq!(on.nmas_mm, Some(9.5));
+        let inside = on.restricted_zone_inside_mm.clone().unwrap();
+        assert!(inside.contains(&1.18) && inside.contains(&0.6), "{inside:?}");
+        assert!(on.to_text().contains("inside it at"));
+        let below = GradationReport::build(&scaled_mdl(0.8), None, &o).unwrap();
+        assert_eq!(below.restricted_zone_inside_mm, Some(vec![]));
+        assert!(below.to_text().contains("clear of it"));
+        let fine = Gradation::new(vec![9.5, 4.75, 2.36, 1.18, 0.075], vec![100.0, 92.0, 70.0, 45.0, 8.0]).unwrap();
+        let r = GradationReport::build(&fine, None, &o).unwrap();
+        assert_eq!(r.nmas_mm, Some(4.75));
+        assert_eq!(r.restricted_zone_inside_mm, None);
     }
 }

@@ -3,7 +3,7 @@
 //! the AASHTO M 323 control points as box markers, optionally the Superpave restricted zone of the
 //! gradation's NMAS (`--restricted-zone`, a shaded band), and optional stockpile overlays.
 
-use super::gradation::{read_gradation_file, AnalysisArgs};
+use super::gradation::{read_gradation_file, read_gradation_sheet, AnalysisArgs};
 use anyhow::{anyhow, bail, Result};
 use gradation::report::GradationReport;
 use gradation::superpave::{ControlPointTable, NmasControlPoints};
@@ -37,8 +37,11 @@ pub enum What {
 /// Options of `aggpack plot gradation`.
 #[derive(clap::Args, Debug)]
 pub struct GradationArgs {
-    /// Gradation file (TOML or CSV).
+    /// Gradation file (TOML, CSV or a workbook: see `aggpack gradation --help`).
     pub file: String,
+    /// Worksheet of a workbook (default: the first).
+    #[arg(long)]
+    pub sheet: Option<String>,
     /// Output file; `.svg` or `.png`.
     #[arg(short, long)]
     pub output: String,
@@ -62,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Compaction(a) => super::compaction::run_plot(a),
         What::Gradation(a) => {
-            let f = read_gradation_file(&a.file)?;
+            let f = read_gradation_sheet(&a.file, a.sheet.as_deref())?;
             let mut overlays = Vec::new();
             for o in &a.overlay {
                 let g = read_gradation_file(o)?;
