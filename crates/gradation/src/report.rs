@@ -139,6 +139,9 @@ pub struct GradationReport {
     /// gradation lies inside the zone's bounds; empty when it stays clear, `None` when the shipped
     /// zone table has no entry for the NMAS (4.75 mm, or NMAS undefined).
     pub restricted_zone_inside_mm: Option<Vec<f64>>,
+    /// M 323 coarse/fine classification at the primary control sieve of the NMAS (not the Bailey
+    /// PCS); `None` for NMAS without an entry (4.75 mm) or when it cannot be computed (see `notes`).
+    pub m323_classification: Option<superpave::Classification>,
     /// Sieve table.
     pub sieves: Vec<SieveRow>,
     /// Bailey analysis.
@@ -177,6 +180,14 @@ impl GradationReport {
             .map(|z| {
                 superpave::check_control_points(g, &z).iter().filter(|c| c.pass).map(|c| c.point.sieve_mm).collect()
             });
+        let m323_classification = match nmas.map(|n| superpave::classify(g, n)) {
+            Some(Ok(c)) => c,
+            Some(Err(e)) => {
+                notes.push(format!("M 323 classification: {e}"));
+                None
+            }
+            None => None,
+        };
         let mut sieves = Vec::new();
         for ((&s, &p), &r) in g.sieves_mm().iter().zip(g.percent_passing()).zip(&g.retained_per_fraction()) {
             let point = cp.and_then(|c| c.points.iter().find(|q| (q.sieve_mm - s).abs() < 1e-6 * s));
@@ -261,6 +272,7 @@ impl GradationReport {
             mdl_anchor_mm: anchor,
             control_points_nmas_mm: cp.map(|c| c.nmas_mm),
             restricted_zone_inside_mm,
+            m323_classification,
             sieves,
             bailey,
             rrsb,
@@ -310,6 +322,19 @@ impl GradationReport {
                 None => "; no control points for this NMAS".into(),
             }
         );
+        if let Some(c) = &self.m323_classification {
+            let _ = writeln!(
+                s,
+                "M 323: {}-graded ({:.1} % passing {} mm, limit {} %)",
+                match c.class {
+                    superpave::GradationClass::Coarse => "coarse",
+                    superpave::GradationClass::Fine => "fine",
+                },
+                c.percent_passing,
+                c.pcs_mm,
+                c.limit_pct
+            );
+        }
         if let Some(z) = &self.restricted_zone_inside_mm {
             let at: Vec<String> = z.iter().map(|d| format!("{d}")).collect();
             let _ = writeln!(
@@ -390,6 +415,10 @@ mod tests {
         let below = GradationReport::build(&scaled_mdl(0.8), None, &o).unwrap();
         assert_eq!(below.restricted_zone_inside_mm, Some(vec![]));
         assert!(below.to_text().contains("clear of it"));
+        // 80 % of the MDL passes 37.8 % at 2.36 mm: coarse-graded (limit 47 %); the MDL itself fine.
+        assert_eq!(below.m323_classification.unwrap().class, superpave::GradationClass::Coarse);
+        assert_eq!(on.m323_classification.unwrap().class, superpave::GradationClass::Fine);
+        assert!(below.to_text().contains("M 323: coarse-graded"));
         let fine = Gradation::new(vec![9.5, 4.75, 2.36, 1.18, 0.075], vec![100.0, 92.0, 70.0, 45.0, 8.0]).unwrap();
         let r = GradationReport::build(&fine, None, &o).unwrap();
         assert_eq!(r.nmas_mm, Some(4.75));

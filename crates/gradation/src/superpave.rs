@@ -226,6 +226,48 @@ impl ControlPointTable {
     }
 }
 
+/// Coarse- or fine-graded by the AASHTO M 323 primary control sieve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GradationClass {
+    /// Passing below the PCS limit.
+    Coarse,
+    /// Passing at or above the PCS limit.
+    Fine,
+}
+
+/// The M 323 coarse/fine classification of one gradation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Classification {
+    /// Coarse or fine.
+    pub class: GradationClass,
+    /// The primary control sieve for the NMAS (mm); not the Bailey PCS.
+    pub pcs_mm: f64,
+    /// The limit there (% passing).
+    pub limit_pct: f64,
+    /// The gradation's passing at the PCS (interpolated if the sieve is missing).
+    pub percent_passing: f64,
+}
+
+/// M 323 primary control sieve and limit per NMAS: (NMAS mm, PCS mm, % passing). Domain
+/// knowledge [K] from notes-standards-and-tools section 2.2, not checked against the standard's text.
+pub const M323_PRIMARY_CONTROL_SIEVES: [(f64, f64, f64); 5] =
+    [(37.5, 9.5, 47.0), (25.0, 4.75, 40.0), (19.0, 4.75, 47.0), (12.5, 2.36, 39.0), (9.5, 2.36, 47.0)];
+
+/// Coarse- or fine-graded by M 323: passing at the primary control sieve of the NMAS below its limit
+/// is coarse-graded. `None` when the table has no entry for the NMAS (4.75 mm); errors only when the
+/// gradation does not cover the PCS.
+pub fn classify(g: &Gradation, nmas_mm: f64) -> Result<Option<Classification>, GradationError> {
+    let Some(&(_, pcs_mm, limit_pct)) =
+        M323_PRIMARY_CONTROL_SIEVES.iter().find(|(n, _, _)| ((n - nmas_mm) / nmas_mm).abs() < 0.01)
+    else {
+        return Ok(None);
+    };
+    let p = g.passing_at(pcs_mm)?;
+    let class = if p < limit_pct { GradationClass::Coarse } else { GradationClass::Fine };
+    Ok(Some(Classification { class, pcs_mm, limit_pct, percent_passing: p }))
+}
+
 /// Result of checking one control point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ControlPointCheck {
@@ -317,6 +359,18 @@ mod tests {
         let g_below = Gradation::new(sieves, below).unwrap();
         assert!(check_control_points(&g_on, zone).iter().filter(|c| c.point.min < c.point.max).all(|c| c.pass));
         assert!(check_control_points(&g_below, zone).iter().all(|c| !c.pass));
+    }
+
+    #[test]
+    fn m323_classification() {
+        let g = Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 0.075], vec![100.0, 95.0, 60.0, 40.0, 5.0]).unwrap();
+        let c = classify(&g, 9.5).unwrap().unwrap();
+        assert_eq!((c.class, c.pcs_mm, c.limit_pct, c.percent_passing), (GradationClass::Coarse, 2.36, 47.0, 40.0));
+        let f = Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 0.075], vec![100.0, 95.0, 75.0, 47.0, 5.0]).unwrap();
+        assert_eq!(classify(&f, 9.5).unwrap().unwrap().class, GradationClass::Fine);
+        assert_eq!(classify(&g, 4.75).unwrap(), None);
+        let short = Gradation::new(vec![25.0, 19.0, 12.5], vec![100.0, 95.0, 80.0]).unwrap();
+        assert!(classify(&short, 19.0).is_err());
     }
 
     #[test]
