@@ -31,6 +31,9 @@ pub const BLOCK: usize = 256;
 /// `atom_modify sort 1000`).
 pub const SORT_INTERVAL_STEPS: u64 = 1000;
 
+/// Neighbour slots an owner tests per chunk before computing the touching ones.
+const CHUNK: usize = 16;
+
 /// A sphere to add.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SphereSpec {
@@ -893,6 +896,7 @@ impl<L: ContactLaw> Scene<L> {
         run_blocks(self.pool.as_ref(), nb, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
+            let mut finite = true;
             for i in lo..hi {
                 // SAFETY: block b touches only spheres lo..hi and partial b.
                 let (x, v, w) = unsafe { (pos.at(i), vel.at(i), om.at(i)) };
@@ -905,16 +909,22 @@ impl<L: ContactLaw> Scene<L> {
                 *x = axpy(*x, dt, *v);
                 let d = sub(*x, at_build[i]);
                 p.max_disp2 = p.max_disp2.max(dot(d, d));
-                if p.nonfinite.is_none()
-                    && !(x[0].is_finite()
-                        && x[1].is_finite()
-                        && x[2].is_finite()
-                        && v[0].is_finite()
-                        && v[1].is_finite()
-                        && v[2].is_finite())
-                {
-                    p.nonfinite = Some(i as u32);
-                }
+                // Branch-free: y - y is NaN exactly when y is NaN or infinite.
+                finite &= (x[0] - x[0] == 0.0)
+                    & (x[1] - x[1] == 0.0)
+                    & (x[2] - x[2] == 0.0)
+                    & (v[0] - v[0] == 0.0)
+                    & (v[1] - v[1] == 0.0)
+                    & (v[2] - v[2] == 0.0);
+            }
+            if !finite {
+                // SAFETY: as above.
+                p.nonfinite = (lo..hi)
+                    .find(|&i| unsafe {
+                        let (x, v) = (pos.at(i), vel.at(i));
+                        !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite()))
+                    })
+                    .map(|i| i as u32);
             }
             // SAFETY: partial b belongs to block b.
             unsafe { *parts.at(b) = p };
@@ -1024,21 +1034,31 @@ impl<L: ContactLaw> Scene<L> {
                 let mati = sp.material[i] as usize * nmat;
                 let mut fa = if sp.inv_mass[i] != 0.0 { scale(gravity, mi) } else { [0.0; 3] };
                 let mut ta = [0.0; 3];
-                for s in nl.start[i] as usize..nl.start[i + 1] as usize {
-                    // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the collider,
-                    // checked on checkpoint restore), and all per-sphere arrays have length n.
-                    let (j, xj, rj) = unsafe {
-                        let j = *nl.partner.get_unchecked(s) as usize;
-                        (j, *sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
-                    };
-                    let d = sub(xi, xj);
-                    let radsum = ri + rj;
-                    let r2 = dot(d, d);
-                    // SAFETY: slot s is owned by sphere i, which only block b processes.
-                    let active = unsafe { act.at(s) };
-                    if r2 >= radsum * radsum {
-                        // Separated: zero force; reset force, torque and history only if they were set.
-                        if *active {
+                // Two passes per chunk of slots: a branch-free test of which slots touch (separated ones only
+                // reset their state if it was set), then the contacts, in slot order. This keeps the
+                // unpredictable touch/no-touch branch out of the pipeline.
+                let (s_begin, s_end) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+                let mut c0 = s_begin;
+                while c0 < s_end {
+                    let c1 = (c0 + CHUNK).min(s_end);
+                    let mut touching = [0u32; CHUNK];
+                    let mut nt = 0usize;
+                    for s in c0..c1 {
+                        // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the
+                        // collider, checked on checkpoint restore), and all per-sphere arrays have length n.
+                        let (xj, rj) = unsafe {
+                            let j = *nl.partner.get_unchecked(s) as usize;
+                            (*sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
+                        };
+                        let d = sub(xi, xj);
+                        let radsum = ri + rj;
+                        let touch = dot(d, d) < radsum * radsum;
+                        touching[nt] = s as u32;
+                        nt += touch as usize;
+                        // SAFETY: slot s is owned by sphere i, which only block b processes.
+                        let active = unsafe { act.at(s) };
+                        if !touch & *active {
+                            // Separated since its last evaluation: zero force, torque and history.
                             // SAFETY: as above.
                             unsafe {
                                 *pf.at(s) = [0.0; 3];
@@ -1049,67 +1069,80 @@ impl<L: ContactLaw> Scene<L> {
                             }
                             *active = false;
                         }
-                        continue;
                     }
-                    *active = true;
-                    // SAFETY: as above.
-                    let (hs, fs) = unsafe { (hist.at(s), pf.at(s)) };
-                    let r = r2.sqrt();
-                    let rinv = 1.0 / r;
-                    let en = scale(d, rinv);
-                    let delta = radsum - r;
-                    // SAFETY: j < n, as above.
-                    let (vj, mj, wj, matj) = unsafe {
-                        (
-                            *sp.vel.get_unchecked(j),
-                            *sp.mass_kg.get_unchecked(j),
-                            *sp.omega.get_unchecked(j),
-                            *sp.material.get_unchecked(j),
-                        )
-                    };
-                    let vr = sub(vi, vj);
-                    let vn = dot(vr, en);
-                    let (cri, crj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                    let vtr = if L::TANGENTIAL {
-                        let vt = axpy(vr, -vn, en);
-                        let wr = add(scale(wi, cri), scale(wj, crj));
-                        // Surface velocity difference at the contact point: vt + en x (c_ri w_i + c_rj w_j).
-                        add(vt, cross(en, wr))
-                    } else {
-                        [0.0; 3]
-                    };
-                    let g = ContactGeom {
-                        en,
-                        overlap_m: delta,
-                        r_eff_m: ri * rj / radsum,
-                        r_ave_m: 0.5 * radsum,
-                        m_eff_kg: mi * mj / (mi + mj),
-                        vn,
-                        vtr,
-                        w_rel: if L::ROLLING { sub(wi, wj) } else { [0.0; 3] },
-                        pair: mati + matj as usize,
-                    };
-                    let out = law.interact(&g, hs, dt);
-                    let f = axpy(out.tangential_n, out.normal_n, en);
-                    *fs = f;
-                    fa = add(fa, f);
-                    if torque_on {
-                        let tor = cross(en, out.tangential_n);
-                        let ti = add(scale(tor, -cri), out.rolling_nm);
-                        let tj = sub(scale(tor, -crj), out.rolling_nm);
-                        ta = add(ta, ti);
-                        // SAFETY: as above.
-                        unsafe { *pt.at(s) = tj };
-                    }
-                    p.contacts += 1;
-                    let rmin = ri.min(rj);
-                    if delta > p.max_ratio * rmin {
-                        p.max_ratio = delta / rmin;
-                        p.ratio_at = (i as u32, j as u32, u32::MAX);
-                    }
-                    if TALLY {
-                        p.damping_w += out.damping_w;
-                        p.friction_w += out.friction_w;
+                    c0 = c1;
+                    for &s in &touching[..nt] {
+                        let s = s as usize;
+                        // SAFETY: as in the first pass.
+                        let (j, xj, rj) = unsafe {
+                            let j = *nl.partner.get_unchecked(s) as usize;
+                            (j, *sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
+                        };
+                        let d = sub(xi, xj);
+                        let radsum = ri + rj;
+                        let r2 = dot(d, d);
+                        // SAFETY: slot s is owned by sphere i, which only block b processes.
+                        let (hs, fs) = unsafe {
+                            *act.at(s) = true;
+                            (hist.at(s), pf.at(s))
+                        };
+                        let r = r2.sqrt();
+                        let rinv = 1.0 / r;
+                        let en = scale(d, rinv);
+                        let delta = radsum - r;
+                        // SAFETY: j < n, as above.
+                        let (vj, mj, wj, matj) = unsafe {
+                            (
+                                *sp.vel.get_unchecked(j),
+                                *sp.mass_kg.get_unchecked(j),
+                                *sp.omega.get_unchecked(j),
+                                *sp.material.get_unchecked(j),
+                            )
+                        };
+                        let vr = sub(vi, vj);
+                        let vn = dot(vr, en);
+                        let (cri, crj) = (ri - 0.5 * delta, rj - 0.5 * delta);
+                        let vtr = if L::TANGENTIAL {
+                            let vt = axpy(vr, -vn, en);
+                            let wr = add(scale(wi, cri), scale(wj, crj));
+                            // Surface velocity difference at the contact point: vt + en x (c_ri w_i + c_rj w_j).
+                            add(vt, cross(en, wr))
+                        } else {
+                            [0.0; 3]
+                        };
+                        let g = ContactGeom {
+                            en,
+                            overlap_m: delta,
+                            r_eff_m: ri * rj / radsum,
+                            r_ave_m: 0.5 * radsum,
+                            m_eff_kg: mi * mj / (mi + mj),
+                            vn,
+                            vtr,
+                            w_rel: if L::ROLLING { sub(wi, wj) } else { [0.0; 3] },
+                            pair: mati + matj as usize,
+                        };
+                        let out = law.interact(&g, hs, dt);
+                        let f = axpy(out.tangential_n, out.normal_n, en);
+                        *fs = f;
+                        fa = add(fa, f);
+                        if torque_on {
+                            let tor = cross(en, out.tangential_n);
+                            let ti = add(scale(tor, -cri), out.rolling_nm);
+                            let tj = sub(scale(tor, -crj), out.rolling_nm);
+                            ta = add(ta, ti);
+                            // SAFETY: as above.
+                            unsafe { *pt.at(s) = tj };
+                        }
+                        p.contacts += 1;
+                        let rmin = ri.min(rj);
+                        if delta > p.max_ratio * rmin {
+                            p.max_ratio = delta / rmin;
+                            p.ratio_at = (i as u32, j as u32, u32::MAX);
+                        }
+                        if TALLY {
+                            p.damping_w += out.damping_w;
+                            p.friction_w += out.friction_w;
+                        }
                     }
                 }
                 // SAFETY: sphere i belongs to block b.
