@@ -7,7 +7,9 @@
 //! * [`blend()`](blend::blend): stockpiles by mass; blend specific gravity; mass/volume basis.
 //! * [`superpave`]: NMAS and maximum size (threshold 10 % Superpave or 15 % Bailey), the
 //!   0.45-power maximum density line with its anchor as a parameter, AASHTO M 323 control points
-//!   shipped as a TOML the user can override (unverified numbers are marked).
+//!   shipped as a TOML the user can override (unverified numbers are marked), the pre-2002
+//!   Superpave restricted zone in the same format (its bounds tested to be the MDL band), and the
+//!   M 323 coarse/fine classification at the primary control sieve.
 //! * [`bailey`]: control sieves (Table 4.7), CA / FAc / FAf ratios and the fine-graded ratios,
 //!   the volumetric blend design from a chosen unit weight with the PCS correction and filler
 //!   (reproduces Table 2.3).
