@@ -49,6 +49,7 @@ pub fn run(args: Args) -> Result<()> {
     sections.push(super::compaction::demo_section()?);
     sections.push(super::packing::demo_section()?);
     sections.push(super::shapes::demo_section()?);
+    sections.push(super::voronoi::demo_section()?);
     if args.json {
         let v = serde_json::json!({ "gradation": report, "sections": sections });
         println!("{}", serde_json::to_string_pretty(&v)?);

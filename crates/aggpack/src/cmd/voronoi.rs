@@ -126,3 +126,41 @@ pub fn run(args: Args) -> Result<()> {
     }
     Ok(())
 }
+
+/// The voronoi section of `aggpack demo`: a constrained tessellation of 300 cells in the unit
+/// cube, normal volumes with CV 0.8 (censored at 0.1 of the mean), by the dissertation's random
+/// moves to 10 % error and by the power-diagram Newton method, each with its reached volume CV,
+/// distribution error and run time.
+pub fn demo_section() -> Result<String> {
+    use rand::SeedableRng;
+    use std::fmt::Write as _;
+    use voronoi_cvt::cvt::{
+        coefficient_of_variation, power_newton, random_moves, PowerNewtonParams, RandomMoveParams, TargetVolumes,
+        Wasserstein,
+    };
+    let n = 300;
+    let d = Domain::unit_cube();
+    let seeds = d.random_seeds(n, &mut rand_pcg::Pcg64::seed_from_u64(2026));
+    let target = TargetVolumes::normal(n, 0.8, 0.1, 1.0)?;
+    let tp = TessellationParams::default();
+    let moves = RandomMoveParams { target_error: 0.1, max_iterations: 20_000, seed: 7, record_every: 1000 };
+    let rm = random_moves(&d, &seeds, &target, &Wasserstein, &moves, &tp)?;
+    let pn = power_newton(&d, &seeds, &target, &Wasserstein, &PowerNewtonParams::default(), &tp)?;
+    let mut s = String::new();
+    let _ = writeln!(s, "== voronoi-cvt: constrained Voronoi tessellation, {n} cells in the unit cube ==");
+    let _ = writeln!(s, "target: normal cell volumes, CV 0.8 censored at 0.1 mean -> CV {:.3}", target.cv());
+    let _ = writeln!(s, "{:<34} {:>9} {:>10} {:>11} {:>9}", "method", "volume CV", "W1 error", "iterations", "time s");
+    for (name, r) in [("random moves (dissertation)", &rm), ("power diagram, Newton weights", &pn)] {
+        let v: Vec<f64> = r.cells.iter().map(|c| c.volume).collect();
+        let _ = writeln!(
+            s,
+            "{:<34} {:>9.3} {:>10.2e} {:>11} {:>9.3}",
+            name,
+            coefficient_of_variation(&v),
+            r.error,
+            r.iterations,
+            r.elapsed_s
+        );
+    }
+    Ok(s)
+}
