@@ -113,7 +113,7 @@ pub struct ControlPoint {
     /// Upper limit (% passing), if any.
     #[serde(default)]
     pub max: Option<f64>,
-    /// Whether the number was checked against a public source (`false` = [K], unverified).
+    /// Whether the number was checked against a public source (`false` = \[K\], unverified).
     #[serde(default)]
     pub verified: bool,
 }
@@ -250,7 +250,7 @@ pub struct Classification {
 }
 
 /// M 323 primary control sieve and limit per NMAS: (NMAS mm, PCS mm, % passing). Domain
-/// knowledge [K] from notes-standards-and-tools section 2.2, not checked against the standard's text.
+/// knowledge (\[K\]) from notes-standards-and-tools section 2.2, not checked against the standard's text.
 pub const M323_PRIMARY_CONTROL_SIEVES: [(f64, f64, f64); 5] =
     [(37.5, 9.5, 47.0), (25.0, 4.75, 40.0), (19.0, 4.75, 47.0), (12.5, 2.36, 39.0), (9.5, 2.36, 47.0)];
 
