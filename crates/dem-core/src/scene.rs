@@ -541,6 +541,13 @@ impl<T> Shared<T> {
     }
 }
 
+/// Whether `y` is finite, without a branch: y - y is NaN exactly when y is NaN or infinite.
+#[inline(always)]
+#[allow(clippy::eq_op)] // y - y is the point.
+fn finite_nb(y: f64) -> bool {
+    y - y == 0.0
+}
+
 fn run_blocks(pool: Option<&rayon::ThreadPool>, nb: usize, f: impl Fn(usize) + Sync + Send) {
     match pool {
         None => (0..nb).for_each(f),
@@ -909,13 +916,12 @@ impl<L: ContactLaw> Scene<L> {
                 *x = axpy(*x, dt, *v);
                 let d = sub(*x, at_build[i]);
                 p.max_disp2 = p.max_disp2.max(dot(d, d));
-                // Branch-free: y - y is NaN exactly when y is NaN or infinite.
-                finite &= (x[0] - x[0] == 0.0)
-                    & (x[1] - x[1] == 0.0)
-                    & (x[2] - x[2] == 0.0)
-                    & (v[0] - v[0] == 0.0)
-                    & (v[1] - v[1] == 0.0)
-                    & (v[2] - v[2] == 0.0);
+                finite &= finite_nb(x[0])
+                    & finite_nb(x[1])
+                    & finite_nb(x[2])
+                    & finite_nb(v[0])
+                    & finite_nb(v[1])
+                    & finite_nb(v[2]);
             }
             if !finite {
                 // SAFETY: as above.
