@@ -295,6 +295,52 @@ mod tests {
         assert!((fit.p3 + 3.0).abs() < 0.25, "{fit:?}");
     }
 
+    /// On a plain dem-core state (no compactor): a jittered lattice of 216 spheres pressed against a floor,
+    /// one step. The counted forces are exactly dem-core's contact list, walls on request.
+    #[test]
+    fn of_scene_works_on_any_dem_core_state() {
+        use dem_core::law::LinearCoulomb;
+        use dem_core::{Material, SceneBuilder, SphereSpec, Wall};
+        use rand::Rng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let m = Material::settle_benchmark();
+        let mut b = SceneBuilder::new();
+        let mid = b.material(m);
+        let (r, a) = (1e-3, 1.96e-3);
+        for i in 0..6 {
+            for j in 0..6 {
+                for k in 0..6 {
+                    let jit: [f64; 3] = std::array::from_fn(|_| (rng.random::<f64>() - 0.5) * 0.03e-3);
+                    let pos = [i as f64 * a + jit[0], j as f64 * a + jit[1], 0.99e-3 + k as f64 * a + jit[2]];
+                    b.sphere(SphereSpec { pos_m: pos, vel_m_s: [0.0; 3], radius_m: r, material: mid });
+                }
+            }
+        }
+        b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]));
+        b.gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).dt_s(1e-6);
+        let mut scene = b.build(LinearCoulomb::from_materials(&[m], 0.25)).unwrap();
+        scene.step();
+        let list = scene.contact_forces();
+        let pdf = of_scene(&scene).unwrap();
+        assert_eq!(pdf.contacts, list.len());
+        let mean = list.iter().map(|c| norm(c.force_on_i_n())).sum::<f64>() / list.len() as f64;
+        assert!((pdf.mean_force_n - mean).abs() <= 1e-12 * mean && mean > 0.0);
+        assert_eq!(pdf.histogram.counts.iter().sum::<u64>() as usize, pdf.contacts);
+        assert!(pdf.fit.r_squared.is_finite() && pdf.fit.pdf(1.0).is_finite());
+        let with_walls = of_scene_with(&scene, &ForcePdfOptions { include_walls: true, ..Default::default() }).unwrap();
+        assert_eq!(with_walls.contacts, list.len() + scene.wall_contact_forces().len());
+        // A state without contacts is refused, not reported as a distribution.
+        let mut lone = SceneBuilder::new();
+        let lm = lone.material(m);
+        lone.sphere(SphereSpec { pos_m: [0.0, 0.0, 0.01], vel_m_s: [0.0; 3], radius_m: r, material: lm })
+            .dt_s(1e-6)
+            .gravity_m_s2([0.0; 3])
+            .cundall_damping(0.0);
+        let mut lone = lone.build(LinearCoulomb::from_materials(&[m], 0.25)).unwrap();
+        lone.step();
+        assert!(of_scene(&lone).is_err());
+    }
+
     #[test]
     fn normalisation_and_refusals() {
         let f = normalised_forces(&[1.0, 2.0, 3.0]).unwrap();

@@ -10,7 +10,13 @@
 //! * [`sweep`]: manifests of independent cases, shards from the launcher's rank variables, merge.
 //!
 //! * [`compactor`]: preparation, loading and gyration on `dem-core`, per-gyration outputs
-//!   ([`run`] with a [`SgcSpec`], see `fixtures/examples/sgc/` and `docs/sgc.md`).
+//!   ([`run`] with a [`SgcSpec`], see `fixtures/examples/sgc/` and `docs/sgc.md`); linear-Coulomb,
+//!   Hertz-Mindlin or Burgers contacts ([`compactor::CompactorLaw`]; Burgers dashpots divided by the
+//!   speed-up so the Deborah numbers stay the machine's, [`spec::burgers_for_speedup`]); checkpoints
+//!   every K gyrations and [`resume`], bit for bit; the contact-force distribution of the final state.
+//!
+//! Step cost: the compactor's step runs at the plain `dem-core` step's rate (benchmark `benches/step.rs`,
+//! 1000 spheres: ratio 1.00-1.05, docs/PERFORMANCE.md).
 //!
 //! Accuracy and refusals are stated on each module.
 //!
@@ -42,6 +48,6 @@ pub mod sweep;
 pub mod vec3;
 pub mod vtk;
 
-pub use compactor::{run, GyrationRecord, Observer, SgcReport, Silent};
+pub use compactor::{resume, run, GyrationRecord, Observer, SgcReport, Silent};
 pub use error::SgcError;
 pub use spec::SgcSpec;
