@@ -1,4 +1,4 @@
-//! The statistics the dissertation uses: OLS with ANOVA ([`ols`]), min-max normalisation and Box-Cox
+//! The statistics the dissertation uses: OLS with ANOVA ([`ols()`]), min-max normalisation and Box-Cox
 //! ([`transform`]), and a small seeded self-organising map ([`som`]).
 
 pub mod ols;
