@@ -1,5 +1,6 @@
-//! Criterion benches of shape-gen: one particle with all descriptors on the fast path, a
-//! 2000-particle population, the Karhunen-Loeve basis, and an ODEC clump.
+//! Criterion benches of shape-gen: one particle with all descriptors on the fast path (degree 24,
+//! the default, and 40), a 2000-particle population (batched draws, rayon), the Karhunen-Loeve
+//! basis, and an ODEC clump.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use shape_gen::clump::{odec, OdecParams};
@@ -31,6 +32,15 @@ fn one_particle(c: &mut Criterion) {
     });
     let (p, _) = g.generate(7, 0).unwrap();
     c.bench_function("descriptors_2562_only", |b| b.iter(|| black_box(p.descriptors().unwrap())));
+    // the degree knob: L = 40 resolves what the 2562-vertex mesh can carry (notes-shape)
+    let g40 = Generator::spherical_harmonic(&Spectrum { max_degree: 40, ..dissertation_spectrum() }, 4).unwrap();
+    c.bench_function("particle_2562_fast_path_with_descriptors_degree40", |b| {
+        b.iter(|| {
+            i += 1;
+            let (p, _) = g40.generate(7, i).unwrap();
+            black_box(p.descriptors().unwrap())
+        })
+    });
 }
 
 fn population(c: &mut Criterion) {

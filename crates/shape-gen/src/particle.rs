@@ -238,5 +238,7 @@ mod tests {
             }
             other => panic!("unexpected {other:?}"),
         }
+        // the batched population path reports the same refusal
+        assert!(matches!(g.population(1, 5), Err(ShapeError::RadiusNotPositive { attempts: 10, .. })));
     }
 }

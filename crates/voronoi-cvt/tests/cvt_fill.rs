@@ -175,6 +175,29 @@ fn optimised_placement_fills_more_and_stays_inside() {
 }
 
 #[test]
+fn flat_cells_get_small_finite_particles() {
+    // a 2 x 1 x 0.01 slab: every cell is flat, so the particle is capped by the thickness
+    let slab = Domain::cuboid([0.0; 3], [2.0, 1.0, 0.01]).unwrap();
+    let seeds = slab.random_seeds(30, &mut Pcg64::seed_from_u64(5));
+    let cells: Vec<Cell> = tessellate(&slab, &seeds, &tp()).unwrap();
+    let (v, t) = ellipsoid(1.0, 0.7, 0.5);
+    let unit = mesh_volume(&v, &t).unwrap();
+    for evals in [0, 60] {
+        let p = FillParams { target_solid_fraction: 0.5, seed: 1, orientation_trials: 1, optimise_evaluations: evals };
+        let r = fill_cells(&cells, &v, unit, &p).unwrap();
+        assert_eq!(r.placements.len(), 30);
+        for (pl, c) in r.placements.iter().zip(&cells) {
+            // the particle's thinnest width is about 1 (twice the semi-axis 0.5; the polyhedron's
+            // vertex width is a little less in some directions), so the thickness 0.01 caps the scale
+            assert!(pl.scale.is_finite() && pl.scale > 0.0 && pl.scale < 0.0105, "scale {}", pl.scale);
+            assert!(pl.center.iter().all(|x| x.is_finite()));
+            assert!(containment_violation(c, pl, &v) <= 1e-12);
+        }
+        assert!(r.solid_fraction > 0.0 && r.solid_fraction < 0.5);
+    }
+}
+
+#[test]
 fn filled_particles_lie_inside_their_cells() {
     let d = Domain::unit_cube();
     let mut rng = Pcg64::seed_from_u64(23);
