@@ -15,6 +15,7 @@ mod convergence_packing;
 mod convergence_sgc;
 mod fixtures;
 mod sgc;
+mod sgc_force_pdf;
 mod shapes;
 mod tables;
 mod voronoi;
@@ -39,9 +40,11 @@ enum Command {
     /// Regenerate the committed voro++ fixtures of fixtures/voronoi (needs the voro++ tool).
     VoronoiFixtures(voronoi::FixtureArgs),
     /// Binary mixtures of Table 3.1 in the virtual compactor: density, CN_c, contact probabilities vs thresholds.
-    SgcBinary(sgc::StudyArgs),
+    SgcBinary(sgc::BinaryArgs),
     /// Multi-size blends of the Table 3.4 stockpiles in the virtual compactor.
-    SgcMultisize(sgc::StudyArgs),
+    SgcMultisize(sgc::MultisizeArgs),
+    /// Contact-force PDF (Eq 5.14) and Eq 5.15 fit of compacted sphere specimens (linear and Burgers contacts).
+    SgcForcePdf(sgc_force_pdf::ForcePdfArgs),
     /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
     ShapeMap(shapes::ShapeMapArgs),
     // -- further tasks: one line per module --
@@ -57,6 +60,7 @@ fn main() -> Result<()> {
         Command::VoronoiFixtures(a) => voronoi::fixtures(a),
         Command::SgcBinary(a) => sgc::binary(a),
         Command::SgcMultisize(a) => sgc::multisize(a),
+        Command::SgcForcePdf(a) => sgc_force_pdf::run(a),
         Command::ShapeMap(a) => shapes::shape_map(a),
     }
 }

@@ -1,243 +1,789 @@
-//! The compactor studies: `cargo xtask sgc-binary [--full]`, `cargo xtask sgc-multisize [--full]`,
-//! and `cargo xtask convergence sgc` (h(N) error against the slowest gyration, and wall time).
+//! The compactor studies: `cargo xtask sgc-binary` (section 3.3, Figures 3.9 and 3.10, Table 3.3),
+//! and `cargo xtask sgc-multisize` (section 3.5, Figure 3.13). (`cargo xtask convergence sgc` lives in
+//! `convergence_sgc.rs`.)
 //!
-//! Scale: the quick runs fit this 2-core machine in minutes and are far smaller than the
-//! dissertation's 12,000-50,000 particles; `--full` runs every case of Table 3.1 at a larger count.
-//! Every printed figure states the particle count, the speed-up and the wall time.
+//! **Scale.** The dissertation ran 12,000-50,000 spheres in a 150 mm mould for 25 gyrations; this
+//! 2-core machine runs hundreds to a few thousand spheres for a few gyrations. The studies therefore
+//! fix the *fine* diameter (1 mm) and scale the coarse one (`d_c = d_f / sr`), so that the time step
+//! (set by the fines) is the same for every size ratio; choose the speed-up `S` per size ratio so that
+//! the coarse particles' inertial number `I = theta omega S d_c sqrt(rho / P)` is the same
+//! (3e-3 by default; `cargo xtask convergence sgc` moved h(N) by < 0.01 mm up to I = 3.4e-3); and
+//! size each mixed case by the specimen's geometry, refusing (recording as "not run",
+//! with the count it would need) a case beyond the particle cap. Every specimen has the same shape in
+//! coarse diameters (7 wide, 6 high by default), so wall effects are alike across cases. The
+//! monosized end points (0 % and 100 % fines) are one run, shared by every size ratio: with a linear
+//! contact law, `k_n ~ E d`, gravity negligible beside 600 kPa and `I` held fixed, a monosized
+//! packing is scale-free.
+//!
+//! **Results file.** `sgc-binary` writes `fixtures/studies/sgc-binary.json` (provenance: command,
+//! seed, counts, speed-ups, wall times) after every case and resumes from it; `cargo xtask
+//! reproduce-tables` reads that file (tables 3.3 and 3.3.2-cn in `tables/sgc.rs`) and never runs
+//! the DEM. Contact probabilities are recomputed from the final VTK snapshot at several RDF bin
+//! widths (the dissertation does not state its bin), to show how the definition moves them.
 
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use sgc_sim::measure::{coarse_coordination, contact_probability, contacts_by_overlap, CentralZone};
 use sgc_sim::spec::SpecimenSpec;
 use sgc_sim::{SgcReport, SgcSpec, Silent};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Options of the binary and multi-size studies.
+/// Options of `cargo xtask sgc-binary`.
 #[derive(clap::Args, Debug)]
-pub struct StudyArgs {
-    /// Every case of the study at a larger particle count (hours).
-    #[arg(long)]
-    full: bool,
-    /// Worker threads per run.
-    #[arg(long, default_value_t = 2)]
-    threads: usize,
-}
-
-/// Options of `cargo xtask convergence sgc`.
-#[derive(clap::Args, Debug)]
-pub struct ConvergenceArgs {
-    /// Particles of the specimen.
-    #[arg(long, default_value_t = 300)]
-    particles: usize,
-    /// Gyrations per run.
+pub struct BinaryArgs {
+    /// Size ratios (default: the seven of Table 3.1).
+    #[arg(long, value_delimiter = ',')]
+    ratios: Option<Vec<f64>>,
+    /// Fine mass fractions of the mixed cases, % (default: 20, 40, 60, 80 and the published CDT,
+    /// DFT(k=1) and DFT(k=2) fractions of Table 3.2 for each size ratio).
+    #[arg(long, value_delimiter = ',')]
+    mff: Option<Vec<f64>>,
+    /// Specimen height in coarse diameters (the mould is 7 coarse diameters wide); the particle
+    /// count of a case follows from it at an assumed solid fraction of 0.62.
+    #[arg(long, default_value_t = 5.0)]
+    height_diameters: f64,
+    /// Fewest coarse particles of a mixed case (the specimen is made higher to reach them).
+    #[arg(long, default_value_t = 60)]
+    coarse: usize,
+    /// Largest particle count of one case (a case needing more is not run, and recorded so).
+    #[arg(long, default_value_t = 4000)]
+    max_particles: usize,
+    /// Gyrations per case (the dissertation: 25).
     #[arg(long, default_value_t = 5)]
     gyrations: u32,
+    /// Coarse particles' inertial number in gyration; sets S per size ratio (capped to 10..400).
+    #[arg(long, default_value_t = 3e-3)]
+    inertial_number: f64,
+    /// Fine diameter, mm (the coarse one is d_f / sr).
+    #[arg(long, default_value_t = 1.0)]
+    fine_diameter_mm: f64,
     /// Worker threads per run.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Results file (default fixtures/studies/sgc-binary.json); cases already in it are not rerun.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Stop a run when an overlap exceeds this fraction of the smaller radius (spec default 0.5). At
+    /// small size ratios a coarse force chain through one fine contact overlaps it by about
+    /// `sigma pi / (2 E sr^2)` fine radii on average (0.47 at sr 0.2 with Table 3.1's E): the
+    /// default stops those runs, a larger limit lets them finish and is recorded with the case.
+    #[arg(long)]
+    overlap_limit: Option<f64>,
+    /// Only print the plan (counts, S, estimated cost) and exit.
+    #[arg(long)]
+    plan: bool,
 }
 
-fn base(
+/// Options of `cargo xtask sgc-multisize`.
+#[derive(clap::Args, Debug)]
+pub struct MultisizeArgs {
+    /// Shares of the fine stockpile, % (default: section 3.5's CDT, DFT(k=1), DFT(k=2) (18, 46, 74) and 0, 100).
+    #[arg(long, value_delimiter = ',')]
+    shares: Option<Vec<f64>>,
+    /// Particles per case.
+    #[arg(long, default_value_t = 4000)]
+    particles: usize,
+    /// Smallest simulated size (the sieve below is dropped), mm.
+    #[arg(long, default_value_t = 1.18)]
+    cutoff_mm: f64,
+    /// Coarse/fine boundary for CN_c (the PCS: 0.22 NMAS, Eq 3.15), mm.
+    #[arg(long, default_value_t = 2.36)]
+    coarse_threshold_mm: f64,
+    /// Gyrations per case.
+    #[arg(long, default_value_t = 5)]
+    gyrations: u32,
+    /// Speed-up of the gyration (100: I = 3e-3 for the 7.1 mm mean coarse size).
+    #[arg(long, default_value_t = 100.0)]
+    speedup: f64,
+    /// Smallest mould diameter in largest-particle diameters (the compactor needs > 3); the few
+    /// 9.5-12.5 mm particles would otherwise set a mould far wider than the specimen is high.
+    #[arg(long, default_value_t = 3.5)]
+    min_mould_diameters: f64,
+    /// Worker threads per run.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Overlap limit (fraction of the smaller radius): the blends span size ratios down to 0.14, where
+    /// Table 3.1's soft contacts indent the small particles by more than the spec default 0.5.
+    #[arg(long, default_value_t = 0.9)]
+    overlap_limit: f64,
+    /// Results file (default fixtures/studies/sgc-multisize.json); cases already in it are not rerun.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// The DEM parameters of Table 3.1 not set per case: rho 2600 kg/m3, 600 kPa, 1.16 deg.
+const RHO_KG_M3: f64 = 2600.0;
+const PRESSURE_PA: f64 = 600e3;
+const THETA_RAD: f64 = 1.16 * std::f64::consts::PI / 180.0;
+const OMEGA_RAD_S: f64 = std::f64::consts::PI;
+/// Seed of every study case.
+pub(crate) const SEED: u64 = 31;
+/// RDF bin half-widths (relative to the contact distance) at which the contact probabilities are
+/// recomputed from the final state; 0.02 is the one the tables use.
+const BIN_WIDTHS: [f64; 4] = [0.0, 0.01, 0.02, 0.05];
+
+pub(crate) fn base(
     name: &str,
     particles: usize,
     speedup: f64,
     gyrations: u32,
     threads: usize,
     specimen: SpecimenSpec,
+    min_mould_diameters: f64,
 ) -> Result<SgcSpec> {
     let text = format!(
-        "name = \"{name}\"\nseed = 31\nthreads = {threads}\n[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = {particles}\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n[gyration]\nspeedup = {speedup}\ngyrations = {gyrations}\n"
+        "name = \"{name}\"\nseed = {SEED}\nthreads = {threads}\n[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = {particles}\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n[gyration]\nspeedup = {speedup}\ngyrations = {gyrations}\n"
     );
     let mut s = SgcSpec::parse(&text, name)?;
     s.specimen = specimen;
     // Mould diameter from the solid volume: a specimen about as high as wide at 60 % solids,
-    // and at least 7 largest diameters.
+    // and at least `min_mould_diameters` largest diameters (7 for the binary study).
     let set = sgc_sim::specimen::particles(&s.specimen)?;
     let d = (4.0 * set.solid_volume_m3() / (0.6 * std::f64::consts::PI)).cbrt() * 1e3;
     let dmax = set.radii_m.iter().cloned().fold(0.0, f64::max) * 2e3;
-    s.mould.diameter_mm = d.max(7.0 * dmax);
+    s.mould.diameter_mm = d.max(min_mould_diameters * dmax);
     s.validate()?;
     Ok(s)
 }
 
-fn interp(x: &[f64], y: &[f64], at: f64) -> f64 {
-    for i in 1..x.len() {
-        if at <= x[i] {
-            let t = (at - x[i - 1]) / (x[i] - x[i - 1]);
-            return y[i - 1] + t * (y[i] - y[i - 1]);
+/// Coarse and fine particle counts of a binary specimen 7 coarse diameters wide and `height_diameters`
+/// high at 62 % solids, with at least `min_coarse` coarse particles (made higher if needed).
+pub fn specimen_counts(height_diameters: f64, min_coarse: usize, sr: f64, mff_pct: f64) -> (f64, f64) {
+    // Solid volume in coarse-particle volumes: 0.62 (pi/4) 7^2 h / (pi/6).
+    let (f, vol_c) = (mff_pct / 100.0, 0.62 * 1.5 * 49.0 * height_diameters);
+    let nc = ((1.0 - f) * vol_c).max(min_coarse as f64);
+    let nf = if f < 1.0 { nc * f / (1.0 - f) / sr.powi(3) } else { 0.0 };
+    (nc, nf)
+}
+
+/// The speed-up giving inertial number `i` to particles of diameter `d_mm` (notes-sgc 3.1:
+/// `I = theta omega S d sqrt(rho / P)`), kept within 10..400.
+fn speedup_for(i: f64, d_mm: f64) -> f64 {
+    let s = i / (THETA_RAD * OMEGA_RAD_S * d_mm * 1e-3 * (RHO_KG_M3 / PRESSURE_PA).sqrt());
+    s.clamp(10.0, 400.0).round()
+}
+
+/// One case of a study, as stored in `fixtures/studies/*.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Unique key (size ratio, fine fraction, counts).
+    pub key: String,
+    /// Size ratio; `None` for the monosized end points and the multi-size blends.
+    pub size_ratio: Option<f64>,
+    /// Fine fraction asked for, % (binary: fine mass fraction; multi-size: share of the fine stockpile).
+    pub mff_target_pct: f64,
+    /// Realised fine mass fraction, % (multi-size: mass below the coarse threshold among the simulated sizes).
+    pub mff_pct: f64,
+    /// Particles simulated.
+    pub particles: usize,
+    /// Coarse particles simulated.
+    pub coarse_particles: usize,
+    /// Largest diameter, mm.
+    pub coarse_diameter_mm: f64,
+    /// Mould diameter, mm.
+    pub mould_diameter_mm: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Speed-up of the gyration.
+    pub speedup: f64,
+    /// Gyrations.
+    pub gyrations: u32,
+    /// Inertial number of the imposed gyration for the largest particles (first gyration).
+    pub inertial_number: f64,
+    /// Final plate height, mm.
+    pub height_mm: f64,
+    /// Solid fraction in the zone r < 3R/4, H/4..3H/4 (section 3.3.2).
+    pub zone_solid_fraction: f64,
+    /// Solid fraction of the whole specimen.
+    pub specimen_solid_fraction: f64,
+    /// CN_c (Eq 3.12) in the zone; `None` without coarse particles there.
+    pub cn_c: Option<f64>,
+    /// Coarse particles with centre in the zone.
+    pub coarse_in_zone: usize,
+    /// Zone coarse particles with k = 0, 1, 2, ... coarse contacts (overlap > 0).
+    pub coarse_contact_histogram: Vec<usize>,
+    /// `(bin half-width, P_c)`: fraction of zone coarse particles with a coarse particle within
+    /// `(r_i + r_j)(1 + w)` (section 3.3.3 as we read it).
+    pub p_coarse: Vec<(f64, Option<f64>)>,
+    /// The same for the fine particles.
+    pub p_fine: Vec<(f64, Option<f64>)>,
+    /// Wall time of the run, s.
+    pub wall_time_s: f64,
+    /// Time steps, all phases.
+    pub steps: u64,
+    /// Overlap limit of the run (fraction of the smaller radius).
+    #[serde(default = "default_overlap_limit")]
+    pub overlap_limit: f64,
+}
+
+fn default_overlap_limit() -> f64 {
+    0.5
+}
+
+/// A case left out, and why.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Skipped {
+    /// Size ratio.
+    pub size_ratio: f64,
+    /// Fine mass fraction, %.
+    pub mff_pct: f64,
+    /// Why.
+    pub reason: String,
+}
+
+/// A study's results file.
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
+pub struct StudyFile {
+    /// `sgc-binary` or `sgc-multisize`.
+    pub study: String,
+    /// The command line of the last invocation.
+    pub command: String,
+    /// Every invocation that added cases, in order.
+    #[serde(default)]
+    pub commands: Vec<String>,
+    /// Scale and method notes.
+    pub notes: String,
+    /// Cases run.
+    pub cases: Vec<CaseResult>,
+    /// Cases not run.
+    pub skipped: Vec<Skipped>,
+    /// Sum of the cases' wall times, s.
+    pub total_wall_time_s: f64,
+}
+
+impl StudyFile {
+    /// The case with this key.
+    pub fn case(&self, key: &str) -> Option<&CaseResult> {
+        self.cases.iter().find(|c| c.key == key)
+    }
+    /// P_c (`coarse`) or P_f at bin half-width `w`.
+    pub fn probability(c: &CaseResult, coarse: bool, w: f64) -> Option<f64> {
+        let v = if coarse { &c.p_coarse } else { &c.p_fine };
+        v.iter().find(|p| (p.0 - w).abs() < 1e-12).and_then(|p| p.1)
+    }
+}
+
+/// Reads a study file.
+pub fn read_study(path: &Path) -> Result<StudyFile> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+fn write_study(path: &Path, f: &StudyFile) -> Result<()> {
+    if let Some(d) = path.parent() {
+        std::fs::create_dir_all(d)?;
+    }
+    std::fs::write(path, serde_json::to_string_pretty(f)? + "\n").with_context(|| format!("writing {}", path.display()))
+}
+
+/// Final state read back from the last VTK snapshot of a run.
+struct FinalState {
+    pos: Vec<[f64; 3]>,
+    radii: Vec<f64>,
+    is_coarse: Vec<bool>,
+}
+
+fn read_vtk(path: &Path) -> Result<FinalState> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let mut pos = Vec::new();
+    let mut radii = Vec::new();
+    let mut is_coarse = Vec::new();
+    while let Some(l) = lines.next() {
+        if let Some(n) = l.strip_prefix("POINTS ") {
+            let n: usize = n.split_whitespace().next().unwrap_or("0").parse()?;
+            for _ in 0..n {
+                let v: Vec<f64> =
+                    lines.next().unwrap_or("").split_whitespace().map(str::parse).collect::<Result<_, _>>()?;
+                if v.len() != 3 {
+                    bail!("{}: a point without 3 coordinates", path.display());
+                }
+                pos.push([v[0], v[1], v[2]]);
+            }
+        } else if l.starts_with("SCALARS radius") || l.starts_with("SCALARS coarse") {
+            let coarse = l.starts_with("SCALARS coarse");
+            lines.next(); // LOOKUP_TABLE
+            for _ in 0..pos.len() {
+                let t = lines.next().unwrap_or("").trim();
+                if coarse {
+                    is_coarse.push(t == "1");
+                } else {
+                    radii.push(t.parse()?);
+                }
+            }
         }
     }
-    *y.last().unwrap_or(&f64::NAN)
+    if pos.is_empty() || radii.len() != pos.len() || is_coarse.len() != pos.len() {
+        bail!("{}: incomplete snapshot", path.display());
+    }
+    Ok(FinalState { pos, radii, is_coarse })
+}
+
+/// The last snapshot `<dir>/<name>_<gyration>.vtk`.
+fn last_vtk(dir: &Path, name: &str) -> Result<PathBuf> {
+    let mut best: Option<(u32, PathBuf)> = None;
+    for e in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
+        let p = e?.path();
+        let Some(stem) = p.file_stem().and_then(|s| s.to_str()) else { continue };
+        if let Some(num) = stem.strip_prefix(&format!("{name}_")).and_then(|n| n.parse::<u32>().ok()) {
+            if best.as_ref().is_none_or(|b| num > b.0) {
+                best = Some((num, p.clone()));
+            }
+        }
+    }
+    best.map(|b| b.1).with_context(|| format!("no snapshot of {name} in {}", dir.display()))
+}
+
+/// Runs one case and measures it (the report's CN_c, plus probabilities at several bin widths and the
+/// coarse contact histogram from the final snapshot).
+fn run_case(key: &str, size_ratio: Option<f64>, mff_target_pct: f64, mut spec: SgcSpec) -> Result<CaseResult> {
+    let dir = crate::fixtures::workspace_root().join("target").join("sgc-study-vtk");
+    spec.output.vtk_every = spec.gyration.gyrations;
+    spec.output.vtk_dir = Some(dir.display().to_string());
+    let r: SgcReport = sgc_sim::run(&spec, &mut Silent)?;
+    let st = read_vtk(&last_vtk(&dir, &spec.name)?)?;
+    let h = r.gyrations.last().map_or(f64::NAN, |g| g.height_mm) * 1e-3;
+    let zone = CentralZone::dissertation([0.0, 0.0], 0.5e-3 * r.mould_diameter_mm, 0.0, h)?;
+    let pairs = contacts_by_overlap(&st.pos, &st.radii, 0.0)?;
+    let mut k = vec![0usize; st.pos.len()];
+    for &(i, j) in &pairs {
+        if st.is_coarse[i] && st.is_coarse[j] {
+            k[i] += 1;
+            k[j] += 1;
+        }
+    }
+    let mut hist = Vec::new();
+    for i in (0..st.pos.len()).filter(|&i| st.is_coarse[i] && zone.contains(st.pos[i])) {
+        if hist.len() <= k[i] {
+            hist.resize(k[i] + 1, 0);
+        }
+        hist[k[i]] += 1;
+    }
+    let cn_check = coarse_coordination(&st.pos, &st.is_coarse, &pairs, &zone).ok().map(|c| c.cn_c);
+    let prob = |coarse: bool| -> Vec<(f64, Option<f64>)> {
+        BIN_WIDTHS
+            .iter()
+            .map(|&w| {
+                (
+                    w,
+                    contact_probability(&st.pos, &st.radii, &st.is_coarse, &zone, coarse, w)
+                        .ok()
+                        .map(|p| p.probability),
+                )
+            })
+            .collect()
+    };
+    let (p_coarse, p_fine) = (prob(true), prob(false));
+    if let (Some(a), Some(b)) = (r.measures.cn_c, cn_check) {
+        if (a - b).abs() > 0.05 {
+            eprintln!("  note: CN_c from the snapshot {b:.3} differs from the report's {a:.3} (snapshot taken at the last gyration's end)");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(CaseResult {
+        key: key.into(),
+        size_ratio,
+        mff_target_pct,
+        mff_pct: r.fine_mass_percent,
+        particles: r.particles,
+        coarse_particles: r.coarse_particles,
+        coarse_diameter_mm: 2e3 * st.radii.iter().cloned().fold(0.0, f64::max),
+        mould_diameter_mm: r.mould_diameter_mm,
+        seed: r.seed,
+        speedup: r.speedup,
+        gyrations: spec.gyration.gyrations,
+        inertial_number: r.gyrations.first().map_or(f64::NAN, |g| g.inertial_number_gyration),
+        height_mm: h * 1e3,
+        zone_solid_fraction: r.measures.zone_solid_fraction,
+        specimen_solid_fraction: r.measures.specimen_solid_fraction,
+        cn_c: r.measures.cn_c,
+        coarse_in_zone: r.measures.coarse_in_zone,
+        coarse_contact_histogram: hist,
+        p_coarse,
+        p_fine,
+        wall_time_s: r.wall_time_s,
+        steps: r.steps,
+        overlap_limit: spec.material.overlap_limit,
+    })
+}
+
+/// Published Table 3.2 fractions (CDT, DFT k=1, DFT k=2) of size ratio `sr`: where the study
+/// samples; never an input of a computed value.
+pub fn published_thresholds(sr: f64) -> Result<Option<[f64; 3]>> {
+    let rows = crate::fixtures::read_published_csv("table_3_2_mff_thresholds.csv")?;
+    for r in rows {
+        let s: f64 = r["size_ratio"].parse()?;
+        if (s - sr).abs() < 0.01 {
+            return Ok(Some([r["MFF_CDT_pct"].parse()?, r["MFF_DFT_k1_pct"].parse()?, r["MFF_DFT_k2_pct"].parse()?]));
+        }
+    }
+    Ok(None)
+}
+
+/// Key of a binary case.
+pub fn binary_key(sr: f64, mff: f64) -> String {
+    format!("sr{sr:.3}-mff{mff:.1}")
+}
+
+/// Key of the monosized packing, used at 0 % and at 100 % fines of every size ratio (scale-free:
+/// module docs).
+pub const MONO: &str = "mono";
+
+/// The default results file of a study.
+pub fn study_path(name: &str) -> PathBuf {
+    crate::fixtures::workspace_root().join("fixtures").join("studies").join(format!("{name}.json"))
+}
+
+fn record_command(file: &mut StudyFile, cmd: String) {
+    if file.commands.is_empty() && !file.command.is_empty() {
+        file.commands.push(file.command.clone());
+    }
+    file.commands.push(cmd.clone());
+    file.command = cmd;
+}
+
+fn save_case(path: &Path, file: &mut StudyFile, c: CaseResult) -> Result<()> {
+    file.cases.retain(|x| x.key != c.key);
+    file.cases.push(c);
+    file.total_wall_time_s = file.cases.iter().map(|c| c.wall_time_s).sum();
+    write_study(path, file)
+}
+
+fn print_case(c: &CaseResult) {
+    let f = |o: Option<f64>| o.map_or("-".to_string(), |v| format!("{v:.2}"));
+    println!(
+        "{:<18} {:>6.1} {:>6} {:>5} {:>5.0} {:>8.2e} {:>7.4} {:>6} {:>4} {:>5} {:>5} {:>7.1}",
+        c.key,
+        c.mff_pct,
+        c.particles,
+        c.coarse_particles,
+        c.speedup,
+        c.inertial_number,
+        c.zone_solid_fraction,
+        f(c.cn_c),
+        c.coarse_in_zone,
+        f(StudyFile::probability(c, true, 0.02)),
+        f(StudyFile::probability(c, false, 0.02)),
+        c.wall_time_s
+    );
+}
+
+fn print_header() {
+    println!(
+        "{:<18} {:>6} {:>6} {:>5} {:>5} {:>8} {:>7} {:>6} {:>4} {:>5} {:>5} {:>7}",
+        "case", "MFF%", "N", "N_c", "S", "I", "phi", "CN_c", "Nc_z", "P_c", "P_f", "wall s"
+    );
+}
+
+/// `cargo xtask sgc-binary`.
+pub fn binary(a: BinaryArgs) -> Result<()> {
+    let ratios = a.ratios.clone().unwrap_or_else(|| vec![0.66, 0.50, 0.33, 0.25, 0.20, 0.166, 0.10]);
+    let path = a.out.clone().unwrap_or_else(|| study_path("sgc-binary"));
+    let mut file = if path.exists() { read_study(&path)? } else { StudyFile::default() };
+    file.study = "sgc-binary".into();
+    record_command(
+        &mut file,
+        format!("cargo xtask sgc-binary {}", std::env::args().skip(2).collect::<Vec<_>>().join(" ")),
+    );
+    file.notes = format!(
+        "Table 3.1 parameters (linear spring + Coulomb, E = 5e7 Pa, nu = 0.3, rho = 2600, 35 deg, 600 kPa, 1.16 deg); \
+         fine diameter {} mm, coarse d_f/sr; S per size ratio for I = {:.1e} on the coarse particles; {} gyrations; \
+         seed {SEED}; every specimen 7 coarse diameters wide and about {} high (at least {} coarse particles), at \
+         most {} particles; the monosized end point is one run (d = 2 d_f, same geometry in its own diameters) used \
+         at 0 % and 100 % fines; {} thread(s) on a shared 2-core machine, release build.",
+        a.fine_diameter_mm, a.inertial_number, a.gyrations, a.height_diameters, a.coarse, a.max_particles, a.threads
+    );
+    let df = a.fine_diameter_mm;
+    let counts = |sr: f64, m: f64| specimen_counts(a.height_diameters, a.coarse, sr, m);
+    let mono_n = counts(0.5, 0.0).0.round() as usize;
+    // The plan: (key, size ratio, mff, particles, coarse diameter, speed-up).
+    let mut plan: Vec<(String, Option<f64>, f64, usize, f64, f64)> =
+        vec![(MONO.into(), None, 0.0, mono_n, 2.0 * df, speedup_for(a.inertial_number, 2.0 * df))];
+    file.skipped.retain(|s| !ratios.iter().any(|r| (r - s.size_ratio).abs() < 1e-9));
+    for &sr in &ratios {
+        let published = published_thresholds(sr)?;
+        let mut mffs = a.mff.clone().unwrap_or_else(|| vec![20.0, 40.0, 60.0, 80.0]);
+        match (&a.mff, published) {
+            (None, Some(t)) => mffs.extend(t),
+            (Some(list), Some(t)) => {
+                for m in t.into_iter().filter(|m| !list.iter().any(|x| (x - m).abs() < 0.05)) {
+                    let (nc, nf) = counts(sr, m);
+                    file.skipped.push(Skipped {
+                        size_ratio: sr,
+                        mff_pct: m,
+                        reason: format!(
+                            "left out for CPU time: {:.0} fines per coarse particle, {:.0} coarse and {:.0} fine particles",
+                            nf / nc,
+                            nc,
+                            nf
+                        ),
+                    });
+                }
+            }
+            _ => {}
+        }
+        mffs.sort_by(f64::total_cmp);
+        mffs.dedup_by(|x, y| (*x - *y).abs() < 0.05);
+        let dc = df / sr;
+        for m in mffs {
+            let (nc, nf) = counts(sr, m);
+            let n = (nc + nf).round() as usize;
+            if n > a.max_particles {
+                file.skipped.push(Skipped {
+                    size_ratio: sr,
+                    mff_pct: m,
+                    reason: format!(
+                        "{:.0} fines per coarse particle: {:.0} coarse and {:.0} fine particles (cap {})",
+                        nf / nc,
+                        nc,
+                        nf,
+                        a.max_particles
+                    ),
+                });
+                continue;
+            }
+            plan.push((binary_key(sr, m), Some(sr), m, n, dc, speedup_for(a.inertial_number, dc)));
+        }
+    }
+    println!("sgc-binary: {} cases planned, results in {}", plan.len(), path.display());
+    for s in file.skipped.iter().filter(|s| ratios.iter().any(|r| (r - s.size_ratio).abs() < 1e-9)) {
+        println!("  not run: sr {} MFF {:.1} %: {}", s.size_ratio, s.mff_pct, s.reason);
+    }
+    if a.plan {
+        for p in &plan {
+            println!("  {:<18} N {:>6}  d_c {:.2} mm  S {:.0}", p.0, p.3, p.4, p.5);
+        }
+        return Ok(());
+    }
+    print_header();
+    let t_all = Instant::now();
+    for (key, sr, m, n, dc, s) in plan {
+        if let Some(c) = file.case(&key) {
+            if c.particles.abs_diff(n) <= n / 50 + 2 && c.gyrations == a.gyrations {
+                print_case(c);
+                continue;
+            }
+        }
+        let specimen = match sr {
+            Some(sr) => {
+                SpecimenSpec::Binary { particles: n, coarse_diameter_mm: dc, size_ratio: sr, fine_mass_percent: m }
+            }
+            // Monosized: all coarse (d = 2 d_f) or all fine (d_f).
+            None => {
+                SpecimenSpec::Binary { particles: n, coarse_diameter_mm: dc, size_ratio: 0.5, fine_mass_percent: m }
+            }
+        };
+        let mut spec = base(&key, n, s, a.gyrations, a.threads, specimen, 7.0)?;
+        if let Some(l) = a.overlap_limit {
+            spec.material.overlap_limit = l;
+            spec.validate()?;
+        }
+        match run_case(&key, sr, m, spec) {
+            Ok(c) => {
+                print_case(&c);
+                save_case(&path, &mut file, c)?;
+            }
+            // A refused run (e.g. an overlap beyond the limit) is recorded, and the study goes on.
+            Err(e) => {
+                println!("{key:<18} refused: {e:#}");
+                file.skipped.push(Skipped {
+                    size_ratio: sr.unwrap_or(f64::NAN),
+                    mff_pct: m,
+                    reason: format!("run refused (N {n}, overlap limit {}): {e:#}", a.overlap_limit.unwrap_or(0.5)),
+                });
+                write_study(&path, &file)?;
+            }
+        }
+    }
+    write_study(&path, &file)?;
+    println!(
+        "\nthis invocation: {:.1} s wall; all cases in the file: {:.1} s",
+        t_all.elapsed().as_secs_f64(),
+        file.total_wall_time_s
+    );
+    for &sr in &ratios {
+        summarise_ratio(&file, sr)?;
+    }
+    Ok(())
+}
+
+/// Derived figures of one size ratio (printed by the study; computed the same way by the tables).
+#[derive(Debug, Clone)]
+pub struct RatioSummary {
+    /// (MFF %, zone solid fraction, CN_c) over the run cases, monosized ends included, by MFF.
+    pub curve: Vec<(f64, f64, Option<f64>)>,
+    /// MFF of the largest zone solid fraction, and that fraction.
+    pub peak: (f64, f64),
+    /// Cases at the published CDT, DFT(k=1), DFT(k=2) fractions (`None` where not run).
+    pub at: [Option<CaseResult>; 3],
+}
+
+/// Collects a size ratio's cases from a binary study file.
+pub fn ratio_summary(file: &StudyFile, sr: f64) -> Result<RatioSummary> {
+    let mut curve: Vec<(f64, f64, Option<f64>)> = Vec::new();
+    let mono = file.case(MONO);
+    if let Some(c) = mono {
+        curve.push((0.0, c.zone_solid_fraction, c.cn_c));
+    }
+    for c in file.cases.iter().filter(|c| c.size_ratio.is_some_and(|s| (s - sr).abs() < 1e-9)) {
+        curve.push((c.mff_pct, c.zone_solid_fraction, c.cn_c));
+    }
+    if let Some(c) = mono {
+        curve.push((100.0, c.zone_solid_fraction, None));
+    }
+    curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let peak = curve.iter().map(|c| (c.0, c.1)).max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((f64::NAN, f64::NAN));
+    let at = match published_thresholds(sr)? {
+        Some(t) => t.map(|m| file.case(&binary_key(sr, m)).cloned()),
+        None => [None, None, None],
+    };
+    Ok(RatioSummary { curve, peak, at })
+}
+
+fn summarise_ratio(file: &StudyFile, sr: f64) -> Result<()> {
+    let s = ratio_summary(file, sr)?;
+    let cn_pub = published_cn_cdt()?.into_iter().find(|p| (p.0 - sr).abs() < 0.01).map(|p| p.1);
+    println!("\nsize ratio {sr}: density peak at MFF {:.1} % (phi {:.4})", s.peak.0, s.peak.1);
+    for (c, m) in s.curve.iter().map(|c| (c, c.0)) {
+        println!("  MFF {m:>5.1}  phi {:.4}  CN_c {}", c.1, c.2.map_or("-".into(), |v| format!("{v:.2}")));
+    }
+    let names = ["CDT", "DFT(k=1)", "DFT(k=2)"];
+    for (i, c) in s.at.iter().enumerate() {
+        match c {
+            Some(c) => println!(
+                "  at {}: MFF {:.1}, CN_c {}, phi {:.4} (peak - phi = {:.4}), P_c {}, P_f {}{}",
+                names[i],
+                c.mff_pct,
+                c.cn_c.map_or("-".into(), |v| format!("{v:.2}")),
+                c.zone_solid_fraction,
+                s.peak.1 - c.zone_solid_fraction,
+                StudyFile::probability(c, true, 0.02).map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
+                StudyFile::probability(c, false, 0.02).map_or("-".into(), |v| format!("{:.0} %", 100.0 * v)),
+                if i == 0 {
+                    format!(" (published CN_c {})", cn_pub.map_or("-".into(), |v| format!("{v:.2}")))
+                } else {
+                    String::new()
+                }
+            ),
+            None => println!("  at {}: not run", names[i]),
+        }
+    }
+    Ok(())
 }
 
 /// Section 3.3.2's CN_c at the CDT per size ratio (published; read from fixtures).
-fn published_cn_cdt() -> Result<Vec<(f64, f64)>> {
+pub fn published_cn_cdt() -> Result<Vec<(f64, f64)>> {
     let rows = crate::fixtures::read_published_csv("section_3_3_2_cn_at_cdt.csv")?;
     rows.iter().map(|r| Ok((r["size_ratio"].parse::<f64>()?, r["cn_c_at_cdt"].parse::<f64>()?))).collect()
 }
 
-/// `cargo xtask sgc-binary`.
-pub fn binary(a: StudyArgs) -> Result<()> {
-    let (ratios, mffs, particles, speedup, gyr): (Vec<f64>, Vec<f64>, usize, f64, u32) = if a.full {
-        (
-            vec![0.10, 0.166, 0.20, 0.25, 0.33, 0.50, 0.66],
-            (0..=10).map(|k| 10.0 * f64::from(k)).collect(),
-            3000,
-            50.0,
-            25,
-        )
-    } else {
-        (vec![0.50, 0.66], vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0], 600, 100.0, 10)
-    };
-    println!("sgc-binary: {} size ratios x {} fine fractions, {particles} particles, S = {speedup}, {gyr} gyrations, {} threads", ratios.len(), mffs.len(), a.threads);
-    let published = published_cn_cdt()?;
-    let t_all = Instant::now();
-    let mut out = Vec::new();
-    for &sr in &ratios {
-        let mut rows: Vec<(f64, SgcReport)> = Vec::new();
-        println!(
-            "\nsize ratio {sr}\n{:>6} {:>7} {:>9} {:>7} {:>6} {:>6} {:>8} {:>9}",
-            "MFF%", "real%", "phi_zone", "CN_c", "P_c", "P_f", "h_N mm", "wall s"
-        );
-        for &m in &mffs {
-            let spec = base(
-                &format!("sr{sr}-mff{m}"),
-                particles,
-                speedup,
-                gyr,
-                a.threads,
-                SpecimenSpec::Binary { particles, coarse_diameter_mm: 2.0, size_ratio: sr, fine_mass_percent: m },
-            )?;
-            let r = sgc_sim::run(&spec, &mut Silent)?;
-            let f = |o: Option<f64>| o.map_or("-".to_string(), |v| format!("{v:.2}"));
-            println!(
-                "{m:>6.0} {:>7.1} {:>9.4} {:>7} {:>6} {:>6} {:>8.3} {:>9.1}",
-                r.fine_mass_percent,
-                r.measures.zone_solid_fraction,
-                f(r.measures.cn_c),
-                f(r.measures.coarse_contact_probability),
-                f(r.measures.fine_contact_probability),
-                r.gyrations.last().map_or(f64::NAN, |g| g.height_mm),
-                r.wall_time_s
-            );
-            rows.push((m, r));
-        }
-        // Thresholds from our own monosized packings (e = 1/phi - 1 at 0 % and 100 % fines).
-        let phi0 = rows.first().map(|r| r.1.measures.zone_solid_fraction).unwrap_or(f64::NAN);
-        let phi1 = rows.last().map(|r| r.1.measures.zone_solid_fraction).unwrap_or(f64::NAN);
-        let (ec, ef) = (1.0 / phi0 - 1.0, 1.0 / phi1 - 1.0);
-        let x: Vec<f64> = rows.iter().map(|r| r.1.fine_mass_percent).collect();
-        let phi: Vec<f64> = rows.iter().map(|r| r.1.measures.zone_solid_fraction).collect();
-        let cn: Vec<f64> = rows.iter().map(|r| r.1.measures.cn_c.unwrap_or(0.0)).collect();
-        let peak = rows
-            .iter()
-            .max_by(|a, b| a.1.measures.zone_solid_fraction.total_cmp(&b.1.measures.zone_solid_fraction))
-            .map(|r| (r.0, r.1.measures.zone_solid_fraction));
-        match structure_zones::BinaryBlend::new(ec, ef, sr).and_then(|b| b.thresholds()) {
-            Ok(t) => {
-                let cn_cdt = interp(&x, &cn, t.mff_cdt_pct);
-                let pubv = published.iter().find(|p| (p.0 - sr).abs() < 0.01).map(|p| p.1);
-                println!(
-                    "e_c {ec:.3}, e_f {ef:.3}: MFF at CDT {:.1} %, DFT(k=1) {:.1} %, DFT(k=2) {:.1} %",
-                    t.mff_cdt_pct, t.mff_dft_k1_pct, t.mff_dft_k2_pct
-                );
-                println!(
-                    "CN_c at CDT {cn_cdt:.2} (published {}), CN_c at DFT(k=1) {:.2}, DFT(k=2) {:.2}; density at DFT(k=1) {:.4} vs peak {:?}",
-                    pubv.map_or("-".into(), |v| format!("{v:.2}")),
-                    interp(&x, &cn, t.mff_dft_k1_pct),
-                    interp(&x, &cn, t.mff_dft_k2_pct),
-                    interp(&x, &phi, t.mff_dft_k1_pct),
-                    peak
-                );
-                out.push(serde_json::json!({"size_ratio": sr, "e_c": ec, "e_f": ef, "mff_cdt": t.mff_cdt_pct, "mff_dft1": t.mff_dft_k1_pct, "mff_dft2": t.mff_dft_k2_pct, "cn_c_at_cdt": cn_cdt, "cn_c_at_cdt_published": pubv, "peak": peak, "mff": x, "phi": phi, "cn_c": cn}));
-            }
-            Err(e) => println!("thresholds not computable from e_c {ec:.3}, e_f {ef:.3}: {e}"),
-        }
-    }
-    println!("\nwhole study: {:.1} s wall", t_all.elapsed().as_secs_f64());
-    let path = crate::fixtures::workspace_root().join("target").join("sgc-binary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&out)?)?;
-    println!("written {}", path.display());
-    Ok(())
+/// Key of a multi-size case.
+pub fn blend_key(share: f64) -> String {
+    format!("blend-fine{share:.1}")
 }
 
-/// `cargo xtask sgc-multisize`: blends of the Table 3.4 stockpiles, 0-100 % fine stockpile.
-pub fn multisize(a: StudyArgs) -> Result<()> {
+/// `cargo xtask sgc-multisize`: blends of the Table 3.4 stockpiles (share of the fine stockpile).
+pub fn multisize(a: MultisizeArgs) -> Result<()> {
     let rows = crate::fixtures::read_published_csv("table_3_4_stockpiles.csv")?;
     let sieves: Vec<f64> = rows.iter().map(|r| r["sieve_mm"].parse()).collect::<Result<_, _>>()?;
     let coarse: Vec<f64> = rows.iter().map(|r| r["coarse_pct_passing"].parse()).collect::<Result<_, _>>()?;
     let fine: Vec<f64> = rows.iter().map(|r| r["fine_pct_passing"].parse()).collect::<Result<_, _>>()?;
-    let (shares, particles, cutoff): (Vec<f64>, usize, f64) = if a.full {
-        ((0..=10).map(|k| 10.0 * f64::from(k)).collect(), 4000, 1.18)
-    } else {
-        (vec![0.0, 30.0, 60.0, 90.0], 500, 2.36)
-    };
-    println!("sgc-multisize: Table 3.4 blends, {particles} particles, sizes >= {cutoff} mm, coarse >= 4.75 mm (see docs/sgc.md)");
-    println!("{:>7} {:>9} {:>7} {:>8} {:>9}", "fine%", "phi_zone", "CN_c", "h_N mm", "wall s");
+    // Section 3.5's analytical thresholds (18, 46, 74 %) are where it samples, never an input.
+    let shares = a.shares.clone().unwrap_or_else(|| vec![0.0, 18.0, 46.0, 74.0, 100.0]);
+    let path = a.out.clone().unwrap_or_else(|| study_path("sgc-multisize"));
+    let mut file = if path.exists() { read_study(&path)? } else { StudyFile::default() };
+    file.study = "sgc-multisize".into();
+    record_command(
+        &mut file,
+        format!("cargo xtask sgc-multisize {}", std::env::args().skip(2).collect::<Vec<_>>().join(" ")),
+    );
+    file.notes = format!(
+        "Table 3.4 stockpiles blended by mass; sizes >= {} mm simulated (Eq 3.14 counts, corrected), coarse >= {} mm \
+         (PCS); {} particles, S = {}, {} gyrations, seed {SEED}, Table 3.1 material; mould at least {} largest diameters; \
+         overlap limit {} of the smaller radius; {} thread(s), release build.",
+        a.cutoff_mm,
+        a.coarse_threshold_mm,
+        a.particles,
+        a.speedup,
+        a.gyrations,
+        a.min_mould_diameters,
+        a.overlap_limit,
+        a.threads
+    );
+    println!("sgc-multisize: {} blends, results in {}", shares.len(), path.display());
+    print_header();
     for &w in &shares {
+        let key = blend_key(w);
+        if let Some(c) = file.case(&key) {
+            if c.particles.abs_diff(a.particles) <= a.particles / 50 + 2 && c.gyrations == a.gyrations {
+                print_case(c);
+                continue;
+            }
+        }
         let pp: Vec<f64> = coarse.iter().zip(&fine).map(|(c, f)| (1.0 - w / 100.0) * c + w / 100.0 * f).collect();
-        let spec = base(
-            &format!("blend{w}"),
-            particles,
-            100.0,
-            10,
+        let mut spec = base(
+            &key,
+            a.particles,
+            a.speedup,
+            a.gyrations,
             a.threads,
             SpecimenSpec::Gradation {
-                particles,
+                particles: a.particles,
                 sieves_mm: sieves.clone(),
                 percent_passing: pp,
-                cutoff_mm: cutoff,
-                coarse_threshold_mm: 4.75,
+                cutoff_mm: a.cutoff_mm,
+                coarse_threshold_mm: a.coarse_threshold_mm,
             },
+            a.min_mould_diameters,
         )?;
-        let r = sgc_sim::run(&spec, &mut Silent)?;
-        println!(
-            "{w:>7.0} {:>9.4} {:>7} {:>8.3} {:>9.1}",
-            r.measures.zone_solid_fraction,
-            r.measures.cn_c.map_or("-".into(), |v| format!("{v:.2}")),
-            r.gyrations.last().map_or(f64::NAN, |g| g.height_mm),
-            r.wall_time_s
-        );
+        spec.material.overlap_limit = a.overlap_limit;
+        spec.validate()?;
+        let c = run_case(&key, None, w, spec)?;
+        print_case(&c);
+        save_case(&path, &mut file, c)?;
     }
+    write_study(&path, &file)?;
+    println!("all cases in the file: {:.1} s wall", file.total_wall_time_s);
     Ok(())
 }
 
-/// `cargo xtask convergence sgc`: one specimen at several speed-ups; h(N) error against the
-/// slowest run (the reference) and the wall time of each.
-pub fn convergence(a: ConvergenceArgs) -> Result<()> {
-    let speedups = [400.0, 200.0, 100.0, 50.0, 25.0];
-    let specimen = SpecimenSpec::Binary {
-        particles: a.particles,
-        coarse_diameter_mm: 2.0,
-        size_ratio: 0.5,
-        fine_mass_percent: 30.0,
-    };
-    let mut runs = Vec::new();
-    for &s in &speedups {
-        let spec = base(&format!("conv-S{s}"), a.particles, s, a.gyrations, a.threads, specimen.clone())?;
-        let r = sgc_sim::run(&spec, &mut Silent)?;
-        runs.push((s, r));
-    }
-    let reference = runs.last().map(|r| r.1.heights_mm()).unwrap_or_default();
-    println!(
-        "convergence sgc: {} particles, {} gyrations, reference S = {}",
-        a.particles,
-        a.gyrations,
-        speedups[speedups.len() - 1]
-    );
-    println!(
-        "{:>6} {:>12} {:>12} {:>10} {:>10} {:>10}",
-        "S", "max|dh| mm", "dh(N) mm", "I_gyr", "wall s", "gyr wall s"
-    );
-    let mut default = None;
-    for (s, r) in &runs {
-        let h = r.heights_mm();
-        let err = h.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        let last = h.last().zip(reference.last()).map_or(f64::NAN, |(a, b)| a - b);
-        let i = r.gyrations.first().map_or(f64::NAN, |g| g.inertial_number_gyration);
-        println!("{s:>6} {err:>12.4} {last:>12.4} {i:>10.2e} {:>10.1} {:>10.1}", r.wall_time_s, r.phase_times.gyrate_s);
-        if err < 0.1 && default.is_none() && *s < speedups[0] * 2.0 {
-            default = Some(*s);
-        }
-    }
-    println!("largest speed-up with max |h(N) - h_ref(N)| < 0.1 mm: {default:?}");
-    Ok(())
+/// One force-PDF run, as stored in `fixtures/studies/sgc-force-pdf.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ForcePdfCase {
+    /// `linear` (Table 3.1) or `burgers` (Table 5.4).
+    pub contact: String,
+    /// Spheres.
+    pub particles: usize,
+    /// Diameter, mm.
+    pub diameter_mm: f64,
+    /// Gyrations.
+    pub gyrations: u32,
+    /// Speed-up.
+    pub speedup: f64,
+    /// Seed.
+    pub seed: u64,
+    /// Contacts in the PDF (particle-particle).
+    pub contacts: usize,
+    /// Eq 5.15 fit: P1..P4.
+    pub p: [f64; 4],
+    /// R^2 of the fit on the densities.
+    pub r_squared: f64,
+    /// Histogram bin centres and densities of F_norm (Eq 5.14).
+    pub histogram: Vec<(f64, f64)>,
+    /// Zone solid fraction after the last gyration.
+    pub zone_solid_fraction: f64,
+    /// Wall time, s.
+    pub wall_time_s: f64,
+}
+
+/// The results file of `sgc-force-pdf`.
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
+pub struct ForcePdfFile {
+    /// The command line.
+    pub command: String,
+    /// Notes.
+    pub notes: String,
+    /// Runs.
+    pub cases: Vec<ForcePdfCase>,
 }
