@@ -36,11 +36,15 @@ pub struct SgcConvergenceArgs {
     #[arg(long, default_value_t = 25)]
     gyrations: u32,
     /// Speed-ups, fastest first; the last is the reference.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![800.0, 400.0, 200.0, 100.0, 50.0, 25.0, 12.5])]
+    #[arg(long, value_delimiter = ',', default_values_t = vec![6400.0, 3200.0, 1600.0, 800.0, 400.0, 200.0, 100.0, 50.0, 25.0, 12.5])]
     speedups: Vec<f64>,
     /// Worker threads per run (results do not depend on it).
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Skip the twin of the reference (the reference again at S (1 + 1e-6), whose difference from the reference
+    /// is the chaotic floor of h(N): no speed-up can be resolved below it).
+    #[arg(long)]
+    no_twin: bool,
     /// Write the table as CSV here.
     #[arg(long)]
     csv: Option<std::path::PathBuf>,
@@ -83,6 +87,13 @@ pub fn run(a: SgcConvergenceArgs) -> Result<()> {
         runs.push((s, r));
     }
     let reference = runs.last().map(|r| r.1.heights_mm()).unwrap_or_default();
+    let s_ref = a.speedups[a.speedups.len() - 1];
+    let twin = if a.no_twin {
+        None
+    } else {
+        let r = sgc_sim::run(&spec(&a, s_ref * (1.0 + 1e-6))?, &mut Silent).context("twin of the reference")?;
+        Some(max_abs_diff(&r.heights_mm(), &reference))
+    };
     let r0 = &runs.last().expect("two runs").1;
     println!(
         "convergence sgc: {} particles (2 mm coarse, size ratio 0.5, {} % fines by mass; Table 3.1 material), \
@@ -138,6 +149,20 @@ pub fn run(a: SgcConvergenceArgs) -> Result<()> {
         }
     }
     println!("largest speed-up with max |h(N) - h_ref(N)| < 0.1 mm (and every slower run too): {default:?}");
+    if let Some(t) = twin {
+        println!("chaotic floor: the reference at S = {} (1 + 1e-6) differs from it by max |dh| = {t:.4} mm", s_ref);
+    }
+    // The same criterion relative to the height: 0.1 mm of a 115 mm T 312 specimen.
+    let rel = 0.1 / 115.0 * r0.loaded_height_mm;
+    let mut default_rel = None;
+    for row in rows.iter().rev() {
+        if row.1 < rel {
+            default_rel = Some(row.0);
+        } else {
+            break;
+        }
+    }
+    println!("largest speed-up with max |dh| < {rel:.4} mm (0.1 mm of a 115 mm specimen, scaled): {default_rel:?}");
     if let Some(path) = &a.csv {
         let mut f = std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
         writeln!(
@@ -162,6 +187,9 @@ pub fn run(a: SgcConvergenceArgs) -> Result<()> {
             a.threads,
             a.speedups[a.speedups.len() - 1]
         )?;
+        if let Some(t) = twin {
+            writeln!(f, "# chaotic floor (reference vs reference at S (1 + 1e-6)): max |dh| = {t:.6} mm")?;
+        }
         for (s, r) in &runs {
             let h: Vec<String> = r.heights_mm().iter().map(|x| format!("{x:.5}")).collect();
             writeln!(f, "# h(N) mm at S = {s}: {}", h.join(" "))?;

@@ -262,9 +262,15 @@ pub struct GyrationSpec {
     pub gyrations: u32,
 }
 
+/// The default speed-up: the largest S whose h(N) differs from the slowest run (S = 12.5) by less than 0.1 mm over
+/// 25 gyrations, with every slower S too, on `cargo xtask convergence sgc` (1000 spheres of 2 mm, Table 3.1
+/// material, 20 mm mould, 24 mm high: S = 800 gives 0.024 mm, S = 1600 0.113 mm; the chaotic floor of the study is
+/// 0.021 mm). Imposed inertial number at S = 800: 6.7e-3 for 2 mm particles (docs/PERFORMANCE.md, `## sgc-sim`).
+pub const DEFAULT_SPEEDUP: f64 = 800.0;
+
 impl Default for GyrationSpec {
     fn default() -> Self {
-        GyrationSpec { kinematics: GyrationParams { speedup: 50.0, ..Default::default() }, gyrations: 25 }
+        GyrationSpec { kinematics: GyrationParams { speedup: DEFAULT_SPEEDUP, ..Default::default() }, gyrations: 25 }
     }
 }
 
