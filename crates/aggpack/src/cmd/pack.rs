@@ -82,6 +82,10 @@ pub struct Args {
     /// Nelder-Mead); 0 keeps the dissertation's centroid and random orientation.
     #[arg(long, default_value_t = 100)]
     pub optimise: usize,
+    /// Particle realisations tried per cell; the one reaching the largest solid fraction is kept
+    /// (this biases the population towards shapes that fit their cells).
+    #[arg(long, default_value_t = 1)]
+    pub realisations: usize,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -207,19 +211,29 @@ pub fn run(args: Args) -> Result<()> {
     let mut meshes: Vec<TriMesh> = Vec::with_capacity(n);
     let mut nverts = 0;
     for cell in &cells {
-        let (particle, _) = generator.generate(args.seed, cell.seed as u64).context("generating a particle")?;
-        let unit_volume = particle.mesh.mass_properties().context("particle volume")?.volume;
-        check_particle(&particle.mesh.vertices, unit_volume)?;
-        nverts = particle.mesh.vertices.len();
-        let Some(p) = fill_cell(
-            cell,
-            &particle.mesh.vertices,
-            unit_volume,
-            phi,
-            args.orientation_trials,
-            args.optimise,
-            &mut rng,
-        ) else {
+        let mut best: Option<(shape_gen::Particle, voronoi_cvt::fill::Placement)> = None;
+        for j in 0..args.realisations.max(1) {
+            let index = (cell.seed * args.realisations.max(1) + j) as u64;
+            let (particle, _) = generator.generate(args.seed, index).context("generating a particle")?;
+            let unit_volume = particle.mesh.mass_properties().context("particle volume")?.volume;
+            check_particle(&particle.mesh.vertices, unit_volume)?;
+            nverts = particle.mesh.vertices.len();
+            let Some(p) = fill_cell(
+                cell,
+                &particle.mesh.vertices,
+                unit_volume,
+                phi,
+                args.orientation_trials,
+                args.optimise,
+                &mut rng,
+            ) else {
+                break;
+            };
+            if best.as_ref().is_none_or(|(_, b)| p.solid_fraction > b.solid_fraction) {
+                best = Some((particle, p));
+            }
+        }
+        let Some((particle, p)) = best else {
             continue;
         };
         worst = worst.max(containment_violation(cell, &p, &particle.mesh.vertices));
