@@ -5,6 +5,8 @@
 //!   (exact volumes, two Lloyd steps).
 //! * `cvt_random_moves_2000_cv08_to_10pct`: the dissertation's random moves to 10 % error.
 //! * `fill_2000_cells_642_vertices`: one 642-vertex ellipsoid per cell, two orientations each.
+//! * `fill_2000_cells_642_vertices_optimised_100`: the same with the placement optimised (LP centre
+//!   and scale, Nelder-Mead rotation, 100 evaluations per cell).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::SeedableRng;
@@ -50,6 +52,10 @@ fn benches(c: &mut Criterion) {
     let unit = 4.0 / 3.0 * std::f64::consts::PI * 0.35;
     let fp = FillParams { target_solid_fraction: 0.5, seed: 1, orientation_trials: 2, optimise_evaluations: 0 };
     g.bench_function("fill_2000_cells_642_vertices", |b| b.iter(|| fill_cells(&cells, &pts, unit, &fp).unwrap()));
+    let fo = FillParams { optimise_evaluations: 100, orientation_trials: 1, ..fp };
+    g.bench_function("fill_2000_cells_642_vertices_optimised_100", |b| {
+        b.iter(|| fill_cells(&cells, &pts, unit, &fo).unwrap())
+    });
     g.finish();
 }
 
