@@ -787,3 +787,47 @@ pub struct ForcePdfFile {
     /// Runs.
     pub cases: Vec<ForcePdfCase>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speedup_gives_the_asked_inertial_number() {
+        let s = speedup_for(3e-3, 2.0);
+        let i = THETA_RAD * OMEGA_RAD_S * s * 2e-3 * (RHO_KG_M3 / PRESSURE_PA).sqrt();
+        assert!((i - 3e-3).abs() < 3e-3 * 0.01, "S {s}, I {i}");
+        assert_eq!(speedup_for(1.0, 2.0), 400.0);
+        assert_eq!(speedup_for(1e-9, 2.0), 10.0);
+    }
+
+    #[test]
+    fn specimen_counts_fill_the_specimen_volume() {
+        // Solid volume 0.62 (pi/4) 7^2 5 d_c^3 = 0.62 * 1.5 * 49 * 5 coarse-particle volumes.
+        let full = 0.62 * 1.5 * 49.0 * 5.0;
+        let (nc, nf) = specimen_counts(5.0, 60, 0.5, 0.0);
+        assert!((nc - full).abs() < 1e-9 && nf == 0.0);
+        let (nc, nf) = specimen_counts(5.0, 60, 0.5, 23.0);
+        assert!((nc + nf * 0.125 - full).abs() < 1e-9, "{nc} {nf}");
+        assert!((nf * 0.125 / (nc + nf * 0.125) - 0.23).abs() < 1e-12);
+        // Few coarse particles at high fine fractions: the specimen grows to the minimum count.
+        let (nc, _) = specimen_counts(5.0, 60, 0.5, 89.5);
+        assert_eq!(nc, 60.0);
+    }
+
+    #[test]
+    fn vtk_snapshot_reads_back() {
+        let dir = std::env::temp_dir().join(format!("xtask-sgc-vtk-{}", std::process::id()));
+        let c = [[0.0, 1.0, 2.0], [1e-3, -2.5e-4, 3.0]];
+        sgc_sim::vtk::write_spheres(&dir.join("case_0001.vtk"), &c, &[5e-4, 2.5e-4], &[true, false]).unwrap();
+        sgc_sim::vtk::write_spheres(&dir.join("case_0005.vtk"), &c, &[5e-4, 2.5e-4], &[true, false]).unwrap();
+        let p = last_vtk(&dir, "case").unwrap();
+        assert!(p.ends_with("case_0005.vtk"));
+        let st = read_vtk(&p).unwrap();
+        assert_eq!(st.pos, c.to_vec());
+        assert_eq!(st.radii, vec![5e-4, 2.5e-4]);
+        assert_eq!(st.is_coarse, vec![true, false]);
+        assert!(last_vtk(&dir, "other").is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

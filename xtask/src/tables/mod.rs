@@ -21,6 +21,7 @@ use std::time::Instant;
 pub mod gradation;
 pub mod mixdesign;
 pub mod packing;
+pub mod sgc;
 
 /// Outcome of one cell.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -113,6 +114,7 @@ pub fn registry() -> Vec<TableSpec> {
     v.extend(gradation::specs());
     v.extend(mixdesign::specs());
     v.extend(packing::specs());
+    v.extend(sgc::specs());
     let pending: &[(&str, &str, &str)] = &[
         ("2.3", "Bailey blends: packing densities, D_m and n", "gradation (issue 2)"),
         ("2.4", "Estimated VMA (linear-mixture model)", "packing-analytic (issue 3)"),
