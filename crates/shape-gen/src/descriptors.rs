@@ -4,10 +4,14 @@
 //!   set along the principal axes of the solid's inertia tensor (divergence-theorem integrals).
 //! * **Sphericity** sqrt(R_insc/R_circ) (Eq 5.4, Riley 1941): R_circ is the minimum enclosing sphere
 //!   of the vertices (Welzl 1991, randomised incremental, exact to rounding); R_insc is the
-//!   largest inscribed sphere, the maximum over interior points of the distance to the surface,
-//!   found by Nelder-Mead from the centroid with exact point-triangle distances (about 1e-6).
-//!   For a convex mesh the maximum is global; for a star-shaped non-convex one it is the local
-//!   maximum nearest the centroid.
+//!   largest inscribed sphere, the maximum over interior points of the exact distance to the
+//!   surface, by sequential linear programming (the Chebyshev centre of the linearised nearest
+//!   faces, iterated to a certified local maximum) from the centroid and from the best of 12
+//!   screened points on the principal axes ([`largest_inscribed_sphere_screened`]). For a convex
+//!   mesh the maximum is global; a star-shaped non-convex particle has several local maxima, and
+//!   over 200 particles of the default spectrum the two-start search is within 0.23 % of the best
+//!   of all methods tried on average (worst 4.3 %), against 1.6 % (worst 16 %) for the earlier
+//!   single Nelder-Mead (docs/PERFORMANCE.md).
 //! * **Roundness** (Eq 5.2, Wadell 1932, in the curvature form of Zhao & Wang 2016): at each vertex
 //!   the curvature tensor is fitted by least squares to the normal curvatures
 //!   kappa_ij = -2 n_i.(p_j - p_i)/|p_j - p_i|^2 towards its 1-ring neighbours (exact on a

@@ -26,6 +26,8 @@
 //!   sqrt(R_insc/R_circ) = sqrt(0.998862)), roundness 1, regularity at its clamp 6.
 //! * Ellipsoid 2 : 1 : 0.5 on the mesh: flatness and elongation 0.5 to 1e-12, sphericity 0.5 to 1e-3.
 //! * Descriptors are invariant to rotation, translation and scale (1e-7 or better).
+//! * The inscribed radius (sphericity, roundness) is a local maximum found from two starts: on
+//!   average 0.23 % below the largest of 7-start searches (docs/PERFORMANCE.md).
 //! * Both field routes reproduce the point variance sum 2 D_l^2 within Monte Carlo error, and their
 //!   descriptor statistics agree (integration test `tests/paths_agree.rs`).
 //!
@@ -38,7 +40,9 @@
 //! ## Written by hand, and why
 //! The geodesic sphere (40 lines), the real spherical harmonics (the recurrences are 30 lines;
 //! `sphrs` adds a dependency for less control over ordering), Welzl's minimum enclosing sphere,
-//! a 3D Nelder-Mead and the ODEC clump: no maintained crate does these for f64 meshes in this form.
+//! a 3D Nelder-Mead, a dense 4-variable simplex LP for the inscribed sphere (an LP crate's model
+//! building costs more than these 10-row solves) and the ODEC clump: no maintained crate does
+//! these for f64 meshes in this form.
 //! Eigen-solves use faer (the 2562 x 2562 covariance) and nalgebra (3 x 3); the convex hull and the
 //! point-to-mesh distance use parry3d-f64.
 //!
