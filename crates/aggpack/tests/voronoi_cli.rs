@@ -79,3 +79,20 @@ fn pack_writes_contained_particles() {
     assert!(text.contains(&format!("POINTS {} double", 30 * 162)));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn demo_shows_the_constrained_tessellation() {
+    let out = aggpack().arg("demo").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let section = &text[text.find("== voronoi-cvt").expect("voronoi section")..];
+    let power = section.lines().find(|l| l.starts_with("power diagram")).expect("power row");
+    let cols: Vec<&str> = power.split_whitespace().rev().collect();
+    // columns from the right: time, iterations, W1 error, volume CV
+    let (error, cv): (f64, f64) = (cols[2].parse().unwrap(), cols[3].parse().unwrap());
+    assert!(error < 1e-6, "power Newton error {error}");
+    assert!((cv - 0.676).abs() < 0.01, "volume CV {cv}");
+    let moves = section.lines().find(|l| l.starts_with("random moves")).expect("moves row");
+    let e: f64 = moves.split_whitespace().rev().nth(2).unwrap().parse().unwrap();
+    assert!(e <= 0.1, "random-moves error {e}");
+}
