@@ -16,7 +16,10 @@
 //!   Newton's method on the semi-discrete optimal-transport dual so that every cell has its
 //!   target volume (Aurenhammer, Hoffmann & Aronov 1998; de Goes et al. 2012), with Lloyd steps.
 //! * [`fill`]: the largest scale of a star-shaped particle that keeps every vertex inside its
-//!   cell (notes-shape section 2), random orientation, and the scale for a target solid fraction.
+//!   cell (notes-shape section 2), random orientation, and the scale for a target solid fraction;
+//!   optionally the placement optimised (best centre and scale by an exact LP for each rotation,
+//!   rotation by Nelder-Mead): for a target of 0.5 with shape-gen particles the reached solid
+//!   fraction rises from 0.21 to 0.42 (docs/PERFORMANCE.md).
 //!
 //! ## Why hand-written
 //! `meshless_voronoi` 0.7 (the maintained pure-Rust candidate, evaluated in notes-shape
