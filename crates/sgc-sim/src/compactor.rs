@@ -55,7 +55,7 @@
 use crate::error::SgcError;
 use crate::kinematics::Gyration;
 use crate::measure::{coarse_coordination, contact_probability, contacts_by_overlap, solid_fraction, CentralZone};
-use crate::servo::RamServo;
+use crate::servo::{CreepFollower, RamServo};
 use crate::spec::{ContactModel, MaterialSpec, OutputSpec, SgcSpec};
 use crate::specimen::{cloud, particles, ParticleSet};
 use crate::vec3::{scale, sub, V3};
@@ -93,6 +93,8 @@ pub struct GyrationRecord {
     pub inertial_number_plate: f64,
     /// Sphere-sphere contacts.
     pub contacts: usize,
+    /// Largest relative ram-force excess over the gyration, `max (F - F_t) / F_t` (0 if never above).
+    pub servo_max_overshoot: f64,
 }
 
 impl GyrationRecord {
@@ -114,7 +116,7 @@ impl GyrationRecord {
             self.inertial_number_gyration.to_bits(),
             self.inertial_number_plate.to_bits(),
             self.contacts as u64,
-            0,
+            self.servo_max_overshoot.to_bits(),
         ]
     }
 
@@ -134,6 +136,7 @@ impl GyrationRecord {
             inertial_number_gyration: f(w[9]),
             inertial_number_plate: f(w[10]),
             contacts: w[11] as usize,
+            servo_max_overshoot: f(w[12]),
         }
     }
 }
@@ -591,7 +594,6 @@ pub struct Gyrator<L: CompactorLaw> {
     radius: f64,
     area: f64,
     v_solid: f64,
-    r_max: f64,
     mould_len: f64,
     pivot: V3,
     /// Steps done in the gyration phase.
@@ -603,7 +605,9 @@ pub struct Gyrator<L: CompactorLaw> {
     records: Vec<GyrationRecord>,
     err_sum: f64,
     err_max: f64,
+    err_over: f64,
     speed_sum: f64,
+    follower: CreepFollower,
     count: u64,
     times: PhaseTimes,
     /// Gyration and total wall time before this session (resumed runs), s.
@@ -613,7 +617,8 @@ pub struct Gyrator<L: CompactorLaw> {
     gyrate_started: Instant,
 }
 
-const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC1";
+/// Format 2 (session 3): the servo's overshoot accumulator and creep follower added after the nine floats.
+const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC2";
 
 /// Reads a checkpoint's little-endian words.
 struct Reader<'a> {
@@ -673,8 +678,9 @@ impl<L: CompactorLaw> Gyrator<L> {
         let gyr = Gyration::new(&spec.gyration.kinematics, pivot)?;
         let theta = gyr.internal_angle_rad();
         let omega = gyr.angular_frequency_rad_s();
-        let servo = RamServo::for_pressure(spec.loading.pressure_kpa * 1e3, su.area, spec.loading.gain_factor, 1.0)?
-            .with_max_speed(spec.loading.gyration_speed_cap_factor * h0 * theta.max(1e-6) * omega)?;
+        let servo =
+            RamServo::for_pressure(spec.loading.pressure_kpa * 1e3, su.area, spec.loading.gyration_gain_factor, 1.0)?
+                .with_max_speed(spec.loading.gyration_speed_cap_factor * h0 * theta.max(1e-6) * omega)?;
         Ok(Gyrator {
             scene,
             spec: spec.clone(),
@@ -686,7 +692,6 @@ impl<L: CompactorLaw> Gyrator<L> {
             radius: su.radius,
             area: su.area,
             v_solid: su.v_solid,
-            r_max: su.r_max,
             mould_len: h0 + 2.0 * su.margin,
             pivot,
             k: 0,
@@ -695,7 +700,9 @@ impl<L: CompactorLaw> Gyrator<L> {
             records: Vec::with_capacity(spec.gyration.gyrations as usize),
             err_sum: 0.0,
             err_max: 0.0,
+            err_over: 0.0,
             speed_sum: 0.0,
+            follower: CreepFollower::new(spec.loading.creep_filter_steps)?,
             count: 0,
             times,
             gyrate_before_s: 0.0,
@@ -712,8 +719,11 @@ impl<L: CompactorLaw> Gyrator<L> {
         let t = self.k as f64 * dt;
         let st = self.gyr.state(t);
         let load = self.scene.wall_load(self.ids.top).unwrap_or_default();
-        let (f, kc) = top_load::<L>(&load, self.r_max, &self.spec.material);
-        let v = self.servo.plate_speed(f, kc, dt);
+        let (f, kc) = (load.force_n[2], load.stiffness_n_m);
+        let ls = &self.spec.loading;
+        let u = if ls.follow_creep { self.follower.observe(f, kc, dt) } else { 0.0 };
+        let v = self.servo.plate_speed_following(f, kc, dt, u, ls.follow_overshoot_bound);
+        self.follower.applied(v);
         let (pivot, radius, mould_len) = (self.pivot, self.radius, self.mould_len);
         if let Some(w) = self.scene.wall_mut(self.ids.mould) {
             w.shape = WallShape::Cylinder {
@@ -738,6 +748,7 @@ impl<L: CompactorLaw> Gyrator<L> {
             let e = self.servo.relative_error(f);
             self.err_sum += e;
             self.err_max = self.err_max.max(e.abs());
+            self.err_over = self.err_over.max(e);
             self.speed_sum += v.abs();
             self.count += 1;
         }
@@ -765,9 +776,10 @@ impl<L: CompactorLaw> Gyrator<L> {
             inertial_number_gyration: theta * omega * d_c * sqrt_rho_p,
             inertial_number_plate: self.speed_sum / cnt / h * d_c * sqrt_rho_p,
             contacts: rep.contacts,
+            servo_max_overshoot: self.err_over,
         };
         self.records.push(rec);
-        (self.err_sum, self.err_max, self.speed_sum, self.count) = (0.0, 0.0, 0.0, 0);
+        (self.err_sum, self.err_max, self.err_over, self.speed_sum, self.count) = (0.0, 0.0, 0.0, 0.0, 0);
         self.next += 1;
         Ok(Some(rec))
     }
@@ -797,7 +809,7 @@ impl<L: CompactorLaw> Gyrator<L> {
         self.dt
     }
 
-    /// The checkpoint: format `AGPKSGC1`, the spec key (the spec without threads, gyration count, name and
+    /// The checkpoint: format `AGPKSGC2`, the spec key (the spec without threads, gyration count, name and
     /// output files, as JSON), the compactor state as raw `f64` bits (loaded height, step counters, servo
     /// accumulators, per-gyration records, wall times), then the `dem-core` checkpoint
     /// (`Scene::checkpoint_bytes`). Little-endian; tied to this version.
@@ -815,6 +827,10 @@ impl<L: CompactorLaw> Gyrator<L> {
             [self.h0, self.err_sum, self.err_max, self.speed_sum, t.build_s, t.settle_s, t.load_s, gyrate_s, wall_s]
         {
             u(&mut w, v.to_bits());
+        }
+        u(&mut w, self.err_over.to_bits());
+        for v in self.follower.to_words() {
+            u(&mut w, v);
         }
         for v in [self.k, u64::from(self.next), self.step0, self.count, self.records.len() as u64] {
             u(&mut w, v);
@@ -850,7 +866,11 @@ impl<L: CompactorLaw> Gyrator<L> {
         let t0 = Instant::now();
         let bad = |m: String| SgcError::Data { what: "checkpoint", detail: format!("{}: {m}", path.display()) };
         let mut r = Reader { b: bytes, at: 0 };
-        if r.take(8).map_err(&bad)? != CKPT_MAGIC.as_slice() {
+        let magic = r.take(8).map_err(&bad)?;
+        if magic == b"AGPKSGC1".as_slice() {
+            return Err(bad("an sgc-sim format-1 checkpoint (before the creep-following servo): rerun".into()));
+        }
+        if magic != CKPT_MAGIC.as_slice() {
             return Err(bad("not an sgc-sim checkpoint".into()));
         }
         let key_len = r.u64().map_err(&bad)? as usize;
@@ -863,6 +883,11 @@ impl<L: CompactorLaw> Gyrator<L> {
         let mut f = [0.0; 9];
         for x in f.iter_mut() {
             *x = f64::from_bits(r.u64().map_err(&bad)?);
+        }
+        let err_over = f64::from_bits(r.u64().map_err(&bad)?);
+        let mut follower = [0u64; 4];
+        for x in follower.iter_mut() {
+            *x = r.u64().map_err(&bad)?;
         }
         let mut n = [0u64; 5];
         for x in n.iter_mut() {
@@ -893,7 +918,8 @@ impl<L: CompactorLaw> Gyrator<L> {
             .map_err(|e| SgcError::Data { what: "checkpoint", detail: e.to_string() })?;
         let times = PhaseTimes { build_s: f[4], settle_s: f[5], load_s: f[6], gyrate_s: 0.0 };
         let mut g = Self::assemble(spec, scene, su, f[0], n[2], times, t0)?;
-        (g.err_sum, g.err_max, g.speed_sum) = (f[1], f[2], f[3]);
+        (g.err_sum, g.err_max, g.speed_sum, g.err_over) = (f[1], f[2], f[3], err_over);
+        g.follower.restore_words(follower);
         (g.k, g.next, g.count) = (n[0], n[1] as u32, n[3]);
         g.records = records;
         g.gyrate_before_s = f[7];
@@ -1077,7 +1103,45 @@ gyrations = 2
             assert!(g.pct_gmm > 40.0 && g.pct_gmm < 74.05, "{g:?}");
             // The ram holds 600 kPa within 1 % on average over each gyration, never 5 % off.
             assert!(g.servo_mean_error.abs() < 0.01 && g.servo_max_abs_error < 0.05, "{g:?}");
+            assert!(g.servo_max_overshoot < 0.05, "{g:?}");
             assert!(g.inertial_number_gyration < 2e-3 && g.kinetic_j.is_finite());
+        }
+    }
+
+    /// The servo in the first gyration: 200 monodisperse 2 mm spheres in a 14 mm mould at the default S = 800
+    /// collapse as the tilt comes in faster than the plate's cap `0.1 h theta omega` (with the session-2 servo,
+    /// proportional only, alpha 0.5: mean error -2.1 % in gyration 1, max 8 %). With the creep feed-forward the
+    /// mean force of every gyration, the first included, is within 1 % and never 5 % above the target.
+    #[test]
+    fn servo_holds_the_first_gyration_of_a_collapsing_specimen() {
+        let spec = SgcSpec::parse(
+            r#"
+name = "collapse"
+seed = 31
+[mould]
+diameter_mm = 14.0
+[specimen]
+kind = "binary"
+particles = 200
+coarse_diameter_mm = 2.0
+size_ratio = 0.5
+fine_mass_percent = 0.0
+[gyration]
+gyrations = 2
+[output]
+force_pdf = false
+"#,
+            "collapse",
+        )
+        .unwrap();
+        assert_eq!(spec.gyration.kinematics.speedup, crate::spec::DEFAULT_SPEEDUP);
+        let r = run(&spec, &mut Silent).unwrap();
+        eprintln!("{:#?}", r.gyrations);
+        // The specimen does collapse in gyration 1 (by about 0.3 of the mean overlap per 10 steps at the peak).
+        assert!(r.loaded_height_mm - r.gyrations[0].height_mm > 0.05, "{} {:?}", r.loaded_height_mm, r.gyrations);
+        for g in &r.gyrations {
+            assert!(g.servo_mean_error.abs() < 0.01, "{g:?}");
+            assert!(g.servo_max_overshoot < 0.05 && g.servo_max_overshoot <= g.servo_max_abs_error, "{g:?}");
         }
     }
 

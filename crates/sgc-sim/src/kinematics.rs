@@ -49,7 +49,10 @@ pub struct GyrationParams {
     pub internal_angle_deg: f64,
     /// Gyration rate of the machine, gyrations per minute (T 312: 30 +- 0.5).
     pub gyrations_per_minute: f64,
-    /// Time-scaling speed-up `S`: the simulated gyration runs `S` times faster than the machine.
+    /// Time-scaling speed-up `S`: the simulated gyration runs `S` times faster than the machine. Left out of a
+    /// SPEC.toml it is [`crate::spec::DEFAULT_SPEEDUP`] (as when the whole `[gyration]` table is left out);
+    /// `GyrationParams::default()` is the machine, `S = 1`.
+    #[serde(default = "crate::spec::default_speedup")]
     pub speedup: f64,
     /// Duration of the initial tilt from 0 to the internal angle, in (scaled) gyration periods.
     pub tilt_ramp_gyrations: f64,

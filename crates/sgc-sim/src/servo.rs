@@ -129,6 +129,116 @@ impl RamServo {
     }
 }
 
+/// The specimen top's own velocity, estimated from the plate's force history: the feed-forward of the ram
+/// during gyration.
+///
+/// A plate moving at `v` onto contacts of summed stiffness `K` changes its force by `K (v - u) dt`, where `u` is
+/// the velocity of the specimen's top (positive downwards, compaction). So each step gives
+/// `u = v_prev - (F - F_prev) / (K dt)`, exact for springs; [`CreepFollower::observe`] low-passes it with a
+/// first-order filter of `filter_steps` steps (the particles under the plate ring at the contact period, a few
+/// tens of steps). The estimate does not feed back on itself when `K` is right: it is the specimen's motion,
+/// whatever the plate does. When the true stiffness is `c K`, the estimate is `(1 - c) v + c u`; the specimen's
+/// series stiffness is below the plate contacts' sum (`c <= 1`), so the loop through the filter is stable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CreepFollower {
+    filter_steps: f64,
+    rate_m_s: f64,
+    prev_force_n: f64,
+    prev_speed_m_s: f64,
+    primed: bool,
+}
+
+impl CreepFollower {
+    /// A follower whose filter averages over `filter_steps` (>= 1) steps.
+    pub fn new(filter_steps: f64) -> Result<Self, SgcError> {
+        if !(filter_steps.is_finite() && filter_steps >= 1.0) {
+            return Err(SgcError::Param { field: "loading.creep_filter_steps", value: filter_steps, expected: ">= 1" });
+        }
+        Ok(CreepFollower { filter_steps, rate_m_s: 0.0, prev_force_n: 0.0, prev_speed_m_s: 0.0, primed: false })
+    }
+
+    /// Takes this step's measurement (force `f_n`, summed contact stiffness `k_n_m`, step `dt_s`) and returns the
+    /// filtered specimen-top velocity, m/s (positive downwards). Without contacts, or after a non-finite
+    /// measurement, the history restarts and the estimate decays towards 0.
+    pub fn observe(&mut self, f_n: f64, k_n_m: f64, dt_s: f64) -> f64 {
+        let beta = 1.0 / self.filter_steps;
+        if f_n.is_finite() && k_n_m.is_finite() && k_n_m > 0.0 && dt_s > 0.0 {
+            if self.primed {
+                let u = self.prev_speed_m_s - (f_n - self.prev_force_n) / (k_n_m * dt_s);
+                self.rate_m_s += beta * (u - self.rate_m_s);
+            }
+            self.prev_force_n = f_n;
+            self.primed = true;
+        } else {
+            self.primed = false;
+            self.rate_m_s -= beta * self.rate_m_s;
+        }
+        self.rate_m_s
+    }
+
+    /// Records the plate speed applied this step (the next [`CreepFollower::observe`] needs it).
+    pub fn applied(&mut self, speed_m_s: f64) {
+        self.prev_speed_m_s = speed_m_s;
+    }
+
+    /// The filtered estimate, m/s.
+    pub fn rate_m_s(&self) -> f64 {
+        self.rate_m_s
+    }
+
+    /// The state as raw words (checkpoints): rate, previous force, previous speed (f64 bits), primed.
+    pub fn to_words(&self) -> [u64; 4] {
+        [self.rate_m_s.to_bits(), self.prev_force_n.to_bits(), self.prev_speed_m_s.to_bits(), u64::from(self.primed)]
+    }
+
+    /// Restores [`CreepFollower::to_words`] into a follower of the same filter.
+    pub fn restore_words(&mut self, w: [u64; 4]) {
+        self.rate_m_s = f64::from_bits(w[0]);
+        self.prev_force_n = f64::from_bits(w[1]);
+        self.prev_speed_m_s = f64::from_bits(w[2]);
+        self.primed = w[3] != 0;
+    }
+}
+
+impl RamServo {
+    /// Plate speed with a feed-forward of the specimen's own velocity `follow_m_s` (a [`CreepFollower`] estimate):
+    /// `v = u_ff + alpha (F_t - F) / (K dt)`, the proportional part as in [`RamServo::plate_speed`] and the sum
+    /// kept within the cap of the specimen's own motion, `min(u_ff, 0) - v_max <= v <= max(u_ff, 0) + v_max`
+    /// (the ram never moves more than `v_max` faster than the specimen, so it does not set the strain rate).
+    ///
+    /// The feed-forward is bounded by `|u_ff| <= b alpha F_t / (K dt)`: should the specimen stop dead while the
+    /// plate follows at `u_ff`, the proportional part settles the force error at `u_ff K dt / alpha`, which this
+    /// bound keeps below `b F_t` (`overshoot_bound` = b). With `u_ff = 0` this is [`RamServo::plate_speed`].
+    pub fn plate_speed_following(
+        &self,
+        measured_force_n: f64,
+        contact_stiffness_n_m: f64,
+        dt_s: f64,
+        follow_m_s: f64,
+        overshoot_bound: f64,
+    ) -> f64 {
+        if !(measured_force_n.is_finite()
+            && contact_stiffness_n_m.is_finite()
+            && dt_s.is_finite()
+            && dt_s > 0.0
+            && follow_m_s.is_finite())
+        {
+            return 0.0;
+        }
+        let error = self.target_force_n - measured_force_n;
+        let (u, p) = if contact_stiffness_n_m > 0.0 {
+            let bound =
+                overshoot_bound.max(0.0) * self.gain_factor * self.target_force_n / (contact_stiffness_n_m * dt_s);
+            (follow_m_s.clamp(-bound, bound), self.gain_factor * error / (contact_stiffness_n_m * dt_s))
+        } else if error > 0.0 {
+            (0.0, self.max_speed_m_s)
+        } else {
+            (0.0, 0.0)
+        };
+        (u + p).clamp(u.min(0.0) - self.max_speed_m_s, u.max(0.0) + self.max_speed_m_s)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,6 +322,78 @@ mod tests {
         // order 1e8-1e9 N/m; many of them on the plate give 1e11 N/m.
         let servo = RamServo::new(10_603.0, 0.5, 0.05).unwrap();
         check(&spring_run(servo, 1e11, 1.0, 3), servo.target_force_n());
+    }
+
+    /// The first gyration of a loose specimen: the top collapses at up to `burst` times the plate's speed cap
+    /// for a third of the "gyration", then stops dead (a spring of 4e6 N/m seated at 190 N, 47 um, dt 3 us: the
+    /// 1000-sphere specimen's plate). Returns per-window (mean, max overshoot) relative errors.
+    fn collapse_run(follow: bool, burst: f64, alpha: f64) -> Vec<(f64, f64)> {
+        let (k, dt, f_t, cap) = (4e6, 3e-6, 190.0, 0.12);
+        let servo = RamServo::new(f_t, alpha, cap).unwrap();
+        let mut follower = CreepFollower::new(40.0).unwrap();
+        let steps = 800;
+        let mut plate = f_t / k; // seated
+        let mut rest = 0.0;
+        let mut out = Vec::new();
+        let (mut sum, mut over) = (0.0, 0.0f64);
+        for n in 0..3 * steps {
+            // The collapse builds up over 100 steps (as the tilt comes in), then runs at full rate and stops dead.
+            let (n0, n1) = (steps / 10, steps / 10 + steps / 3);
+            let speed = if (n0..n1).contains(&n) { burst * cap * ((n - n0) as f64 / 100.0).min(1.0) } else { 0.0 };
+            rest += speed * dt;
+            let f = (k * (plate - rest)).max(0.0);
+            let kc = if f > 0.0 { k } else { 0.0 };
+            let e = servo.relative_error(f);
+            sum += e;
+            over = over.max(e);
+            let v = if follow {
+                let u = follower.observe(f, kc, dt);
+                servo.plate_speed_following(f, kc, dt, u, 0.04)
+            } else {
+                servo.plate_speed(f, kc, dt)
+            };
+            follower.applied(v);
+            plate += v * dt;
+            if (n + 1) % steps == 0 {
+                out.push((sum / steps as f64, over));
+                (sum, over) = (0.0, 0.0);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn following_the_creep_holds_a_collapse_faster_than_the_cap() {
+        // Proportional only: the plate is held at its cap while the top runs away at 2.5 times the cap; the mean
+        // force of the first window falls far below 1 % (the first gyration of the 1000-sphere specimen).
+        let p_only = collapse_run(false, 2.5, 0.3);
+        assert!(p_only[0].0 < -0.05, "{p_only:?}");
+        // With the creep feed-forward every window is within 1 % on average and never 5 % above, even though
+        // the collapse stops dead (the bound on the feed-forward, 4 %, holds the excess).
+        let follow = collapse_run(true, 2.5, 0.3);
+        eprintln!("proportional only {p_only:?}\nfollowing {follow:?}");
+        for (mean, over) in &follow {
+            assert!(mean.abs() < 0.01 && *over < 0.05, "{follow:?}");
+        }
+        // The estimate is exact on a spring: after the collapse it has decayed to zero speed.
+        let mut f = CreepFollower::new(10.0).unwrap();
+        let (k, dt) = (1e5, 1e-5);
+        let (mut plate, mut top) = (1e-4, 0.0);
+        let mut u = 0.0;
+        for _ in 0..200 {
+            top += 0.02 * dt; // the top creeps at 2 cm/s
+            let force = k * (plate - top);
+            u = f.observe(force, k, dt);
+            f.applied(0.01);
+            plate += 0.01 * dt;
+        }
+        assert!((u - 0.02).abs() < 1e-9, "{u}");
+        let w = f.to_words();
+        let mut g = CreepFollower::new(10.0).unwrap();
+        g.restore_words(w);
+        assert_eq!(g, f);
+        assert!(CreepFollower::new(0.5).is_err() && CreepFollower::new(f64::NAN).is_err());
+        assert_eq!(RamServo::new(1.0, 0.5, 0.1).unwrap().plate_speed_following(f64::NAN, 1.0, 1e-5, 0.0, 0.04), 0.0);
     }
 
     #[test]

@@ -232,8 +232,19 @@ pub struct LoadingSpec {
     pub seated_hold_s: f64,
     /// Longest loading allowed, s.
     pub max_load_s: f64,
-    /// Speed cap during gyration as a fraction of `h theta omega` (notes-sgc 5: 0.1).
+    /// Speed cap during gyration as a fraction of `h theta omega` (notes-sgc 5: 0.1), counted from the
+    /// specimen's own motion when `follow_creep` (the ram never moves faster than that relative to the specimen).
     pub gyration_speed_cap_factor: f64,
+    /// Servo gain factor alpha during gyration (see [`crate::servo`]; the ram's relaxation time `dt / alpha`
+    /// must exceed the ringing of the particles under the plate, docs/sgc.md "Ram servo").
+    pub gyration_gain_factor: f64,
+    /// Feed the specimen's own measured velocity forward during gyration ([`crate::servo::CreepFollower`]).
+    pub follow_creep: bool,
+    /// Filter length of the creep estimate, steps.
+    pub creep_filter_steps: f64,
+    /// The feed-forward is bounded so that a specimen stopping dead could not push the force more than this
+    /// fraction above the target ([`crate::servo::RamServo::plate_speed_following`]).
+    pub follow_overshoot_bound: f64,
 }
 
 impl Default for LoadingSpec {
@@ -247,6 +258,10 @@ impl Default for LoadingSpec {
             seated_hold_s: 0.01,
             max_load_s: 2.0,
             gyration_speed_cap_factor: 0.1,
+            gyration_gain_factor: 0.3,
+            follow_creep: true,
+            creep_filter_steps: 40.0,
+            follow_overshoot_bound: 0.04,
         }
     }
 }
@@ -267,6 +282,11 @@ pub struct GyrationSpec {
 /// material, 20 mm mould, 24 mm high: S = 800 gives 0.024 mm, S = 1600 0.113 mm; the chaotic floor of the study is
 /// 0.021 mm). Imposed inertial number at S = 800: 6.7e-3 for 2 mm particles (docs/PERFORMANCE.md, `## sgc-sim`).
 pub const DEFAULT_SPEEDUP: f64 = 800.0;
+
+/// [`DEFAULT_SPEEDUP`], the speed-up of a SPEC.toml that does not give one.
+pub fn default_speedup() -> f64 {
+    DEFAULT_SPEEDUP
+}
 
 impl Default for GyrationSpec {
     fn default() -> Self {
@@ -440,6 +460,27 @@ impl SgcSpec {
         positive("loading.seated_hold_s", l.seated_hold_s)?;
         positive("loading.max_load_s", l.max_load_s)?;
         positive("loading.gyration_speed_cap_factor", l.gyration_speed_cap_factor)?;
+        if !(l.gyration_gain_factor.is_finite() && l.gyration_gain_factor > 0.0 && l.gyration_gain_factor <= 1.0) {
+            return Err(SgcError::Param {
+                field: "loading.gyration_gain_factor",
+                value: l.gyration_gain_factor,
+                expected: "0 < alpha <= 1",
+            });
+        }
+        if !(l.creep_filter_steps.is_finite() && l.creep_filter_steps >= 1.0) {
+            return Err(SgcError::Param {
+                field: "loading.creep_filter_steps",
+                value: l.creep_filter_steps,
+                expected: ">= 1",
+            });
+        }
+        if !(l.follow_overshoot_bound.is_finite() && (0.0..=0.05).contains(&l.follow_overshoot_bound)) {
+            return Err(SgcError::Param {
+                field: "loading.follow_overshoot_bound",
+                value: l.follow_overshoot_bound,
+                expected: "0 <= b <= 0.05 (the issue's overshoot limit)",
+            });
+        }
         if !(self.output.mastic_volume_mm3.is_finite() && self.output.mastic_volume_mm3 >= 0.0) {
             return Err(SgcError::Param {
                 field: "output.mastic_volume_mm3",
