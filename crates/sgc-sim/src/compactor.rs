@@ -356,7 +356,7 @@ fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Obser
                     &dir.join(format!("{}_{:04}.vtk", spec.name, rec.gyration)),
                     &g.scene.spheres().pos,
                     &g.scene.spheres().radius,
-                    &g.set.is_coarse,
+                    &g.sphere_coarse,
                 )?;
             }
             let every = spec.output.checkpoint_every;
@@ -375,6 +375,10 @@ fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Obser
 /// What the scene build fixes (a function of the spec alone, so a resumed run rebuilds it identically).
 struct Setup {
     set: ParticleSet,
+    /// Coarse flag of each sphere of the scene (user order; clump members take their particle's).
+    sphere_coarse: Vec<bool>,
+    /// Particle of each sphere and the clump count, for a clump specimen.
+    layout: Option<ClumpLayout>,
     radius: f64,
     area: f64,
     v_solid: f64,
@@ -383,6 +387,17 @@ struct Setup {
     margin: f64,
     ids: WallIds,
     dt: f64,
+}
+
+/// Which particle each sphere of a clump specimen belongs to (free spheres first, then the clumps' members).
+#[derive(Debug, Clone)]
+struct ClumpLayout {
+    /// Particle (index into the `ParticleSet`) of each sphere, user order.
+    particle_of_sphere: Vec<usize>,
+    /// Particle of each free sphere, scene order.
+    free_particles: Vec<usize>,
+    /// Particle of each clump, scene order.
+    clump_particles: Vec<usize>,
 }
 
 struct WallIds {
@@ -433,23 +448,78 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
     let radius = 0.5e-3 * spec.mould.diameter_mm;
     let area = PI * radius * radius;
     let v_solid = set.solid_volume_m3();
-    let r_max = set.radii_m.iter().cloned().fold(0.0, f64::max);
+    // Clump specimens: every coarse particle a clump of a template scaled to its diameter (crate::clumps).
+    let templates = spec.clumps.as_ref().map(crate::clumps::prepare).transpose()?;
+    let n = set.radii_m.len();
+    let clumped: Vec<bool> = (0..n).map(|i| templates.is_some() && set.is_coarse[i]).collect();
+    let placements = match &templates {
+        Some(t) => crate::clumps::placements(clumped.iter().filter(|&&c| c).count(), t.len(), spec.seed),
+        None => Vec::new(),
+    };
+    // Body-frame members of each particle (a sphere: itself), turned to its orientation.
+    let mut bodies: Vec<Vec<(V3, f64)>> = Vec::with_capacity(n);
+    {
+        let mut k = 0;
+        for i in 0..n {
+            if clumped[i] {
+                let pl = placements[k];
+                let t = &templates.as_ref().expect("templates")[pl.template];
+                bodies.push(crate::clumps::world_members(t, 2.0 * set.radii_m[i], [0.0; 3], pl.orientation));
+                k += 1;
+            } else {
+                bodies.push(vec![([0.0; 3], set.radii_m[i])]);
+            }
+        }
+    }
+    // Largest reach from a particle's centre (its radius, or the clump's bounding radius).
+    let r_max =
+        bodies.iter().flatten().map(|(c, r)| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() + r).fold(0.0, f64::max);
     if r_max >= radius / 3.0 {
         return Err(SgcError::Param {
             field: "mould.diameter_mm",
             value: spec.mould.diameter_mm,
-            expected: "> 6 largest particle radii",
+            expected: "> 6 largest particle radii (a clump's bounding radius)",
         });
     }
     let bin_h = (v_solid / (area * spec.preparation.cloud_solid_fraction)).max(4.0 * r_max);
-    let centres = cloud(&set, radius, bin_h, spec.seed)?;
+    let centres = if templates.is_some() {
+        crate::clumps::cloud(&bodies, radius, bin_h, spec.seed)?
+    } else {
+        cloud(&set, radius, bin_h, spec.seed)?
+    };
 
     let mut b = SceneBuilder::new();
     let mp = b.material(mats[0]);
     let mw = b.material(mats[1]);
-    for (x, &r) in centres.iter().zip(&set.radii_m) {
-        b.sphere(SphereSpec { pos_m: *x, vel_m_s: [0.0; 3], radius_m: r, material: mp });
+    let mut sphere_coarse = Vec::with_capacity(n);
+    let mut layout =
+        ClumpLayout { particle_of_sphere: Vec::new(), free_particles: Vec::new(), clump_particles: Vec::new() };
+    for (i, (x, &r)) in centres.iter().zip(&set.radii_m).enumerate() {
+        if !clumped[i] {
+            b.sphere(SphereSpec { pos_m: *x, vel_m_s: [0.0; 3], radius_m: r, material: mp });
+            sphere_coarse.push(set.is_coarse[i]);
+            layout.particle_of_sphere.push(i);
+            layout.free_particles.push(i);
+        }
     }
+    if templates.is_some() {
+        for i in 0..n {
+            if clumped[i] {
+                let members: Vec<(V3, f64)> =
+                    bodies[i].iter().map(|(c, r)| (crate::vec3::add(centres[i], *c), *r)).collect();
+                for _ in &members {
+                    sphere_coarse.push(true);
+                    layout.particle_of_sphere.push(i);
+                }
+                layout.clump_particles.push(i);
+                b.clump(dem_core::ClumpSpec { members, vel_m_s: [0.0; 3], material: mp });
+            }
+        }
+        b.clump_quadrature(dem_core::ClumpQuadrature {
+            points_per_min_radius: spec.clumps.as_ref().map_or(40, |c| c.quadrature_points_per_min_radius),
+        });
+    }
+    let layout = templates.is_some().then_some(layout);
     let margin = 0.2 * spec.mould.diameter_mm * 1e-3 + 2.0 * r_max;
     b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]).with_material(mw));
     let ids = WallIds {
@@ -465,7 +535,7 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
     let dt = crit.dt_s * crit.default_safety;
     b.dt_s(dt);
     let scene = b.build(law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
-    Ok((scene, Setup { set, radius, area, v_solid, r_max, bin_h, margin, ids, dt }))
+    Ok((scene, Setup { set, sphere_coarse, layout, radius, area, v_solid, r_max, bin_h, margin, ids, dt }))
 }
 
 const GRAVITY: f64 = 9.81;
@@ -586,6 +656,8 @@ pub struct Gyrator<L: CompactorLaw> {
     scene: Scene<L>,
     spec: SgcSpec,
     set: ParticleSet,
+    sphere_coarse: Vec<bool>,
+    layout: Option<ClumpLayout>,
     ids: WallIds,
     gyr: Gyration,
     servo: RamServo,
@@ -710,6 +782,8 @@ impl<L: CompactorLaw> Gyrator<L> {
             started,
             gyrate_started: Instant::now(),
             set: su.set,
+            sphere_coarse: su.sphere_coarse,
+            layout: su.layout,
         })
     }
 
@@ -938,11 +1012,36 @@ impl<L: CompactorLaw> Gyrator<L> {
         let radii = self.scene.spheres().radius.clone();
         let set = &self.set;
         let zone = CentralZone::dissertation([0.0, 0.0], self.radius, 0.0, h)?;
-        let zone_sf = solid_fraction(&pos, &radii, &zone)?.solid_fraction;
-        let pairs = contacts_by_overlap(&pos, &radii, 0.0)?;
-        let coord = coarse_coordination(&pos, &set.is_coarse, &pairs, &zone).ok();
-        let pc = contact_probability(&pos, &radii, &set.is_coarse, &zone, true, 0.02).ok().map(|p| p.probability);
-        let pf = contact_probability(&pos, &radii, &set.is_coarse, &zone, false, 0.02).ok().map(|p| p.probability);
+        let sphere_pairs = contacts_by_overlap(&pos, &radii, 0.0)?;
+        let (zone_sf, coord, pc, pf) = match &self.layout {
+            None => {
+                let zone_sf = solid_fraction(&pos, &radii, &zone)?.solid_fraction;
+                let coord = coarse_coordination(&pos, &set.is_coarse, &sphere_pairs, &zone).ok();
+                let pc = contact_probability(&pos, &radii, &set.is_coarse, &zone, true, 0.02).ok();
+                let pf = contact_probability(&pos, &radii, &set.is_coarse, &zone, false, 0.02).ok();
+                (zone_sf, coord, pc.map(|p| p.probability), pf.map(|p| p.probability))
+            }
+            Some(lay) => {
+                // Particles: free spheres and clumps (crate::clumps, "Measures").
+                let mut centres = vec![[0.0; 3]; set.radii_m.len()];
+                for (k, &i) in lay.free_particles.iter().enumerate() {
+                    centres[i] = pos[k];
+                }
+                if let Some(c) = self.scene.clumps() {
+                    for (k, &i) in lay.clump_particles.iter().enumerate() {
+                        centres[i] = c.pos[k];
+                    }
+                }
+                let view = crate::clumps::ParticleView {
+                    centres,
+                    radii_m: set.radii_m.clone(),
+                    particle_of_sphere: lay.particle_of_sphere.clone(),
+                };
+                let pairs = view.particle_pairs(&sphere_pairs);
+                let zone_sf = solid_fraction(&view.centres, &view.radii_m, &zone)?.solid_fraction;
+                (zone_sf, coarse_coordination(&view.centres, &set.is_coarse, &pairs, &zone).ok(), None, None)
+            }
+        };
         let measures = FinalMeasures {
             zone_solid_fraction: zone_sf,
             specimen_solid_fraction: self.v_solid * theta.cos() / (self.area * h),
@@ -1143,6 +1242,70 @@ force_pdf = false
             assert!(g.servo_mean_error.abs() < 0.01, "{g:?}");
             assert!(g.servo_max_overshoot < 0.05 && g.servo_max_overshoot <= g.servo_max_abs_error, "{g:?}");
         }
+    }
+
+    /// A tiny clump specimen (crate::clumps): 40 coarse particles as clumps of two templates (a 3-sphere rod and a
+    /// 4-sphere flat plate) with 20 % spherical fines, one gyration: it deposits, seats and gyrates like a sphere
+    /// specimen, the same seed gives the same run bit for bit (also resumed from a checkpoint), and the solid
+    /// volume is the gradation's.
+    #[test]
+    fn tiny_clump_specimen_compacts_deterministically() {
+        let mut spec = SgcSpec::parse(
+            r#"
+name = "tiny-clumps"
+seed = 5
+[mould]
+diameter_mm = 12.0
+[specimen]
+kind = "binary"
+particles = 120
+coarse_diameter_mm = 2.0
+size_ratio = 0.5
+fine_mass_percent = 20.0
+[preparation]
+rest_kinetic_ratio = 1e-2
+[loading]
+load_ramp_s = 0.01
+[gyration]
+speedup = 200.0
+gyrations = 1
+[[clumps.templates]]
+name = "rod"
+members = [[-0.6, 0.0, 0.0, 0.5], [0.0, 0.0, 0.0, 0.5], [0.6, 0.0, 0.0, 0.5]]
+[[clumps.templates]]
+name = "plate"
+members = [[-0.4, -0.4, 0.0, 0.45], [0.4, -0.4, 0.0, 0.45], [-0.4, 0.4, 0.0, 0.45], [0.4, 0.4, 0.0, 0.45]]
+"#,
+            "tiny-clumps",
+        )
+        .unwrap();
+        let dir = std::env::temp_dir().join(format!("sgc-clump-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ckpt = dir.join("c.sgc-checkpoint");
+        spec.output.checkpoint_every = 1;
+        spec.output.checkpoint_file = Some(ckpt.display().to_string());
+        let g = Gyrator::<LinearCoulomb>::prepare(&spec, &mut Silent).unwrap();
+        let clumps = g.scene().clumps().map_or(0, |c| c.len());
+        let n_coarse = g.set.coarse_count();
+        assert!(clumps == n_coarse && clumps > 20, "{clumps} clumps for {n_coarse} coarse");
+        // Union volume of the engine's clumps against the gradation's coarse volume (quadrature, 10 points/radius).
+        let rho = spec.material.density_kg_m3;
+        let v_clumps: f64 = g.scene().clumps().unwrap().mass_kg.iter().sum::<f64>() / rho;
+        let v_coarse: f64 =
+            g.set.radii_m.iter().zip(&g.set.is_coarse).filter(|x| *x.1).map(|(r, _)| 4.0 / 3.0 * PI * r.powi(3)).sum();
+        assert!((v_clumps / v_coarse - 1.0).abs() < 5e-3, "{v_clumps} vs {v_coarse}");
+        let a = drive(g, &spec, &mut Silent).unwrap();
+        eprintln!("{:?} {:?} {:?}", a.gyrations, a.measures, a.phase_times);
+        let b = run(&spec, &mut Silent).unwrap();
+        assert_eq!(bits(&a), bits(&b));
+        // Resuming the checkpoint after the last gyration measures the same state.
+        assert_eq!(bits(&resume(&spec, &ckpt, &mut Silent).unwrap()), bits(&a));
+        std::fs::remove_dir_all(&dir).ok();
+        let r = &a.gyrations[0];
+        assert!(r.height_mm > 0.0 && r.height_mm < a.loaded_height_mm * 1.01 && r.pct_gmm > 35.0 && r.pct_gmm < 74.05);
+        assert!(r.servo_mean_error.abs() < 0.01 && r.servo_max_overshoot < 0.05, "{r:?}");
+        assert!(a.measures.cn_c.is_some() && a.measures.coarse_contact_probability.is_none());
+        assert!(a.force_pdf.as_ref().is_some_and(|p| p.contacts > 100));
     }
 
     /// Table 5.4's Burgers mastic at S = 200 with the Deborah-keeping dashpots, at the builder's dt (0.3 of

@@ -36,6 +36,7 @@
 // Component loops `for i in 0..3` over 3-vectors read as the formulas do; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
 
+pub mod clumps;
 pub mod compactor;
 pub mod error;
 pub mod force_pdf;

@@ -43,6 +43,41 @@ pub struct SgcSpec {
     /// Outputs.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Clump templates for the coarse particles (chapter 5's shape study); `None`: every particle a sphere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clumps: Option<ClumpTemplates>,
+}
+
+/// Rigid clumps of overlapping spheres for the coarse particles ([`crate::clumps`]).
+///
+/// Each coarse particle of the specimen becomes a clump: a template chosen at random (seeded), scaled so that its
+/// union volume is that of the particle's sphere (the gradation and the %Gmm keep their volumes), turned to a
+/// uniformly random orientation. Fine particles stay spheres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpTemplates {
+    /// The templates.
+    pub templates: Vec<ClumpTemplate>,
+    /// Grid points per smallest member radius of the union-volume quadrature (dem-core's
+    /// `ClumpQuadrature`; its default 40 is for single clumps, 10 keeps a few hundred clumps to seconds; the
+    /// union volume is then exact to about 1e-3, docs/sgc.md).
+    #[serde(default = "default_quadrature")]
+    pub quadrature_points_per_min_radius: usize,
+}
+
+fn default_quadrature() -> usize {
+    10
+}
+
+/// One clump template: member spheres in the particle's own frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpTemplate {
+    /// A label (e.g. the shape class it stands for).
+    #[serde(default)]
+    pub name: String,
+    /// Members `[x, y, z, r]`, any length unit (the template is rescaled to each particle).
+    pub members: Vec<[f64; 4]>,
 }
 
 fn default_name() -> String {
@@ -495,6 +530,9 @@ impl SgcSpec {
         }
         if self.threads == 0 {
             return Err(SgcError::Param { field: "threads", value: 0.0, expected: ">= 1" });
+        }
+        if let Some(c) = &self.clumps {
+            crate::clumps::validate(c)?;
         }
         Ok(())
     }
