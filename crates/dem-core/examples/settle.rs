@@ -45,13 +45,28 @@ fn main() {
             );
         }
     }
+    // CKPT=path: restore the settled state from `path` when it exists, else settle and write it there.
+    let ckpt = std::env::var("CKPT").ok().map(std::path::PathBuf::from);
     let t0 = Instant::now();
-    let r1 = sc.run(s1);
+    let r1 = match &ckpt {
+        Some(p) if p.exists() => {
+            sc.restore_checkpoint(p).unwrap();
+            sc.last_report()
+        }
+        _ => sc.run(s1),
+    };
+    if let Some(p) = &ckpt {
+        if !p.exists() {
+            sc.write_checkpoint(p).unwrap();
+        }
+    }
     let t1 = t0.elapsed().as_secs_f64();
     let b0 = sc.neighbour_list().builds;
     let t0 = Instant::now();
+    let c0 = cpu_s();
     let r2 = sc.run(s2);
     let t2 = t0.elapsed().as_secs_f64();
+    let c2 = cpu_s() - c0;
     let n = sc.spheres().len() as f64;
     let z = sc.contact_counts();
     println!("settle: {:.3} s  {:.3e} psps  ke {:.3e} stop {:?}", t1, n * s1 as f64 / t1, r1.kinetic_j, r1.stop);
@@ -65,8 +80,20 @@ fn main() {
         t2 * 1e9 / (n * s2 as f64),
         z.iter().map(|&v| v as f64).sum::<f64>() / n
     );
+    println!("dense cpu: {:.3} s  {:.1} ns/particle-step (CPU)", c2, c2 * 1e9 / (n * s2 as f64));
     println!("neighbour slots {} per particle {:.2}", sc.neighbour_list().len(), sc.neighbour_list().len() as f64 / n);
     if a.len() > 5 {
         dem_core::io::write_cloud(std::path::Path::new(&a[5]), sc.spheres()).unwrap();
     }
+}
+
+/// User + system CPU seconds of this process (from /proc/self/stat; 0 where that is absent).
+fn cpu_s() -> f64 {
+    let Ok(st) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    let rest = st.rsplit_once(')').map(|x| x.1).unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = 100.0;
+    (f.get(11).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
+        + f.get(12).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0))
+        / tick
 }

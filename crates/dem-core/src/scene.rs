@@ -14,6 +14,7 @@
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
 use crate::error::{finite_vec, non_negative, positive, DemError};
+use crate::law::lanes::{cross3, dot3, lanes, GeomLanes, L3, LANES};
 use crate::law::{ContactGeom, ContactLaw, CriticalDt};
 use crate::material::Material;
 use crate::math::{
@@ -30,9 +31,6 @@ pub const BLOCK: usize = 256;
 /// Steps between spatial sorts of the sphere storage (done at the next neighbour rebuild; LAMMPS's default
 /// `atom_modify sort 1000`).
 pub const SORT_INTERVAL_STEPS: u64 = 1000;
-
-/// Neighbour slots an owner tests per chunk before computing the touching ones.
-const CHUNK: usize = 16;
 
 /// A sphere to add.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -305,12 +303,12 @@ impl SceneBuilder {
         law.prepare(dt)?;
         non_negative("dt_s", dt)?;
         let pool = if threads > 1 {
-            Some(
+            Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .map_err(|e| DemError::ThreadPool { threads, message: e.to_string() })?,
-            )
+            ))
         } else {
             None
         };
@@ -345,6 +343,8 @@ impl SceneBuilder {
             pair_t: Vec::new(),
             active: Vec::new(),
             own_ft: vec![[0.0; 6]; n],
+            touch_scratch: Vec::new(),
+            rev_ft: vec![[0.0; 6]; n],
             dt_s: dt,
             gravity,
             cundall,
@@ -522,8 +522,13 @@ struct Partial {
 }
 
 /// A raw pointer that blocks share; each block touches only its own indices.
-#[derive(Clone, Copy)]
 struct Shared<T>(*mut T);
+impl<T> Clone for Shared<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Shared<T> {}
 // SAFETY: used only to hand disjoint index ranges of one slice to parallel blocks (see each use).
 unsafe impl<T: Send> Send for Shared<T> {}
 // SAFETY: as above.
@@ -548,7 +553,255 @@ fn finite_nb(y: f64) -> bool {
     y - y == 0.0
 }
 
-fn run_blocks(pool: Option<&rayon::ThreadPool>, nb: usize, f: impl Fn(usize) + Sync + Send) {
+/// What the pair kernel of one block reads and writes (see [`pair_block`]).
+struct PairCtx<'a, L: ContactLaw> {
+    law: &'a L,
+    sp: &'a Spheres,
+    nl: &'a NeighborList,
+    hist: Shared<L::History>,
+    pf: Shared<V3>,
+    pt: Shared<V3>,
+    act: Shared<bool>,
+    parts: Shared<Partial>,
+    own: Shared<[f64; 6]>,
+    touch: Shared<Vec<[u32; 2]>>,
+    rev: Shared<[f64; 6]>,
+    gravity: V3,
+    dt: f64,
+    nmat: usize,
+    n: usize,
+}
+
+// SAFETY: the raw pointers are only used on the disjoint indices of one block (see `pair_block`); the rest are
+// shared references to `Sync` data.
+unsafe impl<L: ContactLaw> Sync for PairCtx<'_, L> {}
+
+/// Stage InteractionLoop of block `b`: the pair kernel over the owners' half-list slots, in two passes. Pass 1
+/// tests every slot of the block for touch without a branch (a separated slot only resets its state if it was
+/// set) and lists the touching ones in owner and slot order; pass 2 evaluates them [`LANES`] at a time
+/// ([`ContactLaw::interact_lanes`], bitwise the same as one at a time) and then, lane by lane in list order,
+/// stores each slot's force and sums the owner's side of the gather (gravity, then its own slots in slot
+/// order), so no sum depends on the lane grouping or the thread count.
+///
+/// # Safety
+/// Block `b` must be processed by one caller at a time; every slot of an owner in block `b` and every owner
+/// in it are touched only here (each slot belongs to one owner).
+#[inline(always)]
+unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &PairCtx<'_, L>, b: usize) {
+    let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(c.n));
+    let sp = c.sp;
+    let nl = c.nl;
+    let torque_on = L::TANGENTIAL || L::ROLLING;
+    // SAFETY: scratch list b belongs to block b.
+    let buf = unsafe { c.touch.at(b) };
+    let (s_lo, s_hi) = (nl.start[lo] as usize, nl.start[hi] as usize);
+    if buf.len() < s_hi - s_lo {
+        buf.resize(s_hi - s_lo, [0; 2]);
+    }
+    let len = buf.len();
+    let (mut nt, mut ns) = (0usize, 0usize);
+    for i in lo..hi {
+        let xi = sp.pos[i];
+        let ri = sp.radius[i];
+        let g = if sp.inv_mass[i] != 0.0 { scale(c.gravity, sp.mass_kg[i]) } else { [0.0; 3] };
+        // SAFETY: owner i belongs to block b.
+        unsafe { *c.own.at(i) = [g[0], g[1], g[2], 0.0, 0.0, 0.0] };
+        for s in nl.start[i] as usize..nl.start[i + 1] as usize {
+            // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the collider, checked on
+            // checkpoint restore), and all per-sphere arrays have length n.
+            let (xj, rj) = unsafe {
+                let j = *nl.partner.get_unchecked(s) as usize;
+                (*sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
+            };
+            let d = sub(xi, xj);
+            let radsum = ri + rj;
+            let touch = dot(d, d) < radsum * radsum;
+            // Branch-free (touch or not is unpredictable): touching slots are listed from the front of the
+            // scratch, slots that touched at their last evaluation and no longer do ("stale") from the back;
+            // a slot is at most one of the two, so the lists never meet.
+            // SAFETY: slot s is owned by sphere i, which only block b processes.
+            let active = unsafe { c.act.at(s) };
+            let stale = !touch & *active;
+            *active = touch;
+            // SAFETY: nt + ns <= s - s_lo < buf.len().
+            unsafe {
+                *buf.get_unchecked_mut(nt) = [s as u32, i as u32];
+                *buf.get_unchecked_mut(len - 1 - ns) = [s as u32, i as u32];
+            }
+            nt += touch as usize;
+            ns += stale as usize;
+        }
+    }
+    // Separated since their last evaluation: zero force, torque and history.
+    for &[s, _] in &buf[len - ns..] {
+        // SAFETY: slot s belongs to block b.
+        unsafe {
+            *c.pf.at(s as usize) = [0.0; 3];
+            if torque_on {
+                *c.pt.at(s as usize) = [0.0; 3];
+            }
+            *c.hist.at(s as usize) = L::History::default();
+        }
+    }
+    let mut p = Partial::default();
+    let mut k = 0usize;
+    while k < nt {
+        let cnt = (nt - k).min(LANES);
+        // Lanes past the list's end repeat its last entry; their results are dropped.
+        let e: [[u32; 2]; LANES] = std::array::from_fn(|l| buf[k + l.min(cnt - 1)]);
+        let mut xi = [[0.0; LANES]; 3];
+        let mut xj = [[0.0; LANES]; 3];
+        let mut vi = [[0.0; LANES]; 3];
+        let mut vj = [[0.0; LANES]; 3];
+        let mut wi = [[0.0; LANES]; 3];
+        let mut wj = [[0.0; LANES]; 3];
+        let (mut ri, mut rj, mut mi, mut mj) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let mut pair = [0usize; LANES];
+        let mut js = [0usize; LANES];
+        for l in 0..LANES {
+            let (s, i) = (e[l][0] as usize, e[l][1] as usize);
+            // SAFETY: as in pass 1 (i < n, j < n).
+            unsafe {
+                let j = *nl.partner.get_unchecked(s) as usize;
+                js[l] = j;
+                let (a, bb) = (*sp.pos.get_unchecked(i), *sp.pos.get_unchecked(j));
+                let (va, vb) = (*sp.vel.get_unchecked(i), *sp.vel.get_unchecked(j));
+                let (wa, wb) = (*sp.omega.get_unchecked(i), *sp.omega.get_unchecked(j));
+                for q in 0..3 {
+                    xi[q][l] = a[q];
+                    xj[q][l] = bb[q];
+                    vi[q][l] = va[q];
+                    vj[q][l] = vb[q];
+                    wi[q][l] = wa[q];
+                    wj[q][l] = wb[q];
+                }
+                ri[l] = *sp.radius.get_unchecked(i);
+                rj[l] = *sp.radius.get_unchecked(j);
+                mi[l] = *sp.mass_kg.get_unchecked(i);
+                mj[l] = *sp.mass_kg.get_unchecked(j);
+                pair[l] = *sp.material.get_unchecked(i) as usize * c.nmat + *sp.material.get_unchecked(j) as usize;
+            }
+        }
+        // The geometry of the scalar kernel, lane by lane (same operations, same order).
+        let d: L3 = std::array::from_fn(|q| lanes(|l| xi[q][l] - xj[q][l]));
+        let radsum = lanes(|l| ri[l] + rj[l]);
+        let r = lanes(|l| (d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]).sqrt());
+        let rinv = lanes(|l| 1.0 / r[l]);
+        let en: L3 = std::array::from_fn(|q| lanes(|l| d[q][l] * rinv[l]));
+        let delta = lanes(|l| radsum[l] - r[l]);
+        let vr: L3 = std::array::from_fn(|q| lanes(|l| vi[q][l] - vj[q][l]));
+        let vn = dot3(&vr, &en);
+        let cri = lanes(|l| ri[l] - 0.5 * delta[l]);
+        let crj = lanes(|l| rj[l] - 0.5 * delta[l]);
+        let vtr: L3 = if L::TANGENTIAL {
+            let vt: L3 = std::array::from_fn(|q| lanes(|l| vr[q][l] + -vn[l] * en[q][l]));
+            let wr: L3 = std::array::from_fn(|q| lanes(|l| wi[q][l] * cri[l] + wj[q][l] * crj[l]));
+            let x = cross3(&en, &wr);
+            std::array::from_fn(|q| lanes(|l| vt[q][l] + x[q][l]))
+        } else {
+            [[0.0; LANES]; 3]
+        };
+        let g = GeomLanes {
+            en,
+            overlap_m: delta,
+            r_eff_m: lanes(|l| ri[l] * rj[l] / radsum[l]),
+            r_ave_m: lanes(|l| 0.5 * radsum[l]),
+            m_eff_kg: lanes(|l| mi[l] * mj[l] / (mi[l] + mj[l])),
+            vn,
+            vtr,
+            w_rel: if L::ROLLING { std::array::from_fn(|q| lanes(|l| wi[q][l] - wj[q][l])) } else { [[0.0; LANES]; 3] },
+            pair,
+        };
+        // SAFETY: the slots of this group are owned by block b's owners.
+        let mut hl: [L::History; LANES] = std::array::from_fn(|l| unsafe { *c.hist.at(e[l][0] as usize) });
+        let out = c.law.interact_lanes(&g, &mut hl, c.dt);
+        let f: L3 = std::array::from_fn(|q| lanes(|l| out.tangential_n[q][l] + out.normal_n[l] * en[q][l]));
+        let tor = if torque_on { cross3(&en, &out.tangential_n) } else { [[0.0; LANES]; 3] };
+        for l in 0..cnt {
+            let (s, i, j) = (e[l][0] as usize, e[l][1] as usize, js[l]);
+            let fl = [f[0][l], f[1][l], f[2][l]];
+            // SAFETY: slot s and owner i belong to block b.
+            unsafe {
+                *c.hist.at(s) = hl[l];
+                *c.pf.at(s) = fl;
+                let o = c.own.at(i);
+                o[0] += fl[0];
+                o[1] += fl[1];
+                o[2] += fl[2];
+                // SAFETY (SCATTER): only one block runs at a time, so no other reference to rev[j] exists.
+                if SCATTER {
+                    let r = c.rev.at(j);
+                    r[0] -= fl[0];
+                    r[1] -= fl[1];
+                    r[2] -= fl[2];
+                }
+                if torque_on {
+                    let ti: V3 = std::array::from_fn(|q| tor[q][l] * -cri[l] + out.rolling_nm[q][l]);
+                    let tj: V3 = std::array::from_fn(|q| tor[q][l] * -crj[l] - out.rolling_nm[q][l]);
+                    o[3] += ti[0];
+                    o[4] += ti[1];
+                    o[5] += ti[2];
+                    *c.pt.at(s) = tj;
+                    if SCATTER {
+                        let r = c.rev.at(j);
+                        r[3] += tj[0];
+                        r[4] += tj[1];
+                        r[5] += tj[2];
+                    }
+                }
+            }
+            p.contacts += 1;
+            let rmin = ri[l].min(rj[l]);
+            if delta[l] > p.max_ratio * rmin {
+                p.max_ratio = delta[l] / rmin;
+                p.ratio_at = (i as u32, j as u32, u32::MAX);
+            }
+            if TALLY {
+                p.damping_w += out.damping_w[l];
+                p.friction_w += out.friction_w[l];
+            }
+        }
+        k += cnt;
+    }
+    // SAFETY: partial b belongs to block b.
+    unsafe {
+        let q = c.parts.at(b);
+        q.contacts = p.contacts;
+        q.max_ratio = p.max_ratio;
+        q.ratio_at = p.ratio_at;
+        q.damping_w = p.damping_w;
+        q.friction_w = p.friction_w;
+    }
+}
+
+/// [`pair_block`] compiled for AVX2 (chosen at run time; the arithmetic and so the bits are the same).
+///
+/// # Safety
+/// As [`pair_block`], and the CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pair_block_avx2<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &PairCtx<'_, L>, b: usize) {
+    // SAFETY: forwarded.
+    unsafe { pair_block::<L, TALLY, SCATTER>(c, b) }
+}
+
+/// Whether this CPU runs the AVX2 build of the pair kernel (detected once; `AGGPACK_NO_AVX2` set in the
+/// environment forces the baseline build, for comparisons).
+fn use_avx2() -> bool {
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::env::var_os("AGGPACK_NO_AVX2").is_none() && std::arch::is_x86_feature_detected!("avx2")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    })
+}
+
+fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, nb: usize, f: impl Fn(usize) + Sync + Send) {
     match pool {
         None => (0..nb).for_each(f),
         Some(p) => p.install(|| {
@@ -602,12 +855,17 @@ pub struct Scene<L: ContactLaw> {
     /// Per sphere, the sum of gravity and its own slots' force and torque, written by the pair kernel and read
     /// by the gather (the gather's summation order, so results do not depend on it).
     own_ft: Vec<[f64; 6]>,
+    /// Per block, the scratch list of touching (slot, owner) pairs of the pair kernel.
+    touch_scratch: Vec<Vec<[u32; 2]>>,
+    /// Per sphere, the partner side of its contacts (force, torque) summed by the one-thread pair kernel; zero
+    /// between steps.
+    rev_ft: Vec<[f64; 6]>,
     pub(crate) dt_s: f64,
     pub(crate) gravity: V3,
     pub(crate) cundall: f64,
     pub(crate) step: u64,
     pub(crate) time_s: f64,
-    pub(crate) pool: Option<rayon::ThreadPool>,
+    pub(crate) pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     threads: usize,
     partials: Vec<Partial>,
     wall_partials: Vec<[f64; 8]>,
@@ -756,14 +1014,28 @@ impl<L: ContactLaw> Scene<L> {
 
     /// Runs up to `n` steps; stops early if a step stops. Returns the last report.
     pub fn run(&mut self, n: u64) -> StepReport {
-        let mut rep = self.last;
-        for _ in 0..n {
-            rep = self.step();
-            if rep.stop.is_some() {
-                break;
+        self.in_pool(|s| {
+            let mut rep = s.last;
+            for _ in 0..n {
+                rep = s.step();
+                if rep.stop.is_some() {
+                    break;
+                }
             }
+            rep
+        })
+    }
+
+    /// Runs `f` on one of the scene's worker threads (directly without a pool). A loop of [`Self::step`]
+    /// calls inside it starts each parallel stage from a worker, which then shares the work with the others,
+    /// instead of handing it to the pool from outside and sleeping until it is done (three hand-offs per
+    /// step): the difference is the two-thread speed-up on small scenes. [`Self::run`] does this; a driver
+    /// that steps a scene itself (a compactor) should wrap its loop in it. Results do not depend on it.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        match self.pool.clone() {
+            Some(p) => p.install(|| f(self)),
+            None => f(self),
         }
-        rep
     }
 
     /// Stops with `particle` given in storage order.
@@ -1014,156 +1286,49 @@ impl<L: ContactLaw> Scene<L> {
         let nb = self.partials.len();
         let nmat = self.materials.len();
         let law = &self.law;
-        let sp = &self.spheres;
-        let nl = &self.nl;
-        let hist = Shared::new(&mut self.hist);
-        let pf = Shared::new(&mut self.pair_f);
-        let pt = Shared::new(&mut self.pair_t);
-        let act = Shared::new(&mut self.active);
-        let parts = Shared::new(&mut self.partials);
-        let own = Shared::new(&mut self.own_ft);
-        let gravity = self.gravity;
         let torque_on = L::TANGENTIAL || L::ROLLING;
-        debug_assert!(nl.partner.iter().all(|&j| (j as usize) < n));
-        debug_assert_eq!(nl.start.len(), n + 1);
-        // Stage InteractionLoop: pair kernel over the half list, owners in fixed blocks. The owner's side of the
-        // gather (gravity, then its own slots in slot order) is summed here, in the gather's order.
-        run_blocks(self.pool.as_ref(), nb, |b| {
-            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-            let mut p = Partial::default();
-            for i in lo..hi {
-                let xi = sp.pos[i];
-                let ri = sp.radius[i];
-                let vi = sp.vel[i];
-                let wi = sp.omega[i];
-                let mi = sp.mass_kg[i];
-                let mati = sp.material[i] as usize * nmat;
-                let mut fa = if sp.inv_mass[i] != 0.0 { scale(gravity, mi) } else { [0.0; 3] };
-                let mut ta = [0.0; 3];
-                // Two passes per chunk of slots: a branch-free test of which slots touch (separated ones only
-                // reset their state if it was set), then the contacts, in slot order. This keeps the
-                // unpredictable touch/no-touch branch out of the pipeline.
-                let (s_begin, s_end) = (nl.start[i] as usize, nl.start[i + 1] as usize);
-                let mut c0 = s_begin;
-                while c0 < s_end {
-                    let c1 = (c0 + CHUNK).min(s_end);
-                    let mut touching = [0u32; CHUNK];
-                    let mut nt = 0usize;
-                    for s in c0..c1 {
-                        // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the
-                        // collider, checked on checkpoint restore), and all per-sphere arrays have length n.
-                        let (xj, rj) = unsafe {
-                            let j = *nl.partner.get_unchecked(s) as usize;
-                            (*sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
-                        };
-                        let d = sub(xi, xj);
-                        let radsum = ri + rj;
-                        let touch = dot(d, d) < radsum * radsum;
-                        touching[nt] = s as u32;
-                        nt += touch as usize;
-                        // SAFETY: slot s is owned by sphere i, which only block b processes.
-                        let active = unsafe { act.at(s) };
-                        if !touch & *active {
-                            // Separated since its last evaluation: zero force, torque and history.
-                            // SAFETY: as above.
-                            unsafe {
-                                *pf.at(s) = [0.0; 3];
-                                if torque_on {
-                                    *pt.at(s) = [0.0; 3];
-                                }
-                                *hist.at(s) = L::History::default();
-                            }
-                            *active = false;
-                        }
-                    }
-                    c0 = c1;
-                    for &s in &touching[..nt] {
-                        let s = s as usize;
-                        // SAFETY: as in the first pass.
-                        let (j, xj, rj) = unsafe {
-                            let j = *nl.partner.get_unchecked(s) as usize;
-                            (j, *sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
-                        };
-                        let d = sub(xi, xj);
-                        let radsum = ri + rj;
-                        let r2 = dot(d, d);
-                        // SAFETY: slot s is owned by sphere i, which only block b processes.
-                        let (hs, fs) = unsafe {
-                            *act.at(s) = true;
-                            (hist.at(s), pf.at(s))
-                        };
-                        let r = r2.sqrt();
-                        let rinv = 1.0 / r;
-                        let en = scale(d, rinv);
-                        let delta = radsum - r;
-                        // SAFETY: j < n, as above.
-                        let (vj, mj, wj, matj) = unsafe {
-                            (
-                                *sp.vel.get_unchecked(j),
-                                *sp.mass_kg.get_unchecked(j),
-                                *sp.omega.get_unchecked(j),
-                                *sp.material.get_unchecked(j),
-                            )
-                        };
-                        let vr = sub(vi, vj);
-                        let vn = dot(vr, en);
-                        let (cri, crj) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                        let vtr = if L::TANGENTIAL {
-                            let vt = axpy(vr, -vn, en);
-                            let wr = add(scale(wi, cri), scale(wj, crj));
-                            // Surface velocity difference at the contact point: vt + en x (c_ri w_i + c_rj w_j).
-                            add(vt, cross(en, wr))
-                        } else {
-                            [0.0; 3]
-                        };
-                        let g = ContactGeom {
-                            en,
-                            overlap_m: delta,
-                            r_eff_m: ri * rj / radsum,
-                            r_ave_m: 0.5 * radsum,
-                            m_eff_kg: mi * mj / (mi + mj),
-                            vn,
-                            vtr,
-                            w_rel: if L::ROLLING { sub(wi, wj) } else { [0.0; 3] },
-                            pair: mati + matj as usize,
-                        };
-                        let out = law.interact(&g, hs, dt);
-                        let f = axpy(out.tangential_n, out.normal_n, en);
-                        *fs = f;
-                        fa = add(fa, f);
-                        if torque_on {
-                            let tor = cross(en, out.tangential_n);
-                            let ti = add(scale(tor, -cri), out.rolling_nm);
-                            let tj = sub(scale(tor, -crj), out.rolling_nm);
-                            ta = add(ta, ti);
-                            // SAFETY: as above.
-                            unsafe { *pt.at(s) = tj };
-                        }
-                        p.contacts += 1;
-                        let rmin = ri.min(rj);
-                        if delta > p.max_ratio * rmin {
-                            p.max_ratio = delta / rmin;
-                            p.ratio_at = (i as u32, j as u32, u32::MAX);
-                        }
-                        if TALLY {
-                            p.damping_w += out.damping_w;
-                            p.friction_w += out.friction_w;
-                        }
-                    }
-                }
-                // SAFETY: sphere i belongs to block b.
-                unsafe { *own.at(i) = [fa[0], fa[1], fa[2], ta[0], ta[1], ta[2]] };
-            }
-            // SAFETY: partial b belongs to block b.
-            unsafe {
-                let q = parts.at(b);
-                q.contacts = p.contacts;
-                q.max_ratio = p.max_ratio;
-                q.ratio_at = p.ratio_at;
-                q.damping_w = p.damping_w;
-                q.friction_w = p.friction_w;
-            }
-        });
+        debug_assert!(self.nl.partner.iter().all(|&j| (j as usize) < n));
+        debug_assert_eq!(self.nl.start.len(), n + 1);
+        if self.touch_scratch.len() != nb {
+            self.touch_scratch.resize_with(nb, Vec::new);
+        }
+        let nl = &self.nl;
+        let ctx = PairCtx::<L> {
+            law,
+            sp: &self.spheres,
+            nl,
+            hist: Shared::new(&mut self.hist),
+            pf: Shared::new(&mut self.pair_f),
+            pt: Shared::new(&mut self.pair_t),
+            act: Shared::new(&mut self.active),
+            parts: Shared::new(&mut self.partials),
+            own: Shared::new(&mut self.own_ft),
+            touch: Shared::new(&mut self.touch_scratch),
+            rev: Shared::new(&mut self.rev_ft),
+            gravity: self.gravity,
+            dt,
+            nmat,
+            n,
+        };
+        // Stage InteractionLoop: the pair kernel over the half list, owners in fixed blocks (`pair_block`).
+        // One thread: the kernel also sums each partner's side into `rev_ft` (blocks run one after another, so
+        // the scatter cannot race); with a pool the gather sums it from the slots. Same order, same bits.
+        let pool = self.pool.as_ref();
+        match (use_avx2(), pool.is_none()) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: each block index is run once, one at a time without a pool; the CPU has AVX2 (checked).
+            (true, true) => (0..nb).for_each(|b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: each block index is run once; the CPU has AVX2 (checked).
+            (true, false) => run_blocks(pool, nb, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
+            // SAFETY: each block index is run once, one at a time.
+            (_, true) => (0..nb).for_each(|b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
+            // SAFETY: each block index is run once.
+            (_, false) => run_blocks(pool, nb, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
+        }
+        let serial = pool.is_none();
+        let parts = Shared::new(&mut self.partials);
+        let gravity = self.gravity;
         // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
         let nw = self.walls.len();
         let walls = &self.walls;
@@ -1187,6 +1352,7 @@ impl<L: ContactLaw> Scene<L> {
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
         let own_ft = &self.own_ft;
+        let rev = Shared::new(&mut self.rev_ft);
         run_blocks(self.pool.as_ref(), nb, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
@@ -1202,18 +1368,30 @@ impl<L: ContactLaw> Scene<L> {
             for k in lo..hi {
                 let free = inv_m[k] != 0.0;
                 let o = own_ft[k];
-                let mut f = [o[0], o[1], o[2]];
-                let mut t = [o[3], o[4], o[5]];
-                for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
-                    // SAFETY: every reverse slot is a slot index < partner.len() = pair_f.len() (= pair_t.len()
-                    // when torques are on), built so by the collider and on restore.
-                    let s = s as usize;
-                    f = sub(f, unsafe { *pair_f.get_unchecked(s) });
-                    if torque_on {
-                        // SAFETY: as above.
-                        t = add(t, unsafe { *pair_t.get_unchecked(s) });
+                // The partner side: 0 - (its slots' forces) and 0 + (their torques), in slot order; summed by
+                // the kernel on one thread (and reset here for the next step), from the slots otherwise.
+                let (rf, rt) = if serial {
+                    // SAFETY: sphere k belongs to block b.
+                    let r = unsafe { rev.at(k) };
+                    let v = *r;
+                    *r = [0.0; 6];
+                    ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+                } else {
+                    let (mut rf, mut rt) = ([0.0; 3], [0.0; 3]);
+                    for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
+                        // SAFETY: every reverse slot is a slot index < partner.len() = pair_f.len() (= pair_t.len()
+                        // when torques are on), built so by the collider and on restore.
+                        let s = s as usize;
+                        rf = sub(rf, unsafe { *pair_f.get_unchecked(s) });
+                        if torque_on {
+                            // SAFETY: as above.
+                            rt = add(rt, unsafe { *pair_t.get_unchecked(s) });
+                        }
                     }
-                }
+                    (rf, rt)
+                };
+                let mut f = add([o[0], o[1], o[2]], rf);
+                let mut t = add([o[3], o[4], o[5]], rt);
                 // SAFETY: sphere k belongs to block b.
                 let (v, w) = unsafe { (vel.at(k), om.at(k)) };
                 if WALLS {

@@ -10,6 +10,7 @@
 //! [`LinearCoulomb`], [`FrictionlessLinear`], [`HertzMindlin`], [`FrictionlessHertz`], [`BurgersLaw`].
 
 pub mod burgers;
+pub mod lanes;
 pub mod parts;
 
 pub use burgers::{BurgersNormal, BurgersParams, BurgersPropagator, BurgersShear};
@@ -21,6 +22,7 @@ pub use parts::{
 use crate::material::Material;
 use crate::math::V3;
 use crate::particles::Spheres;
+use lanes::{lanes, GeomLanes, NormalLanes, OutLanes, L, L3, LANES};
 
 /// Per-contact state that can be stored, carried over neighbour-list rebuilds and checkpointed bit for bit.
 pub trait HistoryData: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug + 'static {
@@ -127,6 +129,15 @@ pub trait ContactLaw: Send + Sync + 'static {
     const NAME: &'static str;
     /// The force of one contact; updates the history.
     fn interact(&self, g: &ContactGeom, h: &mut Self::History, dt_s: f64) -> LawOutput;
+    /// [`Self::interact`] on [`LANES`] contacts (bitwise the same per lane; see [`lanes`]).
+    #[inline(always)]
+    fn interact_lanes(&self, g: &GeomLanes, h: &mut [Self::History; LANES], dt_s: f64) -> OutLanes {
+        let mut out = OutLanes::default();
+        for (l, hl) in h.iter_mut().enumerate() {
+            out.set(l, &self.interact(&g.lane(l), hl, dt_s));
+        }
+        out
+    }
     /// Elastic energy stored in the contact (J).
     fn elastic_energy(&self, g: &ContactGeom, h: &Self::History) -> f64;
     /// Critical time step for these particles.
@@ -143,6 +154,11 @@ pub trait NormalPart: Send + Sync + 'static {
     type State: HistoryData;
     /// Elastic normal force and stiffness.
     fn respond(&self, g: &ContactGeom, s: &mut Self::State, dt_s: f64) -> NormalResponse;
+    /// [`Self::respond`] on [`LANES`] contacts (default: lane by lane).
+    #[inline(always)]
+    fn respond_lanes(&self, g: &GeomLanes, s: &mut [Self::State; LANES], dt_s: f64) -> NormalLanes {
+        NormalLanes::from_fn(|l| self.respond(&g.lane(l), &mut s[l], dt_s))
+    }
     /// Stored elastic energy (J).
     fn energy(&self, g: &ContactGeom, s: &Self::State) -> f64;
     /// Critical time step.
@@ -172,6 +188,21 @@ pub trait DampingPart: Send + Sync + 'static {
     fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64;
     /// Tangential damping coefficient for tangential stiffness `kt` (N s/m).
     fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64;
+    /// [`Self::gamma_n`] on lanes (default: lane by lane).
+    #[inline(always)]
+    fn gamma_n_lanes(&self, g: &GeomLanes, n: &NormalLanes) -> L {
+        lanes(|l| self.gamma_n(&g.lane(l), &n.lane(l)))
+    }
+    /// [`Self::gamma_t`] on lanes (default: lane by lane).
+    #[inline(always)]
+    fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
+        lanes(|l| self.gamma_t(&g.lane(l), kt[l]))
+    }
+    /// [`Self::gamma_t_given_ratio`] on lanes (default: lane by lane).
+    #[inline(always)]
+    fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, n: &NormalLanes, kt: &L, sqrt_kt_over_sn: &L) -> L {
+        lanes(|l| self.gamma_t_given_ratio(&g.lane(l), &n.lane(l), kt[l], sqrt_kt_over_sn[l]))
+    }
     /// The same coefficient when the caller also knows `sqrt_kt_over_sn` = sqrt(k_t / S_n), S_n = 2 Y* sqrt(R* d)
     /// the stiffness of Hertz damping (Mindlin: sqrt(4 G* / Y*), a per-pair constant). A part whose damping
     /// scales as sqrt(stiffness) then gets gamma_t = gamma_n sqrt(k_t / S_n) without a second square root.
@@ -198,6 +229,29 @@ pub trait TangentialPart: Send + Sync + 'static {
         s: &mut Self::State,
         dt_s: f64,
     ) -> (V3, f64, f64);
+    /// [`Self::force`] on lanes: (force by component, damping power, friction power); default lane by lane.
+    #[inline(always)]
+    fn force_lanes<D: DampingPart>(
+        &self,
+        g: &GeomLanes,
+        n: &NormalLanes,
+        fn_total: &L,
+        damping: &D,
+        s: &mut [Self::State; LANES],
+        dt_s: f64,
+    ) -> (L3, L, L) {
+        let mut f: L3 = [[0.0; LANES]; 3];
+        let (mut dw, mut fw) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            let (fl, d, w) = self.force(&g.lane(l), &n.lane(l), fn_total[l], damping, &mut s[l], dt_s);
+            for c in 0..3 {
+                f[c][l] = fl[c];
+            }
+            dw[l] = d;
+            fw[l] = w;
+        }
+        (f, dw, fw)
+    }
     /// Stored elastic energy (J).
     fn energy(&self, g: &ContactGeom, n: &NormalResponse, s: &Self::State) -> f64;
     /// Binds the part to the time step.
@@ -212,6 +266,20 @@ pub trait RollingPart: Send + Sync + 'static {
     const ACTIVE: bool;
     /// Torque on i (N m) and dissipated power (W).
     fn torque(&self, g: &ContactGeom, fn_total: f64) -> (V3, f64);
+    /// [`Self::torque`] on lanes (default: lane by lane).
+    #[inline(always)]
+    fn torque_lanes(&self, g: &GeomLanes, fn_total: &L) -> (L3, L) {
+        let mut m: L3 = [[0.0; LANES]; 3];
+        let mut w = [0.0; LANES];
+        for l in 0..LANES {
+            let (ml, wl) = self.torque(&g.lane(l), fn_total[l]);
+            for c in 0..3 {
+                m[c][l] = ml[c];
+            }
+            w[l] = wl;
+        }
+        (m, w)
+    }
 }
 
 /// A contact law built from a normal, damping, tangential and rolling part.
@@ -250,6 +318,36 @@ impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLa
             let (m, w) = self.rolling.torque(g, normal_n);
             out.rolling_nm = m;
             out.friction_w += w;
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn interact_lanes(&self, g: &GeomLanes, h: &mut [Self::History; LANES], dt_s: f64) -> OutLanes {
+        let mut ns: [N::State; LANES] = std::array::from_fn(|l| h[l].0);
+        let mut ts: [T::State; LANES] = std::array::from_fn(|l| h[l].1);
+        let n = self.normal.respond_lanes(g, &mut ns, dt_s);
+        let gamma_n = self.damping.gamma_n_lanes(g, &n);
+        let normal_n = lanes(|l| n.force_n[l] - gamma_n[l] * g.vn[l]);
+        let mut out = OutLanes {
+            normal_n,
+            damping_w: lanes(|l| gamma_n[l] * g.vn[l] * g.vn[l]),
+            stiffness_n_m: n.kn,
+            ..OutLanes::default()
+        };
+        if T::ACTIVE {
+            let (ft, dw, fw) = self.tangential.force_lanes(g, &n, &normal_n, &self.damping, &mut ts, dt_s);
+            out.tangential_n = ft;
+            out.damping_w = lanes(|l| out.damping_w[l] + dw[l]);
+            out.friction_w = fw;
+        }
+        if R::ACTIVE {
+            let (m, w) = self.rolling.torque_lanes(g, &normal_n);
+            out.rolling_nm = m;
+            out.friction_w = lanes(|l| out.friction_w[l] + w[l]);
+        }
+        for l in 0..LANES {
+            h[l] = (ns[l], ts[l]);
         }
         out
     }

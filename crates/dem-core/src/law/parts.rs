@@ -1,5 +1,6 @@
 //! The spring, damping, friction and rolling parts of the shipped laws.
 
+use super::lanes::{history_spring_lanes, lanes, GeomLanes, NormalLanes, L, L3, LANES};
 use super::{ContactGeom, CriticalDt, DampingPart, NormalPart, NormalResponse, RollingPart, TangentialPart};
 use crate::material::{
     beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_mean, Material, PairTable,
@@ -43,6 +44,11 @@ impl NormalPart for LinearSpring {
         let kn = self.kn(g);
         NormalResponse { force_n: kn * g.overlap_m, kn, scale: 1.0 }
     }
+    #[inline(always)]
+    fn respond_lanes(&self, g: &GeomLanes, _: &mut [(); LANES], _: f64) -> NormalLanes {
+        let kn = lanes(|l| 2.0 * self.e_pair.get(g.pair[l]) * g.r_eff_m[l]);
+        NormalLanes { force_n: lanes(|l| kn[l] * g.overlap_m[l]), kn, scale: [1.0; LANES] }
+    }
     fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
         0.5 * self.kn(g) * g.overlap_m * g.overlap_m
     }
@@ -78,6 +84,13 @@ impl NormalPart for HertzNormal {
         let s = (g.r_eff_m * g.overlap_m).sqrt();
         let kn = 4.0 / 3.0 * self.y_eff.get(g.pair) * s;
         NormalResponse { force_n: kn * g.overlap_m, kn, scale: s }
+    }
+    #[inline(always)]
+    fn respond_lanes(&self, g: &GeomLanes, _: &mut [(); LANES], _: f64) -> NormalLanes {
+        let y = lanes(|l| self.y_eff.get(g.pair[l]));
+        let s = lanes(|l| (g.r_eff_m[l] * g.overlap_m[l]).sqrt());
+        let kn = lanes(|l| 4.0 / 3.0 * y[l] * s[l]);
+        NormalLanes { force_n: lanes(|l| kn[l] * g.overlap_m[l]), kn, scale: s }
     }
     /// Elastic energy 8/15 Y* sqrt(R*) delta^(5/2).
     fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
@@ -115,6 +128,18 @@ impl DampingPart for NoDamping {
     fn gamma_t(&self, _: &ContactGeom, _: f64) -> f64 {
         0.0
     }
+    #[inline(always)]
+    fn gamma_n_lanes(&self, _: &GeomLanes, _: &NormalLanes) -> L {
+        [0.0; LANES]
+    }
+    #[inline(always)]
+    fn gamma_t_lanes(&self, _: &GeomLanes, _: &L) -> L {
+        [0.0; LANES]
+    }
+    #[inline(always)]
+    fn gamma_t_given_ratio_lanes(&self, _: &GeomLanes, _: &NormalLanes, _: &L, _: &L) -> L {
+        [0.0; LANES]
+    }
 }
 
 /// Linear dashpot gamma = -2 beta sqrt(k m*), beta = ln e / sqrt(ln^2 e + pi^2): the exact restitution e for a
@@ -141,6 +166,20 @@ impl DampingPart for LinearRestitutionDamping {
     #[inline(always)]
     fn gamma_t(&self, g: &ContactGeom, kt: f64) -> f64 {
         -2.0 * self.beta.get(g.pair) * (kt * g.m_eff_kg).sqrt()
+    }
+    #[inline(always)]
+    fn gamma_n_lanes(&self, g: &GeomLanes, n: &NormalLanes) -> L {
+        let b = lanes(|l| self.beta.get(g.pair[l]));
+        lanes(|l| -2.0 * b[l] * (n.kn[l] * g.m_eff_kg[l]).sqrt())
+    }
+    #[inline(always)]
+    fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
+        let b = lanes(|l| self.beta.get(g.pair[l]));
+        lanes(|l| -2.0 * b[l] * (kt[l] * g.m_eff_kg[l]).sqrt())
+    }
+    #[inline(always)]
+    fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, _: &NormalLanes, kt: &L, _: &L) -> L {
+        self.gamma_t_lanes(g, kt)
     }
 }
 
@@ -175,6 +214,21 @@ impl DampingPart for HertzRestitutionDamping {
     fn gamma_t_given_ratio(&self, g: &ContactGeom, n: &NormalResponse, _kt: f64, sqrt_kt_over_sn: f64) -> f64 {
         self.gamma_n(g, n) * sqrt_kt_over_sn
     }
+    #[inline(always)]
+    fn gamma_n_lanes(&self, g: &GeomLanes, n: &NormalLanes) -> L {
+        let b = lanes(|l| self.beta.get(g.pair[l]));
+        lanes(|l| -2.0 * SQRT_FIVE_OVER_SIX * b[l] * (1.5 * n.kn[l] * g.m_eff_kg[l]).sqrt())
+    }
+    #[inline(always)]
+    fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
+        let b = lanes(|l| self.beta.get(g.pair[l]));
+        lanes(|l| -2.0 * SQRT_FIVE_OVER_SIX * b[l] * (kt[l] * g.m_eff_kg[l]).sqrt())
+    }
+    #[inline(always)]
+    fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, n: &NormalLanes, _: &L, sqrt_kt_over_sn: &L) -> L {
+        let gn = self.gamma_n_lanes(g, n);
+        lanes(|l| gn[l] * sqrt_kt_over_sn[l])
+    }
 }
 
 // ---------------------------------------------------------------- tangential parts
@@ -197,6 +251,18 @@ impl TangentialPart for NoFriction {
         _: f64,
     ) -> (V3, f64, f64) {
         ([0.0; 3], 0.0, 0.0)
+    }
+    #[inline(always)]
+    fn force_lanes<D: DampingPart>(
+        &self,
+        _: &GeomLanes,
+        _: &NormalLanes,
+        _: &L,
+        _: &D,
+        _: &mut [(); LANES],
+        _: f64,
+    ) -> (L3, L, L) {
+        ([[0.0; LANES]; 3], [0.0; LANES], [0.0; LANES])
     }
     fn energy(&self, _: &ContactGeom, _: &NormalResponse, _: &()) -> f64 {
         0.0
@@ -275,6 +341,21 @@ impl TangentialPart for LinearCoulombFriction {
         let kt = self.kt_over_kn * n.kn;
         history_spring(g, kt, d.gamma_t(g, kt), self.mu.get(g.pair), fn_total, s, dt_s)
     }
+    #[inline(always)]
+    fn force_lanes<D: DampingPart>(
+        &self,
+        g: &GeomLanes,
+        n: &NormalLanes,
+        fn_total: &L,
+        d: &D,
+        s: &mut [[f64; 3]; LANES],
+        dt_s: f64,
+    ) -> (L3, L, L) {
+        let kt = lanes(|l| self.kt_over_kn * n.kn[l]);
+        let gamma_t = d.gamma_t_lanes(g, &kt);
+        let mu = lanes(|l| self.mu.get(g.pair[l]));
+        history_spring_lanes(g, &kt, &gamma_t, &mu, fn_total, s, dt_s)
+    }
     fn energy(&self, _: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * self.kt_over_kn * n.kn * dot(*s, *s)
     }
@@ -321,6 +402,22 @@ impl TangentialPart for MindlinFriction {
         // The ratio assumes the Hertz normal part (k_n = 4/3 Y* sqrt(R* d)), as in every shipped law.
         debug_assert!(n.kn == 0.0 || ((ratio * ratio * 1.5 * n.kn) / kt - 1.0).abs() < 1e-9);
         history_spring(g, kt, d.gamma_t_given_ratio(g, n, kt, ratio), self.mu.get(g.pair), fn_total, s, dt_s)
+    }
+    #[inline(always)]
+    fn force_lanes<D: DampingPart>(
+        &self,
+        g: &GeomLanes,
+        n: &NormalLanes,
+        fn_total: &L,
+        d: &D,
+        s: &mut [[f64; 3]; LANES],
+        dt_s: f64,
+    ) -> (L3, L, L) {
+        let kt = lanes(|l| 8.0 * self.g_eff.get(g.pair[l]) * n.scale[l]);
+        let ratio = lanes(|l| self.sqrt_kt_over_sn.get(g.pair[l]));
+        let gamma_t = d.gamma_t_given_ratio_lanes(g, n, &kt, &ratio);
+        let mu = lanes(|l| self.mu.get(g.pair[l]));
+        history_spring_lanes(g, &kt, &gamma_t, &mu, fn_total, s, dt_s)
     }
     fn energy(&self, g: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * 8.0 * self.g_eff.get(g.pair) * n.scale * dot(*s, *s)
