@@ -26,7 +26,7 @@ use crate::particles::{Spheres, FREE};
 use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
-pub const BLOCK: usize = 256;
+pub const BLOCK: usize = 128;
 
 /// Steps between spatial sorts of the sphere storage (done at the next neighbour rebuild; LAMMPS's default
 /// `atom_modify sort 1000`).
