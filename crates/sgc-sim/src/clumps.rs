@@ -51,6 +51,9 @@ pub fn validate(t: &ClumpTemplates) -> Result<(), SgcError> {
             expected: ">= 4",
         });
     }
+    if !(t.dt_factor.is_finite() && t.dt_factor > 0.0 && t.dt_factor <= 1.0) {
+        return Err(SgcError::Param { field: "clumps.dt_factor", value: t.dt_factor, expected: "0 < f <= 1" });
+    }
     for (k, tpl) in t.templates.iter().enumerate() {
         if tpl.members.is_empty() || tpl.members.len() > MAX_MEMBERS {
             return Err(SgcError::Data {
@@ -259,6 +262,7 @@ mod tests {
                 members: vec![[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0]],
             }],
             quadrature_points_per_min_radius: 20,
+            dt_factor: 0.5,
         }
     }
 

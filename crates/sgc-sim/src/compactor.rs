@@ -184,6 +184,8 @@ pub struct SgcReport {
     pub particles: usize,
     /// Coarse particles.
     pub coarse_particles: usize,
+    /// Spheres in the scene (the particles, or with clump specimens the free spheres and the clumps' members).
+    pub spheres: usize,
     /// Realised fine mass fraction, %.
     pub fine_mass_percent: f64,
     /// Mould diameter, mm.
@@ -532,7 +534,7 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
         .threads(spec.threads)
         .overlap_limit(spec.material.overlap_limit);
     let crit = b.critical_dt(&law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
-    let dt = crit.dt_s * crit.default_safety;
+    let dt = crit.dt_s * crit.default_safety * spec.clumps.as_ref().map_or(1.0, |c| c.dt_factor);
     b.dt_s(dt);
     let scene = b.build(law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;
     Ok((scene, Setup { set, sphere_coarse, layout, radius, area, v_solid, r_max, bin_h, margin, ids, dt }))
@@ -1060,6 +1062,7 @@ impl<L: CompactorLaw> Gyrator<L> {
             speedup: spec.gyration.kinematics.speedup,
             particles: n,
             coarse_particles: set.coarse_count(),
+            spheres: self.sphere_coarse.len(),
             fine_mass_percent: set.fine_mass_percent,
             mould_diameter_mm: spec.mould.diameter_mm,
             dt_s: self.dt,
@@ -1318,11 +1321,9 @@ members = [[-0.4, -0.4, 0.0, 0.45], [0.4, -0.4, 0.0, 0.45], [-0.4, 0.4, 0.0, 0.4
         spec.gyration.gyrations = 1;
         spec.gyration.kinematics.speedup = 200.0;
         spec.output.force_pdf = false;
-        // The Burgers specimen creeps (Kelvin element, tau_k / S = 4 ms against T_gyr = 20 ms): at the default
-        // cap 0.1 h theta omega the plate cannot follow in the first gyration and the mean force falls 1.2 % short
-        // (measured: -1.24 %, max 3.8 %); a cap of 0.3 (the plate's strain rate still a third of the
-        // gyration's) holds it within 0.05 % (docs/sgc.md).
-        spec.loading.gyration_speed_cap_factor = 0.3;
+        // The Burgers specimen creeps (Kelvin element, tau_k / S = 4 ms against T_gyr = 20 ms): with the
+        // proportional servo alone the plate, capped at 0.1 h theta omega, could not follow in the first gyration
+        // (session 2: mean -1.24 %, max 3.8 %); the creep feed-forward holds it at the default cap.
         let g = Gyrator::<BurgersLaw>::prepare(&spec, &mut Silent).unwrap();
         let scaled = spec.material.burgers_params_at(200.0);
         assert_eq!(g.scene().law().normal.constants_per_r(), scaled.normal_per_r());

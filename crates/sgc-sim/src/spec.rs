@@ -63,6 +63,15 @@ pub struct ClumpTemplates {
     /// union volume is then exact to about 1e-3, docs/sgc.md).
     #[serde(default = "default_quadrature")]
     pub quadrature_points_per_min_radius: usize,
+    /// The time step of a clump specimen is the builder's (dem-core's per-sphere estimate with the clump's mass
+    /// on each member) times this factor: a clump touches through several members at once and turns, which the
+    /// per-sphere estimate does not see (Table 5.7's class 2 with 24 members blew up at the builder's step).
+    #[serde(default = "default_clump_dt_factor")]
+    pub dt_factor: f64,
+}
+
+fn default_clump_dt_factor() -> f64 {
+    0.5
 }
 
 fn default_quadrature() -> usize {
@@ -314,8 +323,10 @@ pub struct GyrationSpec {
 
 /// The default speed-up: the largest S whose h(N) differs from the slowest run (S = 12.5) by less than 0.1 mm over
 /// 25 gyrations, with every slower S too, on `cargo xtask convergence sgc` (1000 spheres of 2 mm, Table 3.1
-/// material, 20 mm mould, 24 mm high: S = 800 gives 0.024 mm, S = 1600 0.113 mm; the chaotic floor of the study is
-/// 0.021 mm). Imposed inertial number at S = 800: 6.7e-3 for 2 mm particles (docs/PERFORMANCE.md, `## sgc-sim`).
+/// material, 20 mm mould, 24 mm high). Session-3 servo: S = 800 gives 0.022 mm, S = 1600 0.098 mm (0.002 mm inside
+/// the rule, far inside the chaotic floor of 0.030 mm, and its ram misses the servo target by up to 10 % in a
+/// gyration), so S = 800 stays. Imposed inertial number at S = 800: 6.7e-3 for 2 mm particles
+/// (docs/PERFORMANCE.md, `## sgc-sim`).
 pub const DEFAULT_SPEEDUP: f64 = 800.0;
 
 /// [`DEFAULT_SPEEDUP`], the speed-up of a SPEC.toml that does not give one.
