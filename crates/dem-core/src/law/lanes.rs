@@ -2,8 +2,10 @@
 //!
 //! **Why.** A single contact is a chain of square roots and divisions (|d|, 1/|d|, sqrt(R* d) of the Hertz
 //! stiffness, sqrt(k m*) of the damping, |shear| of the Coulomb cap); on one contact the core waits on that
-//! chain. On four contacts in lanes the same instructions work on four independent chains (packed `sqrtpd` /
-//! `divpd`), which is where the pair kernel's time went (profile in docs/PERFORMANCE.md).
+//! chain. On contacts in lanes the same instructions work on independent chains (packed `sqrtpd` / `divpd`),
+//! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). Two lanes (one SSE2 register
+//! per value) measured best on the settle scene: 97 / 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes
+//! at N = 5000 (4 and 8 lanes spill registers).
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
@@ -18,8 +20,8 @@
 
 use super::{ContactGeom, LawOutput, NormalResponse};
 
-/// Contacts per lane group.
-pub const LANES: usize = 4;
+/// Contacts per lane group (see the module docs for the measured choice).
+pub const LANES: usize = 2;
 
 /// One value per lane.
 pub type L = [f64; LANES];
