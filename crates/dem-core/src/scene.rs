@@ -14,7 +14,7 @@
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
 use crate::error::{finite_vec, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, lanes, GeomLanes, L3, LANES};
+use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L3, LANES};
 use crate::law::{ContactGeom, ContactLaw, CriticalDt};
 use crate::material::Material;
 use crate::math::{
@@ -24,6 +24,7 @@ use crate::math::{
 use crate::neighbor::{BuildInput, NeighborList};
 use crate::particles::{Spheres, FREE};
 use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
+use wide::f64x2;
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
@@ -683,40 +684,57 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
             }
         }
         // The geometry of the scalar kernel, lane by lane (same operations, same order).
-        let d: L3 = std::array::from_fn(|q| lanes(|l| xi[q][l] - xj[q][l]));
-        let radsum = lanes(|l| ri[l] + rj[l]);
-        let r = lanes(|l| (d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]).sqrt());
-        let rinv = lanes(|l| 1.0 / r[l]);
-        let en: L3 = std::array::from_fn(|q| lanes(|l| d[q][l] * rinv[l]));
-        let delta = lanes(|l| radsum[l] - r[l]);
-        let vr: L3 = std::array::from_fn(|q| lanes(|l| vi[q][l] - vj[q][l]));
+        let v = |x: &[[f64; LANES]; 3]| -> L3 { std::array::from_fn(|q| f64x2::new(x[q])) };
+        let (xi, xj, vi, vj, wi, wj) = (v(&xi), v(&xj), v(&vi), v(&vj), v(&wi), v(&wj));
+        let (ri, rj, mi, mj) = (f64x2::new(ri), f64x2::new(rj), f64x2::new(mi), f64x2::new(mj));
+        let d: L3 = std::array::from_fn(|q| xi[q] - xj[q]);
+        let radsum = ri + rj;
+        let r = dot3(&d, &d).sqrt();
+        let rinv = splat(1.0) / r;
+        let en: L3 = std::array::from_fn(|q| d[q] * rinv);
+        let delta = radsum - r;
+        let vr: L3 = std::array::from_fn(|q| vi[q] - vj[q]);
         let vn = dot3(&vr, &en);
-        let cri = lanes(|l| ri[l] - 0.5 * delta[l]);
-        let crj = lanes(|l| rj[l] - 0.5 * delta[l]);
+        let cri = ri - splat(0.5) * delta;
+        let crj = rj - splat(0.5) * delta;
         let vtr: L3 = if L::TANGENTIAL {
-            let vt: L3 = std::array::from_fn(|q| lanes(|l| vr[q][l] + -vn[l] * en[q][l]));
-            let wr: L3 = std::array::from_fn(|q| lanes(|l| wi[q][l] * cri[l] + wj[q][l] * crj[l]));
+            let nvn = neg(vn);
+            let vt: L3 = std::array::from_fn(|q| vr[q] + nvn * en[q]);
+            let wr: L3 = std::array::from_fn(|q| wi[q] * cri + wj[q] * crj);
             let x = cross3(&en, &wr);
-            std::array::from_fn(|q| lanes(|l| vt[q][l] + x[q][l]))
+            std::array::from_fn(|q| vt[q] + x[q])
         } else {
-            [[0.0; LANES]; 3]
+            [splat(0.0); 3]
         };
         let g = GeomLanes {
             en,
             overlap_m: delta,
-            r_eff_m: lanes(|l| ri[l] * rj[l] / radsum[l]),
-            r_ave_m: lanes(|l| 0.5 * radsum[l]),
-            m_eff_kg: lanes(|l| mi[l] * mj[l] / (mi[l] + mj[l])),
+            r_eff_m: ri * rj / radsum,
+            r_ave_m: splat(0.5) * radsum,
+            m_eff_kg: mi * mj / (mi + mj),
             vn,
             vtr,
-            w_rel: if L::ROLLING { std::array::from_fn(|q| lanes(|l| wi[q][l] - wj[q][l])) } else { [[0.0; LANES]; 3] },
+            w_rel: if L::ROLLING { std::array::from_fn(|q| wi[q] - wj[q]) } else { [splat(0.0); 3] },
             pair,
         };
         // SAFETY: the slots of this group are owned by block b's owners.
         let mut hl: [L::History; LANES] = std::array::from_fn(|l| unsafe { *c.hist.at(e[l][0] as usize) });
         let out = c.law.interact_lanes(&g, &mut hl, c.dt);
-        let f: L3 = std::array::from_fn(|q| lanes(|l| out.tangential_n[q][l] + out.normal_n[l] * en[q][l]));
-        let tor = if torque_on { cross3(&en, &out.tangential_n) } else { [[0.0; LANES]; 3] };
+        let f: L3 = std::array::from_fn(|q| out.tangential_n[q] + out.normal_n * en[q]);
+        let (tor_i, tor_j) = if torque_on {
+            let tor = cross3(&en, &out.tangential_n);
+            let (nci, ncj) = (neg(cri), neg(crj));
+            (
+                std::array::from_fn(|q| tor[q] * nci + out.rolling_nm[q]),
+                std::array::from_fn(|q| tor[q] * ncj - out.rolling_nm[q]),
+            )
+        } else {
+            ([splat(0.0); 3], [splat(0.0); 3])
+        };
+        let (delta, ri, rj) = (delta.to_array(), ri.to_array(), rj.to_array());
+        let arr = |x: &L3| -> [[f64; LANES]; 3] { std::array::from_fn(|q| x[q].to_array()) };
+        let (f, tor_i, tor_j) = (arr(&f), arr(&tor_i), arr(&tor_j));
+        let (damping_w, friction_w) = (out.damping_w.to_array(), out.friction_w.to_array());
         for l in 0..cnt {
             let (s, i, j) = (e[l][0] as usize, e[l][1] as usize, js[l]);
             let fl = [f[0][l], f[1][l], f[2][l]];
@@ -736,8 +754,8 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
                     r[2] -= fl[2];
                 }
                 if torque_on {
-                    let ti: V3 = std::array::from_fn(|q| tor[q][l] * -cri[l] + out.rolling_nm[q][l]);
-                    let tj: V3 = std::array::from_fn(|q| tor[q][l] * -crj[l] - out.rolling_nm[q][l]);
+                    let ti: V3 = std::array::from_fn(|q| tor_i[q][l]);
+                    let tj: V3 = std::array::from_fn(|q| tor_j[q][l]);
                     o[3] += ti[0];
                     o[4] += ti[1];
                     o[5] += ti[2];
@@ -757,8 +775,8 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
                 p.ratio_at = (i as u32, j as u32, u32::MAX);
             }
             if TALLY {
-                p.damping_w += out.damping_w[l];
-                p.friction_w += out.friction_w[l];
+                p.damping_w += damping_w[l];
+                p.friction_w += friction_w[l];
             }
         }
         k += cnt;

@@ -51,27 +51,13 @@ fn geom(rng: &mut Pcg64, case: usize) -> ContactGeom {
     }
 }
 
-fn pack(g: &[ContactGeom; LANES]) -> GeomLanes {
-    GeomLanes {
-        en: std::array::from_fn(|c| std::array::from_fn(|l| g[l].en[c])),
-        overlap_m: std::array::from_fn(|l| g[l].overlap_m),
-        r_eff_m: std::array::from_fn(|l| g[l].r_eff_m),
-        r_ave_m: std::array::from_fn(|l| g[l].r_ave_m),
-        m_eff_kg: std::array::from_fn(|l| g[l].m_eff_kg),
-        vn: std::array::from_fn(|l| g[l].vn),
-        vtr: std::array::from_fn(|c| std::array::from_fn(|l| g[l].vtr[c])),
-        w_rel: std::array::from_fn(|c| std::array::from_fn(|l| g[l].w_rel[c])),
-        pair: std::array::from_fn(|l| g[l].pair),
-    }
-}
-
 /// Runs `steps` evaluations of each lane group in both forms from the same histories and compares bits.
 fn check<L: ContactLaw>(law: &L, dt: f64, seed: u64) -> usize {
     let mut rng = Pcg64::seed_from_u64(seed);
     let mut sliding_seen = 0;
     for group in 0..200 {
         let g: [ContactGeom; LANES] = std::array::from_fn(|l| geom(&mut rng, group * LANES + l));
-        let gl = pack(&g);
+        let gl = GeomLanes::from_lanes(&g);
         let mut h_scalar: [L::History; LANES] = [L::History::default(); LANES];
         let mut h_lanes = h_scalar;
         // Several steps on the same geometry build up shear until some lanes slide.
@@ -80,14 +66,15 @@ fn check<L: ContactLaw>(law: &L, dt: f64, seed: u64) -> usize {
             let out = law.interact_lanes(&gl, &mut h_lanes, dt_step);
             for l in 0..LANES {
                 let o = law.interact(&g[l], &mut h_scalar[l], dt_step);
-                assert_eq!(o.normal_n.to_bits(), out.normal_n[l].to_bits(), "normal, lane {l}");
+                let ol = out.lane(l);
+                assert_eq!(o.normal_n.to_bits(), ol.normal_n.to_bits(), "normal, lane {l}");
                 for c in 0..3 {
-                    assert_eq!(o.tangential_n[c].to_bits(), out.tangential_n[c][l].to_bits(), "tangential {c}");
-                    assert_eq!(o.rolling_nm[c].to_bits(), out.rolling_nm[c][l].to_bits(), "rolling {c}");
+                    assert_eq!(o.tangential_n[c].to_bits(), ol.tangential_n[c].to_bits(), "tangential {c}");
+                    assert_eq!(o.rolling_nm[c].to_bits(), ol.rolling_nm[c].to_bits(), "rolling {c}");
                 }
-                assert_eq!(o.damping_w.to_bits(), out.damping_w[l].to_bits(), "damping power");
-                assert_eq!(o.friction_w.to_bits(), out.friction_w[l].to_bits(), "friction power");
-                assert_eq!(o.stiffness_n_m.to_bits(), out.stiffness_n_m[l].to_bits(), "stiffness");
+                assert_eq!(o.damping_w.to_bits(), ol.damping_w.to_bits(), "damping power");
+                assert_eq!(o.friction_w.to_bits(), ol.friction_w.to_bits(), "friction power");
+                assert_eq!(o.stiffness_n_m.to_bits(), ol.stiffness_n_m.to_bits(), "stiffness");
                 assert_eq!(h_scalar[l], h_lanes[l], "history, lane {l}");
                 if o.friction_w != 0.0 {
                     sliding_seen += 1;

@@ -14,20 +14,64 @@
 //! check the lane laws against the scalar laws bit for bit. Parts that have no lane form (Burgers, rolling
 //! resistance) fall back to a per-lane loop over the scalar form (the trait defaults), so every law works.
 //!
-//! Written with plain `[f64; LANES]` arrays rather than a SIMD crate: the compiler vectorises these
-//! straight-line lane loops (SSE2 on the x86-64 baseline, AVX2 where the pair kernel is compiled for it at run
-//! time), and plain arrays keep the scalar and lane forms visibly the same arithmetic.
+//! Lanes are `wide::f64x2` (one SSE2 register per value on x86-64, NEON on aarch64, plain arrays elsewhere):
+//! with plain `[f64; N]` arrays the compiler left the lane code scalar or half-vectorised with spills. Every
+//! operation used is exact IEEE per lane (`+ - * /`, `sqrt`, `abs` as a sign mask, selects as bit blends);
+//! negation is a sign flip ([`neg`]), not wide's `0 - x`, so that -0.0 stays -0.0 as in the scalar form.
 
 use super::{ContactGeom, LawOutput, NormalResponse};
+use wide::{f64x2, CmpGt, CmpNe};
 
-/// Contacts per lane group (see the module docs for the measured choice).
+/// Contacts per lane group.
 pub const LANES: usize = 2;
 
 /// One value per lane.
-pub type L = [f64; LANES];
+pub type L = f64x2;
 
 /// A 3-vector per lane, stored by component.
 pub type L3 = [L; 3];
+
+/// A lane value from a per-lane function.
+#[inline(always)]
+pub fn lanes(f: impl FnMut(usize) -> f64) -> L {
+    f64x2::new(std::array::from_fn(f))
+}
+
+/// The same value in every lane.
+#[inline(always)]
+pub fn splat(v: f64) -> L {
+    f64x2::splat(v)
+}
+
+/// Lane `l` of `x`.
+#[inline(always)]
+pub fn get(x: L, l: usize) -> f64 {
+    x.as_array_ref()[l]
+}
+
+/// IEEE negation (sign flip) per lane, as the scalar `-x`.
+#[inline(always)]
+pub fn neg(x: L) -> L {
+    x ^ f64x2::splat(-0.0)
+}
+
+/// Lane-wise dot product, in the scalar [`crate::math::dot`]'s order.
+#[inline(always)]
+pub fn dot3(a: &L3, b: &L3) -> L {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Lane-wise cross product, as [`crate::math::cross`].
+#[inline(always)]
+pub fn cross3(a: &L3, b: &L3) -> L3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// Lane `l` of a lane 3-vector.
+#[inline(always)]
+pub fn get3(x: &L3, l: usize) -> [f64; 3] {
+    [get(x[0], l), get(x[1], l), get(x[2], l)]
+}
 
 /// [`ContactGeom`] of [`LANES`] contacts.
 #[derive(Debug, Clone, Copy)]
@@ -57,15 +101,30 @@ impl GeomLanes {
     #[inline(always)]
     pub fn lane(&self, l: usize) -> ContactGeom {
         ContactGeom {
-            en: [self.en[0][l], self.en[1][l], self.en[2][l]],
-            overlap_m: self.overlap_m[l],
-            r_eff_m: self.r_eff_m[l],
-            r_ave_m: self.r_ave_m[l],
-            m_eff_kg: self.m_eff_kg[l],
-            vn: self.vn[l],
-            vtr: [self.vtr[0][l], self.vtr[1][l], self.vtr[2][l]],
-            w_rel: [self.w_rel[0][l], self.w_rel[1][l], self.w_rel[2][l]],
+            en: get3(&self.en, l),
+            overlap_m: get(self.overlap_m, l),
+            r_eff_m: get(self.r_eff_m, l),
+            r_ave_m: get(self.r_ave_m, l),
+            m_eff_kg: get(self.m_eff_kg, l),
+            vn: get(self.vn, l),
+            vtr: get3(&self.vtr, l),
+            w_rel: get3(&self.w_rel, l),
             pair: self.pair[l],
+        }
+    }
+
+    /// Lanes from per-lane geometries.
+    pub fn from_lanes(g: &[ContactGeom; LANES]) -> Self {
+        GeomLanes {
+            en: std::array::from_fn(|c| lanes(|l| g[l].en[c])),
+            overlap_m: lanes(|l| g[l].overlap_m),
+            r_eff_m: lanes(|l| g[l].r_eff_m),
+            r_ave_m: lanes(|l| g[l].r_ave_m),
+            m_eff_kg: lanes(|l| g[l].m_eff_kg),
+            vn: lanes(|l| g[l].vn),
+            vtr: std::array::from_fn(|c| lanes(|l| g[l].vtr[c])),
+            w_rel: std::array::from_fn(|c| lanes(|l| g[l].w_rel[c])),
+            pair: std::array::from_fn(|l| g[l].pair),
         }
     }
 }
@@ -85,18 +144,14 @@ impl NormalLanes {
     /// The response of lane `l`.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> NormalResponse {
-        NormalResponse { force_n: self.force_n[l], kn: self.kn[l], scale: self.scale[l] }
+        NormalResponse { force_n: get(self.force_n, l), kn: get(self.kn, l), scale: get(self.scale, l) }
     }
 
     /// Lanes from per-lane responses.
     #[inline(always)]
     pub fn from_fn(f: impl FnMut(usize) -> NormalResponse) -> Self {
         let r: [NormalResponse; LANES] = std::array::from_fn(f);
-        NormalLanes {
-            force_n: std::array::from_fn(|l| r[l].force_n),
-            kn: std::array::from_fn(|l| r[l].kn),
-            scale: std::array::from_fn(|l| r[l].scale),
-        }
+        NormalLanes { force_n: lanes(|l| r[l].force_n), kn: lanes(|l| r[l].kn), scale: lanes(|l| r[l].scale) }
     }
 }
 
@@ -121,80 +176,69 @@ impl OutLanes {
     /// Sets lane `l` from a scalar output.
     #[inline(always)]
     pub fn set(&mut self, l: usize, o: &LawOutput) {
-        self.normal_n[l] = o.normal_n;
+        self.normal_n.as_array_mut()[l] = o.normal_n;
         for c in 0..3 {
-            self.tangential_n[c][l] = o.tangential_n[c];
-            self.rolling_nm[c][l] = o.rolling_nm[c];
+            self.tangential_n[c].as_array_mut()[l] = o.tangential_n[c];
+            self.rolling_nm[c].as_array_mut()[l] = o.rolling_nm[c];
         }
-        self.damping_w[l] = o.damping_w;
-        self.friction_w[l] = o.friction_w;
-        self.stiffness_n_m[l] = o.stiffness_n_m;
+        self.damping_w.as_array_mut()[l] = o.damping_w;
+        self.friction_w.as_array_mut()[l] = o.friction_w;
+        self.stiffness_n_m.as_array_mut()[l] = o.stiffness_n_m;
     }
-}
 
-/// A lane array from a per-lane function.
-#[inline(always)]
-pub fn lanes(f: impl FnMut(usize) -> f64) -> L {
-    std::array::from_fn(f)
-}
-
-/// Lane-wise dot product, in the scalar [`crate::math::dot`]'s order.
-#[inline(always)]
-pub fn dot3(a: &L3, b: &L3) -> L {
-    lanes(|l| a[0][l] * b[0][l] + a[1][l] * b[1][l] + a[2][l] * b[2][l])
-}
-
-/// Lane-wise cross product, as [`crate::math::cross`].
-#[inline(always)]
-pub fn cross3(a: &L3, b: &L3) -> L3 {
-    [
-        lanes(|l| a[1][l] * b[2][l] - a[2][l] * b[1][l]),
-        lanes(|l| a[2][l] * b[0][l] - a[0][l] * b[2][l]),
-        lanes(|l| a[0][l] * b[1][l] - a[1][l] * b[0][l]),
-    ]
+    /// Lane `l` as a scalar output.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> LawOutput {
+        LawOutput {
+            normal_n: get(self.normal_n, l),
+            tangential_n: get3(&self.tangential_n, l),
+            rolling_nm: get3(&self.rolling_nm, l),
+            damping_w: get(self.damping_w, l),
+            friction_w: get(self.friction_w, l),
+            stiffness_n_m: get(self.stiffness_n_m, l),
+        }
+    }
 }
 
 /// The incremental tangential spring of [`super::parts::history_spring`] on lanes (the same arithmetic per
 /// lane; the stick/slip branch becomes a select).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)] // The scalar form's arguments, per lane.
 pub fn history_spring_lanes(
     g: &GeomLanes,
-    kt: &L,
-    gamma_t: &L,
-    mu: &L,
-    fn_total: &L,
+    kt: L,
+    gamma_t: L,
+    mu: L,
+    fn_total: L,
     shear: &mut [[f64; 3]; LANES],
     dt_s: f64,
 ) -> (L3, L, L) {
-    let s0: L3 = std::array::from_fn(|c| lanes(|l| shear[l][c] + dt_s * g.vtr[c][l]));
-    let rsht = dot3(&s0, &g.en);
-    let s: L3 = std::array::from_fn(|c| lanes(|l| s0[c][l] + -rsht[l] * g.en[c][l]));
-    let shrmag = lanes(|l| (s[0][l] * s[0][l] + s[1][l] * s[1][l] + s[2][l] * s[2][l]).sqrt());
-    let ft: L3 = std::array::from_fn(|c| lanes(|l| s[c][l] * -kt[l]));
-    let ft_shear = lanes(|l| kt[l] * shrmag[l]);
-    let ft_friction = lanes(|l| mu[l] * fn_total[l].abs());
-    let ratio = lanes(|l| ft_friction[l] / ft_shear[l]);
-    let inv_kt = lanes(|l| -1.0 / kt[l]);
-    let mut out_ft: L3 = [[0.0; LANES]; 3];
-    let mut dw = [0.0; LANES];
-    let mut fw = [0.0; LANES];
-    let vt2 = dot3(&g.vtr, &g.vtr);
-    for l in 0..LANES {
-        let sliding = ft_shear[l] > ft_friction[l];
-        let moving = shrmag[l] != 0.0;
-        for c in 0..3 {
-            let slide_f = if moving { ft[c][l] * ratio[l] } else { 0.0 };
-            let slide_s = if moving { slide_f * inv_kt[l] } else { s[c][l] };
-            let stick_f = ft[c][l] + -gamma_t[l] * g.vtr[c][l];
-            out_ft[c][l] = if sliding { slide_f } else { stick_f };
-            shear[l][c] = if sliding { slide_s } else { s[c][l] };
+    let dt = splat(dt_s);
+    let s0: L3 = std::array::from_fn(|c| lanes(|l| shear[l][c]) + dt * g.vtr[c]);
+    let nr = neg(dot3(&s0, &g.en));
+    let s: L3 = std::array::from_fn(|c| s0[c] + nr * g.en[c]);
+    let shrmag = dot3(&s, &s).sqrt();
+    let nkt = neg(kt);
+    let ft_shear = kt * shrmag;
+    let ft_friction = mu * fn_total.abs();
+    let ratio = ft_friction / ft_shear;
+    let inv_kt = splat(-1.0) / kt;
+    let sliding = ft_shear.cmp_gt(ft_friction);
+    let moving = shrmag.cmp_ne(splat(0.0));
+    let zero = splat(0.0);
+    let ngt = neg(gamma_t);
+    let mut out_ft: L3 = [zero; 3];
+    for c in 0..3 {
+        let ft = s[c] * nkt;
+        let slide_f = moving.blend(ft * ratio, zero);
+        let slide_s = moving.blend(slide_f * inv_kt, s[c]);
+        let stick_f = ft + ngt * g.vtr[c];
+        out_ft[c] = sliding.blend(slide_f, stick_f);
+        let new_s = sliding.blend(slide_s, s[c]);
+        for (l, sh) in shear.iter_mut().enumerate() {
+            sh[c] = get(new_s, l);
         }
-        dw[l] = if sliding { 0.0 } else { gamma_t[l] * vt2[l] };
     }
-    let p = dot3(&out_ft, &g.vtr);
-    for l in 0..LANES {
-        fw[l] = if ft_shear[l] > ft_friction[l] { -p[l] } else { 0.0 };
-    }
+    let dw = sliding.blend(zero, gamma_t * dot3(&g.vtr, &g.vtr));
+    let fw = sliding.blend(neg(dot3(&out_ft, &g.vtr)), zero);
     (out_ft, dw, fw)
 }

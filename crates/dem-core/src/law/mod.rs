@@ -23,6 +23,7 @@ use crate::material::Material;
 use crate::math::V3;
 use crate::particles::Spheres;
 use lanes::{lanes, GeomLanes, NormalLanes, OutLanes, L, L3, LANES};
+use wide::f64x2;
 
 /// Per-contact state that can be stored, carried over neighbour-list rebuilds and checkpointed bit for bit.
 pub trait HistoryData: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug + 'static {
@@ -196,12 +197,12 @@ pub trait DampingPart: Send + Sync + 'static {
     /// [`Self::gamma_t`] on lanes (default: lane by lane).
     #[inline(always)]
     fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
-        lanes(|l| self.gamma_t(&g.lane(l), kt[l]))
+        lanes(|l| self.gamma_t(&g.lane(l), lanes::get(*kt, l)))
     }
     /// [`Self::gamma_t_given_ratio`] on lanes (default: lane by lane).
     #[inline(always)]
     fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, n: &NormalLanes, kt: &L, sqrt_kt_over_sn: &L) -> L {
-        lanes(|l| self.gamma_t_given_ratio(&g.lane(l), &n.lane(l), kt[l], sqrt_kt_over_sn[l]))
+        lanes(|l| self.gamma_t_given_ratio(&g.lane(l), &n.lane(l), lanes::get(*kt, l), lanes::get(*sqrt_kt_over_sn, l)))
     }
     /// The same coefficient when the caller also knows `sqrt_kt_over_sn` = sqrt(k_t / S_n), S_n = 2 Y* sqrt(R* d)
     /// the stiffness of Hertz damping (Mindlin: sqrt(4 G* / Y*), a per-pair constant). A part whose damping
@@ -240,15 +241,15 @@ pub trait TangentialPart: Send + Sync + 'static {
         s: &mut [Self::State; LANES],
         dt_s: f64,
     ) -> (L3, L, L) {
-        let mut f: L3 = [[0.0; LANES]; 3];
-        let (mut dw, mut fw) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            let (fl, d, w) = self.force(&g.lane(l), &n.lane(l), fn_total[l], damping, &mut s[l], dt_s);
+        let mut f: L3 = [f64x2::ZERO; 3];
+        let (mut dw, mut fw) = (f64x2::ZERO, f64x2::ZERO);
+        for (l, sl) in s.iter_mut().enumerate() {
+            let (fl, d, w) = self.force(&g.lane(l), &n.lane(l), lanes::get(*fn_total, l), damping, sl, dt_s);
             for c in 0..3 {
-                f[c][l] = fl[c];
+                f[c].as_array_mut()[l] = fl[c];
             }
-            dw[l] = d;
-            fw[l] = w;
+            dw.as_array_mut()[l] = d;
+            fw.as_array_mut()[l] = w;
         }
         (f, dw, fw)
     }
@@ -269,14 +270,14 @@ pub trait RollingPart: Send + Sync + 'static {
     /// [`Self::torque`] on lanes (default: lane by lane).
     #[inline(always)]
     fn torque_lanes(&self, g: &GeomLanes, fn_total: &L) -> (L3, L) {
-        let mut m: L3 = [[0.0; LANES]; 3];
-        let mut w = [0.0; LANES];
+        let mut m: L3 = [f64x2::ZERO; 3];
+        let mut w = f64x2::ZERO;
         for l in 0..LANES {
-            let (ml, wl) = self.torque(&g.lane(l), fn_total[l]);
+            let (ml, wl) = self.torque(&g.lane(l), lanes::get(*fn_total, l));
             for c in 0..3 {
-                m[c][l] = ml[c];
+                m[c].as_array_mut()[l] = ml[c];
             }
-            w[l] = wl;
+            w.as_array_mut()[l] = wl;
         }
         (m, w)
     }
@@ -328,23 +329,19 @@ impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLa
         let mut ts: [T::State; LANES] = std::array::from_fn(|l| h[l].1);
         let n = self.normal.respond_lanes(g, &mut ns, dt_s);
         let gamma_n = self.damping.gamma_n_lanes(g, &n);
-        let normal_n = lanes(|l| n.force_n[l] - gamma_n[l] * g.vn[l]);
-        let mut out = OutLanes {
-            normal_n,
-            damping_w: lanes(|l| gamma_n[l] * g.vn[l] * g.vn[l]),
-            stiffness_n_m: n.kn,
-            ..OutLanes::default()
-        };
+        let normal_n = n.force_n - gamma_n * g.vn;
+        let mut out =
+            OutLanes { normal_n, damping_w: gamma_n * g.vn * g.vn, stiffness_n_m: n.kn, ..OutLanes::default() };
         if T::ACTIVE {
             let (ft, dw, fw) = self.tangential.force_lanes(g, &n, &normal_n, &self.damping, &mut ts, dt_s);
             out.tangential_n = ft;
-            out.damping_w = lanes(|l| out.damping_w[l] + dw[l]);
+            out.damping_w += dw;
             out.friction_w = fw;
         }
         if R::ACTIVE {
             let (m, w) = self.rolling.torque_lanes(g, &normal_n);
             out.rolling_nm = m;
-            out.friction_w = lanes(|l| out.friction_w[l] + w[l]);
+            out.friction_w += w;
         }
         for l in 0..LANES {
             h[l] = (ns[l], ts[l]);

@@ -1,6 +1,6 @@
 //! The spring, damping, friction and rolling parts of the shipped laws.
 
-use super::lanes::{history_spring_lanes, lanes, GeomLanes, NormalLanes, L, L3, LANES};
+use super::lanes::{history_spring_lanes, lanes, splat, GeomLanes, NormalLanes, L, L3, LANES};
 use super::{ContactGeom, CriticalDt, DampingPart, NormalPart, NormalResponse, RollingPart, TangentialPart};
 use crate::material::{
     beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_mean, Material, PairTable,
@@ -46,8 +46,8 @@ impl NormalPart for LinearSpring {
     }
     #[inline(always)]
     fn respond_lanes(&self, g: &GeomLanes, _: &mut [(); LANES], _: f64) -> NormalLanes {
-        let kn = lanes(|l| 2.0 * self.e_pair.get(g.pair[l]) * g.r_eff_m[l]);
-        NormalLanes { force_n: lanes(|l| kn[l] * g.overlap_m[l]), kn, scale: [1.0; LANES] }
+        let kn = splat(2.0) * lanes(|l| self.e_pair.get(g.pair[l])) * g.r_eff_m;
+        NormalLanes { force_n: kn * g.overlap_m, kn, scale: splat(1.0) }
     }
     fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
         0.5 * self.kn(g) * g.overlap_m * g.overlap_m
@@ -88,9 +88,9 @@ impl NormalPart for HertzNormal {
     #[inline(always)]
     fn respond_lanes(&self, g: &GeomLanes, _: &mut [(); LANES], _: f64) -> NormalLanes {
         let y = lanes(|l| self.y_eff.get(g.pair[l]));
-        let s = lanes(|l| (g.r_eff_m[l] * g.overlap_m[l]).sqrt());
-        let kn = lanes(|l| 4.0 / 3.0 * y[l] * s[l]);
-        NormalLanes { force_n: lanes(|l| kn[l] * g.overlap_m[l]), kn, scale: s }
+        let s = (g.r_eff_m * g.overlap_m).sqrt();
+        let kn = splat(4.0 / 3.0) * y * s;
+        NormalLanes { force_n: kn * g.overlap_m, kn, scale: s }
     }
     /// Elastic energy 8/15 Y* sqrt(R*) delta^(5/2).
     fn energy(&self, g: &ContactGeom, _: &()) -> f64 {
@@ -130,15 +130,15 @@ impl DampingPart for NoDamping {
     }
     #[inline(always)]
     fn gamma_n_lanes(&self, _: &GeomLanes, _: &NormalLanes) -> L {
-        [0.0; LANES]
+        splat(0.0)
     }
     #[inline(always)]
     fn gamma_t_lanes(&self, _: &GeomLanes, _: &L) -> L {
-        [0.0; LANES]
+        splat(0.0)
     }
     #[inline(always)]
     fn gamma_t_given_ratio_lanes(&self, _: &GeomLanes, _: &NormalLanes, _: &L, _: &L) -> L {
-        [0.0; LANES]
+        splat(0.0)
     }
 }
 
@@ -170,12 +170,12 @@ impl DampingPart for LinearRestitutionDamping {
     #[inline(always)]
     fn gamma_n_lanes(&self, g: &GeomLanes, n: &NormalLanes) -> L {
         let b = lanes(|l| self.beta.get(g.pair[l]));
-        lanes(|l| -2.0 * b[l] * (n.kn[l] * g.m_eff_kg[l]).sqrt())
+        splat(-2.0) * b * (n.kn * g.m_eff_kg).sqrt()
     }
     #[inline(always)]
     fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
         let b = lanes(|l| self.beta.get(g.pair[l]));
-        lanes(|l| -2.0 * b[l] * (kt[l] * g.m_eff_kg[l]).sqrt())
+        splat(-2.0) * b * (*kt * g.m_eff_kg).sqrt()
     }
     #[inline(always)]
     fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, _: &NormalLanes, kt: &L, _: &L) -> L {
@@ -217,17 +217,16 @@ impl DampingPart for HertzRestitutionDamping {
     #[inline(always)]
     fn gamma_n_lanes(&self, g: &GeomLanes, n: &NormalLanes) -> L {
         let b = lanes(|l| self.beta.get(g.pair[l]));
-        lanes(|l| -2.0 * SQRT_FIVE_OVER_SIX * b[l] * (1.5 * n.kn[l] * g.m_eff_kg[l]).sqrt())
+        splat(-2.0 * SQRT_FIVE_OVER_SIX) * b * (splat(1.5) * n.kn * g.m_eff_kg).sqrt()
     }
     #[inline(always)]
     fn gamma_t_lanes(&self, g: &GeomLanes, kt: &L) -> L {
         let b = lanes(|l| self.beta.get(g.pair[l]));
-        lanes(|l| -2.0 * SQRT_FIVE_OVER_SIX * b[l] * (kt[l] * g.m_eff_kg[l]).sqrt())
+        splat(-2.0 * SQRT_FIVE_OVER_SIX) * b * (*kt * g.m_eff_kg).sqrt()
     }
     #[inline(always)]
     fn gamma_t_given_ratio_lanes(&self, g: &GeomLanes, n: &NormalLanes, _: &L, sqrt_kt_over_sn: &L) -> L {
-        let gn = self.gamma_n_lanes(g, n);
-        lanes(|l| gn[l] * sqrt_kt_over_sn[l])
+        self.gamma_n_lanes(g, n) * *sqrt_kt_over_sn
     }
 }
 
@@ -262,7 +261,7 @@ impl TangentialPart for NoFriction {
         _: &mut [(); LANES],
         _: f64,
     ) -> (L3, L, L) {
-        ([[0.0; LANES]; 3], [0.0; LANES], [0.0; LANES])
+        ([splat(0.0); 3], splat(0.0), splat(0.0))
     }
     fn energy(&self, _: &ContactGeom, _: &NormalResponse, _: &()) -> f64 {
         0.0
@@ -351,10 +350,10 @@ impl TangentialPart for LinearCoulombFriction {
         s: &mut [[f64; 3]; LANES],
         dt_s: f64,
     ) -> (L3, L, L) {
-        let kt = lanes(|l| self.kt_over_kn * n.kn[l]);
+        let kt = splat(self.kt_over_kn) * n.kn;
         let gamma_t = d.gamma_t_lanes(g, &kt);
         let mu = lanes(|l| self.mu.get(g.pair[l]));
-        history_spring_lanes(g, &kt, &gamma_t, &mu, fn_total, s, dt_s)
+        history_spring_lanes(g, kt, gamma_t, mu, *fn_total, s, dt_s)
     }
     fn energy(&self, _: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * self.kt_over_kn * n.kn * dot(*s, *s)
@@ -413,11 +412,11 @@ impl TangentialPart for MindlinFriction {
         s: &mut [[f64; 3]; LANES],
         dt_s: f64,
     ) -> (L3, L, L) {
-        let kt = lanes(|l| 8.0 * self.g_eff.get(g.pair[l]) * n.scale[l]);
+        let kt = splat(8.0) * lanes(|l| self.g_eff.get(g.pair[l])) * n.scale;
         let ratio = lanes(|l| self.sqrt_kt_over_sn.get(g.pair[l]));
         let gamma_t = d.gamma_t_given_ratio_lanes(g, n, &kt, &ratio);
         let mu = lanes(|l| self.mu.get(g.pair[l]));
-        history_spring_lanes(g, &kt, &gamma_t, &mu, fn_total, s, dt_s)
+        history_spring_lanes(g, kt, gamma_t, mu, *fn_total, s, dt_s)
     }
     fn energy(&self, g: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * 8.0 * self.g_eff.get(g.pair) * n.scale * dot(*s, *s)
