@@ -45,6 +45,8 @@ enum Command {
     SgcMultisize(sgc::MultisizeArgs),
     /// Contact-force PDF (Eq 5.14) and Eq 5.15 fit of compacted sphere specimens (linear and Burgers contacts).
     SgcForcePdf(sgc_force_pdf::ForcePdfArgs),
+    /// What moves CN_c at the CDT: one binary case over seeds, one variable changed, several contact criteria.
+    SgcCnProbe(sgc::ProbeArgs),
     /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
     ShapeMap(shapes::ShapeMapArgs),
     // -- further tasks: one line per module --
@@ -61,6 +63,7 @@ fn main() -> Result<()> {
         Command::SgcBinary(a) => sgc::binary(a),
         Command::SgcMultisize(a) => sgc::multisize(a),
         Command::SgcForcePdf(a) => sgc_force_pdf::run(a),
+        Command::SgcCnProbe(a) => sgc::cn_probe(a),
         Command::ShapeMap(a) => shapes::shape_map(a),
     }
 }

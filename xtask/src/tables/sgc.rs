@@ -161,8 +161,18 @@ fn section_3_3_cn() -> Result<Vec<Cell>> {
         let label = format!("sr {sr:.3} / CN_c at CDT ({:.1} %)", t[0]);
         cells.push(match &s.at[0] {
             Some(c) => {
-                let mut cell = Cell::compare(label, published, c.cn_c.unwrap_or(f64::NAN), 0.3);
-                cell.note = format!("{}; coarse-only packing CN_c {}", cn_note(c), mono_cn(&file));
+                // The dissertation's stated definition (overlap > 0) is compared; the measured reasons for the
+                // gap (REPRODUCTION "What moves CN_c at the CDT") and the stricter criteria stored with the case
+                // go in the note, never in the compared value.
+                let reason = cn_gap_reason(sr);
+                let mut cell = Cell::gap(label, published, c.cn_c.unwrap_or(f64::NAN), 0.3, reason);
+                cell.note = format!(
+                    "{}; {}; coarse-only packing CN_c {}; {}",
+                    reason,
+                    cn_note(c),
+                    mono_cn(&file),
+                    alternative_cn(c)
+                );
                 cell
             }
             None => Cell::gap(label, published, f64::NAN, 0.3, skipped_reason(&file, sr, t[0])),
@@ -203,6 +213,35 @@ fn section_3_3_cn() -> Result<Vec<Cell>> {
         }
     }
     Ok(cells)
+}
+
+/// Why CN_c at the CDT differs from section 3.3.2's values, as measured by `cargo xtask sgc-cn-probe`
+/// (fixtures/studies/sgc-cn-probe.json; REPRODUCTION ## sgc-sim, "What moves CN_c at the CDT").
+fn cn_gap_reason(sr: f64) -> &'static str {
+    if sr >= 0.25 {
+        "above: measured (sgc-cn-probe, sr 0.66/0.5) to be mostly contact softness: Table 3.1's E = 5e7 Pa under \
+         600 kPa closes contacts a stiffer or unloaded packing lacks (E x10: -0.96/-0.95; ram lifted: -1.13/-1.31); \
+         size, 25 gyrations, zone height, friction >= 35 deg, k_t/k_n, damping, gyration rate move it <= 0.2"
+    } else {
+        "at sr <= 0.2 softness still raises CN_c, but the published CDT fine fraction exceeds what the voids of our \
+         coarse packing hold \
+         ((1 - phi)/(2 - phi) = 29 % at phi 0.592): fines push the coarse apart (coarse volume share of the zone \
+         0.478 at sr 0.166 against 0.51-0.53 at sr >= 0.25), so CN_c falls with sr where the published one rises"
+    }
+}
+
+/// CN_c of the case under the stricter criteria it stores (overlap > x r_min, force > f mean).
+fn alternative_cn(c: &CaseResult) -> String {
+    let f = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+    if c.cn_c_min_overlap.is_empty() {
+        return "stricter criteria not stored for this case".into();
+    }
+    format!(
+        "counting overlap > 1 % / 2 % of r_min: {} / {}; normal force > mean: {}",
+        f(c.cn_c_at_overlap(0.01)),
+        f(c.cn_c_at_overlap(0.02)),
+        f(c.cn_c_at_force(1.0))
+    )
 }
 
 fn mono_cn(file: &StudyFile) -> String {
