@@ -317,11 +317,8 @@ fn unit_pdf(p: [f64; 4], f: f64) -> f64 {
 
 fn table_5_7() -> Result<Vec<Cell>> {
     let rows = read_published_csv("table_5_7_force_pdf_fits.csv")?;
-    let file: sgc::ForcePdfFile = {
-        let path = sgc::study_path("sgc-force-pdf");
-        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?
-    };
+    let study = crate::sgc_force_pdf::read_study()?;
+    let file = &study.spheres;
     let burgers = file.cases.iter().find(|c| c.contact == "burgers").context("no Burgers run in sgc-force-pdf.json")?;
     let scale = format!(
         "{} spheres of {} mm, {} contacts, {} gyrations at S = {}, R2 {:.2}",
@@ -353,16 +350,55 @@ fn table_5_7() -> Result<Vec<Cell>> {
                      not clumps",
                 ));
             }
-        } else {
+        } else if let Some(c) = study.clump_cases.iter().find(|c| c.class == k + 1) {
+            // Clump specimens of this class (Burgers contacts): the curves (unit area on [0, 5]) compared, the
+            // parameters as GAP (weakly identified, and the published fits of classes 2-4 are not normalised
+            // as Eq 5.14 says: their implied mean force is 1.25-1.40).
+            let scale = format!(
+                "{} clumps ({} templates, {:.1} ODEC spheres; F {:.2} E {:.2} S {:.2} achieved), {} contacts, {} \
+                 gyrations at S = {}, R2 {:.2}",
+                c.clumps,
+                c.templates,
+                c.members_mean,
+                c.achieved[0],
+                c.achieved[1],
+                c.achieved[2],
+                c.contacts,
+                c.gyrations,
+                c.speedup,
+                c.r_squared
+            );
+            for f in [0.25, 0.5, 1.0, 2.0, 3.0] {
+                cells.push(Cell::compare(
+                    format!("{shape} / PDF at F_norm {f} (Eq 5.15, unit area on 0-5; {scale})"),
+                    unit_pdf(p, f),
+                    unit_pdf(c.p, f),
+                    0.1,
+                ));
+            }
             for (i, name) in ["P1", "P2", "P3", "P4"].iter().enumerate() {
                 cells.push(Cell::gap(
                     format!("{shape} / {name}"),
                     p[i],
-                    f64::NAN,
+                    c.p[i],
                     0.1 * p[i].abs(),
-                    "not computed: needs clump specimens of this shape (shape-gen inverse + ODEC) in the \
-                     compactor; it takes spheres only",
+                    format!(
+                        "four-parameter fit, weakly identified (the curves above are the comparison); {} clumps, {} \
+                         gyrations (dissertation: 75)",
+                        c.clumps, c.gyrations
+                    ),
                 ));
+            }
+        } else {
+            let reason = match study.clump_refused.iter().find(|r| r.class == k + 1) {
+                Some(r) => format!(
+                    "not computed: the compactor refused the clump specimen ({} clumps of {:.0} ODEC spheres): {}",
+                    r.clumps, r.members_mean, r.reason
+                ),
+                None => "not run: `cargo xtask sgc-force-pdf --classes` computes it with clump specimens".into(),
+            };
+            for (i, name) in ["P1", "P2", "P3", "P4"].iter().enumerate() {
+                cells.push(Cell::gap(format!("{shape} / {name}"), p[i], f64::NAN, 0.1 * p[i].abs(), reason.clone()));
             }
         }
     }
