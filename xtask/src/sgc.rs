@@ -1,6 +1,14 @@
 //! The compactor studies: `cargo xtask sgc-binary` (section 3.3, Figures 3.9 and 3.10, Table 3.3),
-//! and `cargo xtask sgc-multisize` (section 3.5, Figure 3.13). (`cargo xtask convergence sgc` lives in
+//! `cargo xtask sgc-multisize` (section 3.5, Figure 3.13) and `cargo xtask sgc-cn-probe` (what moves CN_c at
+//! the CDT: one case over seeds with one variable changed, every state measured under several contact
+//! criteria, results in `fixtures/studies/sgc-cn-probe.json`). (`cargo xtask convergence sgc` lives in
 //! `convergence_sgc.rs`.)
+//!
+//! **CN_c criteria.** The compared CN_c is the dissertation's stated one (Eq 3.12, a contact = overlap > 0).
+//! Every case also stores CN_c counting only overlaps above 0.5-5 % of the smaller radius and only contacts
+//! whose elastic normal force `2 E R* delta` (the linear law at rest) exceeds 0.1-1 times the mean
+//! ([`cn_c_criteria`]); `--contact-min-overlap` prints one of them beside the default. They are options for
+//! reading the gap to section 3.3.2 (docs/REPRODUCTION.md, "What moves CN_c at the CDT"), never the default.
 //!
 //! **Scale.** The dissertation ran 12,000-50,000 spheres in a 150 mm mould for 25 gyrations; this
 //! 2-core machine runs hundreds to a few thousand spheres for a few gyrations. The studies therefore
