@@ -1023,6 +1023,10 @@ pub struct ProbeArgs {
     /// Overlap limit (fraction of the smaller radius).
     #[arg(long, default_value_t = 0.9)]
     overlap_limit: f64,
+    /// Longest loading allowed, s (spec default 2; stiff particles seat slowly, their servo speed being capped
+    /// by the force step of one new contact).
+    #[arg(long)]
+    max_load_s: Option<f64>,
     /// Results file (default fixtures/studies/sgc-cn-probe.json; rows are appended).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -1264,6 +1268,9 @@ pub fn cn_probe(a: ProbeArgs) -> Result<()> {
             spec.material.cundall_damping = d;
         }
         spec.loading.pressure_kpa = a.pressure_kpa;
+        if let Some(t) = a.max_load_s {
+            spec.loading.max_load_s = t;
+        }
         if a.pressure_kpa < 100.0 {
             // A light ram seats slowly (its servo speed is capped by the force step per contact).
             spec.loading.max_load_s = spec.loading.max_load_s.max(20.0);
