@@ -18,7 +18,9 @@
 //!    the force by more than 2 % in one step), the target ramping up over `load_ramp_s`; seated once
 //!    the mean force error over a window of `seated_hold_s` is below `seated_tolerance`.
 //! 4. Gyration: the tilt ramps in, then `gyrations` precessions at `speedup` times the machine
-//!    rate, the ram servoed with the cap `gyration_speed_cap_factor * h theta omega`.
+//!    rate, the ram servoed on the plate stiffness dem-core measured, with the specimen's own measured velocity
+//!    fed forward ([`crate::servo::CreepFollower`]) and the cap `gyration_speed_cap_factor * h theta omega` counted
+//!    from that velocity.
 //!
 //! # Outputs per gyration (at the same phase, `phi = 2 pi N`)
 //! Height `h(N)` (plate gap); `%Gmm(N) = 100 (V_particles + V_mastic) cos(theta) / (A h(N))` (the
@@ -38,9 +40,15 @@
 //! # Contact laws
 //! [`CompactorLaw`] composes the compactor with a dem-core law: linear spring + Coulomb (Table 3.1),
 //! Hertz-Mindlin, or Burgers (Table 5.4 mastic, dashpots divided by the speed-up so that the Deborah numbers are
-//! the machine's: [`crate::spec::burgers_for_speedup`], notes-sgc 3.3). The servo's stiffness estimate per plate
-//! contact is the law's tangent (Burgers: the Maxwell spring, the largest instantaneous tangent). The time step
-//! is the builder's (dem-core's critical step times its default safety fraction for the law).
+//! the machine's: [`crate::spec::burgers_for_speedup`], notes-sgc 3.3). While loading, the servo's stiffness
+//! estimate per plate contact is the law's tangent at the largest radius (Burgers: the Maxwell spring, the largest
+//! instantaneous tangent); while gyrating it is dem-core's measured sum. The time step is the builder's
+//! (dem-core's critical step times its default safety fraction for the law; clump specimens times
+//! `clumps.dt_factor`).
+//!
+//! # Clump specimens
+//! With `spec.clumps`, every coarse particle is a clump ([`crate::clumps`]); the final measures are on particles
+//! (free spheres and clumps), the force PDF on member contacts.
 //!
 //! # Checkpoint and resume
 //! A [`Gyrator`] is the whole state of the gyration phase: the dem-core scene, the step counter, the servo's

@@ -3,7 +3,11 @@
 //!
 //! * [`kinematics`]: the gyration in the physical frame: mould axis tilted by the internal angle,
 //!   tilt direction precessing, no spin (parallel transport, `Omega = a x a_dot`).
-//! * [`servo`]: the constant-pressure ram, `v = alpha (F_t - F) / (K_c dt)` with a speed cap.
+//! * [`servo`]: the constant-pressure ram, `v = u_ff + alpha (F_t - F) / (K_c dt)`: proportional on the measured
+//!   plate stiffness, plus a bounded feed-forward of the specimen's own measured velocity ([`servo::CreepFollower`])
+//!   so the first gyration of a collapsing specimen holds 1 % (docs/sgc.md "Ram servo").
+//! * [`clumps`]: clump specimens (coarse particles as rigid clumps of member-sphere templates scaled to their
+//!   volume), a member-level cloud, particle-level measures.
 //! * [`measure`]: solid fraction in the central zone, CN_c (Eq 3.12), contact probability
 //!   (section 3.3.3), on plain particle data.
 //! * [`force_pdf`]: the normalised contact-force distribution (Eq 5.14) and its fit (Eq 5.15).

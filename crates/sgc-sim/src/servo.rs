@@ -17,6 +17,14 @@
 //! the force jump of the first contact to `k v_max dt`. With no contact (`K_c = 0`) the plate
 //! approaches at `v_max`.
 //!
+//! During gyration the compactor adds a feed-forward of the specimen's own velocity ([`CreepFollower`],
+//! [`RamServo::plate_speed_following`]) and divides by the stiffness dem-core measured (`WallLoad::stiffness_n_m`).
+//! Why: a loose specimen collapses as the tilt comes in faster than the cap lets a proportional plate follow
+//! (1000 spheres at S = 800: mean force -3.5 % in gyration 1), and raising the cap does not help, because with
+//! the particles under the plate ringing, `alpha = 0.5` settles into a limit cycle that only the cap bounds
+//! (+-1.9 % at cap 0.1, 19 % at cap 1.0); the gyration therefore runs at `alpha = 0.3` (+-1.5 %), with the
+//! feed-forward carrying the collapse (docs/sgc.md "Ram servo" has the measurements).
+//!
 //! The servo is a plain function of measured quantities: it knows nothing of the DEM engine and is
 //! tested on a spring model (below) as well as in the compactor.
 
