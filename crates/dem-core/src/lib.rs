@@ -40,10 +40,19 @@
 //! (never panics) on non-finite state, excessive overlap or energy blow-up, naming the particle, the step and a
 //! dt to try, in the [`StepReport`].
 //!
+//! ## The pair kernel
+//! Per block of owners: a branch-free pass lists the touching slots, then the contacts are evaluated two at a
+//! time in SIMD lanes ([`law::lanes`], `wide::f64x2`; the AVX2 build of the kernel is chosen at run time and
+//! gives the same bits as the SSE2 one), and their forces are summed lane by lane in slot order. The lane laws
+//! equal the scalar laws bit for bit (tested), so wall contacts and contact listings, which use the scalar
+//! form, agree with the kernel exactly. On one thread the kernel also sums each partner's side; with a pool the
+//! gather sums it from the slots in the same order, so 1 and N threads give the same bits.
+//!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
-//! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, nalgebra the
-//! symmetric eigen-decomposition of clump inertia, serde/toml the scene files.
+//! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, `wide` the SIMD
+//! lanes (portable, exact IEEE lane arithmetic), nalgebra the symmetric eigen-decomposition of clump inertia,
+//! serde/toml the scene files.
 //!
 //! # Example
 //! ```
