@@ -42,7 +42,7 @@
 //!
 //! ## The pair kernel
 //! Per block of owners: a branch-free pass lists the touching slots, then the contacts are evaluated two at a
-//! time in SIMD lanes ([`law::lanes`], `wide::f64x2`; the AVX2 build of the kernel is chosen at run time and
+//! time in SIMD lanes ([`mod@law::lanes`], `wide::f64x2`; the AVX2 build of the kernel is chosen at run time and
 //! gives the same bits as the SSE2 one), and their forces are summed lane by lane in slot order. The lane laws
 //! equal the scalar laws bit for bit (tested), so wall contacts and contact listings, which use the scalar
 //! form, agree with the kernel exactly. On one thread the kernel also sums each partner's side; with a pool the

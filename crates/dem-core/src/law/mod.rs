@@ -130,7 +130,7 @@ pub trait ContactLaw: Send + Sync + 'static {
     const NAME: &'static str;
     /// The force of one contact; updates the history.
     fn interact(&self, g: &ContactGeom, h: &mut Self::History, dt_s: f64) -> LawOutput;
-    /// [`Self::interact`] on [`LANES`] contacts (bitwise the same per lane; see [`lanes`]).
+    /// [`Self::interact`] on [`LANES`] contacts (bitwise the same per lane; see [`mod@lanes`]).
     #[inline(always)]
     fn interact_lanes(&self, g: &GeomLanes, h: &mut [Self::History; LANES], dt_s: f64) -> OutLanes {
         let mut out = OutLanes::default();
