@@ -1003,6 +1003,11 @@ impl<L: ContactLaw> Scene<L> {
 
     /// Advances one step and reports. Once a stop was detected, does nothing and returns the stop again.
     pub fn step(&mut self) -> StepReport {
+        self.in_pool(|s| s.step_here())
+    }
+
+    /// [`Self::step`] on the calling thread (inside [`Self::in_pool`] when there is a pool).
+    fn step_here(&mut self) -> StepReport {
         if let Some(s) = self.stopped {
             return StepReport { stop: Some(s), ..self.last };
         }
@@ -1035,7 +1040,7 @@ impl<L: ContactLaw> Scene<L> {
         self.in_pool(|s| {
             let mut rep = s.last;
             for _ in 0..n {
-                rep = s.step();
+                rep = s.step_here();
                 if rep.stop.is_some() {
                     break;
                 }
@@ -1044,11 +1049,12 @@ impl<L: ContactLaw> Scene<L> {
         })
     }
 
-    /// Runs `f` on one of the scene's worker threads (directly without a pool). A loop of [`Self::step`]
-    /// calls inside it starts each parallel stage from a worker, which then shares the work with the others,
-    /// instead of handing it to the pool from outside and sleeping until it is done (three hand-offs per
-    /// step): the difference is the two-thread speed-up on small scenes. [`Self::run`] does this; a driver
-    /// that steps a scene itself (a compactor) should wrap its loop in it. Results do not depend on it.
+    /// Runs `f` on one of the scene's worker threads (directly without a pool). Each parallel stage then
+    /// starts from a worker, which shares the work with the others, instead of being handed to the pool from
+    /// outside while the caller sleeps (three hand-offs per step): the difference is the two-thread speed-up
+    /// on small scenes. [`Self::step`] enters the pool once per step and [`Self::run`] once per run; a driver
+    /// that steps a scene in its own loop saves the per-step entry by wrapping the loop in this. Results do
+    /// not depend on it.
     pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         match self.pool.clone() {
             Some(p) => p.install(|| f(self)),
