@@ -82,6 +82,7 @@ pub mod analysis;
 pub mod checkpoint;
 pub mod clump;
 pub mod contacts;
+mod crew;
 pub mod error;
 pub mod io;
 pub mod law;

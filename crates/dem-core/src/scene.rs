@@ -345,7 +345,7 @@ impl SceneBuilder {
             active: Vec::new(),
             own_ft: vec![[0.0; 6]; n],
             touch_scratch: Vec::new(),
-            rev_ft: vec![[0.0; 6]; n],
+            rev_ft: [vec![[0.0; 6]; n], vec![[0.0; 6]; n]],
             dt_s: dt,
             gravity,
             cundall,
@@ -354,6 +354,8 @@ impl SceneBuilder {
             pool,
             threads,
             partials: vec![Partial::default(); nb],
+            split: (0..=threads.max(1)).map(|t| nb * t / threads.max(1)).collect(),
+            group_split: nb / 2,
             wall_partials: vec![[0.0; 8]; nb * nw],
             overlap_limit,
             track_dissipation: self.track_dissipation,
@@ -566,7 +568,8 @@ struct PairCtx<'a, L: ContactLaw> {
     parts: Shared<Partial>,
     own: Shared<[f64; 6]>,
     touch: Shared<Vec<[u32; 2]>>,
-    rev: Shared<[f64; 6]>,
+    rev: [Shared<[f64; 6]>; 2],
+    group_split: usize,
     gravity: V3,
     dt: f64,
     nmat: usize,
@@ -645,6 +648,7 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
         }
     }
     let mut p = Partial::default();
+    let rev = c.rev[(b >= c.group_split) as usize];
     let mut k = 0usize;
     while k < nt {
         let cnt = (nt - k).min(LANES);
@@ -746,9 +750,10 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
                 o[0] += fl[0];
                 o[1] += fl[1];
                 o[2] += fl[2];
-                // SAFETY (SCATTER): only one block runs at a time, so no other reference to rev[j] exists.
+                // SAFETY (SCATTER): only one block of this summation group runs at a time, so no other
+                // reference to this group's rev[j] exists.
                 if SCATTER {
-                    let r = c.rev.at(j);
+                    let r = rev.at(j);
                     r[0] -= fl[0];
                     r[1] -= fl[1];
                     r[2] -= fl[2];
@@ -761,7 +766,7 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
                     o[5] += ti[2];
                     *c.pt.at(s) = tj;
                     if SCATTER {
-                        let r = c.rev.at(j);
+                        let r = rev.at(j);
                         r[3] += tj[0];
                         r[4] += tj[1];
                         r[5] += tj[2];
@@ -819,14 +824,44 @@ fn use_avx2() -> bool {
     })
 }
 
-fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, nb: usize, f: impl Fn(usize) + Sync + Send) {
+fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
     match pool {
-        None => (0..nb).for_each(f),
-        Some(p) => p.install(|| {
-            use rayon::prelude::*;
-            (0..nb).into_par_iter().with_max_len(1).for_each(f)
-        }),
+        None => (0..*split.last().unwrap_or(&0)).for_each(f),
+        // One contiguous range of blocks per thread: inside a run (`Scene::in_pool`) the crew's member t runs
+        // range t at every stage, so a block's spheres and slots stay in one core's cache from stage to stage;
+        // elsewhere `join` splits the ranges. Which thread runs a block does not change any result.
+        Some(p) => {
+            let job = |t: usize| (split[t]..split[t + 1]).for_each(&f);
+            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, &job) {
+                p.install(|| chunks(split, &f));
+            }
+        }
     }
+}
+
+/// Runs blocks `split[0]..split[split.len() - 1]`, halving the list of ranges by `rayon::join`.
+fn chunks(split: &[usize], f: &(impl Fn(usize) + Sync + Send)) {
+    if split.len() <= 2 {
+        (split[0]..*split.last().unwrap_or(&split[0])).for_each(f);
+    } else {
+        let mid = split.len() / 2;
+        rayon::join(|| chunks(&split[..=mid], f), || chunks(&split[mid..], f));
+    }
+}
+
+/// `parts + 1` block indices cutting blocks of the given costs into contiguous ranges of about equal cost.
+fn balanced_ranges(cost: &[f64], parts: usize) -> Vec<usize> {
+    let total: f64 = cost.iter().sum();
+    let mut cut = vec![0usize];
+    let mut acc = 0.0;
+    for (b, c) in cost.iter().enumerate() {
+        acc += c;
+        while cut.len() < parts && acc >= total * cut.len() as f64 / parts as f64 {
+            cut.push(b + 1);
+        }
+    }
+    cut.resize(parts + 1, cost.len());
+    cut
 }
 
 /// A DEM scene with contact law `L`.
@@ -875,9 +910,10 @@ pub struct Scene<L: ContactLaw> {
     own_ft: Vec<[f64; 6]>,
     /// Per block, the scratch list of touching (slot, owner) pairs of the pair kernel.
     touch_scratch: Vec<Vec<[u32; 2]>>,
-    /// Per sphere, the partner side of its contacts (force, torque) summed by the one-thread pair kernel; zero
-    /// between steps.
-    rev_ft: Vec<[f64; 6]>,
+    /// Per summation group and sphere, the partner side of its contacts (force, torque) with owners in that
+    /// group, summed by the pair kernel on one or two threads (each thread runs one group); zero between
+    /// steps. A sphere's force is (own + group 0) + group 1, with the same grouping on every thread count.
+    rev_ft: [Vec<[f64; 6]>; 2],
     pub(crate) dt_s: f64,
     pub(crate) gravity: V3,
     pub(crate) cundall: f64,
@@ -886,6 +922,10 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     threads: usize,
     partials: Vec<Partial>,
+    /// Block ranges of the threads (`threads + 1` block indices), balanced by work at each neighbour rebuild.
+    split: Vec<usize>,
+    /// First block of the second summation group (see `rev_ft`).
+    group_split: usize,
     wall_partials: Vec<[f64; 8]>,
     overlap_limit: f64,
     track_dissipation: bool,
@@ -1057,8 +1097,8 @@ impl<L: ContactLaw> Scene<L> {
     /// not depend on it.
     pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         match self.pool.clone() {
-            Some(p) => p.install(|| f(self)),
-            None => f(self),
+            Some(p) if crate::crew::leading_members(&p) == 0 => crate::crew::with_crew(&p, || f(self)),
+            _ => f(self),
         }
     }
 
@@ -1136,9 +1176,29 @@ impl<L: ContactLaw> Scene<L> {
         if L::TANGENTIAL || L::ROLLING {
             self.pair_t.resize(m, [0.0; 3]);
         }
+        self.balance_split();
         // Slots moved: mark all possibly set, so the next evaluation resets the separated ones.
         self.active.clear();
         self.active.resize(m, true);
+    }
+
+    /// The two summation groups and the threads' block ranges, from the work of each block (spheres,
+    /// neighbour slots and wall candidates at their rough relative cost): recomputed at every neighbour
+    /// rebuild and on restore, from the list alone, so it does not depend on the thread count.
+    pub(crate) fn balance_split(&mut self) {
+        let n = self.spheres.len();
+        let nb = self.partials.len();
+        let wall = |i: usize| self.wall_cand_start.get(i).copied().unwrap_or(0) as f64;
+        let cost: Vec<f64> = (0..nb)
+            .map(|b| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+                let slots = self.nl.start.get(hi).copied().unwrap_or(0) - self.nl.start.get(lo).copied().unwrap_or(0);
+                2.0 * (hi - lo) as f64 + slots as f64 + 2.0 * (wall(hi) - wall(lo))
+            })
+            .collect();
+        self.group_split = balanced_ranges(&cost, 2)[1];
+        let nt = self.split.len() - 1;
+        self.split = if nt == 2 { vec![0, self.group_split, nb] } else { balanced_ranges(&cost, nt) };
     }
 
     /// Wall candidates: walls within r + skin of each sphere; histories carried over by (sphere, wall).
@@ -1185,7 +1245,6 @@ impl<L: ContactLaw> Scene<L> {
         let dt = self.dt_s;
         let h = 0.5 * dt;
         let n = self.spheres.len();
-        let nb = self.partials.len();
         let sp = &mut self.spheres;
         let pos = Shared::new(&mut sp.pos);
         let vel = Shared::new(&mut sp.vel);
@@ -1196,7 +1255,7 @@ impl<L: ContactLaw> Scene<L> {
         let inv_m = &sp.inv_mass;
         let inv_i = &sp.inv_inertia;
         let at_build = &self.nl.pos_at_build;
-        run_blocks(self.pool.as_ref(), nb, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
             let mut finite = true;
@@ -1328,29 +1387,37 @@ impl<L: ContactLaw> Scene<L> {
             parts: Shared::new(&mut self.partials),
             own: Shared::new(&mut self.own_ft),
             touch: Shared::new(&mut self.touch_scratch),
-            rev: Shared::new(&mut self.rev_ft),
+            rev: {
+                let [a, b] = &mut self.rev_ft;
+                [Shared::new(a), Shared::new(b)]
+            },
+            group_split: self.group_split,
             gravity: self.gravity,
             dt,
             nmat,
             n,
         };
         // Stage InteractionLoop: the pair kernel over the half list, owners in fixed blocks (`pair_block`).
-        // One thread: the kernel also sums each partner's side into `rev_ft` (blocks run one after another, so
-        // the scatter cannot race); with a pool the gather sums it from the slots. Same order, same bits.
+        // On one or two threads the kernel also sums each partner's side into its summation group's `rev_ft`
+        // (each group is run by one thread, block after block, so the scatter cannot race); on more threads the
+        // gather sums it from the slots, grouped the same way. Same order, same bits.
         let pool = self.pool.as_ref();
-        match (use_avx2(), pool.is_none()) {
+        let scatter = self.split.len() <= 3;
+        let split = &self.split;
+        match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: each block index is run once, one at a time without a pool; the CPU has AVX2 (checked).
-            (true, true) => (0..nb).for_each(|b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
+            (true, true) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once; the CPU has AVX2 (checked).
-            (true, false) => run_blocks(pool, nb, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
-            // SAFETY: each block index is run once, one at a time.
-            (_, true) => (0..nb).for_each(|b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
+            (true, false) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
+            // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
+            (_, true) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
             // SAFETY: each block index is run once.
-            (_, false) => run_blocks(pool, nb, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
+            (_, false) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
         }
-        let serial = pool.is_none();
+        // Slots of owners in group 1 start here.
+        let group_slot = self.nl.start.get((self.group_split * BLOCK).min(n)).copied().unwrap_or(0) as usize;
         let parts = Shared::new(&mut self.partials);
         let gravity = self.gravity;
         // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
@@ -1376,8 +1443,9 @@ impl<L: ContactLaw> Scene<L> {
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
         let own_ft = &self.own_ft;
-        let rev = Shared::new(&mut self.rev_ft);
-        run_blocks(self.pool.as_ref(), nb, |b| {
+        let [rev0, rev1] = &mut self.rev_ft;
+        let rev = [Shared::new(rev0), Shared::new(rev1)];
+        run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
@@ -1392,30 +1460,34 @@ impl<L: ContactLaw> Scene<L> {
             for k in lo..hi {
                 let free = inv_m[k] != 0.0;
                 let o = own_ft[k];
-                // The partner side: 0 - (its slots' forces) and 0 + (their torques), in slot order; summed by
-                // the kernel on one thread (and reset here for the next step), from the slots otherwise.
-                let (rf, rt) = if serial {
+                // The partner side per summation group: 0 - (its slots' forces) and 0 + (their torques), in slot
+                // order; summed by the kernel on one or two threads (and reset here for the next step), from the
+                // slots otherwise. Then (own + group 0) + group 1.
+                let [(rf0, rt0), (rf1, rt1)] = if scatter {
                     // SAFETY: sphere k belongs to block b.
-                    let r = unsafe { rev.at(k) };
-                    let v = *r;
-                    *r = [0.0; 6];
-                    ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+                    [0, 1].map(|g| unsafe {
+                        let r = rev[g].at(k);
+                        let v = *r;
+                        *r = [0.0; 6];
+                        ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+                    })
                 } else {
-                    let (mut rf, mut rt) = ([0.0; 3], [0.0; 3]);
+                    let mut acc = [([0.0; 3], [0.0; 3]); 2];
                     for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
                         // SAFETY: every reverse slot is a slot index < partner.len() = pair_f.len() (= pair_t.len()
                         // when torques are on), built so by the collider and on restore.
                         let s = s as usize;
-                        rf = sub(rf, unsafe { *pair_f.get_unchecked(s) });
+                        let a = &mut acc[(s >= group_slot) as usize];
+                        a.0 = sub(a.0, unsafe { *pair_f.get_unchecked(s) });
                         if torque_on {
                             // SAFETY: as above.
-                            rt = add(rt, unsafe { *pair_t.get_unchecked(s) });
+                            a.1 = add(a.1, unsafe { *pair_t.get_unchecked(s) });
                         }
                     }
-                    (rf, rt)
+                    acc
                 };
-                let mut f = add([o[0], o[1], o[2]], rf);
-                let mut t = add([o[3], o[4], o[5]], rt);
+                let mut f = add(add([o[0], o[1], o[2]], rf0), rf1);
+                let mut t = add(add([o[3], o[4], o[5]], rt0), rt1);
                 // SAFETY: sphere k belongs to block b.
                 let (v, w) = unsafe { (vel.at(k), om.at(k)) };
                 if WALLS {

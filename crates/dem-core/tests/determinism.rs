@@ -78,6 +78,24 @@ fn fingerprint(s: &Scene<HertzMindlin>) -> Vec<u64> {
     v
 }
 
+/// Three threads take the path where the gather sums the partner side from the slots (one and two threads
+/// sum it in the pair kernel); stepping one step at a time makes a new crew of threads at every step.
+#[test]
+fn three_threads_and_single_steps_are_bitwise_identical_to_one_thread() {
+    let mut a = scene(1);
+    let mut b = scene(3);
+    let mut c = scene(2);
+    a.run(1200);
+    b.run(1200);
+    for _ in 0..1200 {
+        c.step();
+    }
+    let fa = fingerprint(&a);
+    assert_eq!(fa, fingerprint(&b), "1 vs 3 threads differ");
+    assert_eq!(fa, fingerprint(&c), "run vs step on 2 threads differ");
+    assert_eq!(a.contact_forces(), b.contact_forces());
+}
+
 #[test]
 fn one_and_two_threads_and_rerun_are_bitwise_identical() {
     let mut a = scene(1);

@@ -1,0 +1,221 @@
+//! The crew: the scene's pool threads held for the length of a run, each running the same block range in
+//! every stage, handed each stage through a spinning epoch counter instead of a fork-join.
+//!
+//! Why by hand: a DEM step has three short parallel stages (2-50 us each on the benchmark scenes). Rayon's
+//! fork-join puts a worker to sleep after about 30 us without work and wakes it through the kernel, which
+//! costs 10-40 us on this machine, a whole stage; work stealing also moves blocks between cores from stage to
+//! stage, so each stage starts with the other core's cache lines. The crew keeps rayon's threads (it runs as
+//! `rayon::scope` jobs on the scene's pool) but keeps them awake and on fixed blocks while a run lasts, which
+//! is the one thing a general work-stealing pool cannot promise. No result depends on it: every block is
+//! computed by the same code, whichever thread runs it.
+use std::cell::UnsafeCell;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// One cache line's worth, so that flags written by different threads do not share a line.
+#[repr(align(128))]
+struct Padded<T>(T);
+
+/// A stage's work: `job(t)` runs the block range of crew member `t`.
+type Job = *const (dyn Fn(usize) + Sync);
+
+/// Spins before a waiting thread starts yielding its core (about a millisecond).
+const SPINS_BEFORE_YIELD: u32 = 1 << 14;
+
+/// The handoff between the leader (the thread running the step) and the helpers `1..members`.
+pub(crate) struct Crew {
+    members: usize,
+    /// Bumped by the leader to start a stage; the helpers run it once they see the new value.
+    epoch: Padded<AtomicU64>,
+    /// The stage's job, written by the leader before bumping `epoch` (release) and read by the helpers after
+    /// seeing it (acquire).
+    job: UnsafeCell<Option<Job>>,
+    /// Per helper, the last epoch it finished.
+    done: Vec<Padded<AtomicU64>>,
+    quit: AtomicBool,
+    panicked: AtomicBool,
+}
+
+// SAFETY: `job` is written only by the leader while no helper reads it (between stages, ordered by `epoch` and
+// `done`), and the job it points to is `Sync`.
+unsafe impl Sync for Crew {}
+
+fn wait(mut ready: impl FnMut() -> bool) {
+    let mut spins = 0u32;
+    while !ready() {
+        if spins < SPINS_BEFORE_YIELD {
+            spins += 1;
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
+
+impl Crew {
+    /// A crew of `members` threads (the leader and `members - 1` helpers).
+    pub(crate) fn new(members: usize) -> Crew {
+        Crew {
+            members,
+            epoch: Padded(AtomicU64::new(0)),
+            job: UnsafeCell::new(None),
+            done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
+            quit: AtomicBool::new(false),
+            panicked: AtomicBool::new(false),
+        }
+    }
+
+    /// Members, the leader included.
+    pub(crate) fn members(&self) -> usize {
+        self.members
+    }
+
+    /// The loop of helper `t` (1..members): runs each stage's `job(t)` until [`Self::dismiss`].
+    pub(crate) fn serve(&self, t: usize) {
+        let mut seen = 0u64;
+        loop {
+            wait(|| self.epoch.0.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire));
+            let e = self.epoch.0.load(Ordering::Acquire);
+            if e == seen {
+                return; // quit with no stage pending
+            }
+            seen = e;
+            // SAFETY: the leader wrote `job` before publishing epoch `e` and does not touch it until every
+            // helper reported `e` done; the job outlives that wait (see `run`).
+            let job = unsafe { (*self.job.get()).expect("stage published without a job") };
+            // SAFETY: as above, the pointee is alive until this helper stores `done`.
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe { (*job)(t) }));
+            if r.is_err() {
+                self.panicked.store(true, Ordering::Release);
+            }
+            self.done[t].0.store(e, Ordering::Release);
+        }
+    }
+
+    /// Runs one stage: `job(t)` for every member `t`, the leader taking `t = 0`; returns when all are done.
+    pub(crate) fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        let e = self.epoch.0.load(Ordering::Relaxed) + 1;
+        // SAFETY: no helper reads `job` now (all finished the previous epoch). The pointer's lifetime is erased;
+        // it is only dereferenced before the helpers report epoch `e` done, and this function waits for that.
+        unsafe {
+            let p: *const (dyn Fn(usize) + Sync + '_) = job;
+            *self.job.get() = Some(std::mem::transmute::<*const (dyn Fn(usize) + Sync + '_), Job>(p));
+        }
+        self.epoch.0.store(e, Ordering::Release);
+        let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(0)));
+        for t in 1..self.members {
+            wait(|| self.done[t].0.load(Ordering::Acquire) == e);
+        }
+        // SAFETY: every helper finished epoch `e`; none reads `job` until the next epoch.
+        unsafe { *self.job.get() = None };
+        if let Err(p) = mine {
+            std::panic::resume_unwind(p);
+        }
+        if self.panicked.load(Ordering::Acquire) {
+            panic!("a dem-core worker thread panicked");
+        }
+    }
+
+    /// Lets the helpers return from [`Self::serve`].
+    pub(crate) fn dismiss(&self) {
+        self.quit.store(true, Ordering::Release);
+    }
+}
+
+thread_local! {
+    /// The crew this thread leads, with the pool it was made from (null when none).
+    static LEADING: std::cell::Cell<(*const Crew, *const rayon::ThreadPool)> =
+        const { std::cell::Cell::new((std::ptr::null(), std::ptr::null())) };
+}
+
+/// Runs `f` as the leader of a crew of the pool's threads; the pool's other threads serve it until `f` returns
+/// (or unwinds). Inside `f`, [`leading`] on the same pool gives the crew.
+pub(crate) fn with_crew<R: Send>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R + Send) -> R {
+    let crew = Crew::new(pool.current_num_threads().max(1));
+    /// Dismisses the helpers and forgets the crew when `f` ends, also by unwinding.
+    struct Lead<'a>(&'a Crew, (*const Crew, *const rayon::ThreadPool));
+    impl Drop for Lead<'_> {
+        fn drop(&mut self) {
+            LEADING.with(|l| l.set(self.1));
+            self.0.dismiss();
+        }
+    }
+    let pool_id = pool as *const rayon::ThreadPool as usize;
+    pool.install(|| {
+        rayon::scope(|s| {
+            for t in 1..crew.members() {
+                let c = &crew;
+                s.spawn(move |_| c.serve(t));
+            }
+            let before = LEADING.with(|l| l.replace((&crew as *const Crew, pool_id as *const rayon::ThreadPool)));
+            let _lead = Lead(&crew, before);
+            f()
+        })
+    })
+}
+
+/// Runs `job(t)` for each member `t` of the crew this thread leads on `pool`, or returns `false` when it leads
+/// none there.
+pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, job: &(dyn Fn(usize) + Sync)) -> bool {
+    let (crew, p) = LEADING.with(|l| l.get());
+    if crew.is_null() || !std::ptr::eq(p, pool) {
+        return false;
+    }
+    // SAFETY: `LEADING` holds a crew only while `with_crew` runs its `f` on this thread (reset on return and
+    // on unwind), and the crew lives in that call's frame.
+    unsafe { (*crew).run(job) };
+    true
+}
+
+/// The number of members of the crew this thread leads on `pool` (0 when none).
+pub(crate) fn leading_members(pool: &rayon::ThreadPool) -> usize {
+    let (crew, p) = LEADING.with(|l| l.get());
+    if crew.is_null() || !std::ptr::eq(p, pool) {
+        0
+    } else {
+        // SAFETY: as in `run_if_leading`.
+        unsafe { (*crew).members() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicUsize;
+
+    #[test]
+    fn every_member_runs_every_stage_once() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
+        let total = with_crew(&pool, || {
+            for _ in 0..1000 {
+                assert!(run_if_leading(&pool, &|t| {
+                    hits[t].fetch_add(1, Ordering::Relaxed);
+                }));
+            }
+            leading_members(&pool)
+        });
+        assert_eq!(leading_members(&pool), 0);
+        assert_eq!(total, 3);
+        for h in &hits {
+            assert_eq!(h.load(Ordering::Relaxed), 1000);
+        }
+    }
+
+    #[test]
+    fn a_panic_in_the_leader_dismisses_the_helpers() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            with_crew(&pool, || {
+                run_if_leading(&pool, &|t| {
+                    if t == 0 {
+                        panic!("boom");
+                    }
+                })
+            })
+        }));
+        assert!(r.is_err());
+        // The pool is still usable (the helper returned) and this thread leads no crew.
+        assert_eq!(pool.install(|| 1 + 1), 2);
+        assert!(!run_if_leading(&pool, &|_| {}));
+    }
+}
