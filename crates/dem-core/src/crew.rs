@@ -31,6 +31,8 @@ pub(crate) struct Crew {
     job: UnsafeCell<Option<Job>>,
     /// Per helper, the last epoch it finished.
     done: Vec<Padded<AtomicU64>>,
+    /// Per member, the next unclaimed block of its range in a stage with stealing.
+    next: Vec<Padded<std::sync::atomic::AtomicUsize>>,
     quit: AtomicBool,
     panicked: AtomicBool,
 }
@@ -59,6 +61,7 @@ impl Crew {
             epoch: Padded(AtomicU64::new(0)),
             job: UnsafeCell::new(None),
             done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
+            next: (0..members).map(|_| Padded(std::sync::atomic::AtomicUsize::new(0))).collect(),
             quit: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
         }
@@ -153,16 +156,43 @@ pub(crate) fn with_crew<R: Send>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R
     })
 }
 
-/// Runs `job(t)` for each member `t` of the crew this thread leads on `pool`, or returns `false` when it leads
-/// none there.
-pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, job: &(dyn Fn(usize) + Sync)) -> bool {
+/// Runs `f(b)` for the blocks `b` of `split[0]..split[last]` on the crew this thread leads on `pool` (member t
+/// takes `split[t]..split[t + 1]`; with `steal`, a member that is done takes the blocks others have not yet
+/// claimed), or returns `false` when it leads none there. `split` must have `members + 1` entries.
+pub(crate) fn run_if_leading(
+    pool: &rayon::ThreadPool,
+    split: &[usize],
+    steal: bool,
+    f: &(dyn Fn(usize) + Sync),
+) -> bool {
     let (crew, p) = LEADING.with(|l| l.get());
     if crew.is_null() || !std::ptr::eq(p, pool) {
         return false;
     }
     // SAFETY: `LEADING` holds a crew only while `with_crew` runs its `f` on this thread (reset on return and
     // on unwind), and the crew lives in that call's frame.
-    unsafe { (*crew).run(job) };
+    let crew = unsafe { &*crew };
+    let m = crew.members();
+    assert_eq!(split.len(), m + 1, "one block range per crew member");
+    if steal {
+        for t in 0..m {
+            crew.next[t].0.store(split[t], Ordering::Relaxed);
+        }
+        // The counters are published with the stage (release on the epoch).
+        crew.run(&|t| {
+            for u in (t..m).chain(0..t) {
+                loop {
+                    let b = crew.next[u].0.fetch_add(1, Ordering::Relaxed);
+                    if b >= split[u + 1] {
+                        break;
+                    }
+                    f(b);
+                }
+            }
+        });
+    } else {
+        crew.run(&|t| (split[t]..split[t + 1]).for_each(f));
+    }
     true
 }
 
@@ -188,8 +218,8 @@ mod tests {
         let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
         let total = with_crew(&pool, || {
             for _ in 0..1000 {
-                assert!(run_if_leading(&pool, &|t| {
-                    hits[t].fetch_add(1, Ordering::Relaxed);
+                assert!(run_if_leading(&pool, &[0, 1, 2, 3], false, &|b| {
+                    hits[b].fetch_add(1, Ordering::Relaxed);
                 }));
             }
             leading_members(&pool)
@@ -202,12 +232,27 @@ mod tests {
     }
 
     #[test]
+    fn stealing_runs_every_block_once() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let hits: Vec<AtomicUsize> = (0..50).map(|_| AtomicUsize::new(0)).collect();
+        with_crew(&pool, || {
+            for _ in 0..200 {
+                // A lopsided split: the second member steals from the first.
+                assert!(run_if_leading(&pool, &[0, 45, 50], true, &|b| {
+                    hits[b].fetch_add(1, Ordering::Relaxed);
+                }));
+            }
+        });
+        assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 200));
+    }
+
+    #[test]
     fn a_panic_in_the_leader_dismisses_the_helpers() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             with_crew(&pool, || {
-                run_if_leading(&pool, &|t| {
-                    if t == 0 {
+                run_if_leading(&pool, &[0, 1, 2], false, &|b| {
+                    if b == 0 {
                         panic!("boom");
                     }
                 })
@@ -216,6 +261,6 @@ mod tests {
         assert!(r.is_err());
         // The pool is still usable (the helper returned) and this thread leads no crew.
         assert_eq!(pool.install(|| 1 + 1), 2);
-        assert!(!run_if_leading(&pool, &|_| {}));
+        assert!(!run_if_leading(&pool, &[0, 1, 2], false, &|_| {}));
     }
 }

@@ -824,15 +824,22 @@ fn use_avx2() -> bool {
     })
 }
 
-fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
+/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: in order without a pool; with one, thread `t`
+/// takes range `split[t]..split[t + 1]`, and with `steal` a thread that is done takes the blocks the others have
+/// not started (for stages in which any thread may run any block).
+fn run_blocks(
+    pool: Option<&std::sync::Arc<rayon::ThreadPool>>,
+    split: &[usize],
+    steal: bool,
+    f: impl Fn(usize) + Sync + Send,
+) {
     match pool {
         None => (0..*split.last().unwrap_or(&0)).for_each(f),
-        // One contiguous range of blocks per thread: inside a run (`Scene::in_pool`) the crew's member t runs
-        // range t at every stage, so a block's spheres and slots stay in one core's cache from stage to stage;
-        // elsewhere `join` splits the ranges. Which thread runs a block does not change any result.
+        // Inside a run (`Scene::in_pool`) the crew's member t starts on range t at every stage, so a block's
+        // spheres and slots stay in one core's cache from stage to stage; elsewhere `join` splits the ranges.
+        // Which thread runs a block does not change any result.
         Some(p) => {
-            let job = |t: usize| (split[t]..split[t + 1]).for_each(&f);
-            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, &job) {
+            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, steal, &f) {
                 p.install(|| chunks(split, &f));
             }
         }
@@ -1182,18 +1189,32 @@ impl<L: ContactLaw> Scene<L> {
         self.active.resize(m, true);
     }
 
-    /// The two summation groups and the threads' block ranges, from the work of each block (spheres,
-    /// neighbour slots and wall candidates at their rough relative cost): recomputed at every neighbour
-    /// rebuild and on restore, from the list alone, so it does not depend on the thread count.
+    /// The two summation groups and the threads' block ranges, balanced by the pair kernel's work in each block
+    /// (about 6 units per touching slot at the last rebuild, 1 per slot, 1 per sphere): recomputed at every
+    /// neighbour rebuild and on restore from the list and the positions at its build, so it does not depend on
+    /// the thread count.
     pub(crate) fn balance_split(&mut self) {
         let n = self.spheres.len();
         let nb = self.partials.len();
-        let wall = |i: usize| self.wall_cand_start.get(i).copied().unwrap_or(0) as f64;
+        let nl = &self.nl;
+        let r = &self.spheres.radius;
+        let x = &nl.pos_at_build;
         let cost: Vec<f64> = (0..nb)
             .map(|b| {
                 let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-                let slots = self.nl.start.get(hi).copied().unwrap_or(0) - self.nl.start.get(lo).copied().unwrap_or(0);
-                2.0 * (hi - lo) as f64 + slots as f64 + 2.0 * (wall(hi) - wall(lo))
+                let mut c = 0.0;
+                if nl.start.len() == n + 1 && x.len() == n {
+                    for i in lo..hi {
+                        c += 1.0;
+                        for s in nl.start[i] as usize..nl.start[i + 1] as usize {
+                            let j = nl.partner[s] as usize;
+                            let d = sub(x[i], x[j]);
+                            let rs = r[i] + r[j];
+                            c += if dot(d, d) < rs * rs { 7.0 } else { 1.0 };
+                        }
+                    }
+                }
+                c
             })
             .collect();
         self.group_split = balanced_ranges(&cost, 2)[1];
@@ -1255,7 +1276,7 @@ impl<L: ContactLaw> Scene<L> {
         let inv_m = &sp.inv_mass;
         let inv_i = &sp.inv_inertia;
         let at_build = &self.nl.pos_at_build;
-        run_blocks(self.pool.as_ref(), &self.split, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, true, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
             let mut finite = true;
@@ -1407,14 +1428,14 @@ impl<L: ContactLaw> Scene<L> {
         match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
-            (true, true) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            (true, true) => run_blocks(pool, split, false, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once; the CPU has AVX2 (checked).
-            (true, false) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
+            (true, false) => run_blocks(pool, split, false, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
-            (_, true) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
+            (_, true) => run_blocks(pool, split, false, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
             // SAFETY: each block index is run once.
-            (_, false) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
+            (_, false) => run_blocks(pool, split, false, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
         }
         // Slots of owners in group 1 start here.
         let group_slot = self.nl.start.get((self.group_split * BLOCK).min(n)).copied().unwrap_or(0) as usize;
@@ -1445,7 +1466,7 @@ impl<L: ContactLaw> Scene<L> {
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
-        run_blocks(self.pool.as_ref(), &self.split, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, true, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
