@@ -98,19 +98,14 @@ impl Grid {
         ]
     }
 
-    #[inline]
-    fn id(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
-    }
-
     fn len(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]
     }
 }
 
 /// A spatial order of the spheres (LAMMPS `atom_modify sort`): the storage index of the sphere to put at each
-/// position, sorted by cell of the neighbour grid (z, then y, then x), ties by storage index, so the result is
-/// deterministic. Spheres close in space end up close in memory.
+/// position, sorted by cell of the neighbour grid (the axis with the most cells first, then the next), ties by
+/// storage index, so the result is deterministic. Spheres close in space end up close in memory.
 pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
     let n = pos.len();
     if n == 0 {
@@ -119,7 +114,19 @@ pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
     let r_min = radius.iter().fold(f64::INFINITY, |a, &r| a.min(r));
     let g = Grid::new(pos, r_min, skin);
     let mut count = vec![0u32; g.len() + 1];
-    let cells: Vec<u32> = pos.iter().map(|p| g.id(g.cell(p)) as u32).collect();
+    // The axis with the most cells varies slowest: a contiguous range of the order (a thread's blocks) is then
+    // a slab across the longest extent, the one with the smallest cut (LAMMPS's `processors` grid makes the
+    // same choice for two ranks). Ties go to the higher axis (z on a cube).
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by_key(|&a| (g.dims[a], a));
+    let [a0, a1, a2] = axes;
+    let cells: Vec<u32> = pos
+        .iter()
+        .map(|p| {
+            let c = g.cell(p);
+            ((c[a2] * g.dims[a1] + c[a1]) * g.dims[a0] + c[a0]) as u32
+        })
+        .collect();
     for &c in &cells {
         count[c as usize + 1] += 1;
     }
