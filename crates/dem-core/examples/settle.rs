@@ -70,6 +70,14 @@ fn main() {
     let n = sc.spheres().len() as f64;
     let z = sc.contact_counts();
     println!("settle: {:.3} s  {:.3e} psps  ke {:.3e} stop {:?}", t1, n * s1 as f64 / t1, r1.kinetic_j, r1.stop);
+    // A fingerprint of the final state, to compare builds bit for bit.
+    let mut h: u64 = 0xcbf29ce484222325;
+    for (x, v) in sc.spheres().pos.iter().zip(&sc.spheres().vel) {
+        for c in x.iter().chain(v) {
+            h = (h ^ c.to_bits()).wrapping_mul(0x100000001b3);
+        }
+    }
+    println!("state fingerprint {h:016x}");
     println!(
         "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} rebuilds {}  ns/particle-step {:.1}  Z {:.3}",
         t2,

@@ -14,7 +14,7 @@
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
 use crate::error::{finite_vec, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L3, LANES};
+use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
 use crate::law::{ContactGeom, ContactLaw, CriticalDt};
 use crate::material::Material;
 use crate::math::{
@@ -24,7 +24,6 @@ use crate::math::{
 use crate::neighbor::{BuildInput, NeighborList};
 use crate::particles::{Spheres, FREE};
 use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
-use wide::f64x2;
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
@@ -688,9 +687,9 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
             }
         }
         // The geometry of the scalar kernel, lane by lane (same operations, same order).
-        let v = |x: &[[f64; LANES]; 3]| -> L3 { std::array::from_fn(|q| f64x2::new(x[q])) };
+        let v = |x: &[[f64; LANES]; 3]| -> L3 { std::array::from_fn(|q| Lane::new(x[q])) };
         let (xi, xj, vi, vj, wi, wj) = (v(&xi), v(&xj), v(&vi), v(&vj), v(&wi), v(&wj));
-        let (ri, rj, mi, mj) = (f64x2::new(ri), f64x2::new(rj), f64x2::new(mi), f64x2::new(mj));
+        let (ri, rj, mi, mj) = (Lane::new(ri), Lane::new(rj), Lane::new(mi), Lane::new(mj));
         let d: L3 = std::array::from_fn(|q| xi[q] - xj[q]);
         let radsum = ri + rj;
         let r = dot3(&d, &d).sqrt();

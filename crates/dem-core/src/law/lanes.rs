@@ -3,9 +3,11 @@
 //! **Why.** A single contact is a chain of square roots and divisions (|d|, 1/|d|, sqrt(R* d) of the Hertz
 //! stiffness, sqrt(k m*) of the damping, |shear| of the Coulomb cap); on one contact the core waits on that
 //! chain. On contacts in lanes the same instructions work on independent chains (packed `sqrtpd` / `divpd`),
-//! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). Two lanes (one SSE2 register
-//! per value) measured best on the settle scene: 97 / 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes
-//! at N = 5000 (4 and 8 lanes spill registers).
+//! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). The width follows the vector
+//! registers the build may use: four lanes where it targets AVX-512 (`.cargo/config.toml` builds for the host
+//! CPU; 32 registers hold a four-lane group), two otherwise (with 16 registers, four and eight lanes spill: 97 /
+//! 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes at N = 5000 on SSE2). Four AVX-512 lanes against two
+//! AVX2 lanes: 77 vs 89 ns per particle-step at N = 1000 and 86 vs 104 at 5000 (docs/PERFORMANCE.md).
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
@@ -14,19 +16,30 @@
 //! check the lane laws against the scalar laws bit for bit. Parts that have no lane form (Burgers, rolling
 //! resistance) fall back to a per-lane loop over the scalar form (the trait defaults), so every law works.
 //!
-//! Lanes are `wide::f64x2` (one SSE2 register per value on x86-64, NEON on aarch64, plain arrays elsewhere):
+//! Lanes are `wide::f64x4` or `wide::f64x2` (one AVX or SSE2 register per value on x86-64, NEON on aarch64,
+//! plain arrays elsewhere):
 //! with plain `[f64; N]` arrays the compiler left the lane code scalar or half-vectorised with spills. Every
 //! operation used is exact IEEE per lane (`+ - * /`, `sqrt`, `abs` as a sign mask, selects as bit blends);
 //! negation is a sign flip ([`neg`]), not wide's `0 - x`, so that -0.0 stays -0.0 as in the scalar form.
 
 use super::{ContactGeom, LawOutput, NormalResponse};
-use wide::{f64x2, CmpGt, CmpNe};
+use wide::{CmpGt, CmpNe};
 
-/// Contacts per lane group.
+/// Contacts per lane group: 4 where the build targets AVX-512 (32 vector registers hold a 4-lane group's
+/// values; `.cargo/config.toml` builds for the host CPU), else 2 (16 registers: 4 lanes spill).
+#[cfg(target_feature = "avx512vl")]
+pub const LANES: usize = 4;
+/// Contacts per lane group: 4 where the build targets AVX-512 (32 vector registers hold a 4-lane group's
+/// values; `.cargo/config.toml` builds for the host CPU), else 2 (16 registers: 4 lanes spill).
+#[cfg(not(target_feature = "avx512vl"))]
 pub const LANES: usize = 2;
 
 /// One value per lane.
-pub type L = f64x2;
+#[cfg(target_feature = "avx512vl")]
+pub type L = wide::f64x4;
+/// One value per lane.
+#[cfg(not(target_feature = "avx512vl"))]
+pub type L = wide::f64x2;
 
 /// A 3-vector per lane, stored by component.
 pub type L3 = [L; 3];
@@ -34,13 +47,13 @@ pub type L3 = [L; 3];
 /// A lane value from a per-lane function.
 #[inline(always)]
 pub fn lanes(f: impl FnMut(usize) -> f64) -> L {
-    f64x2::new(std::array::from_fn(f))
+    L::new(std::array::from_fn(f))
 }
 
 /// The same value in every lane.
 #[inline(always)]
 pub fn splat(v: f64) -> L {
-    f64x2::splat(v)
+    L::splat(v)
 }
 
 /// Lane `l` of `x`.
@@ -52,7 +65,7 @@ pub fn get(x: L, l: usize) -> f64 {
 /// IEEE negation (sign flip) per lane, as the scalar `-x`.
 #[inline(always)]
 pub fn neg(x: L) -> L {
-    x ^ f64x2::splat(-0.0)
+    x ^ L::splat(-0.0)
 }
 
 /// Lane-wise dot product, in the scalar [`crate::math::dot`]'s order.

@@ -23,7 +23,6 @@ use crate::material::Material;
 use crate::math::V3;
 use crate::particles::Spheres;
 use lanes::{lanes, GeomLanes, NormalLanes, OutLanes, L, L3, LANES};
-use wide::f64x2;
 
 /// Per-contact state that can be stored, carried over neighbour-list rebuilds and checkpointed bit for bit.
 pub trait HistoryData: Copy + Default + Send + Sync + PartialEq + std::fmt::Debug + 'static {
@@ -241,8 +240,8 @@ pub trait TangentialPart: Send + Sync + 'static {
         s: &mut [Self::State; LANES],
         dt_s: f64,
     ) -> (L3, L, L) {
-        let mut f: L3 = [f64x2::ZERO; 3];
-        let (mut dw, mut fw) = (f64x2::ZERO, f64x2::ZERO);
+        let mut f: L3 = [L::ZERO; 3];
+        let (mut dw, mut fw) = (L::ZERO, L::ZERO);
         for (l, sl) in s.iter_mut().enumerate() {
             let (fl, d, w) = self.force(&g.lane(l), &n.lane(l), lanes::get(*fn_total, l), damping, sl, dt_s);
             for c in 0..3 {
@@ -270,8 +269,8 @@ pub trait RollingPart: Send + Sync + 'static {
     /// [`Self::torque`] on lanes (default: lane by lane).
     #[inline(always)]
     fn torque_lanes(&self, g: &GeomLanes, fn_total: &L) -> (L3, L) {
-        let mut m: L3 = [f64x2::ZERO; 3];
-        let mut w = f64x2::ZERO;
+        let mut m: L3 = [L::ZERO; 3];
+        let mut w = L::ZERO;
         for l in 0..LANES {
             let (ml, wl) = self.torque(&g.lane(l), lanes::get(*fn_total, l));
             for c in 0..3 {
