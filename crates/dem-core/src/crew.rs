@@ -175,8 +175,8 @@ pub(crate) fn run_if_leading(
     let m = crew.members();
     assert_eq!(split.len(), m + 1, "one block range per crew member");
     if steal {
-        for t in 0..m {
-            crew.next[t].0.store(split[t], Ordering::Relaxed);
+        for (next, &start) in crew.next.iter().zip(split) {
+            next.0.store(start, Ordering::Relaxed);
         }
         // The counters are published with the stage (release on the epoch).
         crew.run(&|t| {

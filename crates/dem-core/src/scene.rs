@@ -355,6 +355,7 @@ impl SceneBuilder {
             partials: vec![Partial::default(); nb],
             split: (0..=threads.max(1)).map(|t| nb * t / threads.max(1)).collect(),
             group_split: nb / 2,
+            group_reach: [(0, 0); 2],
             wall_partials: vec![[0.0; 8]; nb * nw],
             overlap_limit,
             track_dissipation: self.track_dissipation,
@@ -932,6 +933,9 @@ pub struct Scene<L: ContactLaw> {
     split: Vec<usize>,
     /// First block of the second summation group (see `rev_ft`).
     group_split: usize,
+    /// Per summation group, the sphere index range holding every partner of its slots outside its own spheres
+    /// (empty when there is none).
+    group_reach: [(usize, usize); 2],
     wall_partials: Vec<[f64; 8]>,
     overlap_limit: f64,
     track_dissipation: bool,
@@ -1217,6 +1221,23 @@ impl<L: ContactLaw> Scene<L> {
             })
             .collect();
         self.group_split = balanced_ranges(&cost, 2)[1];
+        let cut = (self.group_split * BLOCK).min(n);
+        self.group_reach = [(0, cut), (cut, n)].map(|(lo, hi)| {
+            let mut reach = (usize::MAX, 0);
+            if nl.start.len() == n + 1 {
+                for &j in &nl.partner[nl.start[lo] as usize..nl.start[hi] as usize] {
+                    let j = j as usize;
+                    if j < lo || j >= hi {
+                        reach = (reach.0.min(j), reach.1.max(j + 1));
+                    }
+                }
+            }
+            if reach.0 >= reach.1 {
+                (0, 0)
+            } else {
+                reach
+            }
+        });
         let nt = self.split.len() - 1;
         self.split = if nt == 2 { vec![0, self.group_split, nb] } else { balanced_ranges(&cost, nt) };
     }
@@ -1437,7 +1458,9 @@ impl<L: ContactLaw> Scene<L> {
             (_, false) => run_blocks(pool, split, false, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
         }
         // Slots of owners in group 1 start here.
-        let group_slot = self.nl.start.get((self.group_split * BLOCK).min(n)).copied().unwrap_or(0) as usize;
+        let sph_split = (self.group_split * BLOCK).min(n);
+        let group_slot = self.nl.start.get(sph_split).copied().unwrap_or(0) as usize;
+        let reach = self.group_reach;
         let parts = Shared::new(&mut self.partials);
         let gravity = self.gravity;
         // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
@@ -1483,14 +1506,30 @@ impl<L: ContactLaw> Scene<L> {
                 // The partner side per summation group: 0 - (its slots' forces) and 0 + (their torques), in slot
                 // order; summed by the kernel on one or two threads (and reset here for the next step), from the
                 // slots otherwise. Then (own + group 0) + group 1.
+                // A group's sum is read only where it can be non-zero (the group's own spheres and its partners
+                // beyond them, `reach`); elsewhere it is +0.0, added as such (same bits), and its cache lines stay
+                // with the thread that writes them.
                 let [(rf0, rt0), (rf1, rt1)] = if scatter {
-                    // SAFETY: sphere k belongs to block b.
-                    [0, 1].map(|g| unsafe {
-                        let r = rev[g].at(k);
-                        let v = *r;
-                        *r = [0.0; 6];
-                        ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
-                    })
+                    #[inline(always)]
+                    fn take(rev: Shared<[f64; 6]>, k: usize, read: bool) -> (V3, V3) {
+                        if read {
+                            // SAFETY: sphere k belongs to the caller's block, so no other block reads or resets
+                            // this group's rev[k].
+                            unsafe {
+                                let r = rev.at(k);
+                                let v = *r;
+                                *r = [0.0; 6];
+                                ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+                            }
+                        } else {
+                            ([0.0; 3], [0.0; 3])
+                        }
+                    }
+                    let in1 = k >= sph_split;
+                    [
+                        take(rev[0], k, !in1 || (reach[0].0 <= k && k < reach[0].1)),
+                        take(rev[1], k, in1 || (reach[1].0 <= k && k < reach[1].1)),
+                    ]
                 } else {
                     let mut acc = [([0.0; 3], [0.0; 3]); 2];
                     for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
