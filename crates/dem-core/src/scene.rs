@@ -1052,8 +1052,14 @@ impl<L: ContactLaw> Scene<L> {
     }
 
     /// Advances one step and reports. Once a stop was detected, does nothing and returns the stop again.
+    ///
+    /// On a pool, one step runs its stages as fork-joins (`rayon::join` of the block ranges), so a thread that
+    /// is slow to wake costs no waiting; inside [`Self::run`] or [`Self::in_pool`] the stages go to the crew.
     pub fn step(&mut self) -> StepReport {
-        self.in_pool(|s| s.step_here())
+        match self.pool.clone() {
+            Some(p) if crate::crew::leading_members(&p) == 0 => p.install(|| self.step_here()),
+            _ => self.step_here(),
+        }
     }
 
     /// [`Self::step`] on the calling thread (inside [`Self::in_pool`] when there is a pool).
@@ -1099,12 +1105,12 @@ impl<L: ContactLaw> Scene<L> {
         })
     }
 
-    /// Runs `f` on one of the scene's worker threads (directly without a pool). Each parallel stage then
-    /// starts from a worker, which shares the work with the others, instead of being handed to the pool from
-    /// outside while the caller sleeps (three hand-offs per step): the difference is the two-thread speed-up
-    /// on small scenes. [`Self::step`] enters the pool once per step and [`Self::run`] once per run; a driver
-    /// that steps a scene in its own loop saves the per-step entry by wrapping the loop in this. Results do
-    /// not depend on it.
+    /// Runs `f` with the scene's threads held as a crew (directly without a pool): `f` runs on one of the
+    /// pool's threads, the others spin waiting for its stages, and each thread runs the same range of blocks
+    /// at every stage (`crew` module: no fork-join and no sleeping thread to wake per stage, and each block's
+    /// data stays in one core's cache). [`Self::run`] holds the crew for its steps; a driver that steps a scene
+    /// in its own loop gets the same by wrapping the loop in this (while `f` runs, the other threads spin, so
+    /// keep long serial work outside). Results do not depend on it.
     pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         match self.pool.clone() {
             Some(p) if crate::crew::leading_members(&p) == 0 => crate::crew::with_crew(&p, || f(self)),

@@ -79,7 +79,7 @@ fn fingerprint(s: &Scene<HertzMindlin>) -> Vec<u64> {
 }
 
 /// Three threads take the path where the gather sums the partner side from the slots (one and two threads
-/// sum it in the pair kernel); stepping one step at a time makes a new crew of threads at every step.
+/// sum it in the pair kernel); stepping one step at a time runs the stages as fork-joins, not on a crew.
 #[test]
 fn three_threads_and_single_steps_are_bitwise_identical_to_one_thread() {
     let mut a = scene(1);
