@@ -31,8 +31,6 @@ pub(crate) struct Crew {
     job: UnsafeCell<Option<Job>>,
     /// Per helper, the last epoch it finished.
     done: Vec<Padded<AtomicU64>>,
-    /// Per member, the next unclaimed block of its range in a stage with stealing.
-    next: Vec<Padded<std::sync::atomic::AtomicUsize>>,
     quit: AtomicBool,
     panicked: AtomicBool,
 }
@@ -61,7 +59,6 @@ impl Crew {
             epoch: Padded(AtomicU64::new(0)),
             job: UnsafeCell::new(None),
             done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
-            next: (0..members).map(|_| Padded(std::sync::atomic::AtomicUsize::new(0))).collect(),
             quit: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
         }
@@ -157,14 +154,9 @@ pub(crate) fn with_crew<R: Send>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R
 }
 
 /// Runs `f(b)` for the blocks `b` of `split[0]..split[last]` on the crew this thread leads on `pool` (member t
-/// takes `split[t]..split[t + 1]`; with `steal`, a member that is done takes the blocks others have not yet
-/// claimed), or returns `false` when it leads none there. `split` must have `members + 1` entries.
-pub(crate) fn run_if_leading(
-    pool: &rayon::ThreadPool,
-    split: &[usize],
-    steal: bool,
-    f: &(dyn Fn(usize) + Sync),
-) -> bool {
+/// takes `split[t]..split[t + 1]`), or returns `false` when it leads none there. `split` must have
+/// `members + 1` entries.
+pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, split: &[usize], f: &(dyn Fn(usize) + Sync)) -> bool {
     let (crew, p) = LEADING.with(|l| l.get());
     if crew.is_null() || !std::ptr::eq(p, pool) {
         return false;
@@ -172,27 +164,8 @@ pub(crate) fn run_if_leading(
     // SAFETY: `LEADING` holds a crew only while `with_crew` runs its `f` on this thread (reset on return and
     // on unwind), and the crew lives in that call's frame.
     let crew = unsafe { &*crew };
-    let m = crew.members();
-    assert_eq!(split.len(), m + 1, "one block range per crew member");
-    if steal {
-        for (next, &start) in crew.next.iter().zip(split) {
-            next.0.store(start, Ordering::Relaxed);
-        }
-        // The counters are published with the stage (release on the epoch).
-        crew.run(&|t| {
-            for u in (t..m).chain(0..t) {
-                loop {
-                    let b = crew.next[u].0.fetch_add(1, Ordering::Relaxed);
-                    if b >= split[u + 1] {
-                        break;
-                    }
-                    f(b);
-                }
-            }
-        });
-    } else {
-        crew.run(&|t| (split[t]..split[t + 1]).for_each(f));
-    }
+    assert_eq!(split.len(), crew.members() + 1, "one block range per crew member");
+    crew.run(&|t| (split[t]..split[t + 1]).for_each(f));
     true
 }
 
@@ -218,7 +191,7 @@ mod tests {
         let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
         let total = with_crew(&pool, || {
             for _ in 0..1000 {
-                assert!(run_if_leading(&pool, &[0, 1, 2, 3], false, &|b| {
+                assert!(run_if_leading(&pool, &[0, 1, 2, 3], &|b| {
                     hits[b].fetch_add(1, Ordering::Relaxed);
                 }));
             }
@@ -232,26 +205,11 @@ mod tests {
     }
 
     #[test]
-    fn stealing_runs_every_block_once() {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-        let hits: Vec<AtomicUsize> = (0..50).map(|_| AtomicUsize::new(0)).collect();
-        with_crew(&pool, || {
-            for _ in 0..200 {
-                // A lopsided split: the second member steals from the first.
-                assert!(run_if_leading(&pool, &[0, 45, 50], true, &|b| {
-                    hits[b].fetch_add(1, Ordering::Relaxed);
-                }));
-            }
-        });
-        assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 200));
-    }
-
-    #[test]
     fn a_panic_in_the_leader_dismisses_the_helpers() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             with_crew(&pool, || {
-                run_if_leading(&pool, &[0, 1, 2], false, &|b| {
+                run_if_leading(&pool, &[0, 1, 2], &|b| {
                     if b == 0 {
                         panic!("boom");
                     }
@@ -261,6 +219,6 @@ mod tests {
         assert!(r.is_err());
         // The pool is still usable (the helper returned) and this thread leads no crew.
         assert_eq!(pool.install(|| 1 + 1), 2);
-        assert!(!run_if_leading(&pool, &[0, 1, 2], false, &|_| {}));
+        assert!(!run_if_leading(&pool, &[0, 1, 2], &|_| {}));
     }
 }

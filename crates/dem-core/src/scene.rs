@@ -825,21 +825,15 @@ fn use_avx2() -> bool {
 }
 
 /// Runs `f(b)` for every block `b` of `split[0]..split[last]`: in order without a pool; with one, thread `t`
-/// takes range `split[t]..split[t + 1]`, and with `steal` a thread that is done takes the blocks the others have
-/// not started (for stages in which any thread may run any block).
-fn run_blocks(
-    pool: Option<&std::sync::Arc<rayon::ThreadPool>>,
-    split: &[usize],
-    steal: bool,
-    f: impl Fn(usize) + Sync + Send,
-) {
+/// takes range `split[t]..split[t + 1]`.
+fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
     match pool {
         None => (0..*split.last().unwrap_or(&0)).for_each(f),
-        // Inside a run (`Scene::in_pool`) the crew's member t starts on range t at every stage, so a block's
-        // spheres and slots stay in one core's cache from stage to stage; elsewhere `join` splits the ranges.
-        // Which thread runs a block does not change any result.
+        // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
+        // and slots stay in one core's cache from stage to stage and step to step; elsewhere `join` splits the
+        // ranges. Which thread runs a block does not change any result.
         Some(p) => {
-            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, steal, &f) {
+            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, &f) {
                 p.install(|| chunks(split, &f));
             }
         }
@@ -1302,7 +1296,7 @@ impl<L: ContactLaw> Scene<L> {
         let inv_m = &sp.inv_mass;
         let inv_i = &sp.inv_inertia;
         let at_build = &self.nl.pos_at_build;
-        run_blocks(self.pool.as_ref(), &self.split, true, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
             let mut finite = true;
@@ -1454,14 +1448,14 @@ impl<L: ContactLaw> Scene<L> {
         match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
-            (true, true) => run_blocks(pool, split, false, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            (true, true) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once; the CPU has AVX2 (checked).
-            (true, false) => run_blocks(pool, split, false, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
+            (true, false) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
-            (_, true) => run_blocks(pool, split, false, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
+            (_, true) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
             // SAFETY: each block index is run once.
-            (_, false) => run_blocks(pool, split, false, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
+            (_, false) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
         }
         // Slots of owners in group 1 start here.
         let sph_split = (self.group_split * BLOCK).min(n);
@@ -1494,7 +1488,7 @@ impl<L: ContactLaw> Scene<L> {
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
-        run_blocks(self.pool.as_ref(), &self.split, true, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
