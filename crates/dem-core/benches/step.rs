@@ -5,6 +5,9 @@
 //!   (d = 2 mm monodisperse, E = 5e7 Pa, nu 0.3, mu 0.7, e 0.5, six plane walls, gravity, dt = 0.3 Rayleigh,
 //!   0.5 mm skin) in its dense phase: the cloud is settled for 10,000 steps once and cached under
 //!   `CARGO_TARGET_TMPDIR`, then every iteration is one step on the resting bed (Z ~ 4).
+//! * `settle_hertz_mindlin_run10/{1000,5000,20000}_t{1,2}`: the same, ten steps per iteration through
+//!   `Scene::run`, which holds the scene's threads as a crew for the ten steps (the path of long runs; a lone
+//!   `Scene::step` runs its stages as fork-joins).
 //! * `settle_linear_coulomb/{1000,5000,20000}`: the same bed with the linear spring + Coulomb law (k_n = 2 E R*,
 //!   k_t / k_n = 0.25), dt = 0.3 sqrt(m / k_n).
 //! * `law_variants_5000/*`: one bed, five laws: Hertz-Mindlin, frictionless Hertz, linear Coulomb, frictionless
@@ -170,7 +173,34 @@ fn time_steps<L: ContactLaw>(
     });
 }
 
+/// Ten steps per iteration through `Scene::run` (its threads held as a crew for the ten steps), against
+/// `time_steps`'s single `Scene::step` (fork-join stages).
+fn time_runs<L: ContactLaw>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: BenchmarkId,
+    s: &mut Scene<L>,
+) {
+    c.throughput(Throughput::Elements(10 * s.spheres().len() as u64));
+    c.bench_function(id, |bch| {
+        bch.iter(|| {
+            let r = s.run(10);
+            assert!(r.stop.is_none());
+            r.contacts
+        })
+    });
+}
+
 fn bench_settle(c: &mut Criterion) {
+    let mut g = c.benchmark_group("settle_hertz_mindlin_run10");
+    g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    for n in [1000usize, 5000, 20000] {
+        let bed = settled_bed(n);
+        for t in [1usize, 2] {
+            let mut s = bed_scene(n, &bed, t, HertzMindlin::from_materials(&[material()]), None);
+            time_runs(&mut g, BenchmarkId::from_parameter(format!("{n}_t{t}")), &mut s);
+        }
+    }
+    g.finish();
     let mut g = c.benchmark_group("settle_hertz_mindlin");
     g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
     for n in [1000usize, 5000, 20000] {
