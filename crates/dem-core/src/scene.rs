@@ -9,8 +9,18 @@
 //! tally and Cundall damping are compile-time variants of the loops.
 //!
 //! **Determinism.** All parallel loops run over fixed blocks of [`BLOCK`] spheres; every block writes only its
-//! own spheres and its own slots; per-sphere sums run over slots in a fixed order; block partial sums (energies,
-//! wall loads) are reduced in block order. So the result is bitwise the same for any thread count.
+//! own spheres and its own slots; block partial sums (energies, wall loads) are reduced in block order. A
+//! sphere's force is (own slots + partner side from summation group 0) + partner side from group 1, each part
+//! summed in slot order: the two groups are contiguous block ranges chosen from the neighbour list alone (equal
+//! pair-kernel work), never from the thread count. On one thread the kernel sums both groups' partner sides as it
+//! goes; on two, each thread runs one group and sums its partner side; on more, the gather sums them from the
+//! slots, grouped the same way. So the result is bitwise the same for any thread count (`tests/determinism.rs`
+//! runs 1, 2 and 3 threads).
+//!
+//! **Threads.** [`Scene::run`] and [`Scene::in_pool`] hold the pool's threads as a crew (`crew` module): thread
+//! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
+//! stage that lets it fall asleep and moves blocks between cores. A lone [`Scene::step`] runs its stages as
+//! rayon parallel loops over single blocks.
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
 use crate::error::{finite_vec, non_negative, positive, DemError};
@@ -824,29 +834,24 @@ fn use_avx2() -> bool {
     })
 }
 
-/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: in order without a pool; with one, thread `t`
-/// takes range `split[t]..split[t + 1]`.
+/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: in order without a pool; on the crew this thread
+/// leads (thread `t` takes range `split[t]..split[t + 1]`); else as a rayon parallel loop over single blocks.
 fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
+    let nb = *split.last().unwrap_or(&0);
     match pool {
-        None => (0..*split.last().unwrap_or(&0)).for_each(f),
+        None => (0..nb).for_each(f),
         // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
-        // and slots stay in one core's cache from stage to stage and step to step; elsewhere `join` splits the
-        // ranges. Which thread runs a block does not change any result.
+        // and slots stay in one core's cache from stage to stage and step to step. A lone step lets rayon share
+        // single blocks out (a sleeping thread then costs no wait). Which thread runs a block does not change
+        // any result.
         Some(p) => {
             if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, &f) {
-                p.install(|| chunks(split, &f));
+                p.install(|| {
+                    use rayon::prelude::*;
+                    (0..nb).into_par_iter().with_max_len(1).for_each(f)
+                });
             }
         }
-    }
-}
-
-/// Runs blocks `split[0]..split[split.len() - 1]`, halving the list of ranges by `rayon::join`.
-fn chunks(split: &[usize], f: &(impl Fn(usize) + Sync + Send)) {
-    if split.len() <= 2 {
-        (split[0]..*split.last().unwrap_or(&split[0])).for_each(f);
-    } else {
-        let mid = split.len() / 2;
-        rayon::join(|| chunks(&split[..=mid], f), || chunks(&split[mid..], f));
     }
 }
 
@@ -1047,8 +1052,9 @@ impl<L: ContactLaw> Scene<L> {
 
     /// Advances one step and reports. Once a stop was detected, does nothing and returns the stop again.
     ///
-    /// On a pool, one step runs its stages as fork-joins (`rayon::join` of the block ranges), so a thread that
-    /// is slow to wake costs no waiting; inside [`Self::run`] or [`Self::in_pool`] the stages go to the crew.
+    /// On a pool, one step runs its stages as rayon parallel loops over single blocks (a thread that is slow to
+    /// wake costs no waiting; the gather then sums the partner sides from the slots); inside [`Self::run`] or
+    /// [`Self::in_pool`] the stages go to the crew.
     pub fn step(&mut self) -> StepReport {
         match self.pool.clone() {
             Some(p) if crate::crew::leading_members(&p) == 0 => p.install(|| self.step_here()),
@@ -1439,11 +1445,16 @@ impl<L: ContactLaw> Scene<L> {
             n,
         };
         // Stage InteractionLoop: the pair kernel over the half list, owners in fixed blocks (`pair_block`).
-        // On one or two threads the kernel also sums each partner's side into its summation group's `rev_ft`
-        // (each group is run by one thread, block after block, so the scatter cannot race); on more threads the
-        // gather sums it from the slots, grouped the same way. Same order, same bits.
+        // With `scatter` the kernel also sums each partner's side into its summation group's `rev_ft` (each group
+        // is run by one thread, block after block, so the scatter cannot race); otherwise the gather sums it from
+        // the slots, grouped the same way. Same order, same bits.
         let pool = self.pool.as_ref();
-        let scatter = self.split.len() <= 3;
+        // The kernel sums the partner sides itself when one thread runs each summation group: on one thread, or
+        // on a crew of two (each member's range is one group); otherwise the gather sums them from the slots.
+        let scatter = match pool {
+            None => true,
+            Some(p) => self.split.len() == 3 && crate::crew::leading_members(p) == 2,
+        };
         let split = &self.split;
         match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]

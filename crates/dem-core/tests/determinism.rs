@@ -78,8 +78,8 @@ fn fingerprint(s: &Scene<HertzMindlin>) -> Vec<u64> {
     v
 }
 
-/// Three threads take the path where the gather sums the partner side from the slots (one and two threads
-/// sum it in the pair kernel); stepping one step at a time runs the stages as fork-joins, not on a crew.
+/// Three threads, and two threads stepped one step at a time (rayon loops, no crew), take the path where the
+/// gather sums the partner side from the slots; one thread and a two-thread run sum it in the pair kernel.
 #[test]
 fn three_threads_and_single_steps_are_bitwise_identical_to_one_thread() {
     let mut a = scene(1);
