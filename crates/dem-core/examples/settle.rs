@@ -64,7 +64,16 @@ fn main() {
     let b0 = sc.neighbour_list().builds;
     let t0 = Instant::now();
     let c0 = cpu_s();
-    let r2 = sc.run(s2);
+    // STEP=1: one `step()` call per step (rayon loops) instead of one `run()` (the crew).
+    let r2 = if std::env::var_os("STEP").is_some() {
+        let mut r = sc.last_report();
+        for _ in 0..s2 {
+            r = sc.step();
+        }
+        r
+    } else {
+        sc.run(s2)
+    };
     let t2 = t0.elapsed().as_secs_f64();
     let c2 = cpu_s() - c0;
     let n = sc.spheres().len() as f64;

@@ -127,9 +127,10 @@ thread_local! {
         const { std::cell::Cell::new((std::ptr::null(), std::ptr::null())) };
 }
 
-/// Runs `f` as the leader of a crew of the pool's threads; the pool's other threads serve it until `f` returns
-/// (or unwinds). Inside `f`, [`leading`] on the same pool gives the crew.
-pub(crate) fn with_crew<R: Send>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R + Send) -> R {
+/// Runs `f` on the calling thread as the leader of a crew of the pool's threads; `members - 1` of the pool's
+/// threads serve it until `f` returns (or unwinds). Inside `f`, [`run_if_leading`] on the same pool runs stages
+/// on the crew.
+pub(crate) fn with_crew<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
     let crew = Crew::new(pool.current_num_threads().max(1));
     /// Dismisses the helpers and forgets the crew when `f` ends, also by unwinding.
     struct Lead<'a>(&'a Crew, (*const Crew, *const rayon::ThreadPool));
@@ -139,17 +140,15 @@ pub(crate) fn with_crew<R: Send>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R
             self.0.dismiss();
         }
     }
-    let pool_id = pool as *const rayon::ThreadPool as usize;
-    pool.install(|| {
-        rayon::scope(|s| {
-            for t in 1..crew.members() {
-                let c = &crew;
-                s.spawn(move |_| c.serve(t));
-            }
-            let before = LEADING.with(|l| l.replace((&crew as *const Crew, pool_id as *const rayon::ThreadPool)));
-            let _lead = Lead(&crew, before);
-            f()
-        })
+    let pool_id = pool as *const rayon::ThreadPool;
+    pool.in_place_scope(|s| {
+        for t in 1..crew.members() {
+            let c = &crew;
+            s.spawn(move |_| c.serve(t));
+        }
+        let before = LEADING.with(|l| l.replace((&crew as *const Crew, pool_id)));
+        let _lead = Lead(&crew, before);
+        f()
     })
 }
 

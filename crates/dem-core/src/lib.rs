@@ -101,6 +101,8 @@ pub use law::ContactLaw;
 pub use material::Material;
 pub use neighbor::NeighborList;
 pub use particles::Spheres;
-pub use scene::{ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport};
+pub use scene::{
+    ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport, ThreadTeam,
+};
 pub use scene_file::{AnyScene, SceneFile};
 pub use walls::{Wall, WallLoad, WallMotion, WallShape};

@@ -870,6 +870,28 @@ fn balanced_ranges(cost: &[f64], parts: usize) -> Vec<usize> {
     cut
 }
 
+/// The threads of a scene ([`Scene::thread_team`]).
+#[derive(Clone)]
+pub struct ThreadTeam(Option<std::sync::Arc<rayon::ThreadPool>>);
+
+impl ThreadTeam {
+    /// Runs `f` with the threads held as a crew, as [`Scene::in_pool`] does: every [`Scene::step`] of a scene
+    /// of this team inside `f` runs its stages on the crew. Without threads (one-thread scene) it just runs `f`.
+    /// Results do not depend on it.
+    pub fn hold<R>(&self, f: impl FnOnce() -> R) -> R {
+        match &self.0 {
+            Some(p) if crate::crew::leading_members(p) == 0 => crate::crew::with_crew(p, f),
+            _ => f(),
+        }
+    }
+}
+
+impl std::fmt::Debug for ThreadTeam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ThreadTeam({} threads)", self.0.as_ref().map_or(1, |p| p.current_num_threads()))
+    }
+}
+
 /// A DEM scene with contact law `L`.
 pub struct Scene<L: ContactLaw> {
     pub(crate) law: L,
@@ -1105,13 +1127,19 @@ impl<L: ContactLaw> Scene<L> {
         })
     }
 
-    /// Runs `f` with the scene's threads held as a crew (directly without a pool): `f` runs on one of the
-    /// pool's threads, the others spin waiting for its stages, and each thread runs the same range of blocks
+    /// A handle on the scene's threads, to hold them as a crew around a loop that also borrows the scene
+    /// ([`ThreadTeam::hold`]; what [`Self::in_pool`] does for a closure that gets the scene).
+    pub fn thread_team(&self) -> ThreadTeam {
+        ThreadTeam(self.pool.clone())
+    }
+
+    /// Runs `f` with the scene's threads held as a crew (directly without a pool): `f` runs on the calling
+    /// thread, the pool's other threads spin waiting for its stages, and each thread runs the same range of blocks
     /// at every stage (`crew` module: no fork-join and no sleeping thread to wake per stage, and each block's
     /// data stays in one core's cache). [`Self::run`] holds the crew for its steps; a driver that steps a scene
     /// in its own loop gets the same by wrapping the loop in this (while `f` runs, the other threads spin, so
     /// keep long serial work outside). Results do not depend on it.
-    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+    pub fn in_pool<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
         match self.pool.clone() {
             Some(p) if crate::crew::leading_members(&p) == 0 => crate::crew::with_crew(&p, || f(self)),
             _ => f(self),

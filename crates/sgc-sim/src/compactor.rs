@@ -357,28 +357,34 @@ fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Obser
     let total_steps = (g.gyr.end_of_gyration_s(n_gyr) / g.dt).ceil() as u64;
     obs.phase("gyrate", total_steps);
     let ckpt = spec.output.checkpoint_path(&spec.name);
-    while g.gyrations_done() < n_gyr {
-        if let Some(rec) = g.step()? {
-            let every = spec.output.vtk_every;
-            if every > 0 && rec.gyration.is_multiple_of(every) {
-                let dir = std::path::PathBuf::from(spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into()));
-                crate::vtk::write_spheres(
-                    &dir.join(format!("{}_{:04}.vtk", spec.name, rec.gyration)),
-                    &g.scene.spheres().pos,
-                    &g.scene.spheres().radius,
-                    &g.sphere_coarse,
-                )?;
+    // The scene's threads are held as a crew for the whole phase (dem-core `ThreadTeam`): no per-step
+    // fork-join and no sleeping thread to wake at each stage. Results do not depend on it.
+    let team = g.scene.thread_team();
+    team.hold(|| -> Result<(), SgcError> {
+        while g.gyrations_done() < n_gyr {
+            if let Some(rec) = g.step()? {
+                let every = spec.output.vtk_every;
+                if every > 0 && rec.gyration.is_multiple_of(every) {
+                    let dir = std::path::PathBuf::from(spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into()));
+                    crate::vtk::write_spheres(
+                        &dir.join(format!("{}_{:04}.vtk", spec.name, rec.gyration)),
+                        &g.scene.spheres().pos,
+                        &g.scene.spheres().radius,
+                        &g.sphere_coarse,
+                    )?;
+                }
+                let every = spec.output.checkpoint_every;
+                if every > 0 && rec.gyration.is_multiple_of(every) {
+                    g.write_checkpoint(&ckpt)?;
+                }
+                obs.gyration(&rec);
             }
-            let every = spec.output.checkpoint_every;
-            if every > 0 && rec.gyration.is_multiple_of(every) {
-                g.write_checkpoint(&ckpt)?;
+            if g.k.is_multiple_of(1000) {
+                obs.progress(g.k);
             }
-            obs.gyration(&rec);
         }
-        if g.k.is_multiple_of(1000) {
-            obs.progress(g.k);
-        }
-    }
+        Ok(())
+    })?;
     g.finish(spec.output.force_pdf)
 }
 
