@@ -6,8 +6,9 @@
 //! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). The width follows the vector
 //! registers the build may use: four lanes where it targets AVX-512 (`.cargo/config.toml` builds for the host
 //! CPU; 32 registers hold a four-lane group), two otherwise (with 16 registers, four and eight lanes spill: 97 /
-//! 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes at N = 5000 on SSE2). Four AVX-512 lanes against two
-//! AVX2 lanes: 77 vs 89 ns per particle-step at N = 1000 and 86 vs 104 at 5000 (docs/PERFORMANCE.md).
+//! 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes at N = 5000 on SSE2). The host build with four
+//! AVX-512 lanes against the portable build with two: 75.9 vs 88.0 ns per particle-step at N = 1000 and 85.5 vs
+//! 99.8 at 5000, one thread (docs/PERFORMANCE.md, session 4).
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
