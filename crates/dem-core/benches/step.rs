@@ -158,32 +158,18 @@ fn bed_scene<L: ContactLaw>(n: usize, bed: &[[f64; 4]], threads: usize, law: L, 
     s
 }
 
+/// `steps` steps per iteration: one lone `Scene::step` (stages as rayon loops), or `Scene::run(steps)` (the
+/// scene's threads held as a crew for the run).
 fn time_steps<L: ContactLaw>(
     c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     id: BenchmarkId,
     s: &mut Scene<L>,
+    steps: u64,
 ) {
-    c.throughput(Throughput::Elements(s.spheres().len() as u64));
+    c.throughput(Throughput::Elements(steps * s.spheres().len() as u64));
     c.bench_function(id, |bch| {
         bch.iter(|| {
-            let r = s.step();
-            assert!(r.stop.is_none());
-            r.contacts
-        })
-    });
-}
-
-/// Ten steps per iteration through `Scene::run` (its threads held as a crew for the ten steps), against
-/// `time_steps`'s single `Scene::step` (fork-join stages).
-fn time_runs<L: ContactLaw>(
-    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
-    id: BenchmarkId,
-    s: &mut Scene<L>,
-) {
-    c.throughput(Throughput::Elements(10 * s.spheres().len() as u64));
-    c.bench_function(id, |bch| {
-        bch.iter(|| {
-            let r = s.run(10);
+            let r = if steps == 1 { s.step() } else { s.run(steps) };
             assert!(r.stop.is_none());
             r.contacts
         })
@@ -191,32 +177,24 @@ fn time_runs<L: ContactLaw>(
 }
 
 fn bench_settle(c: &mut Criterion) {
-    let mut g = c.benchmark_group("settle_hertz_mindlin_run10");
-    g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
-    for n in [1000usize, 5000, 20000] {
-        let bed = settled_bed(n);
-        for t in [1usize, 2] {
-            let mut s = bed_scene(n, &bed, t, HertzMindlin::from_materials(&[material()]), None);
-            time_runs(&mut g, BenchmarkId::from_parameter(format!("{n}_t{t}")), &mut s);
+    for (group, steps) in [("settle_hertz_mindlin_run10", 10), ("settle_hertz_mindlin", 1)] {
+        let mut g = c.benchmark_group(group);
+        g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+        for n in [1000usize, 5000, 20000] {
+            let bed = settled_bed(n);
+            for t in [1usize, 2] {
+                let mut s = bed_scene(n, &bed, t, HertzMindlin::from_materials(&[material()]), None);
+                time_steps(&mut g, BenchmarkId::from_parameter(format!("{n}_t{t}")), &mut s, steps);
+            }
         }
+        g.finish();
     }
-    g.finish();
-    let mut g = c.benchmark_group("settle_hertz_mindlin");
-    g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
-    for n in [1000usize, 5000, 20000] {
-        let bed = settled_bed(n);
-        for t in [1usize, 2] {
-            let mut s = bed_scene(n, &bed, t, HertzMindlin::from_materials(&[material()]), None);
-            time_steps(&mut g, BenchmarkId::from_parameter(format!("{n}_t{t}")), &mut s);
-        }
-    }
-    g.finish();
     let mut g = c.benchmark_group("settle_linear_coulomb");
     g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
     for n in [1000usize, 5000, 20000] {
         let bed = settled_bed(n);
         let mut s = bed_scene(n, &bed, 1, LinearCoulomb::from_materials(&[material()], 0.25), Some(0.3));
-        time_steps(&mut g, BenchmarkId::from_parameter(n), &mut s);
+        time_steps(&mut g, BenchmarkId::from_parameter(n), &mut s, 1);
     }
     g.finish();
 }
@@ -229,20 +207,20 @@ fn bench_variants(c: &mut Criterion) {
     g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
     let mut s = bed_scene(n, &bed, 1, HertzMindlin::from_materials(&m), None);
     eprintln!("bytes per contact: hertz_mindlin {}", s.bytes_per_contact());
-    time_steps(&mut g, BenchmarkId::from_parameter("hertz_mindlin"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("hertz_mindlin"), &mut s, 1);
     let mut s = bed_scene(n, &bed, 1, FrictionlessHertz::from_materials(&m), None);
     eprintln!("bytes per contact: frictionless_hertz {}", s.bytes_per_contact());
-    time_steps(&mut g, BenchmarkId::from_parameter("frictionless_hertz"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("frictionless_hertz"), &mut s, 1);
     let mut s = bed_scene(n, &bed, 1, LinearCoulomb::from_materials(&m, 0.25), Some(0.3));
     eprintln!("bytes per contact: linear_coulomb {}", s.bytes_per_contact());
-    time_steps(&mut g, BenchmarkId::from_parameter("linear_coulomb"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("linear_coulomb"), &mut s, 1);
     let mut s = bed_scene(n, &bed, 1, FrictionlessLinear::from_materials(&m), Some(0.3));
     eprintln!("bytes per contact: frictionless_linear {}", s.bytes_per_contact());
-    time_steps(&mut g, BenchmarkId::from_parameter("frictionless_linear"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("frictionless_linear"), &mut s, 1);
     let law = BurgersLaw::new(&BurgersParams::table_5_4_example(), &m).expect("Table 5.4 Burgers law");
     let mut s = bed_scene(n, &bed, 1, law, Some(0.3));
     eprintln!("bytes per contact: burgers {}", s.bytes_per_contact());
-    time_steps(&mut g, BenchmarkId::from_parameter("burgers"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("burgers"), &mut s, 1);
     g.finish();
 }
 
@@ -283,7 +261,7 @@ fn bench_clumps(c: &mut Criterion) {
     assert!(rep.stop.is_none(), "clump settling stopped: {:?}", rep.stop);
     let mut g = c.benchmark_group("clumps");
     g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
-    time_steps(&mut g, BenchmarkId::from_parameter("1000x2_hertz_mindlin"), &mut s);
+    time_steps(&mut g, BenchmarkId::from_parameter("1000x2_hertz_mindlin"), &mut s, 1);
     g.finish();
 }
 
