@@ -4,8 +4,8 @@
 //! Why by hand: a DEM step has three short parallel stages (2-50 us each on the benchmark scenes). Rayon's
 //! fork-join puts a worker to sleep after about 30 us without work and wakes it through the kernel, which
 //! costs 10-40 us on this machine, a whole stage; work stealing also moves blocks between cores from stage to
-//! stage, so each stage starts with the other core's cache lines. The crew keeps rayon's threads (it runs as
-//! `rayon::scope` jobs on the scene's pool) but keeps them awake and on fixed blocks while a run lasts, which
+//! stage, so each stage starts with the other core's cache lines. The crew keeps rayon's threads (its helpers
+//! are `in_place_scope` jobs on the scene's pool) but keeps them awake and on fixed blocks while a run lasts, which
 //! is the one thing a general work-stealing pool cannot promise. No result depends on it: every block is
 //! computed by the same code, whichever thread runs it.
 use std::cell::UnsafeCell;
