@@ -88,11 +88,12 @@ fn main() {
     }
     println!("state fingerprint {h:016x}");
     println!(
-        "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} rebuilds {}  ns/particle-step {:.1}  Z {:.3}",
+        "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} wall contacts {} rebuilds {}  ns/particle-step {:.1}  Z {:.3}",
         t2,
         n * s2 as f64 / t2,
         r2.kinetic_j,
         r2.contacts,
+        r2.wall_contacts,
         sc.neighbour_list().builds - b0,
         t2 * 1e9 / (n * s2 as f64),
         z.iter().map(|&v| v as f64).sum::<f64>() / n

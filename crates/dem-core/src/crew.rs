@@ -127,10 +127,32 @@ thread_local! {
         const { std::cell::Cell::new((std::ptr::null(), std::ptr::null())) };
 }
 
+/// Whether a crew of `members` spinning threads fits on `cores` cores. A crew with more members than cores
+/// would spin on the cores its other members need: each stage then waits for the scheduler (measured: 3 threads
+/// on this 2-core machine ran the 1k settle 8x slower on a crew than with rayon's sleeping fork-join).
+pub(crate) fn crew_fits(members: usize, cores: usize) -> bool {
+    members <= cores
+}
+
+/// Cores this process may run on ([`std::thread::available_parallelism`]: affinity and cgroup quota), read once.
+fn cores() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// Runs `f` on the calling thread as the leader of a crew of the pool's threads; `members - 1` of the pool's
 /// threads serve it until `f` returns (or unwinds). Inside `f`, [`run_if_leading`] on the same pool runs stages
-/// on the crew.
+/// on the crew. When the pool has more threads than the process has cores ([`crew_fits`]) it just runs `f`,
+/// and the stages go to rayon's fork-join (same results).
 pub(crate) fn with_crew<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
+    if !crew_fits(pool.current_num_threads(), cores()) {
+        return f();
+    }
+    lead(pool, f)
+}
+
+/// [`with_crew`] without the check on cores.
+fn lead<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
     let crew = Crew::new(pool.current_num_threads().max(1));
     /// Dismisses the helpers and forgets the crew when `f` ends, also by unwinding.
     struct Lead<'a>(&'a Crew, (*const Crew, *const rayon::ThreadPool));
@@ -188,7 +210,7 @@ mod tests {
     fn every_member_runs_every_stage_once() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
         let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
-        let total = with_crew(&pool, || {
+        let total = lead(&pool, || {
             for _ in 0..1000 {
                 assert!(run_if_leading(&pool, &[0, 1, 2, 3], &|b| {
                     hits[b].fetch_add(1, Ordering::Relaxed);
@@ -204,10 +226,20 @@ mod tests {
     }
 
     #[test]
+    fn no_crew_with_more_threads_than_cores() {
+        assert!(crew_fits(2, 2));
+        assert!(crew_fits(1, 16));
+        assert!(!crew_fits(3, 2));
+        // Here: a pool larger than the machine runs `f` without a crew (its stages would go to rayon).
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(cores() + 1).build().unwrap();
+        assert_eq!(with_crew(&pool, || leading_members(&pool)), 0);
+    }
+
+    #[test]
     fn a_panic_in_the_leader_dismisses_the_helpers() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            with_crew(&pool, || {
+            lead(&pool, || {
                 run_if_leading(&pool, &[0, 1, 2], &|b| {
                     if b == 0 {
                         panic!("boom");

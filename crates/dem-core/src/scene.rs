@@ -20,7 +20,8 @@
 //! **Threads.** [`Scene::run`] and [`Scene::in_pool`] hold the pool's threads as a crew (`crew` module): thread
 //! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
 //! stage that lets it fall asleep and moves blocks between cores. A lone [`Scene::step`] runs its stages as
-//! rayon parallel loops over single blocks.
+//! rayon parallel loops over single blocks, and so does a scene with more threads than the process has cores
+//! (a spinning crew would then take the cores its own members wait for).
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
 use crate::error::{finite_vec, non_negative, positive, DemError};
