@@ -355,6 +355,7 @@ impl SceneBuilder {
             active: Vec::new(),
             own_ft: vec![[0.0; 6]; n],
             touch_scratch: Vec::new(),
+            kick3: (Vec::new(), Vec::new()),
             rev_ft: [vec![[0.0; 6]; n], vec![[0.0; 6]; n]],
             dt_s: dt,
             gravity,
@@ -551,6 +552,14 @@ impl<T> Shared<T> {
     fn new(s: &mut [T]) -> Self {
         Shared(s.as_mut_ptr())
     }
+    /// # Safety
+    /// `lo <= hi`, `hi` in bounds, and no other block may access indices `lo..hi` during the parallel loop.
+    #[inline(always)]
+    unsafe fn slice<'a>(self, lo: usize, hi: usize) -> &'a mut [T] {
+        // SAFETY: guaranteed by the caller.
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(lo), hi - lo) }
+    }
+
     /// # Safety
     /// `i` must be in bounds and no other block may access index `i` during the parallel loop.
     #[inline(always)]
@@ -940,6 +949,10 @@ pub struct Scene<L: ContactLaw> {
     own_ft: Vec<[f64; 6]>,
     /// Per block, the scratch list of touching (slot, owner) pairs of the pair kernel.
     touch_scratch: Vec<Vec<[u32; 2]>>,
+    /// Per sphere and component, the half-step kick factors h / m and h / I (h = dt / 2), so that the first
+    /// half-step runs as element-wise loops over the flattened arrays (SIMD) instead of sphere by sphere;
+    /// recomputed after every reorder. The products are the ones the per-sphere form computes, so the same bits.
+    kick3: (Vec<f64>, Vec<f64>),
     /// Per summation group and sphere, the partner side of its contacts (force, torque) with owners in that
     /// group, summed by the pair kernel on one or two threads (each thread runs one group); zero between
     /// steps. A sphere's force is (own + group 0) + group 1, with the same grouping on every thread count.
@@ -1171,6 +1184,7 @@ impl<L: ContactLaw> Scene<L> {
             inv[o as usize] = k as u32;
         }
         self.spheres.permute(&order);
+        self.refresh_kick3();
         self.user_of = order.iter().map(|&o| self.user_of[o as usize]).collect();
         if let Some(cl) = self.clumps.as_mut() {
             for m in cl.members.iter_mut() {
@@ -1318,10 +1332,22 @@ impl<L: ContactLaw> Scene<L> {
     }
 
     /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
+    /// Recomputes [`Self::kick3`] from the masses and inertias in storage order.
+    pub(crate) fn refresh_kick3(&mut self) {
+        let h = 0.5 * self.dt_s;
+        let sp = &self.spheres;
+        let rep3 = |v: &[f64]| v.iter().flat_map(|&a| [h * a; 3]).collect::<Vec<f64>>();
+        self.kick3 = (rep3(&sp.inv_mass), rep3(&sp.inv_inertia));
+    }
+
     fn first_half(&mut self) {
         let dt = self.dt_s;
         let h = 0.5 * dt;
         let n = self.spheres.len();
+        if self.kick3.0.len() != 3 * n {
+            self.refresh_kick3();
+        }
+        let (hm3, hi3) = (&self.kick3.0, &self.kick3.1);
         let sp = &mut self.spheres;
         let pos = Shared::new(&mut sp.pos);
         let vel = Shared::new(&mut sp.vel);
@@ -1329,33 +1355,50 @@ impl<L: ContactLaw> Scene<L> {
         let parts = Shared::new(&mut self.partials);
         let force = &sp.force;
         let torque = &sp.torque;
-        let inv_m = &sp.inv_mass;
-        let inv_i = &sp.inv_inertia;
         let at_build = &self.nl.pos_at_build;
         run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
-            let mut finite = true;
-            for i in lo..hi {
-                // SAFETY: block b touches only spheres lo..hi and partial b.
-                let (x, v, w) = unsafe { (pos.at(i), vel.at(i), om.at(i)) };
-                let im = inv_m[i];
-                let ii = inv_i[i];
-                let f = force[i];
-                let t = torque[i];
-                *v = axpy(*v, h * im, f);
-                *w = axpy(*w, h * ii, t);
-                *x = axpy(*x, dt, *v);
-                let d = sub(*x, at_build[i]);
-                p.max_disp2 = p.max_disp2.max(dot(d, d));
-                finite &= finite_nb(x[0])
-                    & finite_nb(x[1])
-                    & finite_nb(x[2])
-                    & finite_nb(v[0])
-                    & finite_nb(v[1])
-                    & finite_nb(v[2]);
+            // Kick and drift as element-wise loops over the block's flattened components (they vectorise; the
+            // per-sphere form v + (h / m) f does the same operations on the same values).
+            // SAFETY: block b touches only spheres lo..hi and partial b.
+            let (x, v, w) = unsafe { (pos.slice(lo, hi), vel.slice(lo, hi), om.slice(lo, hi)) };
+            let (x, v, w) = (x.as_flattened_mut(), v.as_flattened_mut(), w.as_flattened_mut());
+            let (f, t) = (force[lo..hi].as_flattened(), torque[lo..hi].as_flattened());
+            let (hm, hii) = (&hm3[3 * lo..3 * hi], &hi3[3 * lo..3 * hi]);
+            let mut bad = false;
+            for e in 0..x.len() {
+                v[e] += hm[e] * f[e];
+                w[e] += hii[e] * t[e];
+                x[e] += dt * v[e];
+                bad |= !finite_nb(x[e]) | !finite_nb(v[e]);
             }
-            if !finite {
+            {
+                let ab = &at_build[lo..hi];
+                // The largest |x - x_build|^2, in four independent running maxima (a single one is a chain of
+                // dependent max operations, one per sphere); NaN never wins, as with f64::max.
+                let mut m = [0.0f64; 4];
+                let d2 = |i: usize| {
+                    let d = sub([x[3 * i], x[3 * i + 1], x[3 * i + 2]], ab[i]);
+                    dot(d, d)
+                };
+                let len = hi - lo;
+                let mut i = 0;
+                while i + 4 <= len {
+                    for (q, mq) in m.iter_mut().enumerate() {
+                        let v = d2(i + q);
+                        *mq = if v > *mq { v } else { *mq };
+                    }
+                    i += 4;
+                }
+                for k in i..len {
+                    let v = d2(k);
+                    m[0] = if v > m[0] { v } else { m[0] };
+                }
+                let (a, b) = (if m[1] > m[0] { m[1] } else { m[0] }, if m[3] > m[2] { m[3] } else { m[2] });
+                p.max_disp2 = if b > a { b } else { a };
+            }
+            if bad {
                 // SAFETY: as above.
                 p.nonfinite = (lo..hi)
                     .find(|&i| unsafe {
