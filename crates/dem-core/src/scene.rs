@@ -886,7 +886,8 @@ pub struct ThreadTeam(Option<std::sync::Arc<rayon::ThreadPool>>);
 
 impl ThreadTeam {
     /// Runs `f` with the threads held as a crew, as [`Scene::in_pool`] does: every [`Scene::step`] of a scene
-    /// of this team inside `f` runs its stages on the crew. Without threads (one-thread scene) it just runs `f`.
+    /// of this team inside `f` runs its stages on the crew. Without threads (one-thread scene), or with more
+    /// threads than the process has cores, it just runs `f` (the stages then go to rayon).
     /// While `f` runs, the other threads spin (then yield) waiting for stages: hold the team around stepping
     /// loops, not around long work of another kind. Results do not depend on it.
     pub fn hold<R>(&self, f: impl FnOnce() -> R) -> R {
