@@ -1332,7 +1332,6 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_f.resize(self.wall_cand.len(), [0.0; 3]);
     }
 
-    /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
     /// Recomputes [`Self::kick3`] from the masses and inertias in storage order.
     pub(crate) fn refresh_kick3(&mut self) {
         let h = 0.5 * self.dt_s;
@@ -1341,6 +1340,7 @@ impl<L: ContactLaw> Scene<L> {
         self.kick3 = (rep3(&sp.inv_mass), rep3(&sp.inv_inertia));
     }
 
+    /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
     fn first_half(&mut self) {
         let dt = self.dt_s;
         let h = 0.5 * dt;
@@ -1374,31 +1374,29 @@ impl<L: ContactLaw> Scene<L> {
                 x[e] += dt * v[e];
                 bad |= !finite_nb(x[e]) | !finite_nb(v[e]);
             }
-            {
-                let ab = &at_build[lo..hi];
-                // The largest |x - x_build|^2, in four independent running maxima (a single one is a chain of
-                // dependent max operations, one per sphere); NaN never wins, as with f64::max.
-                let mut m = [0.0f64; 4];
-                let d2 = |i: usize| {
-                    let d = sub([x[3 * i], x[3 * i + 1], x[3 * i + 2]], ab[i]);
-                    dot(d, d)
-                };
-                let len = hi - lo;
-                let mut i = 0;
-                while i + 4 <= len {
-                    for (q, mq) in m.iter_mut().enumerate() {
-                        let v = d2(i + q);
-                        *mq = if v > *mq { v } else { *mq };
-                    }
-                    i += 4;
+            let ab = &at_build[lo..hi];
+            // The largest |x - x_build|^2, in four independent running maxima (a single one is a chain of
+            // dependent max operations, one per sphere); NaN never wins, as with f64::max.
+            let mut m = [0.0f64; 4];
+            let d2 = |i: usize| {
+                let d = sub([x[3 * i], x[3 * i + 1], x[3 * i + 2]], ab[i]);
+                dot(d, d)
+            };
+            let len = hi - lo;
+            let mut i = 0;
+            while i + 4 <= len {
+                for (q, mq) in m.iter_mut().enumerate() {
+                    let v = d2(i + q);
+                    *mq = if v > *mq { v } else { *mq };
                 }
-                for k in i..len {
-                    let v = d2(k);
-                    m[0] = if v > m[0] { v } else { m[0] };
-                }
-                let (a, b) = (if m[1] > m[0] { m[1] } else { m[0] }, if m[3] > m[2] { m[3] } else { m[2] });
-                p.max_disp2 = if b > a { b } else { a };
+                i += 4;
             }
+            for k in i..len {
+                let v = d2(k);
+                m[0] = if v > m[0] { v } else { m[0] };
+            }
+            let (m01, m23) = (if m[1] > m[0] { m[1] } else { m[0] }, if m[3] > m[2] { m[3] } else { m[2] });
+            p.max_disp2 = if m23 > m01 { m23 } else { m01 };
             if bad {
                 // SAFETY: as above.
                 p.nonfinite = (lo..hi)
