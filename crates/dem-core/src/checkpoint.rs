@@ -366,8 +366,11 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_cand = wc.into_iter().map(|w| w as u16).collect();
         self.wall_hist = wall_hist;
         self.balance_split();
-        // The storage order may differ from the scene's before the restore: recompute the kick factors.
+        self.refresh_slot_owner();
+        // The storage order may differ from the scene's before the restore: recompute the kick factors and
+        // the position records.
         self.refresh_kick3();
+        self.refresh_xr();
         self.ledger.initial_total_j = l[0];
         self.ledger.initial_potential_j = l[1];
         self.ledger.wall_work_j = l[2];

@@ -92,6 +92,7 @@ pub mod neighbor;
 pub mod particles;
 pub mod scene;
 pub mod scene_file;
+mod touch_scan;
 pub mod walls;
 
 pub use clump::{ClumpQuadrature, Clumps, MassProperties};

@@ -34,6 +34,7 @@ use crate::math::{
 };
 use crate::neighbor::{BuildInput, NeighborList};
 use crate::particles::{Spheres, FREE};
+use crate::touch_scan;
 use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
@@ -355,6 +356,8 @@ impl SceneBuilder {
             active: Vec::new(),
             own_ft: vec![[0.0; 6]; n],
             touch_scratch: Vec::new(),
+            xr: Vec::new(),
+            slot_owner: Vec::new(),
             kick3: (Vec::new(), Vec::new()),
             rev_ft: [vec![[0.0; 6]; n], vec![[0.0; 6]; n]],
             dt_s: dt,
@@ -588,6 +591,8 @@ struct PairCtx<'a, L: ContactLaw> {
     parts: Shared<Partial>,
     own: Shared<[f64; 6]>,
     touch: Shared<Vec<[u32; 2]>>,
+    xr: &'a [[f64; 4]],
+    slot_owner: &'a [u32],
     rev: [Shared<[f64; 6]>; 2],
     group_split: usize,
     gravity: V3,
@@ -599,6 +604,85 @@ struct PairCtx<'a, L: ContactLaw> {
 // SAFETY: the raw pointers are only used on the disjoint indices of one block (see `pair_block`); the rest are
 // shared references to `Sync` data.
 unsafe impl<L: ContactLaw> Sync for PairCtx<'_, L> {}
+
+/// Positions, radii, velocities and angular velocities of both spheres of [`LANES`] contacts, by component.
+struct KinLanes {
+    xi: L3,
+    xj: L3,
+    ri: Lane,
+    rj: Lane,
+    vi: L3,
+    vj: L3,
+    wi: L3,
+    wj: L3,
+}
+
+/// Loads [`KinLanes`] for owners `is` and partners `js`: where the build targets AVX-512 (four lanes), one
+/// vector load per sphere and quantity (the `[x, y, z, r]` record, masked three-component loads of velocity
+/// and angular velocity, which read nothing past a vector) and a 4 x 4 transpose, instead of a scalar load
+/// and an insert per component and lane; elsewhere component by component. The same values either way.
+///
+/// # Safety
+/// Every index must be < the number of spheres (= `xr.len()`).
+#[inline(always)]
+unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usize; LANES]) -> KinLanes {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+    // SAFETY: LANES = 4 with AVX-512 VL; indices as the caller promises; the three-component loads are masked
+    // to their three doubles.
+    unsafe {
+        use std::arch::x86_64::*;
+        /// Columns of four rows.
+        #[inline(always)]
+        fn tr(r: [__m256d; 4]) -> [Lane; 4] {
+            // SAFETY: register shuffles only; `Lane` is `wide::f64x4`, 32 bytes of four f64 like `__m256d`.
+            unsafe {
+                let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
+                let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
+                [
+                    _mm256_permute2f128_pd::<0x20>(t0, t2),
+                    _mm256_permute2f128_pd::<0x20>(t1, t3),
+                    _mm256_permute2f128_pd::<0x31>(t0, t2),
+                    _mm256_permute2f128_pd::<0x31>(t1, t3),
+                ]
+                .map(|v| std::mem::transmute::<__m256d, Lane>(v))
+            }
+        }
+        let rec = |ix: &[usize; LANES]| tr(ix.map(|i| _mm256_loadu_pd(xr.as_ptr().add(i) as *const f64)));
+        let v3 = |a: &[V3], ix: &[usize; LANES]| {
+            let c = tr(ix.map(|i| _mm256_maskz_loadu_pd(0b0111, a.as_ptr().add(i) as *const f64)));
+            [c[0], c[1], c[2]]
+        };
+        let (a, b) = (rec(is), rec(js));
+        KinLanes {
+            xi: [a[0], a[1], a[2]],
+            ri: a[3],
+            xj: [b[0], b[1], b[2]],
+            rj: b[3],
+            vi: v3(&sp.vel, is),
+            vj: v3(&sp.vel, js),
+            wi: v3(&sp.omega, is),
+            wj: v3(&sp.omega, js),
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl")))]
+    // SAFETY: indices as the caller promises.
+    unsafe {
+        let v3 = |a: &[V3], ix: &[usize; LANES]| -> L3 {
+            std::array::from_fn(|q| Lane::new(std::array::from_fn(|l| (*a.get_unchecked(ix[l]))[q])))
+        };
+        let r = |ix: &[usize; LANES]| Lane::new(std::array::from_fn(|l| (*xr.get_unchecked(ix[l]))[3]));
+        KinLanes {
+            xi: v3(&sp.pos, is),
+            xj: v3(&sp.pos, js),
+            ri: r(is),
+            rj: r(js),
+            vi: v3(&sp.vel, is),
+            vj: v3(&sp.vel, js),
+            wi: v3(&sp.omega, is),
+            wj: v3(&sp.omega, js),
+        }
+    }
+}
 
 /// Stage InteractionLoop of block `b`: the pair kernel over the owners' half-list slots, in two passes. Pass 1
 /// tests every slot of the block for touch without a branch (a separated slot only resets its state if it was
@@ -619,45 +703,34 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
     // SAFETY: scratch list b belongs to block b.
     let buf = unsafe { c.touch.at(b) };
     let (s_lo, s_hi) = (nl.start[lo] as usize, nl.start[hi] as usize);
-    if buf.len() < s_hi - s_lo {
-        buf.resize(s_hi - s_lo, [0; 2]);
+    // Touching slots from buf[0], stale ones from buf[half]; each list has room for every slot plus one
+    // vector store's overhang.
+    let half = s_hi - s_lo + touch_scan::OVERHANG;
+    if buf.len() < 2 * half {
+        buf.resize(2 * half, [0; 2]);
     }
-    let len = buf.len();
     let (mut nt, mut ns) = (0usize, 0usize);
+    let bp = buf.as_mut_ptr();
+    let scan = touch_scan::Slots {
+        partner: nl.partner.as_ptr(),
+        owner: c.slot_owner.as_ptr(),
+        xr: c.xr.as_ptr(),
+        active: c.act.0,
+        touching: bp,
+        // SAFETY: half < buf.len().
+        stale: unsafe { bp.add(half) },
+    };
     for i in lo..hi {
-        let xi = sp.pos[i];
-        let ri = sp.radius[i];
         let g = if sp.inv_mass[i] != 0.0 { scale(c.gravity, sp.mass_kg[i]) } else { [0.0; 3] };
         // SAFETY: owner i belongs to block b.
         unsafe { *c.own.at(i) = [g[0], g[1], g[2], 0.0, 0.0, 0.0] };
-        for s in nl.start[i] as usize..nl.start[i + 1] as usize {
-            // SAFETY: s < start[n] = partner.len(); every partner is < n (built so by the collider, checked on
-            // checkpoint restore), and all per-sphere arrays have length n.
-            let (xj, rj) = unsafe {
-                let j = *nl.partner.get_unchecked(s) as usize;
-                (*sp.pos.get_unchecked(j), *sp.radius.get_unchecked(j))
-            };
-            let d = sub(xi, xj);
-            let radsum = ri + rj;
-            let touch = dot(d, d) < radsum * radsum;
-            // Branch-free (touch or not is unpredictable): touching slots are listed from the front of the
-            // scratch, slots that touched at their last evaluation and no longer do ("stale") from the back;
-            // a slot is at most one of the two, so the lists never meet.
-            // SAFETY: slot s is owned by sphere i, which only block b processes.
-            let active = unsafe { c.act.at(s) };
-            let stale = !touch & *active;
-            *active = touch;
-            // SAFETY: nt + ns <= s - s_lo < buf.len().
-            unsafe {
-                *buf.get_unchecked_mut(nt) = [s as u32, i as u32];
-                *buf.get_unchecked_mut(len - 1 - ns) = [s as u32, i as u32];
-            }
-            nt += touch as usize;
-            ns += stale as usize;
-        }
     }
+    // SAFETY: the slots s_lo..s_hi (owned by block b's spheres) are < start[n] = partner.len() = active.len() =
+    // slot_owner.len(); every partner and owner is < n = xr.len() (built so by the collider, checked on
+    // checkpoint restore); both lists have room for every slot plus the overhang.
+    unsafe { touch_scan::scan(&scan, s_lo, s_hi, &mut nt, &mut ns) };
     // Separated since their last evaluation: zero force, torque and history.
-    for &[s, _] in &buf[len - ns..] {
+    for &[s, _] in &buf[half..half + ns] {
         // SAFETY: slot s belongs to block b.
         unsafe {
             *c.pf.at(s as usize) = [0.0; 3];
@@ -674,43 +747,27 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
         let cnt = (nt - k).min(LANES);
         // Lanes past the list's end repeat its last entry; their results are dropped.
         let e: [[u32; 2]; LANES] = std::array::from_fn(|l| buf[k + l.min(cnt - 1)]);
-        let mut xi = [[0.0; LANES]; 3];
-        let mut xj = [[0.0; LANES]; 3];
-        let mut vi = [[0.0; LANES]; 3];
-        let mut vj = [[0.0; LANES]; 3];
-        let mut wi = [[0.0; LANES]; 3];
-        let mut wj = [[0.0; LANES]; 3];
-        let (mut ri, mut rj, mut mi, mut mj) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let (mut mi, mut mj) = ([0.0; LANES], [0.0; LANES]);
         let mut pair = [0usize; LANES];
+        let mut is = [0usize; LANES];
         let mut js = [0usize; LANES];
         for l in 0..LANES {
             let (s, i) = (e[l][0] as usize, e[l][1] as usize);
             // SAFETY: as in pass 1 (i < n, j < n).
             unsafe {
                 let j = *nl.partner.get_unchecked(s) as usize;
+                is[l] = i;
                 js[l] = j;
-                let (a, bb) = (*sp.pos.get_unchecked(i), *sp.pos.get_unchecked(j));
-                let (va, vb) = (*sp.vel.get_unchecked(i), *sp.vel.get_unchecked(j));
-                let (wa, wb) = (*sp.omega.get_unchecked(i), *sp.omega.get_unchecked(j));
-                for q in 0..3 {
-                    xi[q][l] = a[q];
-                    xj[q][l] = bb[q];
-                    vi[q][l] = va[q];
-                    vj[q][l] = vb[q];
-                    wi[q][l] = wa[q];
-                    wj[q][l] = wb[q];
-                }
-                ri[l] = *sp.radius.get_unchecked(i);
-                rj[l] = *sp.radius.get_unchecked(j);
                 mi[l] = *sp.mass_kg.get_unchecked(i);
                 mj[l] = *sp.mass_kg.get_unchecked(j);
                 pair[l] = *sp.material.get_unchecked(i) as usize * c.nmat + *sp.material.get_unchecked(j) as usize;
             }
         }
+        // SAFETY: every i and j is < n, the length of all per-sphere arrays and of `xr`.
+        let k4 = unsafe { load_kin(c.xr, sp, &is, &js) };
+        let (xi, xj, vi, vj, wi, wj) = (k4.xi, k4.xj, k4.vi, k4.vj, k4.wi, k4.wj);
+        let (ri, rj, mi, mj) = (k4.ri, k4.rj, Lane::new(mi), Lane::new(mj));
         // The geometry of the scalar kernel, lane by lane (same operations, same order).
-        let v = |x: &[[f64; LANES]; 3]| -> L3 { std::array::from_fn(|q| Lane::new(x[q])) };
-        let (xi, xj, vi, vj, wi, wj) = (v(&xi), v(&xj), v(&vi), v(&vj), v(&wi), v(&wj));
-        let (ri, rj, mi, mj) = (Lane::new(ri), Lane::new(rj), Lane::new(mi), Lane::new(mj));
         let d: L3 = std::array::from_fn(|q| xi[q] - xj[q]);
         let radsum = ri + rj;
         let r = dot3(&d, &d).sqrt();
@@ -950,6 +1007,12 @@ pub struct Scene<L: ContactLaw> {
     own_ft: Vec<[f64; 6]>,
     /// Per block, the scratch list of touching (slot, owner) pairs of the pair kernel.
     touch_scratch: Vec<Vec<[u32; 2]>>,
+    /// Per sphere, its position and radius in one 32-byte record (x, y, z, r), written with every position
+    /// update (first half-step, clump motion, reorder, restore): pass 1 of the pair kernel reads a partner with
+    /// one vector load ([`touch_scan`]).
+    xr: Vec<[f64; 4]>,
+    /// Per slot, its owner (derived from the list's `start` at every rebuild and restore).
+    slot_owner: Vec<u32>,
     /// Per sphere and component, the half-step kick factors h / m and h / I (h = dt / 2), so that the first
     /// half-step runs as element-wise loops over the flattened arrays (SIMD) instead of sphere by sphere;
     /// recomputed after every reorder. The products are the ones the per-sphere form computes, so the same bits.
@@ -1186,6 +1249,7 @@ impl<L: ContactLaw> Scene<L> {
         }
         self.spheres.permute(&order);
         self.refresh_kick3();
+        self.refresh_xr();
         self.user_of = order.iter().map(|&o| self.user_of[o as usize]).collect();
         if let Some(cl) = self.clumps.as_mut() {
             for m in cl.members.iter_mut() {
@@ -1238,6 +1302,7 @@ impl<L: ContactLaw> Scene<L> {
             self.pair_t.resize(m, [0.0; 3]);
         }
         self.balance_split();
+        self.refresh_slot_owner();
         // Slots moved: mark all possibly set, so the next evaluation resets the separated ones.
         self.active.clear();
         self.active.resize(m, true);
@@ -1332,6 +1397,21 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_f.resize(self.wall_cand.len(), [0.0; 3]);
     }
 
+    /// Recomputes [`Self::xr`] from the positions and radii.
+    pub(crate) fn refresh_xr(&mut self) {
+        let sp = &self.spheres;
+        self.xr = sp.pos.iter().zip(&sp.radius).map(|(x, &r)| [x[0], x[1], x[2], r]).collect();
+    }
+
+    /// Recomputes [`Self::slot_owner`] from the neighbour list.
+    pub(crate) fn refresh_slot_owner(&mut self) {
+        let st = &self.nl.start;
+        self.slot_owner.clear();
+        for i in 0..st.len().saturating_sub(1) {
+            self.slot_owner.extend(std::iter::repeat_n(i as u32, (st[i + 1] - st[i]) as usize));
+        }
+    }
+
     /// Recomputes [`Self::kick3`] from the masses and inertias in storage order.
     pub(crate) fn refresh_kick3(&mut self) {
         let h = 0.5 * self.dt_s;
@@ -1357,6 +1437,11 @@ impl<L: ContactLaw> Scene<L> {
         let force = &sp.force;
         let torque = &sp.torque;
         let at_build = &self.nl.pos_at_build;
+        if self.xr.len() != n {
+            self.xr.resize(n, [0.0; 4]);
+        }
+        let xr = Shared::new(&mut self.xr);
+        let radius: &[f64] = &sp.radius;
         run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             let mut p = Partial::default();
@@ -1373,6 +1458,10 @@ impl<L: ContactLaw> Scene<L> {
                 w[e] += hii[e] * t[e];
                 x[e] += dt * v[e];
                 bad |= !finite_nb(x[e]) | !finite_nb(v[e]);
+            }
+            // SAFETY: as above.
+            for (k, q) in unsafe { xr.slice(lo, hi) }.iter_mut().enumerate() {
+                *q = [x[3 * k], x[3 * k + 1], x[3 * k + 2], radius[lo + k]];
             }
             let ab = &at_build[lo..hi];
             // The largest |x - x_build|^2, in four independent running maxima (a single one is a chain of
@@ -1438,6 +1527,7 @@ impl<L: ContactLaw> Scene<L> {
                     let s = cl.members[k] as usize;
                     let r = quat_rotate(q, cl.member_offset[k]);
                     sp.pos[s] = add(cl.pos[c], r);
+                    self.xr[s] = [sp.pos[s][0], sp.pos[s][1], sp.pos[s][2], sp.radius[s]];
                     sp.vel[s] = add(cl.vel[c], cross(w, r));
                     sp.omega[s] = w;
                     let d = sub(sp.pos[s], self.nl.pos_at_build[s]);
@@ -1482,9 +1572,22 @@ impl<L: ContactLaw> Scene<L> {
 
     #[allow(clippy::needless_range_loop)] // Index loops mirror the slot layout shared with other arrays.
     fn forces_impl<const TALLY: bool, const WALLS: bool, const CUNDALL: bool>(&mut self, kick: bool) {
+        let n = self.spheres.len();
+        if self.xr.len() != n {
+            self.refresh_xr();
+        }
+        if self.slot_owner.len() != self.nl.len() {
+            self.refresh_slot_owner();
+        }
+        debug_assert!(self
+            .xr
+            .iter()
+            .zip(self.spheres.pos.iter().zip(&self.spheres.radius))
+            .all(|(q, (x, &r))| q.map(f64::to_bits) == [x[0], x[1], x[2], r].map(f64::to_bits)));
+        debug_assert!((0..self.nl.start.len().saturating_sub(1))
+            .all(|i| { (self.nl.start[i]..self.nl.start[i + 1]).all(|s| self.slot_owner[s as usize] as usize == i) }));
         let dt = self.dt_s;
         let h = if kick { 0.5 * dt } else { 0.0 };
-        let n = self.spheres.len();
         let nb = self.partials.len();
         let nmat = self.materials.len();
         let law = &self.law;
@@ -1506,6 +1609,8 @@ impl<L: ContactLaw> Scene<L> {
             parts: Shared::new(&mut self.partials),
             own: Shared::new(&mut self.own_ft),
             touch: Shared::new(&mut self.touch_scratch),
+            xr: &self.xr,
+            slot_owner: &self.slot_owner,
             rev: {
                 let [a, b] = &mut self.rev_ft;
                 [Shared::new(a), Shared::new(b)]

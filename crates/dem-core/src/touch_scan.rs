@@ -1,0 +1,256 @@
+//! Pass 1 of the pair kernel: which half-list slots touch now.
+//!
+//! For slot `s` (owner `i`, partner `j`), touch is `|x_i - x_j|^2 < (r_i + r_j)^2`, with `d . d` summed as
+//! `(d0 d0 + d1 d1) + d2 d2`. Touching slots are appended to one list, slots that touched at their last
+//! evaluation and no longer do ("stale": their force and history must be reset) to another, and the slot's
+//! `active` flag is set to the new state. Both lists hold `[slot, owner]` in slot order.
+//!
+//! **Why by hand.** This test runs on every slot of the Verlet list at every step (about 4 slots per sphere on
+//! the settle scene, two of them touching) and was a quarter of the pair kernel's samples, about 30
+//! instructions per slot. Where the build targets AVX-512 (`.cargo/config.toml` builds for the host CPU) it
+//! runs on four slots at once, across owners: each sphere's position and radius are one 32-byte record
+//! (`[x, y, z, r]`), so a sphere is one vector load; the four records' differences are squared, transposed
+//! and summed, compared in one packed compare, and the lists are written with compress instructions (no
+//! branch on the unpredictable touch). Masked gathers of the separate position and radius arrays, eight slots
+//! per owner, were tried first and were no faster than the scalar loop (gathers cost about a load per lane).
+//! No crate offers compress stores behind a portable type (`wide` has none). The scalar form is the same test,
+//! branch-free as well; both give the same lists and flags (the same IEEE operations in the same order, and
+//! a compare has no rounding), which the tests check.
+
+/// Entries a list may be written past its end by one vector store (the lists need this much room beyond the
+/// slot count).
+pub(crate) const OVERHANG: usize = 4;
+
+/// What the scan reads and writes, as raw pointers (the pair kernel owns disjoint slot ranges per block).
+pub(crate) struct Slots {
+    /// Partner of each slot.
+    pub partner: *const u32,
+    /// Owner of each slot.
+    pub owner: *const u32,
+    /// Per sphere, `[x, y, z, r]`.
+    pub xr: *const [f64; 4],
+    /// Whether each slot touched at its last evaluation (rewritten).
+    pub active: *mut bool,
+    /// The touching list (`[slot, owner]`).
+    pub touching: *mut [u32; 2],
+    /// The stale list (`[slot, owner]`).
+    pub stale: *mut [u32; 2],
+}
+
+/// Scans the slots `s0..s1`, appending to the lists at `*nt` and `*ns`.
+///
+/// # Safety
+/// `s0..s1` are valid slot indices of `partner`, `owner` and `active`, every partner and owner is a valid
+/// sphere index of `xr`, slot indices fit in `u32`, no other thread touches these slots, and both lists have
+/// room for `s1 - s0 + OVERHANG` more entries.
+#[inline(always)]
+pub(crate) unsafe fn scan(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl",
+        target_feature = "bmi2"
+    ))]
+    // SAFETY: forwarded; the CPU features are enabled at compile time.
+    unsafe {
+        scan_avx512(p, s0, s1, nt, ns)
+    }
+    #[cfg(not(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl",
+        target_feature = "bmi2"
+    )))]
+    // SAFETY: forwarded.
+    unsafe {
+        scan_scalar(p, s0, s1, nt, ns)
+    }
+}
+
+/// [`scan`] one slot at a time.
+///
+/// # Safety
+/// As [`scan`].
+#[inline(always)]
+pub(crate) unsafe fn scan_scalar(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
+    let (mut t, mut st) = (*nt, *ns);
+    for s in s0..s1 {
+        // SAFETY: as the caller promises.
+        unsafe {
+            let (i, j) = (*p.owner.add(s), *p.partner.add(s) as usize);
+            let (a, b) = (*p.xr.add(i as usize), *p.xr.add(j));
+            let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+            let radsum = a[3] + b[3];
+            let touch = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < radsum * radsum;
+            let active = &mut *p.active.add(s);
+            let stale = !touch & *active;
+            *active = touch;
+            // Written to both lists, kept where the flag says (no branch).
+            *p.touching.add(t) = [s as u32, i];
+            *p.stale.add(st) = [s as u32, i];
+            t += touch as usize;
+            st += stale as usize;
+        }
+    }
+    (*nt, *ns) = (t, st);
+}
+
+/// [`scan`] on four slots at a time (AVX-512 F and VL on 256-bit registers, BMI2 for the flags); a range's last
+/// one to three slots go through [`scan_scalar`].
+///
+/// # Safety
+/// As [`scan`]; the CPU must have AVX-512 F and VL and BMI2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,bmi2")]
+pub(crate) unsafe fn scan_avx512(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
+    use std::arch::x86_64::*;
+    let iota = _mm256_set_epi64x(3, 2, 1, 0);
+    let (mut t, mut st) = (*nt, *ns);
+    let (owner, partner, xr) = (p.owner, p.partner, p.xr as *const f64);
+    let mut s = s0;
+    while s + 4 <= s1 {
+        // SAFETY: slots s..s + 4 are in the caller's range, their owners and partners valid spheres; the stores
+        // write the caller's slots and list room.
+        unsafe {
+            // Per lane: [dx, dy, dz, r_i + r_j] squared.
+            let sq = |k: usize| {
+                let (i, j) = (*owner.add(s + k) as usize, *partner.add(s + k) as usize);
+                let a = _mm256_loadu_pd(xr.add(4 * i));
+                let b = _mm256_loadu_pd(xr.add(4 * j));
+                let d = _mm256_mask_blend_pd(0b1000, _mm256_sub_pd(a, b), _mm256_add_pd(a, b));
+                _mm256_mul_pd(d, d)
+            };
+            let (q0, q1, q2, q3) = (sq(0), sq(1), sq(2), sq(3));
+            // Transpose: t0 = [x0 x1 z0 z1], t1 = [y0 y1 r0 r1], t2, t3 likewise for lanes 2 and 3.
+            let (t0, t1) = (_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
+            let (t2, t3) = (_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
+            let dx2 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+            let dz2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+            let dy2 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+            let rs2 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+            let dd = _mm256_add_pd(_mm256_add_pd(dx2, dy2), dz2);
+            let touch = _mm256_cmp_pd_mask::<_CMP_LT_OQ>(dd, rs2);
+            // The four flags as one little-endian word (bools are the bytes 0 and 1).
+            let act = p.active.add(s) as *mut u32;
+            let was = _pext_u32(act.read_unaligned(), 0x0101_0101) as u8;
+            act.write_unaligned(_pdep_u32(touch as u32, 0x0101_0101));
+            let stale = was & !touch;
+            // [slot, owner] as one little-endian u64: slot in the low half.
+            let own = _mm256_cvtepu32_epi64(_mm_loadu_si128(owner.add(s) as *const __m128i));
+            let ent =
+                _mm256_or_si256(_mm256_slli_epi64::<32>(own), _mm256_add_epi64(_mm256_set1_epi64x(s as i64), iota));
+            _mm256_storeu_si256(p.touching.add(t) as *mut __m256i, _mm256_maskz_compress_epi64(touch, ent));
+            _mm256_storeu_si256(p.stale.add(st) as *mut __m256i, _mm256_maskz_compress_epi64(stale, ent));
+            t += touch.count_ones() as usize;
+            st += stale.count_ones() as usize;
+        }
+        s += 4;
+    }
+    (*nt, *ns) = (t, st);
+    // SAFETY: as the caller promises.
+    unsafe { scan_scalar(p, s, s1, nt, ns) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Random spheres and slots with every case: touching, separated, exactly at contact, stale and not, owners
+    /// with no slot, and lists of every length mod 4.
+    #[allow(clippy::type_complexity)]
+    fn case(seed: u64) -> (Vec<[f64; 4]>, Vec<u32>, Vec<u32>, Vec<bool>) {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let n = 300;
+        let mut xr: Vec<[f64; 4]> = (0..n)
+            .map(|_| {
+                let mut q: [f64; 4] = std::array::from_fn(|_| rng.random_range(0.0..0.02));
+                q[3] = rng.random_range(0.001..0.004);
+                q
+            })
+            .collect();
+        // Spheres 0 and 1 exactly at contact (binary fractions: distance = r0 + r1 exactly): not touching.
+        xr[0] = [0.0078125, 0.01, 0.01, 0.0009765625];
+        xr[1] = [0.009765625, 0.01, 0.01, 0.0009765625];
+        let (mut owner, mut partner) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let m = if k % 7 == 0 { 0 } else { rng.random_range(0..12) };
+            for _ in 0..m {
+                owner.push(k as u32);
+                partner.push(rng.random_range(0..n) as u32);
+            }
+        }
+        owner[0] = 0;
+        partner[0] = 1;
+        let active = (0..partner.len()).map(|_| rng.random_bool(0.5)).collect();
+        (xr, owner, partner, active)
+    }
+
+    /// The lists and flags of a scan of `lo..hi` (the rest of the slots in chunks of `chunk`).
+    fn run(avx: bool, seed: u64, chunk: usize) -> (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<bool>) {
+        let (xr, owner, partner, mut active) = case(seed);
+        let m = partner.len();
+        let mut touching = vec![[0u32; 2]; m + OVERHANG];
+        let mut stale = vec![[0u32; 2]; m + OVERHANG];
+        let p = Slots {
+            partner: partner.as_ptr(),
+            owner: owner.as_ptr(),
+            xr: xr.as_ptr(),
+            active: active.as_mut_ptr(),
+            touching: touching.as_mut_ptr(),
+            stale: stale.as_mut_ptr(),
+        };
+        let (mut nt, mut ns) = (0, 0);
+        let mut s0 = 0;
+        while s0 < m {
+            let s1 = (s0 + chunk).min(m);
+            // SAFETY: valid indices, lists of m + OVERHANG entries; `avx` only where the CPU has AVX-512.
+            unsafe {
+                if avx {
+                    #[cfg(target_arch = "x86_64")]
+                    scan_avx512(&p, s0, s1, &mut nt, &mut ns);
+                } else {
+                    scan_scalar(&p, s0, s1, &mut nt, &mut ns);
+                }
+            }
+            s0 = s1;
+        }
+        touching.truncate(nt);
+        stale.truncate(ns);
+        (touching, stale, active)
+    }
+
+    #[test]
+    fn scalar_scan_lists_what_it_should() {
+        let (xr, owner, partner, active0) = case(3);
+        let (t, st, a) = run(false, 3, usize::MAX);
+        for s in 0..partner.len() {
+            let (i, j) = (owner[s] as usize, partner[s] as usize);
+            let d = crate::math::sub([xr[i][0], xr[i][1], xr[i][2]], [xr[j][0], xr[j][1], xr[j][2]]);
+            let touch = crate::math::dot(d, d) < (xr[i][3] + xr[j][3]).powi(2);
+            assert_eq!(a[s], touch);
+            assert_eq!(t.contains(&[s as u32, i as u32]), touch);
+            assert_eq!(st.contains(&[s as u32, i as u32]), active0[s] && !touch);
+        }
+        assert!(!a[0], "exact contact is not touching");
+        assert!(!t.is_empty() && !st.is_empty());
+        assert!(t.windows(2).all(|w| w[0][0] < w[1][0]) && st.windows(2).all(|w| w[0][0] < w[1][0]), "slot order");
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vector_scan_equals_scalar_scan() {
+        if !(is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512vl")
+            && is_x86_feature_detected!("bmi2"))
+        {
+            eprintln!("no AVX-512 here: the vector scan is not run");
+            return;
+        }
+        for seed in 0..20 {
+            for chunk in [1, 2, 3, 5, 128, usize::MAX] {
+                assert_eq!(run(true, seed, chunk), run(false, seed, chunk), "seed {seed}, ranges of {chunk}");
+            }
+        }
+    }
+}
