@@ -175,9 +175,14 @@ fn lead<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
 }
 
 /// Runs `f(b)` for the blocks `b` of `split[0]..split[last]` on the crew this thread leads on `pool` (member t
-/// takes `split[t]..split[t + 1]`), or returns `false` when it leads none there. `split` must have
-/// `members + 1` entries.
-pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, split: &[usize], f: &(dyn Fn(usize) + Sync)) -> bool {
+/// takes `split[t]..split[t + 1]`, in descending order when `split[t] >= descending_from`), or returns `false`
+/// when it leads none there. `split` must have `members + 1` entries.
+pub(crate) fn run_if_leading(
+    pool: &rayon::ThreadPool,
+    split: &[usize],
+    descending_from: usize,
+    f: &(dyn Fn(usize) + Sync),
+) -> bool {
     let (crew, p) = LEADING.with(|l| l.get());
     if crew.is_null() || !std::ptr::eq(p, pool) {
         return false;
@@ -186,7 +191,13 @@ pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, split: &[usize], f: &(dyn
     // on unwind), and the crew lives in that call's frame.
     let crew = unsafe { &*crew };
     assert_eq!(split.len(), crew.members() + 1, "one block range per crew member");
-    crew.run(&|t| (split[t]..split[t + 1]).for_each(f));
+    crew.run(&|t| {
+        if split[t] >= descending_from {
+            (split[t]..split[t + 1]).rev().for_each(f)
+        } else {
+            (split[t]..split[t + 1]).for_each(f)
+        }
+    });
     true
 }
 
@@ -212,7 +223,7 @@ mod tests {
         let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
         let total = lead(&pool, || {
             for _ in 0..1000 {
-                assert!(run_if_leading(&pool, &[0, 1, 2, 3], &|b| {
+                assert!(run_if_leading(&pool, &[0, 1, 2, 3], usize::MAX, &|b| {
                     hits[b].fetch_add(1, Ordering::Relaxed);
                 }));
             }
@@ -240,7 +251,7 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             lead(&pool, || {
-                run_if_leading(&pool, &[0, 1, 2], &|b| {
+                run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|b| {
                     if b == 0 {
                         panic!("boom");
                     }
@@ -250,6 +261,6 @@ mod tests {
         assert!(r.is_err());
         // The pool is still usable (the helper returned) and this thread leads no crew.
         assert_eq!(pool.install(|| 1 + 1), 2);
-        assert!(!run_if_leading(&pool, &[0, 1, 2], &|_| {}));
+        assert!(!run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|_| {}));
     }
 }

@@ -371,6 +371,7 @@ impl SceneBuilder {
             split: (0..=threads.max(1)).map(|t| nb * t / threads.max(1)).collect(),
             group_split: nb / 2,
             group_reach: [(0, 0); 2],
+            group_remote: [Vec::new(), Vec::new()],
             wall_partials: vec![[0.0; 8]; nb * nw],
             overlap_limit,
             track_dissipation: self.track_dissipation,
@@ -595,6 +596,10 @@ struct PairCtx<'a, L: ContactLaw> {
     slot_owner: &'a [u32],
     rev: [Shared<[f64; 6]>; 2],
     group_split: usize,
+    nb: usize,
+    group_reach: [(usize, usize); 2],
+    group_remote: &'a [Vec<u32>; 2],
+    prefetch: bool,
     gravity: V3,
     dt: f64,
     nmat: usize,
@@ -604,6 +609,26 @@ struct PairCtx<'a, L: ContactLaw> {
 // SAFETY: the raw pointers are only used on the disjoint indices of one block (see `pair_block`); the rest are
 // shared references to `Sync` data.
 unsafe impl<L: ContactLaw> Sync for PairCtx<'_, L> {}
+
+/// Prefetches (for writing with `W`) the first and last byte of `size` bytes at `base + stride * k` for each `k`
+/// of `idx`: a hint, no effect on results.
+#[inline(always)]
+fn prefetch_rows<const W: bool>(base: *const u8, stride: usize, size: usize, idx: &[u32]) {
+    for &k in idx {
+        let p = base.wrapping_add(stride * k as usize);
+        for q in [p, p.wrapping_add(size - 1)] {
+            // SAFETY: prefetches never fault and have no memory effect.
+            #[cfg(target_arch = "x86_64")]
+            unsafe {
+                if W {
+                    std::arch::asm!("prefetchw [{0}]", in(reg) q, options(nostack, preserves_flags, readonly));
+                } else {
+                    std::arch::asm!("prefetcht0 [{0}]", in(reg) q, options(nostack, preserves_flags, readonly));
+                }
+            }
+        }
+    }
+}
 
 /// Positions, radii, velocities and angular velocities of both spheres of [`LANES`] contacts, by component.
 struct KinLanes {
@@ -741,7 +766,23 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
         }
     }
     let mut p = Partial::default();
-    let rev = c.rev[(b >= c.group_split) as usize];
+    let g = (b >= c.group_split) as usize;
+    let rev = c.rev[g];
+    if SCATTER && ((b == 0 && c.group_split > 0) || (b + 1 == c.nb && b >= c.group_split)) {
+        // The group's first block: its sums beyond its own spheres (read, not reset, by the other group's
+        // gather) start from zero. Written by this thread before its own scatter, so those lines are local
+        // when the scatter adds to them.
+        let (lo, hi) = c.group_reach[g];
+        // SAFETY: only this group's thread writes its sums in this stage; lo..hi is within the spheres.
+        unsafe { rev.slice(lo, hi) }.fill([0.0; 6]);
+        if c.prefetch {
+            // The other thread's spheres this group reads: ask for their lines before the blocks need them.
+            let r = &c.group_remote[g];
+            prefetch_rows::<false>(c.xr.as_ptr() as *const u8, 32, 32, r);
+            prefetch_rows::<false>(sp.vel.as_ptr() as *const u8, 24, 24, r);
+            prefetch_rows::<false>(sp.omega.as_ptr() as *const u8, 24, 24, r);
+        }
+    }
     let mut k = 0usize;
     while k < nt {
         let cnt = (nt - k).min(LANES);
@@ -901,18 +942,26 @@ fn use_avx2() -> bool {
     })
 }
 
-/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: in order without a pool; on the crew this thread
-/// leads (thread `t` takes range `split[t]..split[t + 1]`); else as a rayon parallel loop over single blocks.
-fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
+/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: without a pool, blocks `0..gs` in order and then
+/// `gs..` in descending order; on the crew this thread leads, thread `t` takes range `split[t]..split[t + 1]`, in
+/// descending order from `gs` on (so on one and two threads the second summation group is summed in the same
+/// order, and on two threads each group's blocks at the cut come last, after the prefetches of the lines they
+/// share have landed); else as a rayon parallel loop over single blocks.
+fn run_blocks(
+    pool: Option<&std::sync::Arc<rayon::ThreadPool>>,
+    split: &[usize],
+    gs: usize,
+    f: impl Fn(usize) + Sync + Send,
+) {
     let nb = *split.last().unwrap_or(&0);
     match pool {
-        None => (0..nb).for_each(f),
+        None => (0..gs.min(nb)).chain((gs.min(nb)..nb).rev()).for_each(f),
         // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
         // and slots stay in one core's cache from stage to stage and step to step. A lone step lets rayon share
         // single blocks out (a sleeping thread then costs no wait). Which thread runs a block does not change
         // any result.
         Some(p) => {
-            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, &f) {
+            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, gs, &f) {
                 p.install(|| {
                     use rayon::prelude::*;
                     (0..nb).into_par_iter().with_max_len(1).for_each(f)
@@ -1018,8 +1067,11 @@ pub struct Scene<L: ContactLaw> {
     /// recomputed after every reorder. The products are the ones the per-sphere form computes, so the same bits.
     kick3: (Vec<f64>, Vec<f64>),
     /// Per summation group and sphere, the partner side of its contacts (force, torque) with owners in that
-    /// group, summed by the pair kernel on one or two threads (each thread runs one group); zero between
-    /// steps. A sphere's force is (own + group 0) + group 1, with the same grouping on every thread count.
+    /// group, summed by the pair kernel on one or two threads (each thread runs one group; group 0's blocks
+    /// in ascending order, group 1's in descending order, on both thread counts). A group's entries for its own
+    /// spheres are zero between steps (reset by the gather after reading); those for the other group's spheres
+    /// are zeroed by the group's thread at the start of its next pair stage, and both arrays at every neighbour
+    /// rebuild. A sphere's force is (own + group 0) + group 1, with the same grouping on every thread count.
     rev_ft: [Vec<[f64; 6]>; 2],
     pub(crate) dt_s: f64,
     pub(crate) gravity: V3,
@@ -1036,6 +1088,9 @@ pub struct Scene<L: ContactLaw> {
     /// Per summation group, the sphere index range holding every partner of its slots outside its own spheres
     /// (empty when there is none).
     group_reach: [(usize, usize); 2],
+    /// Per summation group, the spheres outside it that its slots have as partners (sorted): what its thread
+    /// reads from the other thread's spheres, prefetched at the start of each stage on a crew of two.
+    group_remote: [Vec<u32>; 2],
     wall_partials: Vec<[f64; 8]>,
     overlap_limit: f64,
     track_dissipation: bool,
@@ -1354,6 +1409,24 @@ impl<L: ContactLaw> Scene<L> {
                 reach
             }
         });
+        self.group_remote = [(0, cut), (cut, n)].map(|(lo, hi)| {
+            let mut v: Vec<u32> = if nl.start.len() == n + 1 {
+                nl.partner[nl.start[lo] as usize..nl.start[hi] as usize]
+                    .iter()
+                    .copied()
+                    .filter(|&j| (j as usize) < lo || j as usize >= hi)
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            v.sort_unstable();
+            v.dedup();
+            v
+        });
+        // Sums beyond a group's own spheres are reset lazily (see `pair_block`): with new groups, start clean.
+        for r in self.rev_ft.iter_mut() {
+            r.fill([0.0; 6]);
+        }
         let nt = self.split.len() - 1;
         self.split = if nt == 2 { vec![0, self.group_split, nb] } else { balanced_ranges(&cost, nt) };
     }
@@ -1442,8 +1515,16 @@ impl<L: ContactLaw> Scene<L> {
         }
         let xr = Shared::new(&mut self.xr);
         let radius: &[f64] = &sp.radius;
-        run_blocks(self.pool.as_ref(), &self.split, |b| {
+        // On two threads, each group's thread asks early for the cache lines it shares with the other.
+        let pf_on = self.split.len() == 3;
+        let (remote, gsplit, nbk) = (&self.group_remote, self.group_split, self.partials.len());
+        run_blocks(self.pool.as_ref(), &self.split, self.group_split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
+                // This group's spheres that the other group's contacts read: take their lines for writing now.
+                let other = &remote[(b < gsplit) as usize];
+                prefetch_rows::<true>(xr.0 as *const u8, 32, 32, other);
+            }
             let mut p = Partial::default();
             // Kick and drift as element-wise loops over the block's flattened components (they vectorise; the
             // per-sphere form v + (h / m) f does the same operations on the same values).
@@ -1616,6 +1697,10 @@ impl<L: ContactLaw> Scene<L> {
                 [Shared::new(a), Shared::new(b)]
             },
             group_split: self.group_split,
+            nb,
+            group_reach: self.group_reach,
+            group_remote: &self.group_remote,
+            prefetch: self.split.len() == 3,
             gravity: self.gravity,
             dt,
             nmat,
@@ -1632,23 +1717,26 @@ impl<L: ContactLaw> Scene<L> {
             None => true,
             Some(p) => self.split.len() == 3 && crate::crew::leading_members(p) == 2,
         };
-        let split = &self.split;
+        let (split, gs) = (&self.split, self.group_split);
         match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
-            (true, true) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            (true, true) => run_blocks(pool, split, gs, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: each block index is run once; the CPU has AVX2 (checked).
-            (true, false) => run_blocks(pool, split, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
+            (true, false) => run_blocks(pool, split, gs, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
             // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
-            (_, true) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
+            (_, true) => run_blocks(pool, split, gs, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
             // SAFETY: each block index is run once.
-            (_, false) => run_blocks(pool, split, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
+            (_, false) => run_blocks(pool, split, gs, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
         }
         // Slots of owners in group 1 start here.
         let sph_split = (self.group_split * BLOCK).min(n);
         let group_slot = self.nl.start.get(sph_split).copied().unwrap_or(0) as usize;
         let reach = self.group_reach;
+        let remote = &self.group_remote;
+        let (gsplit, nbk) = (self.group_split, nb);
+        let pf_on = scatter && self.split.len() == 3;
         let parts = Shared::new(&mut self.partials);
         let gravity = self.gravity;
         // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
@@ -1673,11 +1761,21 @@ impl<L: ContactLaw> Scene<L> {
         let material = &spm.material;
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
+        let slot_owner = &self.slot_owner;
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
-        run_blocks(self.pool.as_ref(), &self.split, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, self.group_split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
+                // This group's spheres that the other group's contacts touched: their sums from the other
+                // thread (to read), and their velocities (read by the other thread's kernel; to write).
+                let g = (b >= gsplit) as usize;
+                let mine = &remote[1 - g];
+                prefetch_rows::<false>(rev[1 - g].0 as *const u8, 48, 48, mine);
+                prefetch_rows::<true>(vel.0 as *const u8, 24, 24, mine);
+                prefetch_rows::<true>(om.0 as *const u8, 24, 24, mine);
+            }
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
             if WALLS {
@@ -1699,14 +1797,19 @@ impl<L: ContactLaw> Scene<L> {
                 // with the thread that writes them.
                 let [(rf0, rt0), (rf1, rt1)] = if scatter {
                     #[inline(always)]
-                    fn take(rev: Shared<[f64; 6]>, k: usize, read: bool) -> (V3, V3) {
+                    fn take(rev: Shared<[f64; 6]>, k: usize, read: bool, own: bool) -> (V3, V3) {
                         if read {
                             // SAFETY: sphere k belongs to the caller's block, so no other block reads or resets
                             // this group's rev[k].
                             unsafe {
                                 let r = rev.at(k);
                                 let v = *r;
-                                *r = [0.0; 6];
+                                // A group's sums beyond its own spheres are zeroed by the group's thread at the
+                                // start of its next pair stage (`pair_block`), so their cache lines do not
+                                // go back and forth between the cores here.
+                                if own {
+                                    *r = [0.0; 6];
+                                }
                                 ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
                             }
                         } else {
@@ -1715,21 +1818,38 @@ impl<L: ContactLaw> Scene<L> {
                     }
                     let in1 = k >= sph_split;
                     [
-                        take(rev[0], k, !in1 || (reach[0].0 <= k && k < reach[0].1)),
-                        take(rev[1], k, in1 || (reach[1].0 <= k && k < reach[1].1)),
+                        take(rev[0], k, !in1 || (reach[0].0 <= k && k < reach[0].1), !in1),
+                        take(rev[1], k, in1 || (reach[1].0 <= k && k < reach[1].1), in1),
                     ]
                 } else {
                     let mut acc = [([0.0; 3], [0.0; 3]); 2];
-                    for &s in &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize] {
+                    let mut add_slot = |g: usize, s: u32| {
                         // SAFETY: every reverse slot is a slot index < partner.len() = pair_f.len() (= pair_t.len()
                         // when torques are on), built so by the collider and on restore.
                         let s = s as usize;
-                        let a = &mut acc[(s >= group_slot) as usize];
+                        let a = &mut acc[g];
                         a.0 = sub(a.0, unsafe { *pair_f.get_unchecked(s) });
                         if torque_on {
                             // SAFETY: as above.
                             a.1 = add(a.1, unsafe { *pair_t.get_unchecked(s) });
                         }
+                    };
+                    // The kernel's order: group 0's slots ascending; group 1's by block in descending order,
+                    // ascending within a block (the reverse slots of k are ascending).
+                    let seg = &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize];
+                    let cut = seg.partition_point(|&s| (s as usize) < group_slot);
+                    seg[..cut].iter().for_each(|&s| add_slot(0, s));
+                    let g1 = &seg[cut..];
+                    let block_of = |s: u32| slot_owner[s as usize] as usize / BLOCK;
+                    let mut end = g1.len();
+                    while end > 0 {
+                        let blk = block_of(g1[end - 1]);
+                        let mut start = end - 1;
+                        while start > 0 && block_of(g1[start - 1]) == blk {
+                            start -= 1;
+                        }
+                        g1[start..end].iter().for_each(|&s| add_slot(1, s));
+                        end = start;
                     }
                     acc
                 };
