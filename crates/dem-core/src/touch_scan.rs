@@ -102,6 +102,10 @@ pub(crate) unsafe fn scan_scalar(p: &Slots, s0: usize, s1: usize, nt: &mut usize
 /// As [`scan`]; the CPU must have AVX-512 F and VL and BMI2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,bmi2")]
+#[cfg_attr(
+    not(all(target_feature = "avx512f", target_feature = "avx512vl", target_feature = "bmi2")),
+    allow(dead_code) // Only the tests call it where the build does not target AVX-512.
+)]
 pub(crate) unsafe fn scan_avx512(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
     use std::arch::x86_64::*;
     let iota = _mm256_set_epi64x(3, 2, 1, 0);
