@@ -41,18 +41,24 @@
 //! dt to try, in the [`StepReport`].
 //!
 //! ## The pair kernel
-//! Per block of owners: a branch-free pass lists the touching slots, then the contacts are evaluated two at a
-//! time in SIMD lanes ([`mod@law::lanes`], `wide::f64x2`; the AVX2 build of the kernel is chosen at run time and
-//! gives the same bits as the SSE2 one), and their forces are summed lane by lane in slot order. The lane laws
-//! equal the scalar laws bit for bit (tested), so wall contacts and contact listings, which use the scalar
-//! form, agree with the kernel exactly. On one thread the kernel also sums each partner's side; with a pool the
-//! gather sums it from the slots in the same order, so 1 and N threads give the same bits.
+//! Per block of owners: a branch-free pass lists the touching slots (four slots per step of the loop where the
+//! build targets AVX-512, from a 32-byte `[x, y, z, r]` record per sphere; `touch_scan`), then the contacts
+//! are evaluated two or four at a time in SIMD lanes ([`mod@law::lanes`], `wide::f64x2` or `f64x4` by build
+//! target; the AVX2 build of the kernel is chosen at run time and gives the same bits as the SSE2 one), and
+//! their forces are summed lane by lane in slot order. The lane laws equal the scalar laws bit for bit
+//! (tested), so wall contacts and contact listings, which use the scalar form, agree with the kernel exactly.
+//! On one thread and on a crew of two the kernel also sums each partner's side, per summation group (group 0's
+//! blocks ascending, group 1's descending); otherwise the gather sums it from the slots in the same order, so
+//! 1 and N threads give the same bits. On two threads each group prefetches, at the start of each stage, the
+//! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
+//! those lines: docs/PERFORMANCE.md).
 //!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
 //! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, `wide` the SIMD
 //! lanes (portable, exact IEEE lane arithmetic), nalgebra the symmetric eigen-decomposition of clump inertia,
-//! serde/toml the scene files.
+//! serde/toml the scene files. The touch pass uses `std::arch` AVX-512 intrinsics directly (compress stores
+//! and mask registers, which `wide` does not offer), with a scalar form that gives the same lists.
 //!
 //! # Example
 //! ```

@@ -164,7 +164,20 @@ impl NeighborList {
 
     /// Rebuilds the list; `carry` is called as `carry(new_slot, old_slot)` for every pair present before, so the
     /// caller can move its per-slot history (slots not carried must be reset by the caller).
-    pub fn build(&mut self, inp: &BuildInput, mut carry: impl FnMut(usize, Option<usize>)) {
+    pub fn build(&mut self, inp: &BuildInput, carry: impl FnMut(usize, Option<usize>)) {
+        self.build_chunked(inp, usize::MAX, |nc, f| (0..nc).for_each(f), carry)
+    }
+
+    /// [`Self::build`] with the owners' partner lists found in chunks of `chunk` owners by `run(chunks, f)`,
+    /// which must call `f(c)` once for every chunk `c < chunks`, in any order and on any threads (the scene runs
+    /// them on its threads). The list is the same whatever the chunking and the order.
+    pub fn build_chunked(
+        &mut self,
+        inp: &BuildInput,
+        chunk: usize,
+        run: impl FnOnce(usize, &(dyn Fn(usize) + Sync)),
+        mut carry: impl FnMut(usize, Option<usize>),
+    ) {
         let n = inp.pos.len();
         std::mem::swap(&mut self.start, &mut self.old_start);
         std::mem::swap(&mut self.partner, &mut self.old_partner);
@@ -204,62 +217,88 @@ impl NeighborList {
         }
         let has_body = !inp.body.is_empty();
         let tie = |k: usize| if inp.tie.is_empty() { k as u32 } else { inp.tie[k] };
-        self.start.push(0);
-        let mut scratch: Vec<u32> = Vec::with_capacity(64);
-        for i in 0..n {
-            let pi = inp.pos[i];
-            let ri = inp.radius[i];
-            let reach = ((2.0 * ri + skin) * inv).ceil() as isize;
-            let ci = cell_of(&pi);
-            scratch.clear();
-            let rng = |c: usize, d: usize| -> (usize, usize) {
-                let a = (c as isize - reach).max(0) as usize;
-                let b = ((c as isize + reach) as usize).min(d - 1);
-                (a, b)
-            };
-            let (x0, x1) = rng(ci[0], dims[0]);
-            let (y0, y1) = rng(ci[1], dims[1]);
-            let (z0, z1) = rng(ci[2], dims[2]);
-            for cz in z0..=z1 {
-                for cy in y0..=y1 {
-                    let row = (cz * dims[1] + cy) * dims[0];
-                    let a = self.cell_start[row + x0] as usize;
-                    let b = self.cell_start[row + x1 + 1] as usize;
-                    for &j in &self.cell_items[a..b] {
-                        let j = j as usize;
-                        let rj = inp.radius[j];
-                        if !(rj < ri || (rj == ri && tie(j) > tie(i))) {
-                            continue;
-                        }
-                        if has_body && inp.body[i] != crate::particles::FREE && inp.body[i] == inp.body[j] {
-                            continue;
-                        }
-                        let d = [pi[0] - inp.pos[j][0], pi[1] - inp.pos[j][1], pi[2] - inp.pos[j][2]];
-                        let cut = ri + rj + skin;
-                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
-                            scratch.push(j as u32);
+        let chunk = chunk.clamp(1, n);
+        let chunks = n.div_ceil(chunk);
+        /// One chunk's owners: their partners (each owner's sorted), counts, and each new slot's old slot + 1
+        /// (0: new pair).
+        #[derive(Default)]
+        struct Found {
+            partner: Vec<u32>,
+            count: Vec<u32>,
+            old: Vec<u32>,
+        }
+        let found: Vec<std::sync::Mutex<Found>> = (0..chunks).map(|_| Default::default()).collect();
+        let (cell_start, cell_items) = (&self.cell_start, &self.cell_items);
+        let (old_start, old_partner) = (&self.old_start, &self.old_partner);
+        let find = |c: usize| {
+            let mut out = Found::default();
+            let mut scratch: Vec<u32> = Vec::with_capacity(64);
+            for i in c * chunk..((c + 1) * chunk).min(n) {
+                let pi = inp.pos[i];
+                let ri = inp.radius[i];
+                let reach = ((2.0 * ri + skin) * inv).ceil() as isize;
+                let ci = cell_of(&pi);
+                scratch.clear();
+                let rng = |c: usize, d: usize| -> (usize, usize) {
+                    let a = (c as isize - reach).max(0) as usize;
+                    let b = ((c as isize + reach) as usize).min(d - 1);
+                    (a, b)
+                };
+                let (x0, x1) = rng(ci[0], dims[0]);
+                let (y0, y1) = rng(ci[1], dims[1]);
+                let (z0, z1) = rng(ci[2], dims[2]);
+                for cz in z0..=z1 {
+                    for cy in y0..=y1 {
+                        let row = (cz * dims[1] + cy) * dims[0];
+                        let a = cell_start[row + x0] as usize;
+                        let b = cell_start[row + x1 + 1] as usize;
+                        for &j in &cell_items[a..b] {
+                            let j = j as usize;
+                            let rj = inp.radius[j];
+                            if !(rj < ri || (rj == ri && tie(j) > tie(i))) {
+                                continue;
+                            }
+                            if has_body && inp.body[i] != crate::particles::FREE && inp.body[i] == inp.body[j] {
+                                continue;
+                            }
+                            let d = [pi[0] - inp.pos[j][0], pi[1] - inp.pos[j][1], pi[2] - inp.pos[j][2]];
+                            let cut = ri + rj + skin;
+                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                                scratch.push(j as u32);
+                            }
                         }
                     }
                 }
-            }
-            scratch.sort_unstable();
-            // Carry history: both old and new partner lists of i are sorted, so merge.
-            let base = self.partner.len();
-            let (os, oe) = if i + 1 < self.old_start.len() {
-                (self.old_start[i] as usize, self.old_start[i + 1] as usize)
-            } else {
-                (0, 0)
-            };
-            let mut o = os;
-            for (k, &j) in scratch.iter().enumerate() {
-                while o < oe && self.old_partner[o] < j {
-                    o += 1;
+                scratch.sort_unstable();
+                // Carry history: both old and new partner lists of i are sorted, so merge.
+                let (os, oe) =
+                    if i + 1 < old_start.len() { (old_start[i] as usize, old_start[i + 1] as usize) } else { (0, 0) };
+                let mut o = os;
+                for &j in &scratch {
+                    while o < oe && old_partner[o] < j {
+                        o += 1;
+                    }
+                    out.old.push(if o < oe && old_partner[o] == j { o as u32 + 1 } else { 0 });
                 }
-                let old = if o < oe && self.old_partner[o] == j { Some(o) } else { None };
-                carry(base + k, old);
+                out.partner.extend_from_slice(&scratch);
+                out.count.push(scratch.len() as u32);
             }
-            self.partner.extend_from_slice(&scratch);
-            self.start.push(self.partner.len() as u32);
+            *found[c].lock().unwrap_or_else(|e| e.into_inner()) = out;
+        };
+        run(chunks, &find);
+        self.start.push(0);
+        for f in found {
+            let f = f.into_inner().unwrap_or_else(|e| e.into_inner());
+            let base = self.partner.len();
+            for (k, &o) in f.old.iter().enumerate() {
+                carry(base + k, o.checked_sub(1).map(|o| o as usize));
+            }
+            self.partner.extend_from_slice(&f.partner);
+            let mut at = base as u32;
+            for c in f.count {
+                at += c;
+                self.start.push(at);
+            }
         }
         self.build_reverse(n);
         self.pos_at_build.clear();
@@ -354,6 +393,34 @@ mod tests {
         }
         v.sort();
         v
+    }
+
+    #[test]
+    fn chunked_builds_equal_the_serial_build_in_any_order() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let pos: Vec<V3> = (0..700).map(|_| std::array::from_fn(|_| rng.random::<f64>() * 0.05)).collect();
+        let rad: Vec<f64> = (0..700).map(|_| 0.001 + 0.002 * rng.random::<f64>()).collect();
+        let inp = BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[] };
+        let mut serial = NeighborList::new(0.001);
+        serial.build(&inp, |_, _| {});
+        // A second build, moved a little, carries histories: compare the carry maps too.
+        let moved: Vec<V3> = pos.iter().map(|p| [p[0] + 1e-4, p[1], p[2] - 1e-4]).collect();
+        let inp2 = BuildInput { pos: &moved, radius: &rad, body: &[], tie: &[] };
+        let mut carry_serial = vec![];
+        let mut a = serial.clone();
+        a.build(&inp2, |s, o| carry_serial.push((s, o)));
+        for chunk in [1, 7, 128, 699, 700, 5000] {
+            let mut b = serial.clone();
+            let mut carry = vec![];
+            // Chunks found in reverse order, as another thread might.
+            b.build_chunked(&inp2, chunk, |nc, f| (0..nc).rev().for_each(f), |s, o| carry.push((s, o)));
+            assert_eq!(
+                (&b.start, &b.partner, &b.rev_start, &b.rev_slot),
+                (&a.start, &a.partner, &a.rev_start, &a.rev_slot)
+            );
+            assert_eq!(carry, carry_serial, "chunk {chunk}");
+        }
+        assert!(carry_serial.iter().any(|c| c.1.is_some()) && !a.partner.is_empty());
     }
 
     #[test]

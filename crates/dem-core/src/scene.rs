@@ -1346,9 +1346,22 @@ impl<L: ContactLaw> Scene<L> {
         let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64);
         let body: &[u32] = &self.spheres.body;
         let inp = BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of };
-        self.nl.build(&inp, |_, old| {
-            new_hist.push(old.map(|o| old_hist[o]).unwrap_or_default());
-        });
+        // The owners' lists are found block by block on the scene's threads (the crew, inside a run).
+        let (pool, split, gs, nb) = (self.pool.as_ref(), &self.split, self.group_split, self.partials.len());
+        self.nl.build_chunked(
+            &inp,
+            BLOCK,
+            |chunks, find| {
+                if chunks == nb && split.last() == Some(&nb) {
+                    run_blocks(pool, split, gs, find)
+                } else {
+                    (0..chunks).for_each(find)
+                }
+            },
+            |_, old| {
+                new_hist.push(old.map(|o| old_hist[o]).unwrap_or_default());
+            },
+        );
         self.hist = new_hist;
         self.rebuild_wall_candidates();
         let m = self.nl.len();
