@@ -1483,6 +1483,18 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_f.resize(self.wall_cand.len(), [0.0; 3]);
     }
 
+    /// Where the descending block order starts in the stages whose order changes no result (first half-step,
+    /// gather): the group split on a pool (on a crew of two the helper then takes its cut block last in every
+    /// stage, after its prefetches), nowhere on one thread (ascending blocks keep one memory stream per array).
+    /// Only the pair stage's order is fixed, by the sums.
+    fn stage_order(&self) -> usize {
+        if self.pool.is_some() {
+            self.group_split
+        } else {
+            usize::MAX
+        }
+    }
+
     /// Recomputes [`Self::xr`] from the positions and radii.
     pub(crate) fn refresh_xr(&mut self) {
         let sp = &self.spheres;
@@ -1515,6 +1527,7 @@ impl<L: ContactLaw> Scene<L> {
             self.refresh_kick3();
         }
         let (hm3, hi3) = (&self.kick3.0, &self.kick3.1);
+        let order = self.stage_order();
         let sp = &mut self.spheres;
         let pos = Shared::new(&mut sp.pos);
         let vel = Shared::new(&mut sp.vel);
@@ -1531,7 +1544,7 @@ impl<L: ContactLaw> Scene<L> {
         // On two threads, each group's thread asks early for the cache lines it shares with the other.
         let pf_on = self.split.len() == 3;
         let (remote, gsplit, nbk) = (&self.group_remote, self.group_split, self.partials.len());
-        run_blocks(self.pool.as_ref(), &self.split, self.group_split, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, order, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
                 // This group's spheres that the other group's contacts read: take their lines for writing now.
@@ -1761,6 +1774,7 @@ impl<L: ContactLaw> Scene<L> {
         let wall_cand = &self.wall_cand;
         let wp = Shared::new(&mut self.wall_partials);
         let alpha = self.cundall;
+        let order = self.stage_order();
         let spm = &mut self.spheres;
         let force = Shared::new(&mut spm.force);
         let torque = Shared::new(&mut spm.torque);
@@ -1778,7 +1792,7 @@ impl<L: ContactLaw> Scene<L> {
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
-        run_blocks(self.pool.as_ref(), &self.split, self.group_split, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, order, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
                 // This group's spheres that the other group's contacts touched: their sums from the other
