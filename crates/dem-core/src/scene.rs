@@ -610,6 +610,13 @@ struct PairCtx<'a, L: ContactLaw> {
 // shared references to `Sync` data.
 unsafe impl<L: ContactLaw> Sync for PairCtx<'_, L> {}
 
+/// Whether block `b` is the first its summation group runs (of `nb` blocks, group 1 from `gs`): block 0 for
+/// group 0, the last block for group 1, whose blocks run in descending order on a crew of two ([`run_blocks`]).
+#[inline(always)]
+fn opens_group(b: usize, gs: usize, nb: usize) -> bool {
+    (b == 0 && gs > 0) || (b + 1 == nb && b >= gs)
+}
+
 /// Prefetches (for writing with `W`) the first and last byte of `size` bytes at `base + stride * k` for each `k`
 /// of `idx`: a hint, no effect on results.
 #[inline(always)]
@@ -768,7 +775,7 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
     let mut p = Partial::default();
     let g = (b >= c.group_split) as usize;
     let rev = c.rev[g];
-    if SCATTER && ((b == 0 && c.group_split > 0) || (b + 1 == c.nb && b >= c.group_split)) {
+    if SCATTER && opens_group(b, c.group_split, c.nb) {
         // The group's first block: its sums beyond its own spheres (read, not reset, by the other group's
         // gather) start from zero. Written by this thread before its own scatter, so those lines are local
         // when the scatter adds to them.
@@ -1546,7 +1553,7 @@ impl<L: ContactLaw> Scene<L> {
         let (remote, gsplit, nbk) = (&self.group_remote, self.group_split, self.partials.len());
         run_blocks(self.pool.as_ref(), &self.split, order, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-            if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
+            if pf_on && opens_group(b, gsplit, nbk) {
                 // This group's spheres that the other group's contacts read: take their lines for writing now.
                 let other = &remote[(b < gsplit) as usize];
                 prefetch_rows::<true>(xr.0 as *const u8, 32, 32, other);
@@ -1794,7 +1801,7 @@ impl<L: ContactLaw> Scene<L> {
         let rev = [Shared::new(rev0), Shared::new(rev1)];
         run_blocks(self.pool.as_ref(), &self.split, order, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-            if pf_on && ((b == 0 && gsplit > 0) || (b + 1 == nbk && b >= gsplit)) {
+            if pf_on && opens_group(b, gsplit, nbk) {
                 // This group's spheres that the other group's contacts touched: their sums from the other
                 // thread (to read), and their velocities (read by the other thread's kernel; to write).
                 let g = (b >= gsplit) as usize;
