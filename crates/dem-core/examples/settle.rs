@@ -65,7 +65,27 @@ fn main() {
     let t0 = Instant::now();
     let c0 = cpu_s();
     // STEP=1: one `step()` call per step (rayon loops) instead of one `run()` (the crew).
-    let r2 = if std::env::var_os("STEP").is_some() {
+    // PCTL=1: time every step on its own (the crew held around the loop, as `run` holds it) and print the
+    // 10th / 25th / 50th percentiles: steps in which the host took a vCPU away land in the upper tail, so the
+    // low percentiles compare builds on a noisy machine.
+    let (mut per_step, mut rebuild_steps): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let r2 = if std::env::var_os("PCTL").is_some() {
+        let team = sc.thread_team();
+        team.hold(|| {
+            let mut r = sc.last_report();
+            for _ in 0..s2 {
+                let t = Instant::now();
+                r = sc.step();
+                let dt = t.elapsed().as_secs_f64();
+                if r.rebuilt {
+                    rebuild_steps.push(dt);
+                } else {
+                    per_step.push(dt);
+                }
+            }
+            r
+        })
+    } else if std::env::var_os("STEP").is_some() {
         let mut r = sc.last_report();
         for _ in 0..s2 {
             r = sc.step();
@@ -98,6 +118,20 @@ fn main() {
         t2 * 1e9 / (n * s2 as f64),
         z.iter().map(|&v| v as f64).sum::<f64>() / n
     );
+    if !per_step.is_empty() {
+        per_step.sort_by(f64::total_cmp);
+        let q = |f: f64| per_step[((per_step.len() - 1) as f64 * f) as usize] * 1e9 / n;
+        println!("per-step ns/particle-step p10 {:.1} p25 {:.1} p50 {:.1}", q(0.1), q(0.25), q(0.5));
+        rebuild_steps.sort_by(f64::total_cmp);
+        let all: f64 = per_step.iter().chain(&rebuild_steps).sum();
+        println!(
+            "steps with a rebuild: {}, min / median {:.2} / {:.2} ms, {:.1} % of the segment",
+            rebuild_steps.len(),
+            rebuild_steps.first().map_or(0.0, |v| v * 1e3),
+            rebuild_steps.get(rebuild_steps.len() / 2).map_or(0.0, |v| v * 1e3),
+            100.0 * rebuild_steps.iter().sum::<f64>() / all
+        );
+    }
     println!("dense cpu: {:.3} s  {:.1} ns/particle-step (CPU)", c2, c2 * 1e9 / (n * s2 as f64));
     println!("neighbour slots {} per particle {:.2}", sc.neighbour_list().len(), sc.neighbour_list().len() as f64 / n);
     if a.len() > 5 {

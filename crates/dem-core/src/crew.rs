@@ -1,6 +1,10 @@
 //! The crew: the scene's pool threads held for the length of a run, each running the same block range in
 //! every stage, handed each stage through a spinning epoch counter instead of a fork-join.
 //!
+//! A stage can also have two parts ([`run_two_if_leading`]): each member signals when it has done its first
+//! part, and waits for the others' signals only before the blocks of its second part that need them (the
+//! pair kernel and the force gather, whose blocks depend on the other thread's kernel only at the cut).
+//!
 //! Why by hand: a DEM step has three short parallel stages (2-50 us each on the benchmark scenes). Rayon's
 //! fork-join puts a worker to sleep after about 30 us without work and wakes it through the kernel, which
 //! costs 10-40 us on this machine, a whole stage; work stealing also moves blocks between cores from stage to
@@ -31,6 +35,9 @@ pub(crate) struct Crew {
     job: UnsafeCell<Option<Job>>,
     /// Per helper, the last epoch it finished.
     done: Vec<Padded<AtomicU64>>,
+    /// Per member, the last epoch in which it finished the first part of a two-part stage
+    /// ([`run_two_if_leading`]).
+    halfway: Vec<Padded<AtomicU64>>,
     quit: AtomicBool,
     panicked: AtomicBool,
 }
@@ -59,6 +66,7 @@ impl Crew {
             epoch: Padded(AtomicU64::new(0)),
             job: UnsafeCell::new(None),
             done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
+            halfway: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
             quit: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
         }
@@ -102,6 +110,10 @@ impl Crew {
         }
         self.epoch.0.store(e, Ordering::Release);
         let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(0)));
+        if mine.is_err() {
+            // A helper waiting for the leader inside the stage ([`Self::wait_halfway`]) stops waiting.
+            self.panicked.store(true, Ordering::Release);
+        }
         for t in 1..self.members {
             wait(|| self.done[t].0.load(Ordering::Acquire) == e);
         }
@@ -113,6 +125,24 @@ impl Crew {
         if self.panicked.load(Ordering::Acquire) {
             panic!("a dem-core worker thread panicked");
         }
+    }
+
+    /// Member `t` has finished the first part of the current stage (called from inside the stage's job).
+    fn signal_halfway(&self, t: usize) {
+        self.halfway[t].0.store(self.epoch.0.load(Ordering::Relaxed), Ordering::Release);
+    }
+
+    /// Whether every member has finished the first part of the current stage (called from inside its job).
+    fn all_halfway(&self) -> bool {
+        let e = self.epoch.0.load(Ordering::Relaxed);
+        self.halfway.iter().all(|h| h.0.load(Ordering::Acquire) == e)
+    }
+
+    /// Waits (inside the current stage's job) until every member has finished the stage's first part; `false`
+    /// when a member panicked instead (the caller then skips the rest of its part; the stage re-raises).
+    fn wait_halfway(&self) -> bool {
+        wait(|| self.all_halfway() || self.panicked.load(Ordering::Acquire));
+        !self.panicked.load(Ordering::Acquire)
     }
 
     /// Lets the helpers return from [`Self::serve`].
@@ -201,6 +231,65 @@ pub(crate) fn run_if_leading(
     true
 }
 
+/// A two-part stage on the crew this thread leads on `pool`, in place of two stages: member t runs `first(b)`
+/// for the blocks b of `split[t]..split[t + 1]` (in descending order when `split[t] >= descending_from`), then
+/// `second(b)` for the same blocks in the same order, those with `after_all(b)` last and only once every member
+/// has finished its `first` blocks; `ready(t)` runs once, as soon as member t sees that (between two of its other
+/// blocks, or after waiting), before its `after_all` blocks. Where the second part of a block depends on no other
+/// member's first part, a member goes on without waiting, so one hand-off per step is saved and a member that
+/// finished its first part early spends the difference on work instead of waiting. Returns `false` when it leads
+/// no crew there (run the two parts as two stages then). `split` must have `members + 1` entries.
+pub(crate) fn run_two_if_leading(
+    pool: &rayon::ThreadPool,
+    split: &[usize],
+    descending_from: usize,
+    first: &(dyn Fn(usize) + Sync),
+    second: &(dyn Fn(usize) + Sync),
+    after_all: &(dyn Fn(usize) -> bool + Sync),
+    ready: &(dyn Fn(usize) + Sync),
+) -> bool {
+    let (crew, p) = LEADING.with(|l| l.get());
+    if crew.is_null() || !std::ptr::eq(p, pool) {
+        return false;
+    }
+    // SAFETY: as in `run_if_leading`.
+    let crew = unsafe { &*crew };
+    assert_eq!(split.len(), crew.members() + 1, "one block range per crew member");
+    crew.run(&|t| {
+        let blocks = |f: &mut dyn FnMut(usize)| {
+            if split[t] >= descending_from {
+                (split[t]..split[t + 1]).rev().for_each(f)
+            } else {
+                (split[t]..split[t + 1]).for_each(f)
+            }
+        };
+        blocks(&mut |b| first(b));
+        crew.signal_halfway(t);
+        let mut seen = false;
+        blocks(&mut |b| {
+            if !after_all(b) {
+                second(b);
+                if !seen && crew.all_halfway() {
+                    seen = true;
+                    ready(t);
+                }
+            }
+        });
+        if !seen {
+            if !crew.wait_halfway() {
+                return;
+            }
+            ready(t);
+        }
+        blocks(&mut |b| {
+            if after_all(b) {
+                second(b)
+            }
+        });
+    });
+    true
+}
+
 /// The number of members of the crew this thread leads on `pool` (0 when none).
 pub(crate) fn leading_members(pool: &rayon::ThreadPool) -> usize {
     let (crew, p) = LEADING.with(|l| l.get());
@@ -233,6 +322,64 @@ mod tests {
         assert_eq!(total, 3);
         for h in &hits {
             assert_eq!(h.load(Ordering::Relaxed), 1000);
+        }
+    }
+
+    #[test]
+    fn a_two_part_stage_waits_where_told() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let first: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
+        let seen: Vec<AtomicUsize> = (0..4).map(|_| AtomicUsize::new(0)).collect();
+        lead(&pool, || {
+            for step in 1..=500 {
+                assert!(run_two_if_leading(
+                    &pool,
+                    &[0, 2, 4],
+                    2,
+                    &|b| {
+                        first[b].store(step, Ordering::Release);
+                    },
+                    &|b| {
+                        // Blocks 1 and 2 (next to the cut) wait for both members' first parts.
+                        let all = (b == 1 || b == 2) && first.iter().all(|f| f.load(Ordering::Acquire) == step);
+                        let own = first[b].load(Ordering::Acquire) == step;
+                        seen[b].fetch_add(((b == 0 || b == 3 || all) && own) as usize, Ordering::Relaxed);
+                    },
+                    &|b| b == 1 || b == 2,
+                    &|t| {
+                        // Runs once both first parts are done.
+                        assert!(first.iter().all(|f| f.load(Ordering::Acquire) == step), "member {t} ready early");
+                    },
+                ));
+            }
+        });
+        for s in &seen {
+            assert_eq!(s.load(Ordering::Relaxed), 500);
+        }
+    }
+
+    #[test]
+    fn a_panic_inside_a_two_part_stage_does_not_hang() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for bad in [0, 1] {
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                lead(&pool, || {
+                    run_two_if_leading(
+                        &pool,
+                        &[0, 1, 2],
+                        usize::MAX,
+                        &|b| {
+                            if b == bad {
+                                panic!("boom");
+                            }
+                        },
+                        &|_| {},
+                        &|_| true,
+                        &|_| {},
+                    )
+                })
+            }));
+            assert!(r.is_err());
         }
     }
 

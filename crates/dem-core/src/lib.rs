@@ -51,7 +51,9 @@
 //! blocks ascending, group 1's descending); otherwise the gather sums it from the slots in the same order, so
 //! 1 and N threads give the same bits. On two threads each group prefetches, at the start of each stage, the
 //! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
-//! those lines: docs/PERFORMANCE.md).
+//! those lines: docs/PERFORMANCE.md). On a crew of two the kernel and the gather are one two-part stage: each
+//! thread gathers the blocks that depend on its own kernel alone right after it and waits for the other thread
+//! only before its blocks at the cut, so a step has two hand-offs between the threads instead of three.
 //!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a

@@ -1711,6 +1711,13 @@ impl<L: ContactLaw> Scene<L> {
         if self.touch_scratch.len() != nb {
             self.touch_scratch.resize_with(nb, Vec::new);
         }
+        // The gather's writes to the spheres (through these pointers) and the kernel's reads (through `ctx.sp`)
+        // touch disjoint spheres whenever they run at the same time (`run_two_if_leading` below).
+        let spm = &mut self.spheres;
+        let force = Shared::new(&mut spm.force);
+        let torque = Shared::new(&mut spm.torque);
+        let vel = Shared::new(&mut spm.vel);
+        let om = Shared::new(&mut spm.omega);
         let nl = &self.nl;
         let ctx = PairCtx::<L> {
             law,
@@ -1751,18 +1758,24 @@ impl<L: ContactLaw> Scene<L> {
             Some(p) => self.split.len() == 3 && crate::crew::leading_members(p) == 2,
         };
         let (split, gs) = (&self.split, self.group_split);
-        match (use_avx2(), scatter) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
+        let pair_avx_s = |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) };
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: each block index is run once; the CPU has AVX2 (checked).
+        let pair_avx = |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) };
+        // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
+        let pair_s = |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) };
+        // SAFETY: each block index is run once.
+        let pair_g = |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) };
+        let pair: &(dyn Fn(usize) + Sync) = match (use_avx2(), scatter) {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
-            (true, true) => run_blocks(pool, split, gs, |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) }),
+            (true, true) => &pair_avx_s,
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: each block index is run once; the CPU has AVX2 (checked).
-            (true, false) => run_blocks(pool, split, gs, |b| unsafe { pair_block_avx2::<L, TALLY, false>(&ctx, b) }),
-            // SAFETY: each block index is run once, the blocks of a group by one thread in turn.
-            (_, true) => run_blocks(pool, split, gs, |b| unsafe { pair_block::<L, TALLY, true>(&ctx, b) }),
-            // SAFETY: each block index is run once.
-            (_, false) => run_blocks(pool, split, gs, |b| unsafe { pair_block::<L, TALLY, false>(&ctx, b) }),
-        }
+            (true, false) => &pair_avx,
+            (_, true) => &pair_s,
+            (_, false) => &pair_g,
+        };
         // Slots of owners in group 1 start here.
         let sph_split = (self.group_split * BLOCK).min(n);
         let group_slot = self.nl.start.get(sph_split).copied().unwrap_or(0) as usize;
@@ -1782,11 +1795,7 @@ impl<L: ContactLaw> Scene<L> {
         let wp = Shared::new(&mut self.wall_partials);
         let alpha = self.cundall;
         let order = self.stage_order();
-        let spm = &mut self.spheres;
-        let force = Shared::new(&mut spm.force);
-        let torque = Shared::new(&mut spm.torque);
-        let vel = Shared::new(&mut spm.vel);
-        let om = Shared::new(&mut spm.omega);
+        let spm = &self.spheres;
         let pos = &spm.pos;
         let radius = &spm.radius;
         let mass = &spm.mass_kg;
@@ -1799,17 +1808,18 @@ impl<L: ContactLaw> Scene<L> {
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
-        run_blocks(self.pool.as_ref(), &self.split, order, |b| {
+        // This group's spheres that the other group's contacts touched: their sums from the other thread (to
+        // read), and their velocities (read by the other thread's kernel; to write).
+        let gather_prefetch = |g: usize| {
+            // Whole `Shared` values (a closure would otherwise capture the bare pointer fields).
+            let (rv, v, w) = (rev, vel, om);
+            let mine = &remote[1 - g];
+            prefetch_rows::<false>(rv[1 - g].0 as *const u8, 48, 48, mine);
+            prefetch_rows::<true>(v.0 as *const u8, 24, 24, mine);
+            prefetch_rows::<true>(w.0 as *const u8, 24, 24, mine);
+        };
+        let gather = |b: usize| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-            if pf_on && opens_group(b, gsplit, nbk) {
-                // This group's spheres that the other group's contacts touched: their sums from the other
-                // thread (to read), and their velocities (read by the other thread's kernel; to write).
-                let g = (b >= gsplit) as usize;
-                let mine = &remote[1 - g];
-                prefetch_rows::<false>(rev[1 - g].0 as *const u8, 48, 48, mine);
-                prefetch_rows::<true>(vel.0 as *const u8, 24, 24, mine);
-                prefetch_rows::<true>(om.0 as *const u8, 24, 24, mine);
-            }
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
             if WALLS {
@@ -1981,7 +1991,43 @@ impl<L: ContactLaw> Scene<L> {
             p.wall_power = wall_power;
             p.wall_contacts = wall_contacts;
             p.fastest = fastest;
-        });
+        };
+        // Block b of group g needs the other group's kernel done when it holds spheres that kernel reads (their
+        // velocities, rewritten here) or sums into (`reach`: a range around them).
+        let group_of = |b: usize| (b >= gsplit) as usize;
+        let needs_other = |b: usize| {
+            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let (rlo, rhi) = reach[1 - group_of(b)];
+            lo < rhi && rlo < hi
+        };
+        let pool = self.pool.as_ref();
+        let two_part = pf_on && pool.is_some_and(|p| crate::crew::leading_members(p) == 2);
+        // On a crew of two, the kernel and the gather run as one two-part stage: a thread gathers the blocks that
+        // depend on its own kernel alone right after it, and waits for the other thread only before the blocks at
+        // the cut (which its group runs last, so their prefetches have landed). Same work, same bits.
+        if two_part {
+            // Member t runs group t (`balance_split`); it asks for its cut blocks' lines as soon as it sees the
+            // other kernel done, while it still has other blocks to gather.
+            debug_assert_eq!(split, &[0, gsplit, nbk]);
+            let ran = crate::crew::run_two_if_leading(
+                pool.unwrap(),
+                split,
+                gs,
+                pair,
+                &gather,
+                &needs_other,
+                &gather_prefetch,
+            );
+            debug_assert!(ran, "a crew of two leads here");
+        } else {
+            run_blocks(pool, split, gs, pair);
+            run_blocks(pool, split, order, |b| {
+                if pf_on && opens_group(b, gsplit, nbk) {
+                    gather_prefetch(group_of(b));
+                }
+                gather(b)
+            });
+        }
     }
 
     /// Energy accounting now (the elastic energy is recomputed from the contacts, so call it when needed, not
