@@ -213,22 +213,31 @@ pub(crate) fn run_if_leading(
     descending_from: usize,
     f: &(dyn Fn(usize) + Sync),
 ) -> bool {
+    let Some(crew) = crew_led_on(pool, split) else { return false };
+    crew.run(&|t| member_blocks(split, t, descending_from, &mut |b| f(b)));
+    true
+}
+
+/// The crew this thread leads on `pool`, if any; `split` must have an entry per member and one more.
+fn crew_led_on<'a>(pool: &rayon::ThreadPool, split: &[usize]) -> Option<&'a Crew> {
     let (crew, p) = LEADING.with(|l| l.get());
     if crew.is_null() || !std::ptr::eq(p, pool) {
-        return false;
+        return None;
     }
     // SAFETY: `LEADING` holds a crew only while `with_crew` runs its `f` on this thread (reset on return and
-    // on unwind), and the crew lives in that call's frame.
+    // on unwind), and the crew lives in that call's frame, which outlives every stage run from inside `f`.
     let crew = unsafe { &*crew };
     assert_eq!(split.len(), crew.members() + 1, "one block range per crew member");
-    crew.run(&|t| {
-        if split[t] >= descending_from {
-            (split[t]..split[t + 1]).rev().for_each(f)
-        } else {
-            (split[t]..split[t + 1]).for_each(f)
-        }
-    });
-    true
+    Some(crew)
+}
+
+/// Member t's blocks `split[t]..split[t + 1]`, in descending order when `split[t] >= descending_from`.
+fn member_blocks(split: &[usize], t: usize, descending_from: usize, f: &mut dyn FnMut(usize)) {
+    if split[t] >= descending_from {
+        (split[t]..split[t + 1]).rev().for_each(f)
+    } else {
+        (split[t]..split[t + 1]).for_each(f)
+    }
 }
 
 /// A two-part stage on the crew this thread leads on `pool`, in place of two stages: member t runs `first(b)`
@@ -248,21 +257,9 @@ pub(crate) fn run_two_if_leading(
     after_all: &(dyn Fn(usize) -> bool + Sync),
     ready: &(dyn Fn(usize) + Sync),
 ) -> bool {
-    let (crew, p) = LEADING.with(|l| l.get());
-    if crew.is_null() || !std::ptr::eq(p, pool) {
-        return false;
-    }
-    // SAFETY: as in `run_if_leading`.
-    let crew = unsafe { &*crew };
-    assert_eq!(split.len(), crew.members() + 1, "one block range per crew member");
+    let Some(crew) = crew_led_on(pool, split) else { return false };
     crew.run(&|t| {
-        let blocks = |f: &mut dyn FnMut(usize)| {
-            if split[t] >= descending_from {
-                (split[t]..split[t + 1]).rev().for_each(f)
-            } else {
-                (split[t]..split[t + 1]).for_each(f)
-            }
-        };
+        let blocks = |f: &mut dyn FnMut(usize)| member_blocks(split, t, descending_from, f);
         blocks(&mut |b| first(b));
         crew.signal_halfway(t);
         let mut seen = false;
@@ -296,7 +293,7 @@ pub(crate) fn leading_members(pool: &rayon::ThreadPool) -> usize {
     if crew.is_null() || !std::ptr::eq(p, pool) {
         0
     } else {
-        // SAFETY: as in `run_if_leading`.
+        // SAFETY: as in `crew_led_on`.
         unsafe { (*crew).members() }
     }
 }
