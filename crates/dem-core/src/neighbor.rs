@@ -238,6 +238,8 @@ impl NeighborList {
                 let ri = inp.radius[i];
                 let reach = ((2.0 * ri + skin) * inv).ceil() as isize;
                 let ci = cell_of(&pi);
+                let ti = tie(i);
+                let body_i = if has_body { inp.body[i] } else { crate::particles::FREE };
                 scratch.clear();
                 let rng = |c: usize, d: usize| -> (usize, usize) {
                     let a = (c as isize - reach).max(0) as usize;
@@ -252,21 +254,29 @@ impl NeighborList {
                         let row = (cz * dims[1] + cy) * dims[0];
                         let a = cell_start[row + x0] as usize;
                         let b = cell_start[row + x1 + 1] as usize;
-                        for &j in &cell_items[a..b] {
-                            let j = j as usize;
-                            let rj = inp.radius[j];
-                            if !(rj < ri || (rj == ri && tie(j) > tie(i))) {
-                                continue;
-                            }
-                            if has_body && inp.body[i] != crate::particles::FREE && inp.body[i] == inp.body[j] {
-                                continue;
-                            }
-                            let d = [pi[0] - inp.pos[j][0], pi[1] - inp.pos[j][1], pi[2] - inp.pos[j][2]];
+                        // Branch-free: in a dense bed about half the candidates fail the ownership test and
+                        // most of the rest the distance test, each about as often as not, so branches on them
+                        // would mispredict at nearly every candidate. Every candidate is written at the end of
+                        // the list, which grows only by those kept.
+                        let items = &cell_items[a..b];
+                        scratch.reserve(items.len());
+                        let mut len = scratch.len();
+                        let base = scratch.as_mut_ptr();
+                        for &j in items {
+                            let ju = j as usize;
+                            let rj = inp.radius[ju];
+                            let owns = (rj < ri) | ((rj == ri) & (tie(ju) > ti));
+                            let other_body = !has_body || body_i == crate::particles::FREE || body_i != inp.body[ju];
+                            let pj = inp.pos[ju];
+                            let d = [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]];
                             let cut = ri + rj + skin;
-                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
-                                scratch.push(j as u32);
-                            }
+                            let near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut;
+                            // SAFETY: `len` < the length before this row + `items.len()` <= the capacity.
+                            unsafe { base.add(len).write(j) };
+                            len += (owns & other_body & near) as usize;
                         }
+                        // SAFETY: the first `len` entries are initialised (written above or before).
+                        unsafe { scratch.set_len(len) };
                     }
                 }
                 scratch.sort_unstable();
