@@ -2005,21 +2005,14 @@ impl<L: ContactLaw> Scene<L> {
         // On a crew of two, the kernel and the gather run as one two-part stage: a thread gathers the blocks that
         // depend on its own kernel alone right after it, and waits for the other thread only before the blocks at
         // the cut (which its group runs last, so their prefetches have landed). Same work, same bits.
-        if two_part {
-            // Member t runs group t (`balance_split`); it asks for its cut blocks' lines as soon as it sees the
-            // other kernel done, while it still has other blocks to gather.
-            debug_assert_eq!(split, &[0, gsplit, nbk]);
-            let ran = crate::crew::run_two_if_leading(
-                pool.unwrap(),
-                split,
-                gs,
-                pair,
-                &gather,
-                &needs_other,
-                &gather_prefetch,
-            );
-            debug_assert!(ran, "a crew of two leads here");
-        } else {
+        // Member t runs group t (`balance_split`); it asks for its cut blocks' lines as soon as it sees the other
+        // kernel done, while it still has other blocks to gather.
+        debug_assert!(!two_part || *split == [0, gsplit, nbk]);
+        let ran = two_part
+            && pool.is_some_and(|p| {
+                crate::crew::run_two_if_leading(p, split, gs, pair, &gather, &needs_other, &gather_prefetch)
+            });
+        if !ran {
             run_blocks(pool, split, gs, pair);
             run_blocks(pool, split, order, |b| {
                 if pf_on && opens_group(b, gsplit, nbk) {
