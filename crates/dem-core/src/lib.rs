@@ -42,9 +42,10 @@
 //!
 //! ## The pair kernel
 //! Per block of owners: a branch-free pass lists the touching slots (four slots per step of the loop where the
-//! build targets AVX-512, from a 32-byte `[x, y, z, r]` record per sphere; `touch_scan`), then the contacts
-//! are evaluated two or four at a time in SIMD lanes ([`mod@law::lanes`], `wide::f64x2` or `f64x4` by build
-//! target; the AVX2 build of the kernel is chosen at run time and gives the same bits as the SSE2 one), and
+//! build targets AVX2 or AVX-512, from a 32-byte `[x, y, z, r]` record per sphere; `touch_scan`), then the
+//! contacts are evaluated two or four at a time in SIMD lanes ([`mod@law::lanes`]: `wide::f64x4` where the
+//! build targets AVX2 or AVX-512, `f64x2` otherwise; in a baseline x86-64 build the AVX2 form of the kernel is
+//! chosen at run time and gives the same bits as the SSE2 one), and
 //! their forces are summed lane by lane in slot order. The lane laws equal the scalar laws bit for bit
 //! (tested), so wall contacts and contact listings, which use the scalar form, agree with the kernel exactly.
 //! On one thread and on a crew of two the kernel also sums each partner's side, per summation group (group 0's
@@ -59,8 +60,9 @@
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
 //! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, `wide` the SIMD
 //! lanes (portable, exact IEEE lane arithmetic), nalgebra the symmetric eigen-decomposition of clump inertia,
-//! serde/toml the scene files. The touch pass uses `std::arch` AVX-512 intrinsics directly (compress stores
-//! and mask registers, which `wide` does not offer), with a scalar form that gives the same lists.
+//! serde/toml the scene files. The touch pass uses `std::arch` AVX-512 or AVX2 intrinsics directly (compress
+//! stores and mask registers, or a permutation table in their place, which `wide` does not offer), with a
+//! scalar form that gives the same lists.
 //!
 //! # Example
 //! ```

@@ -649,10 +649,10 @@ struct KinLanes {
     wj: L3,
 }
 
-/// Loads [`KinLanes`] for owners `is` and partners `js`: where the build targets AVX-512 (four lanes), one
-/// vector load per sphere and quantity (the `[x, y, z, r]` record, masked three-component loads of velocity
-/// and angular velocity, which read nothing past a vector) and a 4 x 4 transpose, instead of a scalar load
-/// and an insert per component and lane; elsewhere component by component. The same values either way.
+/// Loads [`KinLanes`] for owners `is` and partners `js`: where the build targets AVX2 or AVX-512 (four lanes),
+/// one vector load per sphere and quantity (the `[x, y, z, r]` record, masked three-component loads of
+/// velocity and angular velocity, which read nothing past a vector) and a 4 x 4 transpose, instead of a scalar
+/// load and an insert per component and lane; elsewhere component by component. The same values either way.
 ///
 /// # Safety
 /// Every index must be < the number of spheres (= `xr.len()`).
@@ -696,7 +696,54 @@ unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usi
             wj: v3(&sp.omega, js),
         }
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl")))]
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        not(all(target_feature = "avx512f", target_feature = "avx512vl"))
+    ))]
+    // SAFETY: LANES = 4 with AVX2; indices as the caller promises; the records are 32-byte loads inside the
+    // record array, and the three-component loads are `vmaskmovpd` with the fourth lane masked off (a masked
+    // lane reads nothing and cannot fault).
+    unsafe {
+        use std::arch::x86_64::*;
+        /// Columns of four rows.
+        #[inline(always)]
+        fn tr(r: [__m256d; 4]) -> [Lane; 4] {
+            // SAFETY: register shuffles only; `Lane` is `wide::f64x4`, 32 bytes of four f64 like `__m256d`.
+            unsafe {
+                let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
+                let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
+                [
+                    _mm256_permute2f128_pd::<0x20>(t0, t2),
+                    _mm256_permute2f128_pd::<0x20>(t1, t3),
+                    _mm256_permute2f128_pd::<0x31>(t0, t2),
+                    _mm256_permute2f128_pd::<0x31>(t1, t3),
+                ]
+                .map(|v| std::mem::transmute::<__m256d, Lane>(v))
+            }
+        }
+        let m3 = _mm256_set_epi64x(0, -1, -1, -1);
+        let rec = |ix: &[usize; LANES]| tr(ix.map(|i| _mm256_loadu_pd(xr.as_ptr().add(i) as *const f64)));
+        let v3 = |a: &[V3], ix: &[usize; LANES]| {
+            let c = tr(ix.map(|i| _mm256_maskload_pd(a.as_ptr().add(i) as *const f64, m3)));
+            [c[0], c[1], c[2]]
+        };
+        let (a, b) = (rec(is), rec(js));
+        KinLanes {
+            xi: [a[0], a[1], a[2]],
+            ri: a[3],
+            xj: [b[0], b[1], b[2]],
+            rj: b[3],
+            vi: v3(&sp.vel, is),
+            vj: v3(&sp.vel, js),
+            wi: v3(&sp.omega, is),
+            wj: v3(&sp.omega, js),
+        }
+    }
+    #[cfg(not(all(
+        target_arch = "x86_64",
+        any(target_feature = "avx2", all(target_feature = "avx512f", target_feature = "avx512vl"))
+    )))]
     // SAFETY: indices as the caller promises.
     unsafe {
         let v3 = |a: &[V3], ix: &[usize; LANES]| -> L3 {

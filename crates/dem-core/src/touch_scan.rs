@@ -7,11 +7,13 @@
 //!
 //! **Why by hand.** This test runs on every slot of the Verlet list at every step (about 4 slots per sphere on
 //! the settle scene, two of them touching) and was a quarter of the pair kernel's samples, about 30
-//! instructions per slot. Where the build targets AVX-512 (`.cargo/config.toml` builds for the host CPU) it
-//! runs on four slots at once, across owners: each sphere's position and radius are one 32-byte record
+//! instructions per slot. Where the build targets AVX-512 or AVX2 (`.cargo/config.toml` builds for the host
+//! CPU) it runs on four slots at once, across owners: each sphere's position and radius are one 32-byte record
 //! (`[x, y, z, r]`), so a sphere is one vector load; the four records' differences are squared, transposed
-//! and summed, compared in one packed compare, and the lists are written with compress instructions (no
-//! branch on the unpredictable touch). Masked gathers of the separate position and radius arrays, eight slots
+//! and summed, compared in one packed compare, and the lists are written with compress instructions (AVX-512)
+//! or a permutation from a 16-entry table (AVX2), with no branch on the unpredictable touch. On an AVX2-only
+//! CPU (Zen 2) the AVX2 form took the one-thread step from 109.7 to 104.1 ns per particle-step at N = 1000 and
+//! from 114.2 to 105.6 at 5000 (docs/PERFORMANCE.md, session 8). Masked gathers of the separate position and radius arrays, eight slots
 //! per owner, were tried first and were no faster than the scalar loop (gathers cost about a load per lane).
 //! No crate offers compress stores behind a portable type (`wide` has none). The scalar form is the same test,
 //! branch-free as well; both give the same lists and flags (the same IEEE operations in the same order, and
@@ -55,11 +57,21 @@ pub(crate) unsafe fn scan(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &
     unsafe {
         scan_avx512(p, s0, s1, nt, ns)
     }
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        not(all(target_feature = "avx512f", target_feature = "avx512vl", target_feature = "bmi2"))
+    ))]
+    // SAFETY: forwarded; the CPU feature is enabled at compile time.
+    unsafe {
+        scan_avx2(p, s0, s1, nt, ns)
+    }
     #[cfg(not(all(
         target_arch = "x86_64",
-        target_feature = "avx512f",
-        target_feature = "avx512vl",
-        target_feature = "bmi2"
+        any(
+            target_feature = "avx2",
+            all(target_feature = "avx512f", target_feature = "avx512vl", target_feature = "bmi2")
+        )
     )))]
     // SAFETY: forwarded.
     unsafe {
@@ -155,6 +167,96 @@ pub(crate) unsafe fn scan_avx512(p: &Slots, s0: usize, s1: usize, nt: &mut usize
     unsafe { scan_scalar(p, s, s1, nt, ns) };
 }
 
+/// For each 4-bit touch mask, the `vpermd` indices that move the set lanes' 64-bit entries to the front, in
+/// lane order (the rest is written and not counted).
+#[cfg(target_arch = "x86_64")]
+static COMPRESS_4X64: [[u32; 8]; 16] = {
+    let mut lut = [[0u32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut l, mut k) = (0, 0);
+        while l < 4 {
+            if m & (1 << l) != 0 {
+                lut[m][2 * k] = 2 * l as u32;
+                lut[m][2 * k + 1] = 2 * l as u32 + 1;
+                k += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    lut
+};
+
+/// [`scan`] on four slots at a time with AVX2 only (no compress store: the set lanes are moved to the front by a
+/// permutation from a 16-entry table; no fast `pext` on every AVX2 CPU: the flags are packed and unpacked by
+/// multiplications whose partial products never overlap); a range's last one to three slots go through
+/// [`scan_scalar`]. The same lists and flags as the scalar form.
+///
+/// # Safety
+/// As [`scan`]; the CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[cfg_attr(
+    not(all(
+        target_feature = "avx2",
+        not(all(target_feature = "avx512f", target_feature = "avx512vl", target_feature = "bmi2"))
+    )),
+    allow(dead_code) // Only the tests call it where the build targets AVX-512 or no AVX2.
+)]
+pub(crate) unsafe fn scan_avx2(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
+    use std::arch::x86_64::*;
+    let iota = _mm256_set_epi64x(3, 2, 1, 0);
+    let (mut t, mut st) = (*nt, *ns);
+    let (owner, partner, xr) = (p.owner, p.partner, p.xr as *const f64);
+    let mut s = s0;
+    while s + 4 <= s1 {
+        // SAFETY: slots s..s + 4 are in the caller's range, their owners and partners valid spheres; the stores
+        // write the caller's slots and list room; the table index is a 4-bit mask.
+        unsafe {
+            // Per lane: [dx, dy, dz, r_i + r_j] squared.
+            let sq = |k: usize| {
+                let (i, j) = (*owner.add(s + k) as usize, *partner.add(s + k) as usize);
+                let a = _mm256_loadu_pd(xr.add(4 * i));
+                let b = _mm256_loadu_pd(xr.add(4 * j));
+                let d = _mm256_blend_pd::<0b1000>(_mm256_sub_pd(a, b), _mm256_add_pd(a, b));
+                _mm256_mul_pd(d, d)
+            };
+            let (q0, q1, q2, q3) = (sq(0), sq(1), sq(2), sq(3));
+            // Transpose: t0 = [x0 x1 z0 z1], t1 = [y0 y1 r0 r1], t2, t3 likewise for lanes 2 and 3.
+            let (t0, t1) = (_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
+            let (t2, t3) = (_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
+            let dx2 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+            let dz2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+            let dy2 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+            let rs2 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+            let dd = _mm256_add_pd(_mm256_add_pd(dx2, dy2), dz2);
+            let touch = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(dd, rs2)) as u32;
+            // The four flags as one little-endian word (bools are the bytes 0 and 1): byte k to bit k and back.
+            let act = p.active.add(s) as *mut u32;
+            let was = ((u64::from(act.read_unaligned()) * 0x0020_4081) >> 21) as u32 & 0xF;
+            act.write_unaligned(touch.wrapping_mul(0x0020_4081) & 0x0101_0101);
+            let stale = was & !touch;
+            // [slot, owner] as one little-endian u64: slot in the low half.
+            let own = _mm256_cvtepu32_epi64(_mm_loadu_si128(owner.add(s) as *const __m128i));
+            let ent =
+                _mm256_or_si256(_mm256_slli_epi64::<32>(own), _mm256_add_epi64(_mm256_set1_epi64x(s as i64), iota));
+            let packed = |m: u32| {
+                let ix = _mm256_loadu_si256(COMPRESS_4X64.as_ptr().add(m as usize) as *const __m256i);
+                _mm256_permutevar8x32_epi32(ent, ix)
+            };
+            _mm256_storeu_si256(p.touching.add(t) as *mut __m256i, packed(touch));
+            _mm256_storeu_si256(p.stale.add(st) as *mut __m256i, packed(stale));
+            t += touch.count_ones() as usize;
+            st += stale.count_ones() as usize;
+        }
+        s += 4;
+    }
+    (*nt, *ns) = (t, st);
+    // SAFETY: as the caller promises.
+    unsafe { scan_scalar(p, s, s1, nt, ns) };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,8 +292,17 @@ mod tests {
         (xr, owner, partner, active)
     }
 
+    /// Which form of the scan a test runs.
+    #[derive(Clone, Copy)]
+    #[allow(dead_code)] // The vector forms exist on x86-64 only.
+    enum Kind {
+        Scalar,
+        Avx2,
+        Avx512,
+    }
+
     /// The lists and flags of a scan of `lo..hi` (the rest of the slots in chunks of `chunk`).
-    fn run(avx: bool, seed: u64, chunk: usize) -> (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<bool>) {
+    fn run(kind: Kind, seed: u64, chunk: usize) -> (Vec<[u32; 2]>, Vec<[u32; 2]>, Vec<bool>) {
         let (xr, owner, partner, mut active) = case(seed);
         let m = partner.len();
         let mut touching = vec![[0u32; 2]; m + OVERHANG];
@@ -210,11 +321,12 @@ mod tests {
             let s1 = (s0 + chunk).min(m);
             // SAFETY: valid indices, lists of m + OVERHANG entries; `avx` only where the CPU has AVX-512.
             unsafe {
-                if avx {
+                match kind {
                     #[cfg(target_arch = "x86_64")]
-                    scan_avx512(&p, s0, s1, &mut nt, &mut ns);
-                } else {
-                    scan_scalar(&p, s0, s1, &mut nt, &mut ns);
+                    Kind::Avx512 => scan_avx512(&p, s0, s1, &mut nt, &mut ns),
+                    #[cfg(target_arch = "x86_64")]
+                    Kind::Avx2 => scan_avx2(&p, s0, s1, &mut nt, &mut ns),
+                    _ => scan_scalar(&p, s0, s1, &mut nt, &mut ns),
                 }
             }
             s0 = s1;
@@ -227,7 +339,7 @@ mod tests {
     #[test]
     fn scalar_scan_lists_what_it_should() {
         let (xr, owner, partner, active0) = case(3);
-        let (t, st, a) = run(false, 3, usize::MAX);
+        let (t, st, a) = run(Kind::Scalar, 3, usize::MAX);
         for s in 0..partner.len() {
             let (i, j) = (owner[s] as usize, partner[s] as usize);
             let d = crate::math::sub([xr[i][0], xr[i][1], xr[i][2]], [xr[j][0], xr[j][1], xr[j][2]]);
@@ -248,12 +360,39 @@ mod tests {
             && is_x86_feature_detected!("avx512vl")
             && is_x86_feature_detected!("bmi2"))
         {
-            eprintln!("no AVX-512 here: the vector scan is not run");
+            eprintln!("no AVX-512 here: the AVX-512 scan is not run");
             return;
         }
         for seed in 0..20 {
             for chunk in [1, 2, 3, 5, 128, usize::MAX] {
-                assert_eq!(run(true, seed, chunk), run(false, seed, chunk), "seed {seed}, ranges of {chunk}");
+                let (v, sc) = (run(Kind::Avx512, seed, chunk), run(Kind::Scalar, seed, chunk));
+                assert_eq!(v, sc, "seed {seed}, ranges of {chunk}");
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_scan_equals_scalar_scan() {
+        if !is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: the AVX2 scan is not run");
+            return;
+        }
+        for seed in 0..20 {
+            for chunk in [1, 2, 3, 5, 128, usize::MAX] {
+                let (v, sc) = (run(Kind::Avx2, seed, chunk), run(Kind::Scalar, seed, chunk));
+                assert_eq!(v, sc, "seed {seed}, ranges of {chunk}");
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_compress_table_lists_set_lanes_in_order() {
+        for m in 0..16usize {
+            let lanes: Vec<u32> = (0..4).filter(|l| m & (1 << l) != 0).collect();
+            for (k, &l) in lanes.iter().enumerate() {
+                assert_eq!(COMPRESS_4X64[m][2 * k..2 * k + 2], [2 * l, 2 * l + 1]);
             }
         }
     }

@@ -4,11 +4,13 @@
 //! stiffness, sqrt(k m*) of the damping, |shear| of the Coulomb cap); on one contact the core waits on that
 //! chain. On contacts in lanes the same instructions work on independent chains (packed `sqrtpd` / `divpd`),
 //! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). The width follows the vector
-//! registers the build may use: four lanes where it targets AVX-512 (`.cargo/config.toml` builds for the host
-//! CPU; 32 registers hold a four-lane group), two otherwise (with 16 registers, four and eight lanes spill: 97 /
-//! 103 / 129 CPU-ns per particle-step for 2 / 4 / 8 lanes at N = 5000 on SSE2). The host build with four
-//! AVX-512 lanes against the portable build with two: 75.9 vs 88.0 ns per particle-step at N = 1000 and 85.5 vs
-//! 99.8 at 5000, one thread (docs/PERFORMANCE.md, session 4).
+//! registers the build may use: four lanes where it targets AVX2 or AVX-512 (`.cargo/config.toml` builds for
+//! the host CPU; a four-lane value is one 256-bit register), two otherwise (on SSE2 a four-lane value takes two
+//! of the 16 registers, and four and eight lanes spill: 97 / 103 / 129 CPU-ns per particle-step for 2 / 4 / 8
+//! lanes at N = 5000). The host build with four AVX-512 lanes against a build with two: 75.9 vs 88.0 ns per
+//! particle-step at N = 1000 and 85.5 vs 99.8 at 5000, one thread (Xeon, docs/PERFORMANCE.md, session 4); on
+//! an AVX2-only CPU (AMD EPYC, Zen 2) four lanes against two: 109.7 vs 115.7 at 1000, 114.2 vs 121.4 at 5000
+//! (session 8).
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
@@ -26,20 +28,20 @@
 use super::{ContactGeom, LawOutput, NormalResponse};
 use wide::{CmpGt, CmpNe};
 
-/// Contacts per lane group: 4 where the build targets AVX-512 (32 vector registers hold a 4-lane group's
-/// values; `.cargo/config.toml` builds for the host CPU), else 2 (16 registers: 4 lanes spill).
-#[cfg(target_feature = "avx512vl")]
+/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 (one 256-bit register per value;
+/// `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value takes two registers and spills).
+#[cfg(any(target_feature = "avx2", target_feature = "avx512vl"))]
 pub const LANES: usize = 4;
-/// Contacts per lane group: 4 where the build targets AVX-512 (32 vector registers hold a 4-lane group's
-/// values; `.cargo/config.toml` builds for the host CPU), else 2 (16 registers: 4 lanes spill).
-#[cfg(not(target_feature = "avx512vl"))]
+/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 (one 256-bit register per value;
+/// `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value takes two registers and spills).
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512vl")))]
 pub const LANES: usize = 2;
 
 /// One value per lane.
-#[cfg(target_feature = "avx512vl")]
+#[cfg(any(target_feature = "avx2", target_feature = "avx512vl"))]
 pub type L = wide::f64x4;
 /// One value per lane.
-#[cfg(not(target_feature = "avx512vl"))]
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512vl")))]
 pub type L = wide::f64x2;
 
 /// A 3-vector per lane, stored by component.
