@@ -389,10 +389,10 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_compress_table_lists_set_lanes_in_order() {
-        for m in 0..16usize {
+        for (m, ix) in COMPRESS_4X64.iter().enumerate() {
             let lanes: Vec<u32> = (0..4).filter(|l| m & (1 << l) != 0).collect();
             for (k, &l) in lanes.iter().enumerate() {
-                assert_eq!(COMPRESS_4X64[m][2 * k..2 * k + 2], [2 * l, 2 * l + 1]);
+                assert_eq!(ix[2 * k..2 * k + 2], [2 * l, 2 * l + 1], "mask {m:04b}");
             }
         }
     }
