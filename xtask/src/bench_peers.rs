@@ -98,6 +98,12 @@ pub struct Run {
     pub max_overlap_over_d: f64,
     /// 1-minute load average just before the run.
     pub load1_before: f64,
+    /// Round trip of one cache line between two threads just before and just after the run (ns, median of
+    /// five bursts; None on one core): on a virtual machine it tells where the host placed the two vCPUs (here
+    /// ~80 ns when they share a last-level cache, ~250-350 ns when they do not), which decides how much two
+    /// workers that exchange data every step gain.
+    #[serde(default)]
+    pub core_round_trip_ns: Option<[f64; 2]>,
     /// CPU seconds the whole run used (all workers, start-up included).
     pub cpu_s: f64,
     /// CPU seconds of the dense segment (1-worker runs; None where not measurable).
@@ -105,6 +111,52 @@ pub struct Run {
     /// Particle-steps per CPU second in the dense segment (1-worker runs): less sensitive to the
     /// machine's load than the wall-clock figure, since time spent descheduled is not counted.
     pub particle_steps_per_cpu_s: Option<f64>,
+}
+
+/// The round trip of one cache line between two spinning threads (ns), the median of five bursts of 20,000;
+/// None where there are fewer than two cores or a burst takes over half a second (the threads then share a
+/// core).
+pub fn core_round_trip_ns() -> Option<f64> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    #[repr(align(128))]
+    struct Line(AtomicU64);
+    const TRIPS: u64 = 20_000;
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) < 2 {
+        return None;
+    }
+    let (ping, pong, quit) = (Line(AtomicU64::new(0)), Line(AtomicU64::new(0)), Line(AtomicU64::new(0)));
+    let mut bursts = Vec::new();
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            let mut seen = 0;
+            while quit.0.load(Ordering::Acquire) == 0 {
+                let v = ping.0.load(Ordering::Acquire);
+                if v != seen {
+                    seen = v;
+                    pong.0.store(v, Ordering::Release);
+                } else {
+                    std::hint::spin_loop();
+                }
+            }
+        });
+        let mut k = 0u64;
+        'bursts: for _ in 0..5 {
+            let t0 = std::time::Instant::now();
+            for _ in 0..TRIPS {
+                k += 1;
+                ping.0.store(k, Ordering::Release);
+                while pong.0.load(Ordering::Acquire) != k {
+                    std::hint::spin_loop();
+                    if t0.elapsed().as_secs_f64() > 0.5 {
+                        break 'bursts;
+                    }
+                }
+            }
+            bursts.push(t0.elapsed().as_secs_f64() * 1e9 / TRIPS as f64);
+        }
+        quit.0.store(1, Ordering::Release);
+    });
+    (bursts.len() == 5).then(|| median(bursts))
 }
 
 fn load1() -> f64 {
@@ -200,6 +252,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                 for &t in &a.threads {
                     let tag = format!("{}-N{n}-t{t}-r{rep}", code.name());
                     let load = load1();
+                    let rtt0 = core_round_trip_ns();
                     let cpu0 = cpu_s();
                     let result = match code {
                         Code::Peer(p) => {
@@ -224,6 +277,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         }
                     };
                     let cpu = cpu_s() - cpu0;
+                    let rtt = rtt0.zip(core_round_trip_ns()).map(|(a, b)| [a, b]);
                     let rep_ = analysis::analyse(&fin, sc.box_side_m).with_context(|| format!("analysing {tag}"))?;
                     let run = Run {
                         code: code.name().to_string(),
@@ -241,15 +295,16 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         bed_height_m: rep_.bed_height_m,
                         max_overlap_over_d: rep_.max_overlap_over_d,
                         load1_before: load,
+                        core_round_trip_ns: rtt,
                         cpu_s: cpu,
                         dense_cpu_s,
                         particle_steps_per_cpu_s: dense_cpu_s.map(|c| n as f64 * s2 as f64 / c),
                     };
                     {
                         eprintln!(
-                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}",
+                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}  rtt {}",
                             dense_s, run.particle_steps_per_s, settle_s, cpu, run.packing_fraction,
-                            run.coordination_number, load
+                            run.coordination_number, load, rtt_text(rtt)
                         );
                     }
                     runs.push(run);
@@ -280,17 +335,21 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+fn rtt_text(r: Option<[f64; 2]>) -> String {
+    r.map_or("-".to_string(), |[a, b]| format!("{a:.0} / {b:.0}"))
+}
+
 /// The Markdown tables: every run, then dem-core's ratio to each peer (medians over repeats).
 pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} |",
+            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} | {} |",
             r.n,
             r.code,
             r.threads,
@@ -303,7 +362,8 @@ pub fn report(runs: &[Run]) -> String {
             r.cpu_s,
             r.packing_fraction,
             r.coordination_number,
-            r.load1_before
+            r.load1_before,
+            rtt_text(r.core_round_trip_ns)
         );
     }
     let med = |code: &str, n: usize, t: usize| {
@@ -384,6 +444,7 @@ mod tests {
             bed_height_m: 0.02,
             max_overlap_over_d: 1e-3,
             load1_before: 1.0,
+            core_round_trip_ns: Some([80.0, 300.0]),
             cpu_s: 1.0,
             dense_cpu_s: cpu.map(|c| 1e4 / c),
             particle_steps_per_cpu_s: cpu,
@@ -401,6 +462,7 @@ mod tests {
         let r = report(&runs);
         assert!(r.contains("| 1000 | 1 | 3.000e6 | 1.50 [1.50] | - | - | - |"), "{r}");
         assert!(r.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 |"), "{r}");
+        assert!(r.contains("| 1.00 | 80 / 300 |"), "the round trips in the run table: {r}");
         // The JSON form round-trips (what --from-json reads).
         let back: Vec<Run> = serde_json::from_str(&serde_json::to_string(&runs).unwrap()).unwrap();
         assert_eq!(back.len(), 4);
@@ -410,6 +472,12 @@ mod tests {
     #[test]
     fn median_of_even_and_odd_counts() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        // The probe on this machine: a finite positive time where two cores can spin, none on one core.
+        match (std::thread::available_parallelism().map_or(1, |n| n.get()), core_round_trip_ns()) {
+            (1, r) => assert_eq!(r, None),
+            (_, Some(ns)) => assert!(ns.is_finite() && ns > 0.0 && ns < 5e5, "{ns} ns"),
+            (_, None) => {} // the threads shared a core for half a second (a loaded machine): no figure, by design
+        }
         assert_eq!(median(vec![4.0, 1.0]), 2.5);
         assert!(median(vec![]).is_nan());
     }
