@@ -658,52 +658,13 @@ struct KinLanes {
 /// Every index must be < the number of spheres (= `xr.len()`).
 #[inline(always)]
 unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usize; LANES]) -> KinLanes {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
-    // SAFETY: LANES = 4 with AVX-512 VL; indices as the caller promises; the three-component loads are masked
-    // to their three doubles.
-    unsafe {
-        use std::arch::x86_64::*;
-        /// Columns of four rows.
-        #[inline(always)]
-        fn tr(r: [__m256d; 4]) -> [Lane; 4] {
-            // SAFETY: register shuffles only; `Lane` is `wide::f64x4`, 32 bytes of four f64 like `__m256d`.
-            unsafe {
-                let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
-                let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
-                [
-                    _mm256_permute2f128_pd::<0x20>(t0, t2),
-                    _mm256_permute2f128_pd::<0x20>(t1, t3),
-                    _mm256_permute2f128_pd::<0x31>(t0, t2),
-                    _mm256_permute2f128_pd::<0x31>(t1, t3),
-                ]
-                .map(|v| std::mem::transmute::<__m256d, Lane>(v))
-            }
-        }
-        let rec = |ix: &[usize; LANES]| tr(ix.map(|i| _mm256_loadu_pd(xr.as_ptr().add(i) as *const f64)));
-        let v3 = |a: &[V3], ix: &[usize; LANES]| {
-            let c = tr(ix.map(|i| _mm256_maskz_loadu_pd(0b0111, a.as_ptr().add(i) as *const f64)));
-            [c[0], c[1], c[2]]
-        };
-        let (a, b) = (rec(is), rec(js));
-        KinLanes {
-            xi: [a[0], a[1], a[2]],
-            ri: a[3],
-            xj: [b[0], b[1], b[2]],
-            rj: b[3],
-            vi: v3(&sp.vel, is),
-            vj: v3(&sp.vel, js),
-            wi: v3(&sp.omega, is),
-            wj: v3(&sp.omega, js),
-        }
-    }
     #[cfg(all(
         target_arch = "x86_64",
-        target_feature = "avx2",
-        not(all(target_feature = "avx512f", target_feature = "avx512vl"))
+        any(target_feature = "avx2", all(target_feature = "avx512f", target_feature = "avx512vl"))
     ))]
-    // SAFETY: LANES = 4 with AVX2; indices as the caller promises; the records are 32-byte loads inside the
-    // record array, and the three-component loads are `vmaskmovpd` with the fourth lane masked off (a masked
-    // lane reads nothing and cannot fault).
+    // SAFETY: LANES = 4 with AVX2 or AVX-512 VL; indices as the caller promises; the records are 32-byte loads
+    // inside the record array, and the three-component loads have the fourth lane masked off (a masked lane
+    // reads nothing and cannot fault).
     unsafe {
         use std::arch::x86_64::*;
         /// Columns of four rows.
@@ -722,10 +683,23 @@ unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usi
                 .map(|v| std::mem::transmute::<__m256d, Lane>(v))
             }
         }
-        let m3 = _mm256_set_epi64x(0, -1, -1, -1);
+        /// x, y, z of a 3-vector and a zero: AVX-512's zero-masked load, else AVX's `vmaskmovpd`.
+        #[inline(always)]
+        unsafe fn load3(p: *const f64) -> __m256d {
+            #[cfg(all(target_feature = "avx512f", target_feature = "avx512vl"))]
+            // SAFETY: lanes 0-2 are the caller's three doubles; lane 3 is masked off.
+            unsafe {
+                _mm256_maskz_loadu_pd(0b0111, p)
+            }
+            #[cfg(not(all(target_feature = "avx512f", target_feature = "avx512vl")))]
+            // SAFETY: as above.
+            unsafe {
+                _mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1))
+            }
+        }
         let rec = |ix: &[usize; LANES]| tr(ix.map(|i| _mm256_loadu_pd(xr.as_ptr().add(i) as *const f64)));
         let v3 = |a: &[V3], ix: &[usize; LANES]| {
-            let c = tr(ix.map(|i| _mm256_maskload_pd(a.as_ptr().add(i) as *const f64, m3)));
+            let c = tr(ix.map(|i| load3(a.as_ptr().add(i) as *const f64)));
             [c[0], c[1], c[2]]
         };
         let (a, b) = (rec(is), rec(js));

@@ -107,6 +107,47 @@ pub(crate) unsafe fn scan_scalar(p: &Slots, s0: usize, s1: usize, nt: &mut usize
     (*nt, *ns) = (t, st);
 }
 
+/// For slots `s..s + 4`: per lane the squared centre distance `(dx^2 + dy^2) + dz^2` and the squared radius
+/// sum, and the `[slot, owner]` list entries (one little-endian u64 each, slot in the low half). Shared by the
+/// AVX-512 and AVX2 scans, which differ in how they compare, flag and compress.
+///
+/// # Safety
+/// The slots are valid, their owners and partners valid spheres of `xr`; the CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn four_slots(
+    p: &Slots,
+    s: usize,
+) -> (std::arch::x86_64::__m256d, std::arch::x86_64::__m256d, std::arch::x86_64::__m256i) {
+    use std::arch::x86_64::*;
+    let (owner, partner, xr) = (p.owner, p.partner, p.xr as *const f64);
+    // SAFETY: as the caller promises.
+    unsafe {
+        // Per lane: [dx, dy, dz, r_i + r_j] squared.
+        let sq = |k: usize| {
+            let (i, j) = (*owner.add(s + k) as usize, *partner.add(s + k) as usize);
+            let a = _mm256_loadu_pd(xr.add(4 * i));
+            let b = _mm256_loadu_pd(xr.add(4 * j));
+            let d = _mm256_blend_pd::<0b1000>(_mm256_sub_pd(a, b), _mm256_add_pd(a, b));
+            _mm256_mul_pd(d, d)
+        };
+        let (q0, q1, q2, q3) = (sq(0), sq(1), sq(2), sq(3));
+        // Transpose: t0 = [x0 x1 z0 z1], t1 = [y0 y1 r0 r1], t2, t3 likewise for lanes 2 and 3.
+        let (t0, t1) = (_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
+        let (t2, t3) = (_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
+        let dx2 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+        let dz2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+        let dy2 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+        let rs2 = _mm256_permute2f128_pd::<0x31>(t1, t3);
+        let dd = _mm256_add_pd(_mm256_add_pd(dx2, dy2), dz2);
+        let own = _mm256_cvtepu32_epi64(_mm_loadu_si128(owner.add(s) as *const __m128i));
+        let iota = _mm256_set_epi64x(3, 2, 1, 0);
+        let ent = _mm256_or_si256(_mm256_slli_epi64::<32>(own), _mm256_add_epi64(_mm256_set1_epi64x(s as i64), iota));
+        (dd, rs2, ent)
+    }
+}
+
 /// [`scan`] on four slots at a time (AVX-512 F and VL on 256-bit registers, BMI2 for the flags); a range's last
 /// one to three slots go through [`scan_scalar`].
 ///
@@ -120,41 +161,19 @@ pub(crate) unsafe fn scan_scalar(p: &Slots, s0: usize, s1: usize, nt: &mut usize
 )]
 pub(crate) unsafe fn scan_avx512(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
     use std::arch::x86_64::*;
-    let iota = _mm256_set_epi64x(3, 2, 1, 0);
     let (mut t, mut st) = (*nt, *ns);
-    let (owner, partner, xr) = (p.owner, p.partner, p.xr as *const f64);
     let mut s = s0;
     while s + 4 <= s1 {
         // SAFETY: slots s..s + 4 are in the caller's range, their owners and partners valid spheres; the stores
         // write the caller's slots and list room.
         unsafe {
-            // Per lane: [dx, dy, dz, r_i + r_j] squared.
-            let sq = |k: usize| {
-                let (i, j) = (*owner.add(s + k) as usize, *partner.add(s + k) as usize);
-                let a = _mm256_loadu_pd(xr.add(4 * i));
-                let b = _mm256_loadu_pd(xr.add(4 * j));
-                let d = _mm256_mask_blend_pd(0b1000, _mm256_sub_pd(a, b), _mm256_add_pd(a, b));
-                _mm256_mul_pd(d, d)
-            };
-            let (q0, q1, q2, q3) = (sq(0), sq(1), sq(2), sq(3));
-            // Transpose: t0 = [x0 x1 z0 z1], t1 = [y0 y1 r0 r1], t2, t3 likewise for lanes 2 and 3.
-            let (t0, t1) = (_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
-            let (t2, t3) = (_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
-            let dx2 = _mm256_permute2f128_pd::<0x20>(t0, t2);
-            let dz2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
-            let dy2 = _mm256_permute2f128_pd::<0x20>(t1, t3);
-            let rs2 = _mm256_permute2f128_pd::<0x31>(t1, t3);
-            let dd = _mm256_add_pd(_mm256_add_pd(dx2, dy2), dz2);
+            let (dd, rs2, ent) = four_slots(p, s);
             let touch = _mm256_cmp_pd_mask::<_CMP_LT_OQ>(dd, rs2);
             // The four flags as one little-endian word (bools are the bytes 0 and 1).
             let act = p.active.add(s) as *mut u32;
             let was = _pext_u32(act.read_unaligned(), 0x0101_0101) as u8;
             act.write_unaligned(_pdep_u32(touch as u32, 0x0101_0101));
             let stale = was & !touch;
-            // [slot, owner] as one little-endian u64: slot in the low half.
-            let own = _mm256_cvtepu32_epi64(_mm_loadu_si128(owner.add(s) as *const __m128i));
-            let ent =
-                _mm256_or_si256(_mm256_slli_epi64::<32>(own), _mm256_add_epi64(_mm256_set1_epi64x(s as i64), iota));
             _mm256_storeu_si256(p.touching.add(t) as *mut __m256i, _mm256_maskz_compress_epi64(touch, ent));
             _mm256_storeu_si256(p.stale.add(st) as *mut __m256i, _mm256_maskz_compress_epi64(stale, ent));
             t += touch.count_ones() as usize;
@@ -206,41 +225,19 @@ static COMPRESS_4X64: [[u32; 8]; 16] = {
 )]
 pub(crate) unsafe fn scan_avx2(p: &Slots, s0: usize, s1: usize, nt: &mut usize, ns: &mut usize) {
     use std::arch::x86_64::*;
-    let iota = _mm256_set_epi64x(3, 2, 1, 0);
     let (mut t, mut st) = (*nt, *ns);
-    let (owner, partner, xr) = (p.owner, p.partner, p.xr as *const f64);
     let mut s = s0;
     while s + 4 <= s1 {
         // SAFETY: slots s..s + 4 are in the caller's range, their owners and partners valid spheres; the stores
         // write the caller's slots and list room; the table index is a 4-bit mask.
         unsafe {
-            // Per lane: [dx, dy, dz, r_i + r_j] squared.
-            let sq = |k: usize| {
-                let (i, j) = (*owner.add(s + k) as usize, *partner.add(s + k) as usize);
-                let a = _mm256_loadu_pd(xr.add(4 * i));
-                let b = _mm256_loadu_pd(xr.add(4 * j));
-                let d = _mm256_blend_pd::<0b1000>(_mm256_sub_pd(a, b), _mm256_add_pd(a, b));
-                _mm256_mul_pd(d, d)
-            };
-            let (q0, q1, q2, q3) = (sq(0), sq(1), sq(2), sq(3));
-            // Transpose: t0 = [x0 x1 z0 z1], t1 = [y0 y1 r0 r1], t2, t3 likewise for lanes 2 and 3.
-            let (t0, t1) = (_mm256_unpacklo_pd(q0, q1), _mm256_unpackhi_pd(q0, q1));
-            let (t2, t3) = (_mm256_unpacklo_pd(q2, q3), _mm256_unpackhi_pd(q2, q3));
-            let dx2 = _mm256_permute2f128_pd::<0x20>(t0, t2);
-            let dz2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
-            let dy2 = _mm256_permute2f128_pd::<0x20>(t1, t3);
-            let rs2 = _mm256_permute2f128_pd::<0x31>(t1, t3);
-            let dd = _mm256_add_pd(_mm256_add_pd(dx2, dy2), dz2);
+            let (dd, rs2, ent) = four_slots(p, s);
             let touch = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(dd, rs2)) as u32;
             // The four flags as one little-endian word (bools are the bytes 0 and 1): byte k to bit k and back.
             let act = p.active.add(s) as *mut u32;
             let was = ((u64::from(act.read_unaligned()) * 0x0020_4081) >> 21) as u32 & 0xF;
             act.write_unaligned(touch.wrapping_mul(0x0020_4081) & 0x0101_0101);
             let stale = was & !touch;
-            // [slot, owner] as one little-endian u64: slot in the low half.
-            let own = _mm256_cvtepu32_epi64(_mm_loadu_si128(owner.add(s) as *const __m128i));
-            let ent =
-                _mm256_or_si256(_mm256_slli_epi64::<32>(own), _mm256_add_epi64(_mm256_set1_epi64x(s as i64), iota));
             let packed = |m: u32| {
                 let ix = _mm256_loadu_si256(COMPRESS_4X64.as_ptr().add(m as usize) as *const __m256i);
                 _mm256_permutevar8x32_epi32(ent, ix)
@@ -353,6 +350,17 @@ mod tests {
         assert!(t.windows(2).all(|w| w[0][0] < w[1][0]) && st.windows(2).all(|w| w[0][0] < w[1][0]), "slot order");
     }
 
+    /// The lists and flags of a vector form equal the scalar form's on 20 cases in 6 chunkings.
+    #[cfg(target_arch = "x86_64")]
+    fn equals_scalar_scan(kind: Kind) {
+        for seed in 0..20 {
+            for chunk in [1, 2, 3, 5, 128, usize::MAX] {
+                let (v, sc) = (run(kind, seed, chunk), run(Kind::Scalar, seed, chunk));
+                assert_eq!(v, sc, "seed {seed}, ranges of {chunk}");
+            }
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn vector_scan_equals_scalar_scan() {
@@ -363,12 +371,7 @@ mod tests {
             eprintln!("no AVX-512 here: the AVX-512 scan is not run");
             return;
         }
-        for seed in 0..20 {
-            for chunk in [1, 2, 3, 5, 128, usize::MAX] {
-                let (v, sc) = (run(Kind::Avx512, seed, chunk), run(Kind::Scalar, seed, chunk));
-                assert_eq!(v, sc, "seed {seed}, ranges of {chunk}");
-            }
-        }
+        equals_scalar_scan(Kind::Avx512);
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -378,12 +381,7 @@ mod tests {
             eprintln!("no AVX2 here: the AVX2 scan is not run");
             return;
         }
-        for seed in 0..20 {
-            for chunk in [1, 2, 3, 5, 128, usize::MAX] {
-                let (v, sc) = (run(Kind::Avx2, seed, chunk), run(Kind::Scalar, seed, chunk));
-                assert_eq!(v, sc, "seed {seed}, ranges of {chunk}");
-            }
-        }
+        equals_scalar_scan(Kind::Avx2);
     }
 
     #[cfg(target_arch = "x86_64")]
