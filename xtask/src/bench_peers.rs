@@ -100,7 +100,7 @@ pub struct Run {
     pub load1_before: f64,
     /// Round trip of one cache line between two threads just before and just after the run (ns, median of
     /// five bursts; None on one core): on a virtual machine it tells where the host placed the two vCPUs (here
-    /// ~80 ns when they share a last-level cache, ~250-350 ns when they do not), which decides how much two
+    /// ~80 ns when they share a last-level cache, 250-500 ns when they do not), which decides how much two
     /// workers that exchange data every step gain.
     #[serde(default)]
     pub core_round_trip_ns: Option<[f64; 2]>,
