@@ -5,6 +5,12 @@
 //! part, and waits for the others' signals only before the blocks of its second part that need them (the
 //! pair kernel and the force gather, whose blocks depend on the other thread's kernel only at the cut).
 //!
+//! A member that has finished its own blocks of a stage (of a two-part stage: its second-part blocks, once every
+//! first part is done) takes the blocks another member has not yet reached, from the end of that member's order
+//! ([`Crew::claim`], one atomic swap per block). On a shared host one vCPU is often slowed for seconds at a time
+//! (measured here: the same single-thread loop takes 0.64-1.33 s from run to run); the other then takes over the
+//! rest of its range instead of waiting. Which thread runs a block changes no result.
+//!
 //! Why by hand: a DEM step has three short parallel stages (2-50 us each on the benchmark scenes). Rayon's
 //! fork-join puts a worker to sleep after about 30 us without work and wakes it through the kernel, which
 //! costs 10-40 us on this machine, a whole stage; work stealing also moves blocks between cores from stage to
@@ -38,12 +44,15 @@ pub(crate) struct Crew {
     /// Per member, the last epoch in which it finished the first part of a two-part stage
     /// ([`run_two_if_leading`]).
     halfway: Vec<Padded<AtomicU64>>,
+    /// Per block, the last epoch in which a member took it ([`Self::claim`]); grown by the leader between
+    /// stages, while no helper reads it.
+    claims: UnsafeCell<Vec<Padded<AtomicU64>>>,
     quit: AtomicBool,
     panicked: AtomicBool,
 }
 
-// SAFETY: `job` is written only by the leader while no helper reads it (between stages, ordered by `epoch` and
-// `done`), and the job it points to is `Sync`.
+// SAFETY: `job` and the length of `claims` are changed only by the leader while no helper reads them (between
+// stages, ordered by `epoch` and `done`), and the job `job` points to is `Sync`.
 unsafe impl Sync for Crew {}
 
 fn wait(mut ready: impl FnMut() -> bool) {
@@ -67,6 +76,7 @@ impl Crew {
             job: UnsafeCell::new(None),
             done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
             halfway: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
+            claims: UnsafeCell::new(Vec::new()),
             quit: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
         }
@@ -125,6 +135,25 @@ impl Crew {
         if self.panicked.load(Ordering::Acquire) {
             panic!("a dem-core worker thread panicked");
         }
+    }
+
+    /// Makes room for the claims of `blocks` blocks (leader only, between stages).
+    fn reserve_claims(&self, blocks: usize) {
+        // SAFETY: called by the leader before it publishes the stage, while every helper waits for the next epoch
+        // and reads no claim.
+        let c = unsafe { &mut *self.claims.get() };
+        if c.len() < blocks {
+            c.resize_with(blocks, || Padded(AtomicU64::new(0)));
+        }
+    }
+
+    /// Takes block `b` in the current stage for the calling member: `true` for the stage's first caller, `false`
+    /// for any later one (called from inside the stage's job, with `b` below the blocks reserved).
+    fn claim(&self, b: usize) -> bool {
+        let e = self.epoch.0.load(Ordering::Relaxed);
+        // SAFETY: the vector is not resized while a stage runs (`reserve_claims`).
+        let c = unsafe { &*self.claims.get() };
+        c[b].0.swap(e, Ordering::AcqRel) != e
     }
 
     /// Member `t` has finished the first part of the current stage (called from inside the stage's job).
@@ -214,8 +243,30 @@ pub(crate) fn run_if_leading(
     f: &(dyn Fn(usize) + Sync),
 ) -> bool {
     let Some(crew) = crew_led_on(pool, split) else { return false };
-    crew.run(&|t| member_blocks(split, t, descending_from, &mut |b| f(b)));
+    crew.reserve_claims(*split.last().unwrap_or(&0));
+    crew.run(&|t| {
+        for b in member_blocks(split, t, descending_from) {
+            if !crew.claim(b) {
+                break;
+            }
+            f(b);
+        }
+        for o in others(split, t) {
+            for b in member_blocks(split, o, descending_from).rev() {
+                if !crew.claim(b) {
+                    break;
+                }
+                f(b);
+            }
+        }
+    });
     true
+}
+
+/// The other members, from `t + 1` on, wrapping.
+fn others(split: &[usize], t: usize) -> impl Iterator<Item = usize> {
+    let m = split.len() - 1;
+    (1..m).map(move |k| (t + k) % m)
 }
 
 /// The crew this thread leads on `pool`, if any; `split` must have an entry per member and one more.
@@ -232,12 +283,9 @@ fn crew_led_on<'a>(pool: &rayon::ThreadPool, split: &[usize]) -> Option<&'a Crew
 }
 
 /// Member t's blocks `split[t]..split[t + 1]`, in descending order when `split[t] >= descending_from`.
-fn member_blocks(split: &[usize], t: usize, descending_from: usize, f: &mut dyn FnMut(usize)) {
-    if split[t] >= descending_from {
-        (split[t]..split[t + 1]).rev().for_each(f)
-    } else {
-        (split[t]..split[t + 1]).for_each(f)
-    }
+fn member_blocks(split: &[usize], t: usize, descending_from: usize) -> impl DoubleEndedIterator<Item = usize> + Clone {
+    let (lo, hi, down) = (split[t], split[t + 1], split[t] >= descending_from);
+    (0..hi - lo).map(move |i| if down { hi - 1 - i } else { lo + i })
 }
 
 /// A two-part stage on the crew this thread leads on `pool`, in place of two stages: member t runs `first(b)`
@@ -258,31 +306,53 @@ pub(crate) fn run_two_if_leading(
     ready: &(dyn Fn(usize) + Sync),
 ) -> bool {
     let Some(crew) = crew_led_on(pool, split) else { return false };
+    crew.reserve_claims(*split.last().unwrap_or(&0));
+    // A member's second part: its blocks that need no other member, then those that do, in its order.
+    let second_order = move |t: usize| {
+        let own = member_blocks(split, t, descending_from);
+        own.clone().filter(move |&b| !after_all(b)).chain(own.filter(move |&b| after_all(b)))
+    };
     crew.run(&|t| {
-        let blocks = |f: &mut dyn FnMut(usize)| member_blocks(split, t, descending_from, f);
-        blocks(&mut |b| first(b));
+        member_blocks(split, t, descending_from).for_each(first);
         crew.signal_halfway(t);
         let mut seen = false;
-        blocks(&mut |b| {
-            if !after_all(b) {
-                second(b);
-                if !seen && crew.all_halfway() {
-                    seen = true;
-                    ready(t);
-                }
+        let mut mine = second_order(t).peekable();
+        while let Some(&b) = mine.peek() {
+            if after_all(b) {
+                break;
             }
-        });
+            mine.next();
+            if !crew.claim(b) {
+                break;
+            }
+            second(b);
+            if !seen && crew.all_halfway() {
+                seen = true;
+                ready(t);
+            }
+        }
         if !seen {
             if !crew.wait_halfway() {
                 return;
             }
             ready(t);
         }
-        blocks(&mut |b| {
-            if after_all(b) {
-                second(b)
+        // The blocks at the cut (unless another member has already reached them), then the others' blocks from
+        // the end of their order, every member's first part being done.
+        for b in mine.filter(|&b| after_all(b)) {
+            if !crew.claim(b) {
+                break;
             }
-        });
+            second(b);
+        }
+        for o in others(split, t) {
+            for b in second_order(o).rev() {
+                if !crew.claim(b) {
+                    break;
+                }
+                second(b);
+            }
+        }
     });
     true
 }
@@ -353,6 +423,73 @@ mod tests {
         for s in &seen {
             assert_eq!(s.load(Ordering::Relaxed), 500);
         }
+    }
+
+    /// Runs `stage` on a crew of two in which the leader (member 0) is slow on its first block at every step,
+    /// and returns, per block, how many times it ran and how many of those on the helper.
+    fn with_slow_leader(
+        steps: usize,
+        stage: impl Fn(&rayon::ThreadPool, &(dyn Fn(usize) + Sync)),
+    ) -> Vec<(usize, usize)> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let runs: Vec<AtomicUsize> = (0..6).map(|_| AtomicUsize::new(0)).collect();
+        let on_helper: Vec<AtomicUsize> = (0..6).map(|_| AtomicUsize::new(0)).collect();
+        let leader = std::thread::current().id();
+        lead(&pool, || {
+            for _ in 0..steps {
+                stage(&pool, &|b| {
+                    let mine = std::thread::current().id() == leader;
+                    if b == 0 && mine {
+                        std::thread::sleep(std::time::Duration::from_millis(2));
+                    }
+                    runs[b].fetch_add(1, Ordering::Relaxed);
+                    on_helper[b].fetch_add(!mine as usize, Ordering::Relaxed);
+                });
+            }
+        });
+        runs.iter().zip(&on_helper).map(|(r, h)| (r.load(Ordering::Relaxed), h.load(Ordering::Relaxed))).collect()
+    }
+
+    #[test]
+    fn a_member_takes_over_the_blocks_a_slow_member_has_not_reached() {
+        let counts = with_slow_leader(50, |pool, f| {
+            assert!(run_if_leading(pool, &[0, 3, 6], 3, f));
+        });
+        for (b, &(runs, _)) in counts.iter().enumerate() {
+            assert_eq!(runs, 50, "block {b} ran {runs} times in 50 stages");
+        }
+        // The leader sleeps 2 ms in block 0, so the helper (done with blocks 5, 4, 3 in microseconds) takes
+        // blocks 2 and 1 from the end of the leader's range; block 0 stays with the leader.
+        assert_eq!(counts[0].1, 0);
+        assert!(counts[1].1 + counts[2].1 >= 90, "{counts:?}");
+    }
+
+    #[test]
+    fn a_member_takes_over_second_parts_only_once_every_first_part_is_done() {
+        let first: Vec<AtomicUsize> = (0..6).map(|_| AtomicUsize::new(0)).collect();
+        let step = AtomicUsize::new(0);
+        let counts = with_slow_leader(50, |pool, f| {
+            let s = step.fetch_add(1, Ordering::Relaxed) + 1;
+            assert!(run_two_if_leading(
+                pool,
+                &[0, 3, 6],
+                3,
+                &|b| first[b].store(s, Ordering::Release),
+                &|b| {
+                    assert!(first.iter().all(|x| x.load(Ordering::Acquire) == s) || (b != 2 && b != 3));
+                    assert_eq!(first[b].load(Ordering::Acquire), s, "block {b}: second part before its first");
+                    f(b)
+                },
+                &|b| b == 2 || b == 3,
+                &|_| {},
+            ));
+        });
+        for (b, &(runs, _)) in counts.iter().enumerate() {
+            assert_eq!(runs, 50, "block {b}: its second part ran {runs} times in 50 stages");
+        }
+        // The leader's order is 0, 1 (on its own part), then 2 (at the cut); the helper takes 2 and 1 from the end.
+        assert_eq!(counts[0].1, 0);
+        assert!(counts[1].1 + counts[2].1 >= 90, "{counts:?}");
     }
 
     #[test]

@@ -2034,6 +2034,9 @@ impl<L: ContactLaw> Scene<L> {
                 crate::crew::run_two_if_leading(p, split, gs, pair, &gather, &needs_other, &gather_prefetch)
             });
         if !ran {
+            // The summing kernel runs a group's blocks in turn on one thread: never as a crew stage, where a member
+            // may take another's blocks.
+            debug_assert!(!scatter || pool.is_none());
             run_blocks(pool, split, gs, pair);
             run_blocks(pool, split, order, |b| {
                 if pf_on && opens_group(b, gsplit, nbk) {
