@@ -54,7 +54,10 @@
 //! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
 //! those lines: docs/PERFORMANCE.md). On a crew of two the kernel and the gather are one two-part stage: each
 //! thread gathers the blocks that depend on its own kernel alone right after it and waits for the other thread
-//! only before its blocks at the cut, so a step has two hand-offs between the threads instead of three.
+//! only before its blocks at the cut, so a step has two hand-offs between the threads instead of three. A thread
+//! that has finished its own blocks of a stage (of the two-part stage: its gather blocks, once both kernels are
+//! done) takes the blocks the other has not reached, from the end of the other's order, so a vCPU that the host
+//! slows down hands work over instead of holding the other up; which thread runs a block changes no result.
 //!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a

@@ -972,9 +972,12 @@ fn use_avx2() -> bool {
 
 /// Runs `f(b)` for every block `b` of `split[0]..split[last]`: without a pool, blocks `0..gs` in order and then
 /// `gs..` in descending order; on the crew this thread leads, thread `t` takes range `split[t]..split[t + 1]`, in
-/// descending order from `gs` on (so on one and two threads the second summation group is summed in the same
-/// order, and on two threads each group's blocks at the cut come last, after the prefetches of the lines they
-/// share have landed); else as a rayon parallel loop over single blocks.
+/// descending order from `gs` on (so on two threads each group's blocks at the cut come last, after the
+/// prefetches of the lines they share have landed), and a thread done with its range takes the blocks the other
+/// has not reached; else as a rayon parallel loop over single blocks. `f` must give the same result whichever
+/// thread runs a block and in whatever order: the kernel that sums the partner sides (which needs each group's
+/// blocks in turn on one thread) runs here only without a pool, on a crew as the first part of
+/// `crew::run_two_if_leading`, where no block changes hands.
 fn run_blocks(
     pool: Option<&std::sync::Arc<rayon::ThreadPool>>,
     split: &[usize],
@@ -985,7 +988,8 @@ fn run_blocks(
     match pool {
         None => (0..gs.min(nb)).chain((gs.min(nb)..nb).rev()).for_each(f),
         // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
-        // and slots stay in one core's cache from stage to stage and step to step. A lone step lets rayon share
+        // and slots stay in one core's cache from stage to stage and step to step; a member that finishes early
+        // takes the blocks another has not reached, from the end of that range. A lone step lets rayon share
         // single blocks out (a sleeping thread then costs no wait). Which thread runs a block does not change
         // any result.
         Some(p) => {
