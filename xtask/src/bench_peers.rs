@@ -111,6 +111,11 @@ pub struct Run {
     /// Particle-steps per CPU second in the dense segment (1-worker runs): less sensitive to the
     /// machine's load than the wall-clock figure, since time spent descheduled is not counted.
     pub particle_steps_per_cpu_s: Option<f64>,
+    /// dem-core on several threads: per thread (the leader first), the share of the dense segment it spent
+    /// waiting for the others (`Scene::crew_times`). Uneven shares on a host that slows one vCPU down show up
+    /// here. None for the peers and on one thread.
+    #[serde(default)]
+    pub waiting_fraction: Option<Vec<f64>>,
 }
 
 /// The round trip of one cache line between two spinning threads (ns), the median of five bursts of 20,000;
@@ -264,11 +269,11 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                                 continue;
                             }
                             peers::run(p, &sc, t, s1, s2, &work.join(&tag))
-                                .map(|r| (r.settle_s, r.dense_s, r.dense_cpu_s, r.final_spheres))
+                                .map(|r| (r.settle_s, r.dense_s, r.dense_cpu_s, r.final_spheres, None))
                         }
                         Code::DemCore => ours::run(&sc, t, s1, s2),
                     };
-                    let (settle_s, dense_s, dense_cpu_s, fin) = match result {
+                    let (settle_s, dense_s, dense_cpu_s, fin, waiting_fraction) = match result {
                         Ok(r) => r,
                         Err(e) => {
                             eprintln!("{tag}: FAILED: {e:#}");
@@ -299,6 +304,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         cpu_s: cpu,
                         dense_cpu_s,
                         particle_steps_per_cpu_s: dense_cpu_s.map(|c| n as f64 * s2 as f64 / c),
+                        waiting_fraction,
                     };
                     {
                         eprintln!(
@@ -344,12 +350,12 @@ pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} | {} | {} |",
             r.n,
             r.code,
             r.threads,
@@ -363,7 +369,10 @@ pub fn report(runs: &[Run]) -> String {
             r.packing_fraction,
             r.coordination_number,
             r.load1_before,
-            rtt_text(r.core_round_trip_ns)
+            rtt_text(r.core_round_trip_ns),
+            r.waiting_fraction.as_ref().map_or("-".to_string(), |w| {
+                w.iter().map(|f| format!("{:.1}", 100.0 * f)).collect::<Vec<_>>().join(" / ")
+            })
         );
     }
     let med = |code: &str, n: usize, t: usize| {
@@ -448,6 +457,7 @@ mod tests {
             cpu_s: 1.0,
             dense_cpu_s: cpu.map(|c| 1e4 / c),
             particle_steps_per_cpu_s: cpu,
+            waiting_fraction: (code == "dem-core" && threads == 2).then(|| vec![0.051, 0.183]),
         }
     }
 
@@ -462,11 +472,17 @@ mod tests {
         let r = report(&runs);
         assert!(r.contains("| 1000 | 1 | 3.000e6 | 1.50 [1.50] | - | - | - |"), "{r}");
         assert!(r.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 |"), "{r}");
-        assert!(r.contains("| 1.00 | 80 / 300 |"), "the round trips in the run table: {r}");
+        assert!(r.contains("| 1.00 | 80 / 300 | - |"), "the round trips in the run table: {r}");
+        assert!(r.contains("| 80 / 300 | 5.1 / 18.3 |"), "the waiting shares of dem-core on two threads: {r}");
         // The JSON form round-trips (what --from-json reads).
         let back: Vec<Run> = serde_json::from_str(&serde_json::to_string(&runs).unwrap()).unwrap();
         assert_eq!(back.len(), 4);
         assert_eq!(back[1].particle_steps_per_cpu_s, Some(6e6));
+        assert_eq!(back[3].waiting_fraction, Some(vec![0.051, 0.183]));
+        // Runs saved before the field existed still read.
+        let old = serde_json::to_string(&runs[..1]).unwrap().replace(",\"waiting_fraction\":null", "");
+        assert!(!old.contains("waiting_fraction"));
+        assert_eq!(serde_json::from_str::<Vec<Run>>(&old).unwrap()[0].waiting_fraction, None);
     }
 
     #[test]

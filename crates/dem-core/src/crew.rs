@@ -47,15 +47,51 @@ pub(crate) struct Crew {
     /// Per block, the last epoch in which a member took it ([`Self::claim`]); grown by the leader between
     /// stages, while no helper reads it.
     claims: UnsafeCell<Vec<Padded<AtomicU64>>>,
+    /// Per member, nanoseconds spent waiting for another member (written by that member only).
+    waited_ns: Vec<Padded<AtomicU64>>,
     quit: AtomicBool,
     panicked: AtomicBool,
+}
+
+/// How long a crew was held and how long each member waited for the others in that time (member 0 is the thread
+/// that leads it): the load balance of a run on several threads, as LAMMPS's timing breakdown gives it per rank.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CrewTimes {
+    /// Wall time the crew was held (s).
+    pub held_s: f64,
+    /// Per member, the time spent waiting for another member (s): a helper waiting for the next stage or for
+    /// the leader's half of a two-part stage, the leader waiting for the helpers to finish a stage.
+    pub waited_s: Vec<f64>,
+}
+
+impl CrewTimes {
+    /// Adds `other`'s times to these, member by member.
+    pub fn add(&mut self, other: &CrewTimes) {
+        self.held_s += other.held_s;
+        if self.waited_s.len() < other.waited_s.len() {
+            self.waited_s.resize(other.waited_s.len(), 0.0);
+        }
+        for (a, b) in self.waited_s.iter_mut().zip(&other.waited_s) {
+            *a += b;
+        }
+    }
+
+    /// Per member, the share of the held time spent waiting (0 when nothing was held).
+    pub fn waiting_fraction(&self) -> Vec<f64> {
+        self.waited_s.iter().map(|w| if self.held_s > 0.0 { w / self.held_s } else { 0.0 }).collect()
+    }
 }
 
 // SAFETY: `job` and the length of `claims` are changed only by the leader while no helper reads them (between
 // stages, ordered by `epoch` and `done`), and the job `job` points to is `Sync`.
 unsafe impl Sync for Crew {}
 
-fn wait(mut ready: impl FnMut() -> bool) {
+/// Spins (then yields) until `ready()`, adding the time to `waited_ns` when it had to wait at all.
+fn wait(waited_ns: &AtomicU64, mut ready: impl FnMut() -> bool) {
+    if ready() {
+        return;
+    }
+    let t0 = std::time::Instant::now();
     let mut spins = 0u32;
     while !ready() {
         if spins < SPINS_BEFORE_YIELD {
@@ -65,6 +101,8 @@ fn wait(mut ready: impl FnMut() -> bool) {
             std::thread::yield_now();
         }
     }
+    let ns = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+    waited_ns.store(waited_ns.load(Ordering::Relaxed).saturating_add(ns), Ordering::Relaxed);
 }
 
 impl Crew {
@@ -77,6 +115,7 @@ impl Crew {
             done: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
             halfway: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
             claims: UnsafeCell::new(Vec::new()),
+            waited_ns: (0..members).map(|_| Padded(AtomicU64::new(0))).collect(),
             quit: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
         }
@@ -91,7 +130,9 @@ impl Crew {
     pub(crate) fn serve(&self, t: usize) {
         let mut seen = 0u64;
         loop {
-            wait(|| self.epoch.0.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire));
+            wait(&self.waited_ns[t].0, || {
+                self.epoch.0.load(Ordering::Acquire) != seen || self.quit.load(Ordering::Acquire)
+            });
             let e = self.epoch.0.load(Ordering::Acquire);
             if e == seen {
                 return; // quit with no stage pending
@@ -125,7 +166,7 @@ impl Crew {
             self.panicked.store(true, Ordering::Release);
         }
         for t in 1..self.members {
-            wait(|| self.done[t].0.load(Ordering::Acquire) == e);
+            wait(&self.waited_ns[0].0, || self.done[t].0.load(Ordering::Acquire) == e);
         }
         // SAFETY: every helper finished epoch `e`; none reads `job` until the next epoch.
         unsafe { *self.job.get() = None };
@@ -169,8 +210,8 @@ impl Crew {
 
     /// Waits (inside the current stage's job) until every member has finished the stage's first part; `false`
     /// when a member panicked instead (the caller then skips the rest of its part; the stage re-raises).
-    fn wait_halfway(&self) -> bool {
-        wait(|| self.all_halfway() || self.panicked.load(Ordering::Acquire));
+    fn wait_halfway(&self, t: usize) -> bool {
+        wait(&self.waited_ns[t].0, || self.all_halfway() || self.panicked.load(Ordering::Acquire));
         !self.panicked.load(Ordering::Acquire)
     }
 
@@ -204,14 +245,28 @@ fn cores() -> usize {
 /// on the crew. When the pool has more threads than the process has cores ([`crew_fits`]) it just runs `f`,
 /// and the stages go to rayon's fork-join (same results).
 pub(crate) fn with_crew<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
+    with_crew_timed(pool, f).0
+}
+
+/// [`with_crew`], also returning how long the crew was held and how long each member waited (None when no crew
+/// was made).
+pub(crate) fn with_crew_timed<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> (R, Option<CrewTimes>) {
     if !crew_fits(pool.current_num_threads(), cores()) {
-        return f();
+        return (f(), None);
     }
-    lead(pool, f)
+    let (r, times) = lead_timed(pool, f);
+    (r, Some(times))
 }
 
 /// [`with_crew`] without the check on cores.
+#[cfg(test)]
 fn lead<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
+    lead_timed(pool, f).0
+}
+
+/// [`with_crew_timed`] without the check on cores.
+fn lead_timed<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> (R, CrewTimes) {
+    let t0 = std::time::Instant::now();
     let crew = Crew::new(pool.current_num_threads().max(1));
     /// Dismisses the helpers and forgets the crew when `f` ends, also by unwinding.
     struct Lead<'a>(&'a Crew, (*const Crew, *const rayon::ThreadPool));
@@ -222,7 +277,7 @@ fn lead<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
         }
     }
     let pool_id = pool as *const rayon::ThreadPool;
-    pool.in_place_scope(|s| {
+    let r = pool.in_place_scope(|s| {
         for t in 1..crew.members() {
             let c = &crew;
             s.spawn(move |_| c.serve(t));
@@ -230,7 +285,13 @@ fn lead<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> R {
         let before = LEADING.with(|l| l.replace((&crew as *const Crew, pool_id)));
         let _lead = Lead(&crew, before);
         f()
-    })
+    });
+    // Every helper has returned (the scope waited for them).
+    let times = CrewTimes {
+        held_s: t0.elapsed().as_secs_f64(),
+        waited_s: crew.waited_ns.iter().map(|w| w.0.load(Ordering::Relaxed) as f64 * 1e-9).collect(),
+    };
+    (r, times)
 }
 
 /// Runs `f(b)` for the blocks `b` of `split[0]..split[last]` on the crew this thread leads on `pool` (member t
@@ -332,7 +393,7 @@ pub(crate) fn run_two_if_leading(
             }
         }
         if !seen {
-            if !crew.wait_halfway() {
+            if !crew.wait_halfway(t) {
                 return;
             }
             ready(t);
@@ -490,6 +551,25 @@ mod tests {
         // The leader's order is 0, 1 (on its own part), then 2 (at the cut); the helper takes 2 and 1 from the end.
         assert_eq!(counts[0].1, 0);
         assert!(counts[1].1 + counts[2].1 >= 90, "{counts:?}");
+    }
+
+    #[test]
+    fn a_helper_waiting_for_a_slow_leader_is_timed() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let ((), t) = lead_timed(&pool, || {
+            for _ in 0..5 {
+                assert!(run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|_| {}));
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+        });
+        assert_eq!(t.waited_s.len(), 2);
+        // The helper waits through the leader's five 2 ms sleeps (between stages and before dismissal).
+        assert!(t.waited_s[1] >= 0.009 && t.waited_s[1] <= t.held_s, "{t:?}");
+        let mut sum = t.clone();
+        sum.add(&t);
+        assert_eq!(sum.held_s, 2.0 * t.held_s);
+        assert_eq!(sum.waiting_fraction(), t.waiting_fraction());
+        assert_eq!(CrewTimes::default().waiting_fraction(), Vec::<f64>::new());
     }
 
     #[test]

@@ -110,6 +110,7 @@ pub mod walls;
 
 pub use clump::{ClumpQuadrature, Clumps, MassProperties};
 pub use contacts::{ContactForce, WallContactForce};
+pub use crew::CrewTimes;
 pub use error::DemError;
 pub use law::ContactLaw;
 pub use material::Material;

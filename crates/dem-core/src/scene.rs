@@ -379,6 +379,7 @@ impl SceneBuilder {
             stopped: None,
             critical: crit,
             last: StepReport::default(),
+            crew_times: Default::default(),
         };
         scene.sort_spheres();
         scene.rebuild_neighbours();
@@ -1130,6 +1131,7 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) stopped: Option<StopReport>,
     critical: CriticalDt,
     pub(crate) last: StepReport,
+    crew_times: crate::crew::CrewTimes,
 }
 
 impl<L: ContactLaw> Scene<L> {
@@ -1307,9 +1309,23 @@ impl<L: ContactLaw> Scene<L> {
     /// keep long serial work outside). Results do not depend on it.
     pub fn in_pool<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
         match self.pool.clone() {
-            Some(p) if crate::crew::leading_members(&p) == 0 => crate::crew::with_crew(&p, || f(self)),
+            Some(p) if crate::crew::leading_members(&p) == 0 => {
+                let (r, times) = crate::crew::with_crew_timed(&p, || f(self));
+                if let Some(t) = times {
+                    self.crew_times.add(&t);
+                }
+                r
+            }
             _ => f(self),
         }
+    }
+
+    /// The load balance between this scene's threads: how long its [`Self::run`] and [`Self::in_pool`] calls
+    /// held them as a crew since the scene was built, and how long each waited for the others in that time
+    /// (member 0 is the calling thread). Empty on one thread, or where the pool has more threads than the
+    /// process has cores (no crew is made then). A diagnostic: it does not affect any result.
+    pub fn crew_times(&self) -> &crate::crew::CrewTimes {
+        &self.crew_times
     }
 
     /// Stops with `particle` given in storage order.

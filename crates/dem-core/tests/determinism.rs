@@ -117,6 +117,17 @@ fn one_and_two_threads_and_rerun_are_bitwise_identical() {
     assert_eq!(fa, fingerprint(&b), "1 vs 2 threads differ");
     assert_eq!(fa, fingerprint(&c), "rerun differs");
     assert!(a.neighbour_list().builds > 1, "the run must cross neighbour-list rebuilds");
+    // The load-balance diagnostic: none on one thread; on two (where the machine has two cores) each member's
+    // wait is a part of the time the crew was held.
+    assert!(a.crew_times().waited_s.is_empty() && c.crew_times().held_s == 0.0);
+    let t = b.crew_times();
+    if std::thread::available_parallelism().map_or(1, |n| n.get()) >= 2 {
+        assert_eq!(t.waited_s.len(), 2, "{t:?}");
+        assert!(t.held_s > 0.0, "{t:?}");
+        for f in t.waiting_fraction() {
+            assert!((0.0..=1.0).contains(&f), "{t:?}");
+        }
+    }
 }
 
 #[test]

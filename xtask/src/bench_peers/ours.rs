@@ -48,8 +48,9 @@ pub fn builder(sc: &SettleScene, threads: usize) -> SceneBuilder {
     b
 }
 
-/// (settle s, dense s, dense CPU s, final spheres).
-pub type Segments = (f64, f64, Option<f64>, Vec<[f64; 4]>);
+/// (settle s, dense s, dense CPU s, final spheres, per thread the share of the dense segment spent waiting for
+/// the other threads: None on one thread).
+pub type Segments = (f64, f64, Option<f64>, Vec<[f64; 4]>, Option<Vec<f64>>);
 
 /// Runs both segments of a built scene. The dense segment's CPU time (user + system of this
 /// process) is returned for 1-thread scenes.
@@ -58,7 +59,9 @@ pub fn run_segments<L: ContactLaw>(s: &mut Scene<L>, s1: u64, s2: u64) -> Result
     let r1 = s.run(s1);
     let t1 = Instant::now();
     let c1 = super::peers::stat_cpu_s("/proc/self/stat", false);
+    let w1 = s.crew_times().clone();
     let r2 = s.run(s2);
+    let w2 = s.crew_times();
     let c2 = super::peers::stat_cpu_s("/proc/self/stat", false);
     let t2 = Instant::now();
     if let Some(stop) = r1.stop.or(r2.stop) {
@@ -67,7 +70,11 @@ pub fn run_segments<L: ContactLaw>(s: &mut Scene<L>, s1: u64, s2: u64) -> Result
     let sp = s.spheres();
     let fin = sp.pos.iter().zip(&sp.radius).map(|(p, r)| [p[0], p[1], p[2], *r]).collect();
     let cpu = (s.threads() == 1 && (c2 - c1).is_finite()).then_some(c2 - c1);
-    Ok(((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), cpu, fin))
+    let held = w2.held_s - w1.held_s;
+    let waiting = (held > 0.0 && !w2.waited_s.is_empty()).then(|| {
+        w2.waited_s.iter().enumerate().map(|(t, w)| (w - w1.waited_s.get(t).copied().unwrap_or(0.0)) / held).collect()
+    });
+    Ok(((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), cpu, fin, waiting))
 }
 
 /// Runs dem-core (Hertz-Mindlin) on the settle scene.
