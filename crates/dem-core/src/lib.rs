@@ -58,6 +58,7 @@
 //! that has finished its own blocks of a stage (of the two-part stage: its gather blocks, once both kernels are
 //! done) takes the blocks the other has not reached, from the end of the other's order, so a vCPU that the host
 //! slows down hands work over instead of holding the other up; which thread runs a block changes no result.
+//! [`Scene::crew_times`] tells how long each thread waited for the others (the load balance of a run).
 //!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
