@@ -511,18 +511,24 @@ mod tests {
         runs.iter().zip(&on_helper).map(|(r, h)| (r.load(Ordering::Relaxed), h.load(Ordering::Relaxed))).collect()
     }
 
+    /// Every block ran once per stage; block 0 (where the leader sleeps) stayed with the leader, and the helper
+    /// took blocks 2 and 1 (the end of the leader's order) in at least 90 % of the stages.
+    fn assert_taken_over(counts: &[(usize, usize)], steps: usize) {
+        for (b, &(runs, _)) in counts.iter().enumerate() {
+            assert_eq!(runs, steps, "block {b} ran {runs} times in {steps} stages");
+        }
+        assert_eq!(counts[0].1, 0);
+        assert!(10 * (counts[1].1 + counts[2].1) >= 18 * steps, "{counts:?}");
+    }
+
     #[test]
     fn a_member_takes_over_the_blocks_a_slow_member_has_not_reached() {
         let counts = with_slow_leader(50, |pool, f| {
             assert!(run_if_leading(pool, &[0, 3, 6], 3, f));
         });
-        for (b, &(runs, _)) in counts.iter().enumerate() {
-            assert_eq!(runs, 50, "block {b} ran {runs} times in 50 stages");
-        }
         // The leader sleeps 2 ms in block 0, so the helper (done with blocks 5, 4, 3 in microseconds) takes
-        // blocks 2 and 1 from the end of the leader's range; block 0 stays with the leader.
-        assert_eq!(counts[0].1, 0);
-        assert!(counts[1].1 + counts[2].1 >= 90, "{counts:?}");
+        // blocks 2 and 1 from the end of the leader's range.
+        assert_taken_over(&counts, 50);
     }
 
     #[test]
@@ -545,12 +551,8 @@ mod tests {
                 &|_| {},
             ));
         });
-        for (b, &(runs, _)) in counts.iter().enumerate() {
-            assert_eq!(runs, 50, "block {b}: its second part ran {runs} times in 50 stages");
-        }
         // The leader's order is 0, 1 (on its own part), then 2 (at the cut); the helper takes 2 and 1 from the end.
-        assert_eq!(counts[0].1, 0);
-        assert!(counts[1].1 + counts[2].1 >= 90, "{counts:?}");
+        assert_taken_over(&counts, 50);
     }
 
     #[test]
