@@ -1,0 +1,96 @@
+//! The dependency rules of `ARCHITECTURE.md`, checked on the manifests: each library crate may depend only
+//! on the workspace crates listed here, nothing depends on the CLI, xtask or this test package, and the
+//! rules a user relies on hold transitively (a gradation analysis never links the DEM).
+
+use aggpack_integration_tests::{workspace_manifests, Manifest};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The workspace crates each library crate may use (`ARCHITECTURE.md`, "Architecture Invariants").
+/// A crate missing here fails the test: a new crate states its place in the layers.
+const ALLOWED: &[(&str, &[&str])] = &[
+    ("units-and-materials", &[]),
+    ("gradation", &["units-and-materials"]),
+    ("mixdesign", &["units-and-materials"]),
+    ("packing-analytic", &[]),
+    ("structure-zones", &[]),
+    ("voronoi-cvt", &[]),
+    ("shape-gen", &[]),
+    ("dem-core", &[]),
+    ("sgc-sim", &["units-and-materials", "dem-core", "gradation", "mixdesign"]),
+];
+
+/// The top: they may use any library crate, and no crate may use them.
+const TOP: &[&str] = &["aggpack", "xtask", "aggpack-integration-tests"];
+
+fn graph() -> (BTreeMap<String, BTreeSet<String>>, BTreeSet<String>) {
+    let manifests: Vec<Manifest> = workspace_manifests().unwrap_or_else(|e| panic!("reading the manifests: {e}"));
+    let names: BTreeSet<String> = manifests.iter().map(|m| m.name.clone()).collect();
+    let edges = manifests
+        .into_iter()
+        .map(|m| {
+            let local = m.dependencies.intersection(&names).cloned().collect();
+            (m.name, local)
+        })
+        .collect();
+    (edges, names)
+}
+
+fn reach(edges: &BTreeMap<String, BTreeSet<String>>, from: &str) -> BTreeSet<String> {
+    let mut seen = BTreeSet::new();
+    let mut todo = vec![from.to_string()];
+    while let Some(c) = todo.pop() {
+        for d in edges.get(&c).into_iter().flatten() {
+            if seen.insert(d.clone()) {
+                todo.push(d.clone());
+            }
+        }
+    }
+    seen
+}
+
+#[test]
+fn every_library_crate_uses_only_the_layers_below_it() {
+    let (edges, names) = graph();
+    let allowed: BTreeMap<&str, BTreeSet<&str>> =
+        ALLOWED.iter().map(|(c, a)| (*c, a.iter().copied().collect())).collect();
+    // The workspace is what the rules talk about: the nine library crates and the three at the top.
+    assert_eq!(names.len(), ALLOWED.len() + TOP.len(), "crates without a rule here: {names:?}");
+    for (name, deps) in &edges {
+        if TOP.contains(&name.as_str()) {
+            continue;
+        }
+        let ok =
+            allowed.get(name.as_str()).unwrap_or_else(|| panic!("{name}: no rule in ALLOWED (tests/architecture.rs)"));
+        let extra: Vec<&String> = deps.iter().filter(|d| !ok.contains(d.as_str())).collect();
+        assert!(extra.is_empty(), "{name} depends on {extra:?}; ARCHITECTURE.md allows only {ok:?}");
+    }
+}
+
+#[test]
+fn nothing_depends_on_the_cli_xtask_or_the_tests() {
+    let (edges, _) = graph();
+    for (name, deps) in &edges {
+        for top in TOP {
+            assert!(!deps.contains(*top), "{name} depends on {top}");
+        }
+    }
+}
+
+#[test]
+fn the_rules_hold_through_every_path() {
+    let (edges, _) = graph();
+    // A gradation analysis, a packing model, a zone or a volumetric check links no simulation code.
+    for c in ["gradation", "packing-analytic", "structure-zones", "mixdesign", "units-and-materials"] {
+        let r = reach(&edges, c);
+        for sim in ["dem-core", "sgc-sim", "voronoi-cvt", "shape-gen"] {
+            assert!(!r.contains(sim), "{c} reaches {sim} through {r:?}");
+        }
+    }
+    // dem-core stands alone (SI numbers only), and the compactor never reaches the zone model.
+    assert!(reach(&edges, "dem-core").is_empty());
+    assert!(!reach(&edges, "sgc-sim").contains("structure-zones"));
+    // No cycles: no crate reaches itself.
+    for c in edges.keys() {
+        assert!(!reach(&edges, c).contains(c), "{c} is on a dependency cycle");
+    }
+}
