@@ -132,12 +132,28 @@ pub struct BaileyRatios {
     pub faf_ratio: f64,
 }
 
-/// Bailey ratios of a gradation on the given control sieves. For a fine-graded mixture pass
-/// [`fine_graded_control_sieves`]; the ratios are then those of the minus-PCS fraction
-/// renormalised to `P / P_PCS * 100` (the renormalisation cancels in FAc and FAf).
+/// Bailey ratios of a gradation on the given control sieves, on its own percent passing (TRB E-C044:
+/// `CA = (P_HCS - P_PCS)/(100 - P_HCS)`, `FAc = P_SCS/P_PCS`, `FAf = P_TCS/P_SCS`).
 pub fn ratios(g: &Gradation, cs: &ControlSieves) -> Result<BaileyRatios, GradationError> {
-    let top = if cs.nmas_mm < g.coarsest_mm() { g.passing_at(cs.nmas_mm)? } else { 100.0 };
-    let scale = if top > 0.0 { 100.0 / top } else { 0.0 };
+    ratios_scaled(g, cs, 1.0)
+}
+
+/// Bailey ratios of the minus-PCS fraction of a fine-graded mixture, on [`fine_graded_control_sieves`]: the
+/// passing renormalised to `P / P_PCS * 100` (E-C044's fine-graded analysis; the factor cancels in FAc and
+/// FAf, not in CA). `fcs.nmas_mm` is the original PCS.
+pub fn fine_graded_ratios(g: &Gradation, fcs: &ControlSieves) -> Result<BaileyRatios, GradationError> {
+    let top = if fcs.nmas_mm < g.coarsest_mm() { g.passing_at(fcs.nmas_mm)? } else { 100.0 };
+    if top <= 1e-12 {
+        return Err(GradationError::InvalidParameter {
+            field: "P_PCS",
+            value: top,
+            range: "> 0 (nothing passes the PCS)",
+        });
+    }
+    ratios_scaled(g, fcs, 100.0 / top)
+}
+
+fn ratios_scaled(g: &Gradation, cs: &ControlSieves, scale: f64) -> Result<BaileyRatios, GradationError> {
     let p = |s: f64| g.passing_at(s).map(|v| v * scale);
     let (h, pc, sc, tc) = (p(cs.hcs_mm)?, p(cs.pcs_mm)?, p(cs.scs_mm)?, p(cs.tcs_mm)?);
     let div = |num: f64, den: f64, field: &'static str| -> Result<f64, GradationError> {
@@ -395,5 +411,26 @@ mod tests {
                 .unwrap();
         assert_eq!(lit.tcs_mm, 0.3);
         assert!(control_sieves(-1.0, ControlSieveOptions::default()).is_err());
+    }
+
+    /// E-C044's CA ratio is on the blend's own passing: (45 - 30) / (100 - 45), not on the passing renormalised
+    /// to the NMAS sieve (which gave 0.600 here before).
+    #[test]
+    fn ca_ratio_is_on_the_blends_own_passing() {
+        let g = Gradation::new(
+            vec![25.0, 19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075],
+            vec![100.0, 95.0, 80.0, 70.0, 45.0, 30.0, 20.0, 14.0, 9.0, 6.0, 4.0],
+        )
+        .unwrap();
+        let cs = control_sieves(9.5, ControlSieveOptions::default()).unwrap();
+        assert_eq!((cs.hcs_mm, cs.pcs_mm), (4.75, 2.36));
+        let r = ratios(&g, &cs).unwrap();
+        assert!((r.ca_ratio - 15.0 / 55.0).abs() < 1e-12, "{r:?}");
+        assert!((r.fac_ratio - 14.0 / 30.0).abs() < 1e-12 && (r.faf_ratio - 6.0 / 14.0).abs() < 1e-12);
+        // The minus-PCS fraction of a fine-graded analysis is renormalised to P_PCS = 100.
+        let f = fine_graded_ratios(&g, &fine_graded_control_sieves(&cs)).unwrap();
+        let fcs = fine_graded_control_sieves(&cs);
+        let p = |s: f64| g.passing_at(s).unwrap() * 100.0 / 30.0;
+        assert!((f.ca_ratio - (p(fcs.hcs_mm) - p(fcs.pcs_mm)) / (100.0 - p(fcs.hcs_mm))).abs() < 1e-12);
     }
 }

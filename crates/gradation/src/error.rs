@@ -175,6 +175,16 @@ pub enum GradationError {
         /// Accepted units.
         expected: &'static str,
     },
+    /// A key the format does not know (a misspelling would otherwise be ignored without a word).
+    #[error("{context}: unknown field \"{field}\"; expected one of {expected}")]
+    UnknownField {
+        /// Where.
+        context: String,
+        /// The key found.
+        field: String,
+        /// The keys this table accepts.
+        expected: String,
+    },
     /// A required field is absent.
     #[error("{context}: missing field \"{field}\"")]
     MissingField {

@@ -4,20 +4,21 @@
 //! TOML:
 //! ```toml
 //! name = "CA medium"                 # optional
-//! sieve_unit = "mm"                  # optional: "mm" (default) or "in"
+//! sieve_unit = "mm"                  # optional: "mm" (default) or "in" (inch sizes snap to the standard sieve)
 //! sieves = [12.5, 9.5, "#4", "#8"]   # numbers in sieve_unit, or designations ("#8", "3/8 in", "2.36 mm")
 //! percent_passing = [100, 97, 30, 16]
 //! bulk_specific_gravity = 2.692      # optional stockpile properties
 //! loose_unit_weight_kg_m3 = 1420.8
 //! rodded_unit_weight_kg_m3 = 1611.4
 //! ```
-//! CSV: a header with at least `sieve_mm,percent_passing` (other columns ignored, `#` starts a
-//! comment line); every row must have both values.
+//! CSV: a header with at least `sieve_mm,percent_passing` (other columns ignored); every row must have both
+//! values. The sieve cell is a size in mm or a designation (`#4`, `3/8 in`), as in TOML. A line starting with
+//! `#` is a comment unless its first cell is a sieve designation (`#4,55` is the #4 sieve, not a comment).
 
 use crate::curve::Gradation;
 use crate::error::GradationError;
 use serde::Serialize;
-use units_and_materials::sieves::parse_sieve;
+use units_and_materials::sieves::{parse_sieve, standard_sieve_near};
 use units_and_materials::units::{in_to_mm, lb_per_ft3_to_kg_per_m3};
 use units_and_materials::{AggregateStockpile, SieveReading};
 
@@ -109,6 +110,7 @@ fn opt_number(t: &toml::Table, key: &str, context: &str) -> Result<Option<f64>, 
 
 /// Parses a gradation/stockpile TOML document; `context` (usually the file name) prefixes errors.
 pub fn from_toml_str(s: &str, context: &str) -> Result<GradationFile, GradationError> {
+    // Unknown keys are refused (`from_toml_table`): `sieve_units = "in"` would otherwise read inches as mm.
     let t: toml::Table = s
         .parse()
         .map_err(|e: toml::de::Error| GradationError::Parse { context: context.into(), message: e.to_string() })?;
@@ -117,6 +119,35 @@ pub fn from_toml_str(s: &str, context: &str) -> Result<GradationFile, GradationE
 
 /// Parses an already-read TOML table (see [`from_toml_str`]).
 pub fn from_toml_table(t: &toml::Table, context: &str) -> Result<GradationFile, GradationError> {
+    check_keys(t, GRADATION_KEYS, &[], context)?;
+    gradation_from_table(t, context)
+}
+
+/// The keys of a gradation or stockpile table.
+const GRADATION_KEYS: &[&str] = &[
+    "name",
+    "sieve_unit",
+    "sieves",
+    "percent_passing",
+    "bulk_specific_gravity",
+    "loose_unit_weight_kg_m3",
+    "rodded_unit_weight_kg_m3",
+    "unit_weight_unit",
+];
+
+/// Refuses a key outside `keys` and `more`, naming it and the accepted ones.
+fn check_keys(t: &toml::Table, keys: &[&str], more: &[&str], context: &str) -> Result<(), GradationError> {
+    match t.keys().find(|k| !keys.contains(&k.as_str()) && !more.contains(&k.as_str())) {
+        None => Ok(()),
+        Some(k) => Err(GradationError::UnknownField {
+            context: context.into(),
+            field: k.clone(),
+            expected: keys.iter().chain(more).map(|k| format!("\"{k}\"")).collect::<Vec<_>>().join(", "),
+        }),
+    }
+}
+
+fn gradation_from_table(t: &toml::Table, context: &str) -> Result<GradationFile, GradationError> {
     let name = match t.get("name") {
         None => None,
         Some(toml::Value::String(s)) => Some(s.clone()),
@@ -175,12 +206,18 @@ pub fn from_toml_table(t: &toml::Table, context: &str) -> Result<GradationFile, 
                 message: e.to_string(),
             })?,
             _ => {
-                as_number(v).ok_or_else(|| GradationError::WrongType {
+                let x = as_number(v).ok_or_else(|| GradationError::WrongType {
                     context: context.into(),
                     field: format!("sieves[{i}]"),
                     expected: "a number or a sieve designation string",
                     found: type_name(v),
-                })? * factor
+                })? * factor;
+                // Inch sizes name nominal sieves: 1/2 in is the 12.5 mm sieve (ASTM E11), not 12.7 mm.
+                if factor != 1.0 {
+                    standard_sieve_near(x).map_or(x, |s| s.size_mm)
+                } else {
+                    x
+                }
             }
         };
         sieves.push(mm);
@@ -245,7 +282,23 @@ pub fn from_toml_table(t: &toml::Table, context: &str) -> Result<GradationFile, 
 
 /// Parses a CSV with columns `sieve_mm,percent_passing` (header required).
 pub fn from_csv_str(s: &str, context: &str) -> Result<GradationFile, GradationError> {
-    let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(s.as_bytes());
+    // Comment lines are blanked here (not by the CSV reader, whose comment character would swallow `#4,55`),
+    // so line numbers in errors stay those of the file.
+    let text: String = s
+        .split_inclusive('\n')
+        .map(|line| {
+            if is_comment_line(line) {
+                if line.ends_with('\n') {
+                    "\n"
+                } else {
+                    ""
+                }
+            } else {
+                line
+            }
+        })
+        .collect();
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
     let headers =
         rdr.headers().map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?.clone();
     let col = |name: &str| -> Result<usize, GradationError> {
@@ -267,18 +320,45 @@ pub fn from_csv_str(s: &str, context: &str) -> Result<GradationFile, GradationEr
                     field: name.into(),
                 });
             }
-            let v: f64 = cell.parse().map_err(|_| GradationError::WrongType {
-                context: format!("{context}: line {line}"),
-                field: name.into(),
-                expected: "a number",
-                found: format!("\"{cell}\""),
-            })?;
+            let number = cell.parse::<f64>().ok();
+            let v = match (number, name) {
+                (Some(v), _) => v,
+                // A sieve by designation, as in TOML.
+                (None, "sieve_mm") => parse_sieve(cell).map_err(|_| GradationError::WrongType {
+                    context: format!("{context}: line {line}"),
+                    field: name.into(),
+                    expected: "a size in mm or a sieve designation (\"#4\", \"3/8 in\")",
+                    found: format!("\"{cell}\""),
+                })?,
+                (None, _) => {
+                    return Err(GradationError::WrongType {
+                        context: format!("{context}: line {line}"),
+                        field: name.into(),
+                        expected: "a number",
+                        found: format!("\"{cell}\""),
+                    })
+                }
+            };
             out.push(v);
         }
     }
     let gradation = Gradation::new(sieves, passing)
         .map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
     Ok(GradationFile::bare(gradation))
+}
+
+/// Whether a CSV line is a comment: it starts with `#`, and its first cell is not a sieve number such as `#4`
+/// (`#` and digits, followed by a comma: a data row, whose designation is then checked like any other).
+fn is_comment_line(line: &str) -> bool {
+    let t = line.trim_start_matches('\u{feff}').trim_start();
+    let Some(rest) = t.strip_prefix('#') else {
+        return false;
+    };
+    let Some((first, _)) = rest.split_once(',') else {
+        return true;
+    };
+    let digits = first.trim();
+    digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit())
 }
 
 /// Parses by file extension: `.csv` as CSV, anything else as TOML.
@@ -318,10 +398,19 @@ fn req_number(t: &toml::Table, key: &str, context: &str) -> Result<f64, Gradatio
 fn stockpile_entry(
     t: &toml::Table,
     context: &str,
+    more_keys: &[&str],
     load: &mut dyn FnMut(&str) -> Result<GradationFile, GradationError>,
 ) -> Result<GradationFile, GradationError> {
+    check_keys(t, GRADATION_KEYS, &[more_keys, &["file"]].concat(), context)?;
     match t.get("file") {
         Some(toml::Value::String(f)) => {
+            // A gradation both in a file and inline: which one is meant is not for us to guess.
+            if let Some(k) = ["sieves", "percent_passing", "sieve_unit"].into_iter().find(|k| t.contains_key(*k)) {
+                return Err(GradationError::Parse {
+                    context: format!("{context}: field \"{k}\""),
+                    message: format!("given together with file = \"{f}\"; give the gradation in one place"),
+                });
+            }
             let mut g = load(f)?;
             // properties given next to `file` override the file's
             for (key, slot) in [
@@ -344,7 +433,7 @@ fn stockpile_entry(
             expected: "a string",
             found: type_name(v),
         }),
-        None => from_toml_table(t, context),
+        None => gradation_from_table(t, context),
     }
 }
 
@@ -358,6 +447,7 @@ pub fn blend_from_toml_str(
     let t: toml::Table = s
         .parse()
         .map_err(|e: toml::de::Error| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+    check_keys(&t, &["stockpile"], &[], context)?;
     let arr = match t.get("stockpile") {
         None => return Err(GradationError::MissingField { context: context.into(), field: "stockpile".into() }),
         Some(toml::Value::Array(a)) => a,
@@ -375,7 +465,7 @@ pub fn blend_from_toml_str(
         let ctx = format!("{context}: stockpile[{i}]");
         let e = get_table(v, &ctx, "stockpile")?;
         let mass_pct = req_number(e, "mass_pct", &ctx)?;
-        out.push(BlendComponent { stockpile: stockpile_entry(e, &ctx, load)?, mass_pct });
+        out.push(BlendComponent { stockpile: stockpile_entry(e, &ctx, &["mass_pct"], load)?, mass_pct });
     }
     Ok(out)
 }
@@ -408,6 +498,12 @@ pub fn bailey_from_toml_str(
     let t: toml::Table = s
         .parse()
         .map_err(|e: toml::de::Error| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+    check_keys(
+        &t,
+        &["name", "cuw_pct_of_luw", "pcs_mm", "correction", "water_density_kg_m3", "coarse", "fine", "filler"],
+        &[],
+        context,
+    )?;
     let cuw = req_number(&t, "cuw_pct_of_luw", context)?;
     let pcs = opt_number(&t, "pcs_mm", context)?;
     let water = opt_number(&t, "water_density_kg_m3", context)?.unwrap_or(1000.0);
@@ -450,7 +546,7 @@ pub fn bailey_from_toml_str(
             let ctx = format!("{context}: {key}[{i}]");
             let e = get_table(v, &ctx, key)?;
             let share = opt_number(e, "share_pct", &ctx)?.unwrap_or(100.0);
-            let g = stockpile_entry(e, &ctx, load)?;
+            let g = stockpile_entry(e, &ctx, &["share_pct"], load)?;
             let missing = |f: &str| GradationError::MissingField { context: ctx.clone(), field: f.into() };
             if g.bulk_specific_gravity.is_none() {
                 return Err(missing("bulk_specific_gravity"));
@@ -475,7 +571,7 @@ pub fn bailey_from_toml_str(
             let ctx = format!("{context}: filler");
             let e = get_table(v, &ctx, "filler")?;
             let pct = req_number(e, "mass_pct", &ctx)?;
-            Some((stockpile_entry(e, &ctx, load)?, pct))
+            Some((stockpile_entry(e, &ctx, &["mass_pct"], load)?, pct))
         }
     };
     Ok(BaileyDesignFile {
@@ -545,5 +641,56 @@ impl BaileyDesignFile {
             water: units_and_materials::WaterDensity(self.water_density_kg_m3),
         };
         design_blend(&d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_rows_by_designation_are_data_and_hash_lines_otherwise_comments() {
+        let text = "# lab sheet 12\nsieve_mm,percent_passing\n12.5,100\n9.5,90\n#4,55\n# a note\n#8,35\n3/8 in,90\n";
+        // The 3/8 in row repeats 9.5 mm: refused as a duplicate, which shows it was read.
+        assert!(from_csv_str(text, "lab.csv").is_err());
+        let text =
+            "# lab sheet 12\nsieve_mm,percent_passing\n12.5,100\n9.5,90\n#4,55\n# a note, dated\n#8,35\n0.075,5\n";
+        let g = from_csv_str(text, "lab.csv").unwrap().gradation;
+        assert_eq!(g.sieves_mm().len(), 5, "{g:?}");
+        assert!((g.passing_at(2.36).unwrap() - 35.0).abs() < 1e-12);
+        assert!((g.passing_at(4.75).unwrap() - 55.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_csv_sieve_that_is_neither_a_size_nor_a_designation_is_named_in_the_error() {
+        let e = from_csv_str("sieve_mm,percent_passing\n12.5,100\n#77,50\n", "lab.csv").unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("sieve_mm") && e.contains("#77"), "{e}");
+    }
+
+    #[test]
+    fn misspelled_keys_are_refused_by_name() {
+        let e = from_toml_str("sieve_units = \"in\"\nsieves = [0.75, 0.5]\npercent_passing = [100, 90]\n", "g.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.toml") && e.contains("sieve_units") && e.contains("\"sieve_unit\""), "{e}");
+        let mut none = |_: &str| -> Result<GradationFile, GradationError> { unreachable!("no file is named") };
+        let blend = "[[stockpile]]\nmass_pct = 100\nsieves = [12.5, 4.75]\npercent_pasing = [100, 40]\n";
+        let e = blend_from_toml_str(blend, "b.toml", &mut none).unwrap_err().to_string();
+        assert!(e.contains("stockpile[0]") && e.contains("percent_pasing"), "{e}");
+        let e = blend_from_toml_str("[[stockpiles]]\nmass_pct = 100\n", "b.toml", &mut none).unwrap_err().to_string();
+        assert!(e.contains("stockpiles"), "{e}");
+    }
+
+    #[test]
+    fn a_stockpile_given_both_by_file_and_inline_is_refused() {
+        let mut load = |_: &str| from_toml_str("sieves = [12.5, 4.75]\npercent_passing = [100, 40]\n", "a.toml");
+        let blend =
+            "[[stockpile]]\nmass_pct = 100\nfile = \"a.toml\"\nsieves = [12.5, 4.75]\npercent_passing = [100, 60]\n";
+        let e = blend_from_toml_str(blend, "b.toml", &mut load).unwrap_err().to_string();
+        assert!(e.contains("stockpile[0]") && e.contains("sieves") && e.contains("a.toml"), "{e}");
+        // By file alone, with a property beside it: accepted.
+        let ok = "[[stockpile]]\nmass_pct = 100\nfile = \"a.toml\"\nbulk_specific_gravity = 2.6\n";
+        let c = blend_from_toml_str(ok, "b.toml", &mut load).unwrap();
+        assert_eq!(c[0].stockpile.bulk_specific_gravity, Some(2.6));
     }
 }

@@ -135,6 +135,9 @@ pub struct GradationReport {
     pub mdl_anchor_mm: Option<f64>,
     /// Control-point NMAS used (when the table has the NMAS).
     pub control_points_nmas_mm: Option<f64>,
+    /// The control points of the NMAS on sieves the gradation does not have, checked on the interpolated
+    /// passing (those outside its sieve range are listed in `notes`).
+    pub control_points_interpolated: Vec<superpave::ControlPointCheck>,
     /// The sieves of the Superpave restricted zone (pre-2002 M 323, for the NMAS) at which the
     /// gradation lies inside the zone's bounds; empty when it stays clear, `None` when the shipped
     /// zone table has no entry for the NMAS (4.75 mm, or NMAS undefined).
@@ -175,11 +178,47 @@ impl GradationReport {
             MdlAnchor::Nmas => nmas,
         };
         let cp = nmas.and_then(|n| o.control_points.for_nmas(n));
-        let restricted_zone_inside_mm = nmas
-            .and_then(|n| superpave::ControlPointTable::superpave_restricted_zone().for_nmas(n).cloned())
-            .map(|z| {
-                superpave::check_control_points(g, &z).iter().filter(|c| c.pass).map(|c| c.point.sieve_mm).collect()
-            });
+        let mut control_points_interpolated = Vec::new();
+        if let Some(c) = cp {
+            control_points_interpolated =
+                superpave::check_control_points(g, c).into_iter().filter(|k| k.interpolated).collect();
+            for q in superpave::control_points_outside(g, c) {
+                notes.push(format!(
+                    "control point on {} not checked: outside the sieves of the gradation [{}, {}] mm",
+                    label_for_size(q.sieve_mm),
+                    g.finest_mm(),
+                    g.coarsest_mm()
+                ));
+            }
+        }
+        let zone = nmas.and_then(|n| superpave::ControlPointTable::superpave_restricted_zone().for_nmas(n).cloned());
+        let restricted_zone_inside_mm = match zone {
+            None => None,
+            Some(z) => {
+                let checks = superpave::check_control_points(g, &z);
+                let guessed: Vec<String> =
+                    checks.iter().filter(|c| c.interpolated).map(|c| format!("{}", c.point.sieve_mm)).collect();
+                if checks.is_empty() {
+                    notes.push("restricted zone: none of its sieves is within the sieves of the gradation".into());
+                    None
+                } else {
+                    if !guessed.is_empty() {
+                        notes.push(format!(
+                            "restricted zone: the passing at {} mm is interpolated (not sieves of the gradation)",
+                            guessed.join(", ")
+                        ));
+                    }
+                    if checks.len() < z.points.len() {
+                        notes.push(format!(
+                            "restricted zone: {} of its {} sieves are outside the sieves of the gradation",
+                            z.points.len() - checks.len(),
+                            z.points.len()
+                        ));
+                    }
+                    Some(checks.iter().filter(|c| c.pass).map(|c| c.point.sieve_mm).collect())
+                }
+            }
+        };
         let m323_classification = match nmas.map(|n| superpave::classify(g, n)) {
             Some(Ok(c)) => c,
             Some(Err(e)) => {
@@ -190,7 +229,7 @@ impl GradationReport {
         };
         let mut sieves = Vec::new();
         for ((&s, &p), &r) in g.sieves_mm().iter().zip(g.percent_passing()).zip(&g.retained_per_fraction()) {
-            let point = cp.and_then(|c| c.points.iter().find(|q| (q.sieve_mm - s).abs() < 1e-6 * s));
+            let point = cp.and_then(|c| c.points.iter().find(|q| superpave::same_sieve(s, q.sieve_mm)));
             sieves.push(SieveRow {
                 sieve_mm: s,
                 label: label_for_size(s),
@@ -224,7 +263,7 @@ impl GradationReport {
                     }
                 };
                 let fcs = bailey::fine_graded_control_sieves(&cs);
-                let fine_graded = bailey::ratios(g, &fcs).ok().map(|r| FineGradedReport {
+                let fine_graded = bailey::fine_graded_ratios(g, &fcs).ok().map(|r| FineGradedReport {
                     hcs_mm: fcs.hcs_mm,
                     pcs_mm: fcs.pcs_mm,
                     scs_mm: fcs.scs_mm,
@@ -271,6 +310,7 @@ impl GradationReport {
             nmas_threshold_pct: o.nmas_threshold_pct,
             mdl_anchor_mm: anchor,
             control_points_nmas_mm: cp.map(|c| c.nmas_mm),
+            control_points_interpolated,
             restricted_zone_inside_mm,
             m323_classification,
             sieves,
@@ -308,6 +348,21 @@ impl GradationReport {
                 r.percent_retained,
                 f(r.mdl_percent_passing, 1),
                 cp
+            );
+        }
+        for c in &self.control_points_interpolated {
+            let lim = match (c.point.min, c.point.max) {
+                (Some(a), Some(b)) => format!("{a:.0}-{b:.0}"),
+                (Some(a), None) => format!(">={a:.0}"),
+                (None, Some(b)) => format!("<={b:.0}"),
+                (None, None) => "none".into(),
+            };
+            let _ = writeln!(
+                s,
+                "control point on {} (not a sieve of the gradation): {:.1} % interpolated, limits {lim}: {}",
+                label_for_size(c.point.sieve_mm),
+                c.percent_passing,
+                if c.pass { "ok" } else { "OUT" }
             );
         }
         let _ = writeln!(
@@ -423,5 +478,57 @@ mod tests {
         let r = GradationReport::build(&fine, None, &o).unwrap();
         assert_eq!(r.nmas_mm, Some(4.75));
         assert_eq!(r.restricted_zone_inside_mm, None);
+    }
+
+    /// Control points are checked on sieves written near their standard size (2.38, 0.08 mm), on the
+    /// interpolated passing where the gradation lacks the sieve, and named in a note where it is out of range.
+    #[test]
+    fn every_control_point_of_the_nmas_is_checked_or_named() {
+        let o = ReportOptions::default();
+        let near = Gradation::new(
+            vec![12.5, 9.5, 4.75, 2.38, 1.18, 0.6, 0.3, 0.15, 0.08],
+            vec![100.0, 95.0, 45.0, 20.0, 12.0, 9.0, 7.0, 5.0, 1.0],
+        )
+        .unwrap();
+        let r = GradationReport::build(&near, None, &o).unwrap();
+        assert_eq!(r.control_points_nmas_mm, Some(9.5));
+        let row = |mm: f64| r.sieves.iter().find(|s| s.sieve_mm == mm).unwrap();
+        assert_eq!((row(2.38).control_min, row(2.38).control_pass), (Some(32.0), Some(false)));
+        assert_eq!(row(0.08).control_pass, Some(false));
+        assert!(r.control_points_interpolated.is_empty());
+        let missing = Gradation::new(
+            vec![12.5, 9.5, 4.75, 1.18, 0.6, 0.3, 0.15, 0.075],
+            vec![100.0, 95.0, 45.0, 12.0, 9.0, 7.0, 5.0, 3.0],
+        )
+        .unwrap();
+        let r = GradationReport::build(&missing, None, &o).unwrap();
+        let c = &r.control_points_interpolated;
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(c[0].interpolated && !c[0].pass && c[0].point.sieve_mm == 2.36, "{c:?}");
+        assert!(r.to_text().contains("not a sieve of the gradation"), "{}", r.to_text());
+        // A gradation that stops at 1.18 mm: the 0.075 mm point is named, not silently dropped.
+        let short = Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 1.18], vec![100.0, 95.0, 45.0, 35.0, 20.0]).unwrap();
+        let r = GradationReport::build(&short, None, &o).unwrap();
+        assert!(r.notes.iter().any(|n| n.contains("#200") && n.contains("not checked")), "{:?}", r.notes);
+    }
+
+    #[test]
+    fn a_restricted_zone_with_none_of_its_sieves_in_range_is_unknown_not_clear() {
+        let g = Gradation::new(vec![12.5, 9.5, 4.75], vec![100.0, 100.0, 20.0]).unwrap();
+        let r = GradationReport::build(&g, None, &ReportOptions::default()).unwrap();
+        assert_eq!(r.restricted_zone_inside_mm, None);
+        assert!(r.notes.iter().any(|n| n.contains("restricted zone")), "{:?}", r.notes);
+    }
+
+    #[test]
+    fn inch_sieves_are_the_standard_sieves() {
+        let f = crate::io::from_toml_str(
+            "sieve_unit = \"in\"\nsieves = [0.75, 0.5, 0.375, 0.187]\npercent_passing = [100, 95, 80, 55]\n",
+            "in.toml",
+        )
+        .unwrap();
+        assert_eq!(f.gradation.sieves_mm(), &[19.0, 12.5, 9.5, 4.75]);
+        let r = GradationReport::build(&f.gradation, None, &ReportOptions::default()).unwrap();
+        assert_eq!(r.control_points_nmas_mm, Some(12.5));
     }
 }

@@ -12,6 +12,20 @@
 use crate::curve::{Gradation, PASSING_EPS_PCT};
 use crate::error::GradationError;
 use serde::{Deserialize, Serialize};
+use units_and_materials::sieves::standard_sieve_near;
+
+/// Whether two sizes name the same sieve: equal, or the same standard sieve within
+/// [`units_and_materials::sieves::SIEVE_MATCH_REL_TOL`] (a sieve written 2.38 or 0.08 mm is labelled and checked
+/// as #8 or #200, and 1/2 in given as 12.7 mm as the 12.5 mm sieve).
+pub fn same_sieve(a_mm: f64, b_mm: f64) -> bool {
+    if (a_mm - b_mm).abs() <= 1e-9 * b_mm.abs() {
+        return true;
+    }
+    match (standard_sieve_near(a_mm), standard_sieve_near(b_mm)) {
+        (Some(x), Some(y)) => x.size_mm == y.size_mm,
+        _ => false,
+    }
+}
 
 /// NMAS threshold of Superpave / AASHTO M 323 (percent retained on one sieve).
 pub const SUPERPAVE_NMAS_THRESHOLD_PCT: f64 = 10.0;
@@ -104,6 +118,7 @@ pub fn mdl_anchor_mm(g: &Gradation, anchor: MdlAnchor, threshold_pct: f64) -> Re
 
 /// One control point: the passing on `sieve_mm` must lie in `[min, max]` (either may be open).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ControlPoint {
     /// Sieve in mm.
     pub sieve_mm: f64,
@@ -135,6 +150,7 @@ impl ControlPoint {
 
 /// Control points for one NMAS.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct NmasControlPoints {
     /// The NMAS in mm.
     pub nmas_mm: f64,
@@ -156,6 +172,7 @@ impl NmasControlPoints {
 /// A table of control points per NMAS, read from TOML (the format of
 /// `data/aashto_m323_control_points.toml`, shipped with the crate).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ControlPointTable {
     /// Where the numbers come from.
     pub source: String,
@@ -207,6 +224,18 @@ impl ControlPointTable {
                         });
                     }
                 }
+                if let Some(v) = [p.min, p.max].into_iter().flatten().find(|&v| v > 100.0) {
+                    return Err(GradationError::Parse {
+                        context: format!("{context}: NMAS {} mm, sieve {} mm", n.nmas_mm, p.sieve_mm),
+                        message: format!("a limit on percent passing must be <= 100, got {v}"),
+                    });
+                }
+                if n.points.iter().filter(|q| (q.sieve_mm - p.sieve_mm).abs() <= 1e-9 * p.sieve_mm).count() > 1 {
+                    return Err(GradationError::Parse {
+                        context: format!("{context}: NMAS {} mm", n.nmas_mm),
+                        message: format!("sieve {} mm has more than one control point", p.sieve_mm),
+                    });
+                }
                 if let (Some(a), Some(b)) = (p.min, p.max) {
                     if a > b || b > 100.0 {
                         return Err(GradationError::Parse {
@@ -220,9 +249,9 @@ impl ControlPointTable {
         Ok(t)
     }
 
-    /// The control points for an NMAS (matched within 1 %), if the table has them.
+    /// The control points for an NMAS (the same sieve: [`same_sieve`]), if the table has them.
     pub fn for_nmas(&self, nmas_mm: f64) -> Option<&NmasControlPoints> {
-        self.nmas.iter().find(|n| ((n.nmas_mm - nmas_mm) / nmas_mm).abs() < 0.01)
+        self.nmas.iter().find(|n| same_sieve(n.nmas_mm, nmas_mm))
     }
 }
 
@@ -258,8 +287,7 @@ pub const M323_PRIMARY_CONTROL_SIEVES: [(f64, f64, f64); 5] =
 /// is coarse-graded. `None` when the table has no entry for the NMAS (4.75 mm); errors only when the
 /// gradation does not cover the PCS.
 pub fn classify(g: &Gradation, nmas_mm: f64) -> Result<Option<Classification>, GradationError> {
-    let Some(&(_, pcs_mm, limit_pct)) =
-        M323_PRIMARY_CONTROL_SIEVES.iter().find(|(n, _, _)| ((n - nmas_mm) / nmas_mm).abs() < 0.01)
+    let Some(&(_, pcs_mm, limit_pct)) = M323_PRIMARY_CONTROL_SIEVES.iter().find(|(n, _, _)| same_sieve(*n, nmas_mm))
     else {
         return Ok(None);
     };
@@ -277,20 +305,40 @@ pub struct ControlPointCheck {
     pub percent_passing: f64,
     /// Whether it is inside the limits.
     pub pass: bool,
+    /// Whether the passing is interpolated (no sieve of the gradation is the point's sieve).
+    pub interpolated: bool,
 }
 
-/// Checks a gradation against control points (sizes outside its sieve range are skipped).
+/// Checks a gradation against control points (sizes outside its sieve range are skipped; see
+/// [`control_points_outside`]). A point on a sieve of the gradation ([`same_sieve`]) takes that sieve's passing;
+/// otherwise the passing is interpolated and the check says so.
 pub fn check_control_points(g: &Gradation, points: &NmasControlPoints) -> Vec<ControlPointCheck> {
     points
         .points
         .iter()
         .filter_map(|p| {
-            g.passing_at(p.sieve_mm).ok().map(|pp| ControlPointCheck {
+            let on = g.sieves_mm().iter().position(|&s| same_sieve(s, p.sieve_mm));
+            let pp = match on {
+                Some(k) => Some(g.percent_passing()[k]),
+                None => g.passing_at(p.sieve_mm).ok(),
+            };
+            pp.map(|pp| ControlPointCheck {
                 point: *p,
                 percent_passing: pp,
                 pass: p.contains(pp),
+                interpolated: on.is_none(),
             })
         })
+        .collect()
+}
+
+/// The control points that cannot be checked: their sieve is outside the gradation's sieve range.
+pub fn control_points_outside(g: &Gradation, points: &NmasControlPoints) -> Vec<ControlPoint> {
+    points
+        .points
+        .iter()
+        .filter(|p| !g.sieves_mm().iter().any(|&s| same_sieve(s, p.sieve_mm)) && g.passing_at(p.sieve_mm).is_err())
+        .copied()
         .collect()
 }
 
@@ -378,5 +426,19 @@ mod tests {
         assert_eq!(mdl_percent_passing(12.5, 12.5).unwrap(), 100.0);
         assert!((mdl_percent_passing(2.36, 12.5).unwrap() - 100.0 * (2.36f64 / 12.5).powf(0.45)).abs() < 1e-12);
         assert!(mdl_percent_passing(1.0, 0.0).is_err());
+    }
+
+    #[test]
+    fn a_user_control_point_table_with_a_misspelled_or_repeated_limit_is_refused() {
+        let bad_key =
+            "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, minimum = 32, max = 67 } ]\n";
+        let e = ControlPointTable::from_toml_str(bad_key, "cp.toml").unwrap_err().to_string();
+        assert!(e.contains("minimum"), "{e}");
+        let twice = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, min = 32, max = 67 }, { sieve_mm = 2.36, min = 40, max = 45 } ]\n";
+        let e = ControlPointTable::from_toml_str(twice, "cp.toml").unwrap_err().to_string();
+        assert!(e.contains("2.36") && e.contains("more than one"), "{e}");
+        let over = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 0.075, max = 150 } ]\n";
+        let e = ControlPointTable::from_toml_str(over, "cp.toml").unwrap_err().to_string();
+        assert!(e.contains("150"), "{e}");
     }
 }
