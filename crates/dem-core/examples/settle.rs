@@ -1,5 +1,7 @@
 //! Development timing of the shared settle scene (not a benchmark; the criterion benches live in `benches/`).
 //! `cargo run --release -p dem-core --example settle -- /work/shared/peers/scenes/cloud_1000.txt 10000 40000 1`
+//! `HALVES=1` splits the bed at x = L/2 into two halves behind walls of their own (same N, nothing shared at the
+//! cut between two threads: docs/PERFORMANCE.md, session 10).
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, Wall};
 use std::time::Instant;
 
@@ -15,7 +17,18 @@ fn main() {
         head.split_whitespace().find_map(|t| t.strip_prefix(&format!("{k}="))).unwrap().parse().unwrap()
     };
     let (l, h) = (get("L"), get("H_BOX"));
-    let cloud = dem_core::io::read_cloud(&path).unwrap();
+    let mut cloud = dem_core::io::read_cloud(&path).unwrap();
+    // HALVES=1: the spheres with x >= L/2 moved 5 r_max along x, behind walls of their own, so the two halves of
+    // the bed never touch (the same N and the same work per thread, with nothing shared at the cut).
+    let halves = std::env::var_os("HALVES").is_some();
+    let rmax = cloud.iter().map(|c| c[3]).fold(0.0, f64::max);
+    if halves {
+        for c in cloud.iter_mut() {
+            if c[0] >= 0.5 * l {
+                c[0] += 5.0 * rmax;
+            }
+        }
+    }
     let mut b = SceneBuilder::new();
     let m = b.material(Material::settle_benchmark());
     b.cloud(&cloud, m)
@@ -24,9 +37,14 @@ fn main() {
         .cundall_damping(0.0)
         .skin_m(0.0005)
         .threads(threads);
+    let lx = if halves { l + 5.0 * rmax } else { l };
+    if halves {
+        b.wall(Wall::plane([0.5 * l + rmax, 0.0, 0.0], [-1.0, 0.0, 0.0]));
+        b.wall(Wall::plane([0.5 * l + 4.0 * rmax, 0.0, 0.0], [1.0, 0.0, 0.0]));
+    }
     for (p, n) in [
         ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
-        ([l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+        ([lx, 0.0, 0.0], [-1.0, 0.0, 0.0]),
         ([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
         ([0.0, l, 0.0], [0.0, -1.0, 0.0]),
         ([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),

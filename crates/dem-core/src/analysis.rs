@@ -18,26 +18,31 @@ pub struct BoxAnalysis {
     pub spheres_in_box: usize,
 }
 
-/// Analyses the box `[lo, hi]`: the solid fraction by the midpoint rule on a regular lattice of spacing
-/// `h = min(r_min / 4, (V / 2e6)^(1/3))` (deterministic). Only the lattice cells cut by sphere surfaces carry
-/// error, each at most h^3 and of either sign; treating them as independent gives the estimate reported as
-/// `packing_fraction_error`, sqrt(S / h^2) h^3 / V with S = 3 phi V / r_mean the sphere surface in the box (an
-/// estimate, not a bound; the one-sphere test checks it against the exact volume). Coordination numbers come
-/// from `contacts` (per-sphere contact counts).
+/// Lattice points per diameter for a sphere cut by the box's faces.
+const POINTS_PER_DIAMETER: usize = 40;
+
+/// Analyses the box `[lo, hi]`. The solid fraction is the sum over spheres of the volume of sphere and box
+/// together, over the box volume: `4/3 pi r^3` for a sphere inside the box, and for a sphere cut by a face the
+/// midpoint rule on its own lattice (40 points per diameter, deterministic). So the cost grows with the number
+/// of spheres, whatever their size ratio. Overlaps between spheres are counted twice: an error of the order of
+/// their lens volumes, `(pi/2) r delta^2` per contact (about 1e-5 of the solid volume at the settle scene's
+/// overlaps of 0.2 % of d). `packing_fraction_error` estimates the lattice part: the cells cut by a surface,
+/// each carrying at most h^3 of either sign and treated as independent (an estimate, not a bound; the one-sphere
+/// tests check it against exact volumes). Coordination numbers come from `contacts` (per-sphere contact counts).
+/// An empty box (a side not > 0, or NaN) gives zeros; scene files refuse one ([`crate::scene_file`]).
 pub fn analyse_box(sp: &Spheres, contacts: &[u32], lo: V3, hi: V3) -> BoxAnalysis {
-    let (r_min, r_max) = sp.radius_range();
     let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
     let vol = ext[0] * ext[1] * ext[2];
     let in_box = |p: &V3| (0..3).all(|c| p[c] >= lo[c] && p[c] <= hi[c]);
     let (mut zsum, mut nin) = (0u64, 0usize);
     for (i, p) in sp.pos.iter().enumerate() {
         if in_box(p) {
-            zsum += contacts[i] as u64;
+            zsum += contacts.get(i).copied().unwrap_or(0) as u64;
             nin += 1;
         }
     }
     let z_all = contacts.iter().map(|&c| c as f64).sum::<f64>() / sp.len().max(1) as f64;
-    if vol.is_nan() || vol <= 0.0 || sp.is_empty() {
+    if !(ext.iter().all(|&e| e > 0.0) && vol.is_finite()) || sp.is_empty() {
         return BoxAnalysis {
             packing_fraction: 0.0,
             packing_fraction_error: 0.0,
@@ -46,71 +51,46 @@ pub fn analyse_box(sp: &Spheres, contacts: &[u32], lo: V3, hi: V3) -> BoxAnalysi
             spheres_in_box: nin,
         };
     }
-    let h = (0.25 * r_min).min((vol / 2e6).cbrt());
-    let n: Vec<usize> = ext.iter().map(|e| ((e / h).ceil() as usize).max(1)).collect();
-    let hs: Vec<f64> = (0..3).map(|c| ext[c] / n[c] as f64).collect();
-    // Cell grid of the spheres that can reach the box.
-    let edge = 2.0 * r_max;
-    let dims: Vec<usize> = ext.iter().map(|e| ((e + 2.0 * edge) / edge) as usize + 1).collect();
-    let org = [lo[0] - edge, lo[1] - edge, lo[2] - edge];
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
-    let cell = |p: &V3| -> Option<[usize; 3]> {
-        let mut c = [0usize; 3];
-        for a in 0..3 {
-            let f = (p[a] - org[a]) / edge;
-            if f < 0.0 || f >= dims[a] as f64 {
-                return None;
-            }
-            c[a] = f as usize;
+    let (mut solid, mut err2) = (0.0f64, 0.0f64);
+    for (p, &r) in sp.pos.iter().zip(&sp.radius) {
+        let (a, b): (Vec<f64>, Vec<f64>) = (0..3).map(|c| ((p[c] - r).max(lo[c]), (p[c] + r).min(hi[c]))).unzip();
+        if (0..3).any(|c| a[c] >= b[c]) {
+            continue; // no part of it in the box
         }
-        Some(c)
-    };
-    for (i, p) in sp.pos.iter().enumerate() {
-        if let Some(c) = cell(p) {
-            cells[(c[2] * dims[1] + c[1]) * dims[0] + c[0]].push(i as u32);
+        if (0..3).all(|c| p[c] - r >= lo[c] && p[c] + r <= hi[c]) {
+            solid += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            continue;
         }
-    }
-    let mut inside = 0u64;
-    for iz in 0..n[2] {
-        let z = lo[2] + (iz as f64 + 0.5) * hs[2];
-        for iy in 0..n[1] {
-            let y = lo[1] + (iy as f64 + 0.5) * hs[1];
-            for ix in 0..n[0] {
-                let x = lo[0] + (ix as f64 + 0.5) * hs[0];
-                let p = [x, y, z];
-                let Some(c) = cell(&p) else { continue };
-                let mut hit = false;
-                'outer: for dz in c[2].saturating_sub(1)..=(c[2] + 1).min(dims[2] - 1) {
-                    for dy in c[1].saturating_sub(1)..=(c[1] + 1).min(dims[1] - 1) {
-                        for dx in c[0].saturating_sub(1)..=(c[0] + 1).min(dims[0] - 1) {
-                            for &j in &cells[(dz * dims[1] + dy) * dims[0] + dx] {
-                                let q = sp.pos[j as usize];
-                                let r = sp.radius[j as usize];
-                                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                                if d2 < r * r {
-                                    hit = true;
-                                    break 'outer;
-                                }
-                            }
-                        }
+        // Cut by a face: the midpoint rule over its bounding box clipped to the box.
+        let h = 2.0 * r / POINTS_PER_DIAMETER as f64;
+        let n: Vec<usize> = (0..3).map(|c| (((b[c] - a[c]) / h).ceil() as usize).max(1)).collect();
+        let hs: Vec<f64> = (0..3).map(|c| (b[c] - a[c]) / n[c] as f64).collect();
+        let mut count = 0u64;
+        for iz in 0..n[2] {
+            let dz = a[2] + (iz as f64 + 0.5) * hs[2] - p[2];
+            for iy in 0..n[1] {
+                let dy = a[1] + (iy as f64 + 0.5) * hs[1] - p[1];
+                let rest = r * r - dz * dz - dy * dy;
+                if rest <= 0.0 {
+                    continue;
+                }
+                for ix in 0..n[0] {
+                    let dx = a[0] + (ix as f64 + 0.5) * hs[0] - p[0];
+                    if dx * dx < rest {
+                        count += 1;
                     }
                 }
-                if hit {
-                    inside += 1;
-                }
             }
         }
+        let cell = hs[0] * hs[1] * hs[2];
+        solid += count as f64 * cell;
+        // Cut cells: about the sphere's surface over h^2 (an upper estimate of its part in the box).
+        let cut_cells = 4.0 * std::f64::consts::PI * r * r / cell.powf(2.0 / 3.0);
+        err2 += cut_cells * cell * cell;
     }
-    let total = (n[0] * n[1] * n[2]) as f64;
-    let phi = inside as f64 / total;
     BoxAnalysis {
-        packing_fraction: phi,
-        packing_fraction_error: {
-            let r_mean = sp.radius.iter().sum::<f64>() / sp.len() as f64;
-            let surface = 3.0 * phi * vol / r_mean;
-            let cell = hs[0] * hs[1] * hs[2];
-            (surface / cell.powf(2.0 / 3.0)).sqrt() * cell / vol
-        },
+        packing_fraction: solid / vol,
+        packing_fraction_error: err2.sqrt() / vol,
         coordination_number: if nin > 0 { zsum as f64 / nin as f64 } else { 0.0 },
         coordination_number_all: z_all,
         spheres_in_box: nin,
@@ -127,7 +107,51 @@ mod tests {
         sp.push([0.5, 0.5, 0.5], [0.0; 3], 0.3, 1.0, 0);
         let a = analyse_box(&sp, &[0], [0.0; 3], [1.0; 3]);
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.027;
+        // Inside the box: the closed form, no lattice.
+        assert!((a.packing_fraction - exact).abs() < 1e-15, "{a:?} vs {exact}");
+        assert_eq!(a.packing_fraction_error, 0.0);
+    }
+
+    /// A sphere cut by a face (half of it in the box) and one at a corner (an eighth): exact volumes.
+    #[test]
+    fn spheres_cut_by_the_faces() {
+        let mut sp = Spheres::default();
+        sp.push([0.0, 0.5, 0.5], [0.0; 3], 0.2, 1.0, 0); // half inside
+        sp.push([1.0, 1.0, 1.0], [0.0; 3], 0.1, 1.0, 0); // an eighth inside
+        sp.push([0.5, 0.5, 0.5], [0.0; 3], 0.1, 1.0, 0); // whole
+        let a = analyse_box(&sp, &[0, 0, 0], [0.0; 3], [1.0; 3]);
+        let v = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        let exact = v(0.2) / 2.0 + v(0.1) / 8.0 + v(0.1);
         assert!((a.packing_fraction - exact).abs() < 3.0 * a.packing_fraction_error, "{a:?} vs {exact}");
         assert!((a.packing_fraction - exact).abs() < 2e-3 * exact, "{} vs {exact}", a.packing_fraction);
+        // Centres on a face or a corner count as in the box.
+        assert_eq!(a.spheres_in_box, 3);
+    }
+
+    /// A size ratio of 0.01 costs no more than equal sizes (the lattice is per sphere): 2,000 spheres from 3 mm
+    /// to 30 um in a 20 mm box are analysed, and exactly, since each lies inside the box.
+    #[test]
+    fn a_size_ratio_of_a_hundredth_is_cheap_and_exact_inside() {
+        let mut sp = Spheres::default();
+        sp.push([0.01, 0.01, 0.01], [0.0; 3], 3e-3, 1.0, 0);
+        let mut exact = 4.0 / 3.0 * std::f64::consts::PI * 27e-9;
+        for k in 0..1999 {
+            let (x, y) = ((k % 40) as f64 * 4e-4 + 1e-4, (k / 40) as f64 * 3e-4 + 1e-4);
+            sp.push([x, y, 1e-4], [0.0; 3], 3e-5, 1.0, 0);
+            exact += 4.0 / 3.0 * std::f64::consts::PI * 27e-15;
+        }
+        let a = analyse_box(&sp, &vec![0; 2000], [0.0; 3], [0.02; 3]);
+        assert!((a.packing_fraction * 8e-6 / exact - 1.0).abs() < 1e-12, "{a:?}");
+        assert_eq!(a.packing_fraction_error, 0.0);
+    }
+
+    #[test]
+    fn an_empty_or_inverted_box_gives_zeros_not_nan() {
+        let mut sp = Spheres::default();
+        sp.push([0.5, 0.5, 0.5], [0.0; 3], 0.3, 1.0, 0);
+        for (lo, hi) in [([1.0; 3], [0.0; 3]), ([0.0; 3], [f64::NAN; 3]), ([0.0; 3], [1.0, 1.0, 0.0])] {
+            let a = analyse_box(&sp, &[0], lo, hi);
+            assert_eq!((a.packing_fraction, a.packing_fraction_error, a.coordination_number), (0.0, 0.0, 0.0));
+        }
     }
 }

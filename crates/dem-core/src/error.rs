@@ -77,6 +77,14 @@ pub enum DemError {
         /// Overlap over the smaller radius.
         ratio: f64,
     },
+    /// The state at the start cannot be integrated (the forces at t = 0 are not finite).
+    #[error("sphere {particle}: {reason} at the start")]
+    InitialState {
+        /// The sphere (user order).
+        particle: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// A clump definition is unusable.
     #[error("clump {clump}: {reason}")]
     InvalidClump {

@@ -40,6 +40,9 @@ use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
 
+/// The most worker threads a scene accepts (each is an OS thread; results never depend on the count).
+pub const MAX_THREADS: usize = 256;
+
 /// Steps between spatial sorts of the sphere storage (done at the next neighbour rebuild; LAMMPS's default
 /// `atom_modify sort 1000`).
 pub const SORT_INTERVAL_STEPS: u64 = 1000;
@@ -296,6 +299,13 @@ impl SceneBuilder {
             walls.push(w);
         }
         let threads = if self.threads == 0 { 1 } else { self.threads };
+        if threads > MAX_THREADS {
+            return Err(DemError::InvalidParameter {
+                field: "threads".into(),
+                value: threads as f64,
+                reason: "must be at most 256 (one OS thread each)",
+            });
+        }
         let (r_min, _) = sp.radius_range();
         let skin = positive("skin_m", self.skin_m.unwrap_or(0.5 * r_min))?;
         let overlap_limit = positive("overlap_limit", self.overlap_limit.unwrap_or(0.25))?;
@@ -383,9 +393,23 @@ impl SceneBuilder {
         };
         scene.sort_spheres();
         scene.rebuild_neighbours();
+        // Coincident centres have no contact normal: refused as the largest possible overlap, before the
+        // forces would turn them into NaN.
+        if let Some((i, j)) = scene.coincident_pair() {
+            let (ri, rj) = (scene.spheres.radius[i], scene.spheres.radius[j]);
+            return Err(DemError::InitialOverlap {
+                i: scene.user_index(i),
+                partner: format!("sphere {} (coincident centres)", scene.user_index(j)),
+                overlap_m: ri + rj,
+                ratio: (ri + rj) / ri.min(rj),
+            });
+        }
         // Initial overlap check and forces at t = 0 (velocity Verlet needs them).
         scene.forces_and_final_kick(false);
         let rep = scene.reduce(false, dt);
+        if let Some(StopReport { reason: StopReason::NonFinite, particle, .. }) = rep.stop {
+            return Err(DemError::InitialState { particle, reason: "the contact forces are not finite".into() });
+        }
         if let Some(StopReport { reason: StopReason::ExcessiveOverlap { i, j, wall, ratio, overlap_m }, .. }) = rep.stop
         {
             let partner = match (j, wall) {
@@ -442,8 +466,12 @@ pub struct StopReport {
     pub step: u64,
     /// The sphere involved (for an energy blow-up: the fastest sphere).
     pub particle: usize,
-    /// A time step to try (s).
+    /// A time step to try (s): half the one used, at most the admissible step of the critical estimate.
     pub suggested_dt_s: f64,
+    /// The time step in use (s).
+    pub dt_s: f64,
+    /// The admissible step of the critical estimate (s): the safety fraction times the critical step.
+    pub admissible_dt_s: f64,
 }
 
 impl std::fmt::Display for StopReport {
@@ -466,7 +494,16 @@ impl std::fmt::Display for StopReport {
                 self.step, self.particle
             )?,
         }
-        write!(f, "; try dt <= {:e} s", self.suggested_dt_s)
+        match self.reason {
+            // An overlap at a stable step comes from the load: a smaller step will not change it.
+            StopReason::ExcessiveOverlap { .. } if self.dt_s <= self.admissible_dt_s => write!(
+                f,
+                "; the time step {:e} s is within the stability limit, so the contact is overloaded: a stiffer \
+                 material, a larger overlap_limit or a smaller load (a smaller dt, {:e} s, helps only after an impact)",
+                self.dt_s, self.suggested_dt_s
+            ),
+            _ => write!(f, "; try dt <= {:e} s", self.suggested_dt_s),
+        }
     }
 }
 
@@ -1328,10 +1365,35 @@ impl<L: ContactLaw> Scene<L> {
         &self.crew_times
     }
 
+    /// A neighbour pair whose centres coincide (storage order), if any.
+    fn coincident_pair(&self) -> Option<(usize, usize)> {
+        let (x, r) = (&self.spheres.pos, &self.spheres.radius);
+        let nl = &self.nl;
+        (0..nl.start.len().saturating_sub(1)).find_map(|i| {
+            (nl.start[i] as usize..nl.start[i + 1] as usize).map(|s| nl.partner[s] as usize).find_map(|j| {
+                let d = sub(x[i], x[j]);
+                (dot(d, d) <= (1e-12 * (r[i] + r[j])).powi(2)).then_some((i, j))
+            })
+        })
+    }
+
+    /// The time step to suggest after a stop: half the current one, and no more than the admissible step of
+    /// the critical estimate (a run with `allow_unsafe_dt` may be far above it).
+    fn suggested_dt(&self) -> f64 {
+        (0.5 * self.dt_s).min(self.critical.default_safety * self.critical.dt_s)
+    }
+
     /// Stops with `particle` given in storage order.
     fn stop_now(&mut self, reason: StopReason, particle: usize) -> StepReport {
         let particle = self.user_index(particle);
-        let s = StopReport { reason, step: self.step, particle, suggested_dt_s: 0.5 * self.dt_s };
+        let s = StopReport {
+            reason,
+            step: self.step,
+            particle,
+            suggested_dt_s: self.suggested_dt(),
+            dt_s: self.dt_s,
+            admissible_dt_s: self.critical.default_safety * self.critical.dt_s,
+        };
         self.stopped = Some(s);
         self.last = StepReport { step: self.step, time_s: self.time_s, stop: Some(s), ..self.last };
         self.last
@@ -2215,9 +2277,11 @@ impl<L: ContactLaw> Scene<L> {
         self.ledger.damping_j += rep.damping_w * dt;
         self.ledger.friction_j += rep.friction_w * dt;
         let step = self.step;
-        let suggested = 0.5 * dt;
+        let suggested = self.suggested_dt();
+        let admissible = self.critical.default_safety * self.critical.dt_s;
         let stop = |reason, particle: usize| {
-            let s = StopReport { reason, step, particle, suggested_dt_s: suggested };
+            let s =
+                StopReport { reason, step, particle, suggested_dt_s: suggested, dt_s: dt, admissible_dt_s: admissible };
             Some(s)
         };
         let user = |k: u32| self.user_of[k as usize] as usize;

@@ -284,6 +284,17 @@ impl SceneFile {
         if let Some(v) = s.overlap_limit {
             b.overlap_limit(v);
         }
+        if let Some(a) = &self.analysis {
+            for c in 0..3 {
+                let (lo, hi) = (a.box_min_m[c], a.box_max_m[c]);
+                if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+                    return Err(self.err(format!(
+                        "analysis: box_min_m {:?} and box_max_m {:?} must be finite with max > min on every axis",
+                        a.box_min_m, a.box_max_m
+                    )));
+                }
+            }
+        }
         let p = &self.particles;
         match (&p.cloud, &p.generate) {
             (Some(c), None) => {

@@ -108,3 +108,26 @@ fn unsafe_dt_stops_with_a_report() {
     let msg = stop.to_string();
     assert!(msg.contains("step") && msg.contains("try dt"), "{msg}");
 }
+
+/// Constants at the edges: outside the accepted ranges they are refused by name (a 1e300 Pa s dashpot
+/// overflowed the propagator into NaN before); at the ends of the ranges the propagator is finite at any dt.
+#[test]
+fn extreme_constants_are_refused_or_finite() {
+    let base = BurgersParams::table_5_4_example();
+    for (eta_m, eta_k) in [(1e300, 1e300), (5e-324, 9.69e6), (1389.33e6, 1e19)] {
+        let p = BurgersParams { eta_m_pa_s: eta_m, eta_k_pa_s: eta_k, ..base };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("eta_"), "{e}");
+    }
+    for (eta_m, eta_k) in [(1e-3, 1e18), (1e18, 1e-3), (1e18, 1e18), (1e-3, 1e-3)] {
+        let p = BurgersParams { eta_m_pa_s: eta_m, eta_k_pa_s: eta_k, ..base };
+        p.validate().unwrap();
+        for dt in [1e-9, 1e-6, 1e-3, 1.0] {
+            let pr = BurgersPropagator::new(p.normal_per_r(), dt).finite();
+            assert!(pr.is_ok(), "eta {eta_m}/{eta_k}, dt {dt}: {pr:?}");
+            let pr = pr.unwrap();
+            // A relaxing element never amplifies: |phi| entries bounded, force decays.
+            assert!(pr.phi[0][0].abs() <= 1.0 + 1e-12 && pr.eigenvalues.iter().all(|&l| l < 0.0), "{pr:?}");
+        }
+    }
+}

@@ -80,6 +80,9 @@ fn bad_scene_files_are_refused_clearly() {
         (GOOD.replace("[particles]", "[particles]\ncloud = \"nope.txt\""), "exactly one"),
         (GOOD.replace("seed = 1", "seed = 1\nextra = 2"), "extra"),
         ("not toml at all [".to_string(), "bad.toml"),
+        (GOOD.to_string() + "[analysis]\nbox_min_m = [0.01, 0.0, 0.0]\nbox_max_m = [0.0, 0.01, 0.01]\n", "max > min"),
+        (GOOD.to_string() + "[analysis]\nbox_min_m = [0.0, 0.0, 0.0]\nbox_max_m = [nan, 0.01, 0.01]\n", "analysis"),
+        (GOOD.replace("[simulation]", "[simulation]\nthreads = 100000"), "threads"),
     ];
     for (text, needle) in cases {
         let e = err_of(&text);

@@ -240,6 +240,9 @@ impl SgcReport {
     }
 }
 
+/// The fewest time steps a gyration may span ([`Gyrator::prepare`] refuses a faster one).
+pub const MIN_STEPS_PER_GYRATION: f64 = 200.0;
+
 /// Progress hooks (the CLI shows a progress bar with them).
 pub trait Observer {
     /// A phase starts; `expected_steps` is 0 when unknown.
@@ -742,6 +745,16 @@ impl<L: CompactorLaw> Gyrator<L> {
         spec.validate()?;
         let t0 = Instant::now();
         let (mut scene, su) = build::<L>(spec)?;
+        // Refused before the settle and the load, which take most of a short run: a gyration must span enough
+        // steps for the tilt to be resolved (a speed-up of 1e6 made it 1.3 steps).
+        let period = Gyration::new(&spec.gyration.kinematics, [0.0; 3])?.period_s();
+        if period / su.dt < MIN_STEPS_PER_GYRATION {
+            return Err(SgcError::Param {
+                field: "gyration.speedup",
+                value: spec.gyration.kinematics.speedup,
+                expected: "a speed-up that leaves at least 200 time steps per gyration",
+            });
+        }
         let mut times = PhaseTimes { build_s: t0.elapsed().as_secs_f64(), ..PhaseTimes::default() };
         let t1 = Instant::now();
         settle(&mut scene, &su, spec, obs)?;
@@ -1120,6 +1133,24 @@ gyrations = 2
             "tiny",
         )
         .unwrap()
+    }
+
+    /// A speed-up that leaves a gyration fewer than 200 steps is refused before the settle (which is most of a
+    /// short run), and a linear law with k_t/k_n <= 0 (its Poisson ratio) at validation.
+    #[test]
+    fn a_gyration_shorter_than_its_steps_and_a_negative_stiffness_ratio_are_refused() {
+        let mut s = tiny_spec();
+        s.gyration.kinematics.speedup = 1e6;
+        let t = Instant::now();
+        let e = run(&s, &mut Silent).unwrap_err().to_string();
+        assert!(e.contains("gyration.speedup") && e.contains("200"), "{e}");
+        assert!(t.elapsed().as_secs_f64() < 5.0, "refused only after {:?}", t.elapsed());
+        for nu in [-0.5, 0.0] {
+            let mut s = tiny_spec();
+            s.material.poisson_ratio = nu;
+            let e = s.validate().unwrap_err().to_string();
+            assert!(e.contains("material.poisson_ratio"), "{e}");
+        }
     }
 
     /// Every field of a report except the wall times, with floats as bits.

@@ -421,6 +421,16 @@ impl SgcSpec {
         let m = &self.material;
         positive("material.density_kg_m3", m.density_kg_m3)?;
         positive("material.youngs_modulus_pa", m.youngs_modulus_pa)?;
+        // The linear law reads the Poisson ratio as k_t / k_n (YADE's FrictMat): it must be a positive ratio.
+        if m.contact == ContactModel::LinearCoulomb
+            && !(m.poisson_ratio.is_finite() && m.poisson_ratio > 0.0 && m.poisson_ratio <= 1.0)
+        {
+            return Err(SgcError::Param {
+                field: "material.poisson_ratio",
+                value: m.poisson_ratio,
+                expected: "0 < k_t/k_n <= 1 for contact = linear_coulomb",
+            });
+        }
         if !(m.friction_angle_deg.is_finite() && (0.0..90.0).contains(&m.friction_angle_deg)) {
             return Err(SgcError::Param {
                 field: "material.friction_angle_deg",

@@ -54,13 +54,24 @@ pub struct BurgersParams {
 }
 
 impl BurgersParams {
-    /// Checks every field.
+    /// Checks every field: moduli in (0, 1e13] Pa, viscosities in [1e-3, 1e18] Pa s (water to a glass; beyond
+    /// them the propagator's products over- or underflow: a dashpot of 1e300 Pa s is a rigid link, one of
+    /// 5e-324 Pa s no dashpot), Poisson ratios in (-1, 0.5].
     pub fn validate(&self) -> Result<(), DemError> {
-        positive("burgers.e_agg_pa", self.e_agg_pa)?;
-        positive("burgers.e_m_pa", self.e_m_pa)?;
-        positive("burgers.eta_m_pa_s", self.eta_m_pa_s)?;
-        positive("burgers.e_k_pa", self.e_k_pa)?;
-        positive("burgers.eta_k_pa_s", self.eta_k_pa_s)?;
+        for (f, v) in
+            [("burgers.e_agg_pa", self.e_agg_pa), ("burgers.e_m_pa", self.e_m_pa), ("burgers.e_k_pa", self.e_k_pa)]
+        {
+            positive(f, v)?;
+            if v > 1e13 {
+                return Err(DemError::param(f, v, "must be at most 1e13 Pa"));
+            }
+        }
+        for (f, v) in [("burgers.eta_m_pa_s", self.eta_m_pa_s), ("burgers.eta_k_pa_s", self.eta_k_pa_s)] {
+            positive(f, v)?;
+            if !(1e-3..=1e18).contains(&v) {
+                return Err(DemError::param(f, v, "must lie in [1e-3, 1e18] Pa s"));
+            }
+        }
         for (f, v) in [("burgers.nu_agg", self.nu_agg), ("burgers.nu_mastic", self.nu_mastic)] {
             if !(v.is_finite() && v > -1.0 && v <= 0.5) {
                 return Err(DemError::param(f, v, "must lie in (-1, 0.5]"));
@@ -127,7 +138,10 @@ impl BurgersPropagator {
         let a = [[-(km / cm + km / ck), km * kk / ck], [1.0 / ck, -kk / ck]];
         let tr = a[0][0] + a[1][1];
         let det = km * kk / (cm * ck);
-        let disc = (tr * tr - 4.0 * det).max(0.0).sqrt();
+        // tr^2 - 4 det written without the cancellation: with (p, q, s) = (K_m/C_m, K_m/C_k, K_k/C_k),
+        // (p + q + s)^2 - 4 p s = (p - s)^2 + 2 q (p + s) + q^2 > 0, so the eigenvalues are real and distinct.
+        let (p, q, sk) = (km / cm, km / ck, kk / ck);
+        let disc = ((p - sk) * (p - sk) + 2.0 * q * (p + sk) + q * q).sqrt();
         let l1 = 0.5 * (tr - disc);
         let l2 = det / l1;
         let d = l1 - l2;
@@ -146,6 +160,20 @@ impl BurgersPropagator {
         }
         let gain = [psi[0][0] * km / dt_s, psi[1][0] * km / dt_s];
         BurgersPropagator { phi, gain, eigenvalues: [l1, l2] }
+    }
+
+    /// The propagator, or an error when a coefficient is not finite (constants at the edge of their range).
+    pub fn finite(self) -> Result<Self, DemError> {
+        let all = self.phi.iter().flatten().chain(&self.gain).chain(&self.eigenvalues).all(|v| v.is_finite());
+        if all {
+            Ok(self)
+        } else {
+            Err(DemError::param(
+                "burgers",
+                self.phi.iter().flatten().chain(&self.gain).copied().find(|v| !v.is_finite()).unwrap_or(0.0),
+                "the constants give a non-finite step propagator: bring the viscosities and moduli closer",
+            ))
+        }
     }
 
     /// Advances (f, u_k) by one step with displacement increment `du`.
@@ -230,7 +258,7 @@ impl NormalPart for BurgersNormal {
     }
     fn prepare(&mut self, dt_s: f64) -> Result<(), DemError> {
         positive("dt_s", dt_s)?;
-        self.prop = BurgersPropagator::new(self.k_per_r, dt_s);
+        self.prop = BurgersPropagator::new(self.k_per_r, dt_s).finite()?;
         Ok(())
     }
 }
@@ -300,7 +328,7 @@ impl TangentialPart for BurgersShear {
     }
     fn prepare(&mut self, dt_s: f64) -> Result<(), DemError> {
         positive("dt_s", dt_s)?;
-        self.prop = BurgersPropagator::new(self.k_per_r, dt_s);
+        self.prop = BurgersPropagator::new(self.k_per_r, dt_s).finite()?;
         Ok(())
     }
 }
