@@ -5,7 +5,7 @@ use crate::bailey::{self, BaileyRatios, ControlSieveOptions, ControlSieves};
 use crate::curve::Gradation;
 use crate::error::GradationError;
 use crate::rdpi::{self, DiffSign};
-use crate::rrsb::{self, RrsbOptions};
+use crate::rrsb::{self, RrsbOptions, SieveSelection};
 use crate::superpave::{self, ControlPointTable, MdlAnchor, BAILEY_NMAS_THRESHOLD_PCT, SUPERPAVE_NMAS_THRESHOLD_PCT};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -41,6 +41,34 @@ impl Default for ReportOptions {
             control_points: ControlPointTable::aashto_m323(),
             control_sieves: ControlSieveOptions::default(),
         }
+    }
+}
+
+impl ReportOptions {
+    /// Refuses thresholds outside [0, 100) and sizes that are not finite and > 0 (they would otherwise turn
+    /// into notes and a report without its NMAS).
+    pub fn validate(&self) -> Result<(), GradationError> {
+        let thresholds = [
+            ("nmas_threshold_pct", self.nmas_threshold_pct),
+            ("bailey_nmas_threshold_pct", self.bailey_nmas_threshold_pct),
+        ];
+        for (field, v) in thresholds {
+            if !(v.is_finite() && (0.0..100.0).contains(&v)) {
+                return Err(GradationError::InvalidParameter { field, value: v, range: "[0, 100)" });
+            }
+        }
+        let max_sieve = match self.rrsb.sieves {
+            SieveSelection::AtMostMm(m) => Some(m),
+            _ => None,
+        };
+        for (field, v) in [("rdpi_mdl_nmas_mm", self.rdpi_mdl_nmas_mm), ("rrsb max sieve (mm)", max_sieve)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(GradationError::InvalidParameter { field, value: v, range: "> 0 mm" });
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -163,6 +191,7 @@ impl GradationReport {
     /// Builds the report; sections that cannot be computed are `None` with the reason in `notes`
     /// (a bad option value is an error).
     pub fn build(g: &Gradation, name: Option<String>, o: &ReportOptions) -> Result<GradationReport, GradationError> {
+        o.validate()?;
         let mut notes = Vec::new();
         let mut keep = |r: Result<f64, GradationError>, what: &str| match r {
             Ok(v) => Some(v),
@@ -530,5 +559,17 @@ mod tests {
         assert_eq!(f.gradation.sieves_mm(), &[19.0, 12.5, 9.5, 4.75]);
         let r = GradationReport::build(&f.gradation, None, &ReportOptions::default()).unwrap();
         assert_eq!(r.control_points_nmas_mm, Some(12.5));
+    }
+
+    #[test]
+    fn bad_options_are_errors_not_notes() {
+        let g = Gradation::new(vec![12.5, 9.5, 4.75], vec![100.0, 90.0, 40.0]).unwrap();
+        for t in [f64::NAN, 100.0, -1.0] {
+            let o = ReportOptions { nmas_threshold_pct: t, ..ReportOptions::default() };
+            let e = GradationReport::build(&g, None, &o).unwrap_err().to_string();
+            assert!(e.contains("nmas_threshold_pct"), "{e}");
+        }
+        let o = ReportOptions { rdpi_mdl_nmas_mm: Some(0.0), ..ReportOptions::default() };
+        assert!(GradationReport::build(&g, None, &o).unwrap_err().to_string().contains("rdpi_mdl_nmas_mm"));
     }
 }

@@ -633,6 +633,33 @@ impl CompactionCurve {
             None => None,
         };
         let (slope, intercept, r2, npts) = self.compaction_slope(params.nini, params.ndes)?;
+        // A specimen only densifies under the gyrations: a rise beyond the reading resolution is a logging or
+        // unit error (or a spring-back), and a falling density gives a negative slope.
+        if let Some(h) = &self.heights_mm {
+            let rises: Vec<String> = h
+                .windows(2)
+                .zip(self.gyrations.windows(2))
+                .filter(|(w, _)| w[1] > w[0] + params.height_resolution_mm)
+                .map(|(w, g)| format!("{} -> {} mm at N = {} -> {}", w[0], w[1], g[0], g[1]))
+                .collect();
+            if !rises.is_empty() {
+                warnings.push(format!(
+                    "the height rises between gyrations ({}{}): a specimen only densifies; check the log",
+                    rises.iter().take(3).cloned().collect::<Vec<_>>().join(", "),
+                    if rises.len() > 3 { format!(" and {} more", rises.len() - 3) } else { String::new() }
+                ));
+            }
+        }
+        if slope < 0.0 {
+            warnings.push(format!("negative compaction slope ({slope:.3}): the density falls between Nini and Ndes"));
+        }
+        if let Some(c) = self.correction_factor {
+            if !(0.9..=1.1).contains(&c) {
+                warnings.push(format!(
+                    "T 312 correction factor {c:.4} is far from 1: check the specimen mass, the final Gmb and the mould diameter"
+                ));
+            }
+        }
         let lps = self.locking_points(params.height_resolution_mm)?;
         let locking_point = lps.and_then(|l| l.get(params.locking_point_rule));
         match (&lps, locking_point) {
@@ -736,6 +763,27 @@ mod tests {
         assert!((r.compaction_slope_intercept - 84.0).abs() < 1e-11);
         assert_eq!(r.compaction_slope_points, 93);
         assert_relative_eq!(r.initial_density_pct_gmm, 84.0 + 5.5 * 8f64.log10(), epsilon = 1e-12);
+    }
+
+    /// A log whose height rises (the specimen swelled, or a unit slip) analyses, but says so, and a correction
+    /// factor far from 1 is flagged.
+    #[test]
+    fn a_rising_height_and_a_far_correction_factor_are_warned() {
+        let spec =
+            SpecimenProperties { specimen_mass_g: Some(4700.0), mould_diameter_mm: 150.0, gmm: 2.5, final_gmb: None };
+        let up = CompactionCurve::from_heights(vec![1, 2, 3, 4, 10], vec![115.2, 117.8, 121.4, 125.5, 130.0], &spec)
+            .unwrap();
+        let r = up.analyse(&CompactionParams::with_levels(1, 2)).unwrap();
+        assert!(r.warnings.iter().any(|w| w.contains("height rises")), "{:?}", r.warnings);
+        assert!(r.warnings.iter().any(|w| w.contains("negative compaction slope")), "{:?}", r.warnings);
+        let heights: Vec<f64> = (1..=100).map(|n| 130.0 - 10.0 * (n as f64).log10()).collect();
+        let far = SpecimenProperties { final_gmb: Some(1.2), ..spec };
+        let c = CompactionCurve::from_heights((1..=100).collect(), heights.clone(), &far).unwrap();
+        let r = c.analyse(&CompactionParams::with_levels(8, 100)).unwrap();
+        assert!(r.warnings.iter().any(|w| w.contains("correction factor")), "{:?}", r.warnings);
+        let fine = CompactionCurve::from_heights((1..=100).collect(), heights, &spec).unwrap();
+        let r = fine.analyse(&CompactionParams::with_levels(8, 100)).unwrap();
+        assert!(!r.warnings.iter().any(|w| w.contains("height rises") || w.contains("negative")), "{:?}", r.warnings);
     }
 
     #[test]

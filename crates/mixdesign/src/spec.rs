@@ -192,6 +192,23 @@ pub struct SpecReport {
 /// Checks a mixture against a specification. Missing data (no P200, no %Gmm at Nini) skips that check.
 pub fn check(spec: &SpecData, v: &Volumetrics, ctx: &SpecContext) -> Result<SpecReport, MixDesignError> {
     let t = spec.traffic_level(ctx.design_esals_millions)?;
+    // The density grows with the gyrations: %Gmm(Nini) <= %Gmm(Ndes) = 100 - Va <= %Gmm(Nmax) <= 100.
+    let at_ndes = v.pct_gmm;
+    for (field, p, lo, hi, range) in [
+        ("pct_gmm_at_nini", ctx.pct_gmm_at_nini, 0.0, at_ndes, "(0, %Gmm at Ndes]"),
+        ("pct_gmm_at_nmax", ctx.pct_gmm_at_nmax, at_ndes, 100.0, "[%Gmm at Ndes, 100]"),
+    ] {
+        if let Some(p) = p {
+            if !(p.is_finite() && p > lo.max(0.0) - 1e-9 && p <= hi + 1e-9 && p > 0.0) {
+                return Err(MixDesignError::OutOfRange {
+                    field,
+                    value: p,
+                    range,
+                    context: format!("specification check (%Gmm at Ndes {at_ndes:.2})"),
+                });
+            }
+        }
+    }
     let mut checks = vec![
         SpecCheck::new(
             "air voids at Ndes (%)",
@@ -271,5 +288,30 @@ mod tests {
         assert!(SpecData::from_toml_str(&bad).unwrap_err().to_string().contains("dust_proportion_max"));
         let bad = DEFAULT_SPEC_TOML.replace("nini = 8", "nini = 800");
         assert!(SpecData::from_toml_str(&bad).is_err());
+    }
+
+    /// %Gmm above 100, or out of order with the gyrations, is refused by name.
+    #[test]
+    fn impossible_densities_at_nini_and_nmax_are_refused() {
+        let spec = SpecData::default();
+        let v = VolumetricInput { gmb: 2.442, gmm: 2.535, pb_pct: 5.3, gsb: 2.703, gb: 1.03, p200_pct: Some(5.9) }
+            .compute()
+            .unwrap();
+        let ctx = |nini, nmax| SpecContext {
+            nmas_mm: 12.5,
+            design_esals_millions: 10.0,
+            pct_gmm_at_nini: nini,
+            pct_gmm_at_nmax: nmax,
+        };
+        for (nini, nmax, field) in [
+            (Some(120.0), None, "pct_gmm_at_nini"),
+            (Some(97.0), None, "pct_gmm_at_nini"),
+            (None, Some(90.0), "pct_gmm_at_nmax"),
+            (None, Some(101.0), "pct_gmm_at_nmax"),
+        ] {
+            let e = check(&spec, &v, &ctx(nini, nmax)).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+        assert!(check(&spec, &v, &ctx(Some(88.0), Some(97.0))).is_ok());
     }
 }

@@ -6,7 +6,7 @@
 //! Specific gravities are relative to water at the test temperature (so the water density never enters).
 //!
 //! Refused with a [`MixDesignError`]: non-finite values, gravities outside [1, 5] (binder [0.8, 1.5]),
-//! percentages outside their ranges, Gmb >= Gmm. Physically suspicious but computable results (negative
+//! percentages outside their ranges, Gmb >= Gmm, a Gsb that makes VMA <= 0. Physically suspicious but computable results (negative
 //! absorption, Gse < Gsb, VMA <= Va) are returned with a warning.
 
 use crate::error::{in_range, MixDesignError};
@@ -191,6 +191,15 @@ impl VolumetricInput {
                 context: ctx.into(),
             });
         }
+        // VMA = 100 - Gmb Ps / Gsb must be positive: the aggregate cannot fill more than the specimen.
+        if self.gmb * (100.0 - self.pb_pct) / self.gsb >= 100.0 {
+            return Err(MixDesignError::OutOfRange {
+                field: "gsb",
+                value: self.gsb,
+                range: "> Gmb Ps / 100 (otherwise VMA <= 0: the aggregate would fill more than the specimen)",
+                context: ctx.into(),
+            });
+        }
         // 100/Gmm - Pb/Gb must be positive for Gse to exist.
         if 100.0 / self.gmm - self.pb_pct / self.gb <= 0.0 {
             return Err(MixDesignError::OutOfRange {
@@ -317,5 +326,13 @@ mod tests {
         // Gse < Gsb is computed but flagged.
         let v = VolumetricInput { gsb: 2.9, ..ok }.compute().unwrap();
         assert!(v.warnings.iter().any(|w| w.contains("negative absorbed")));
+    }
+
+    /// A Gsb so low that the aggregate would fill more than the specimen (VMA <= 0) is refused by name.
+    #[test]
+    fn a_gsb_that_makes_vma_negative_is_refused() {
+        let v = VolumetricInput { gmb: 2.442, gmm: 2.535, pb_pct: 5.3, gsb: 2.0, gb: 1.03, p200_pct: None };
+        let e = v.compute().unwrap_err().to_string();
+        assert!(e.contains("gsb") && e.contains("VMA"), "{e}");
     }
 }

@@ -227,6 +227,13 @@ impl BinaryBlend {
         positive("coarse_void_ratio", coarse_void_ratio)?;
         positive("fine_void_ratio", fine_void_ratio)?;
         positive("size_ratio", size_ratio)?;
+        if coarse_coordination_number(coarse_void_ratio) <= 0.0 {
+            return Err(ZonesError::OutOfRange {
+                field: "coarse_void_ratio",
+                value: coarse_void_ratio,
+                range: "(0, 1.4665): Eq 3.6 gives CN_c = 15.75 - 10.74 e_c <= 0 above 15.75 / 10.74",
+            });
+        }
         if size_ratio >= 1.0 {
             return Err(ZonesError::OutOfRange { field: "size_ratio", value: size_ratio, range: "(0, 1): D_f < D_c" });
         }
@@ -542,5 +549,16 @@ mod tests {
                 Err(e) => prop_assert!(false, "{e}"),
             }
         }
+    }
+
+    /// Eq 3.6 turns negative above e_c = 15.75 / 10.74: such a coarse void ratio is refused by name, not
+    /// carried into a negative coordination number (and an SRF clamped for the wrong reason).
+    #[test]
+    fn a_coarse_void_ratio_with_no_coordination_is_refused() {
+        for ec in [1.5, 5.0] {
+            let e = BinaryBlend::new(ec, 0.6, 0.1).unwrap_err().to_string();
+            assert!(e.contains("coarse_void_ratio") && e.contains("CN_c"), "{e}");
+        }
+        assert!(BinaryBlend::new(1.46, 0.6, 0.1).unwrap().coarse_cn() > 0.0);
     }
 }
