@@ -36,9 +36,12 @@
 //! ## What it refuses
 //! Non-finite or non-positive radii, densities, moduli, dt; Poisson ratios outside (-1, 0.5]; restitution
 //! outside (0, 1]; unknown materials; a dt above the safety fraction; initial overlaps above the overlap limit;
-//! cylinder radii not larger than the largest sphere; malformed scene and cloud files. During a run it stops
+//! cylinder radii not larger than the largest sphere; coincident sphere centres; more than 256 threads; Burgers
+//! viscosities outside [1e-3, 1e18] Pa s or moduli above 1e13 Pa; empty or inverted analysis boxes; malformed scene
+//! and cloud files. During a run it stops
 //! (never panics) on non-finite state, excessive overlap or energy blow-up, naming the particle, the step and a
-//! dt to try, in the [`StepReport`].
+//! dt to try (at most the admissible step), in the [`StepReport`]; an overlap at a stable step is reported as an
+//! overload, which a smaller dt would not cure.
 //!
 //! ## The pair kernel
 //! Per block of owners: a branch-free pass lists the touching slots (four slots per step of the loop where the
