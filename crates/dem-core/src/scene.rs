@@ -1380,7 +1380,12 @@ impl<L: ContactLaw> Scene<L> {
     /// The time step to suggest after a stop: half the current one, and no more than the admissible step of
     /// the critical estimate (a run with `allow_unsafe_dt` may be far above it).
     fn suggested_dt(&self) -> f64 {
-        (0.5 * self.dt_s).min(self.critical.default_safety * self.critical.dt_s)
+        (0.5 * self.dt_s).min(self.admissible_dt())
+    }
+
+    /// The admissible step of the critical estimate: its default safety fraction times the critical step.
+    fn admissible_dt(&self) -> f64 {
+        self.critical.default_safety * self.critical.dt_s
     }
 
     /// Stops with `particle` given in storage order.
@@ -1392,7 +1397,7 @@ impl<L: ContactLaw> Scene<L> {
             particle,
             suggested_dt_s: self.suggested_dt(),
             dt_s: self.dt_s,
-            admissible_dt_s: self.critical.default_safety * self.critical.dt_s,
+            admissible_dt_s: self.admissible_dt(),
         };
         self.stopped = Some(s);
         self.last = StepReport { step: self.step, time_s: self.time_s, stop: Some(s), ..self.last };
@@ -2278,7 +2283,7 @@ impl<L: ContactLaw> Scene<L> {
         self.ledger.friction_j += rep.friction_w * dt;
         let step = self.step;
         let suggested = self.suggested_dt();
-        let admissible = self.critical.default_safety * self.critical.dt_s;
+        let admissible = self.admissible_dt();
         let stop = |reason, particle: usize| {
             let s =
                 StopReport { reason, step, particle, suggested_dt_s: suggested, dt_s: dt, admissible_dt_s: admissible };
