@@ -230,7 +230,8 @@ impl ControlPointTable {
                         message: format!("a limit on percent passing must be <= 100, got {v}"),
                     });
                 }
-                if n.points.iter().filter(|q| (q.sieve_mm - p.sieve_mm).abs() <= 1e-9 * p.sieve_mm).count() > 1 {
+                // By the rule the checks match sieves with: two points on 2.36 and 2.38 mm would both be #8.
+                if n.points.iter().filter(|q| same_sieve(q.sieve_mm, p.sieve_mm)).count() > 1 {
                     return Err(GradationError::Parse {
                         context: format!("{context}: NMAS {} mm", n.nmas_mm),
                         message: format!("sieve {} mm has more than one control point", p.sieve_mm),
@@ -437,6 +438,9 @@ mod tests {
         let twice = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, min = 32, max = 67 }, { sieve_mm = 2.36, min = 40, max = 45 } ]\n";
         let e = ControlPointTable::from_toml_str(twice, "cp.toml").unwrap_err().to_string();
         assert!(e.contains("2.36") && e.contains("more than one"), "{e}");
+        let near = twice.replace("{ sieve_mm = 2.36, min = 40", "{ sieve_mm = 2.38, min = 40");
+        let e = ControlPointTable::from_toml_str(&near, "cp.toml").unwrap_err().to_string();
+        assert!(e.contains("more than one"), "{e}");
         let over = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 0.075, max = 150 } ]\n";
         let e = ControlPointTable::from_toml_str(over, "cp.toml").unwrap_err().to_string();
         assert!(e.contains("150"), "{e}");
