@@ -18,11 +18,15 @@ fn packing_json() {
         }
         assert!(v["calibrated"]["cps_mm"].as_f64().is_some(), "{f}: no calibrated CPS");
         assert!(v["size_ranges"]["mpsr_lower_mm"].as_f64().is_some());
+        // The ranges as [lower, upper] pairs (null where empty); these blends have all three or no LUMR.
+        assert_eq!(v["size_ranges"]["mpsr_mm"].as_array().map(|a| a.len()), Some(2), "{f}");
+        assert_eq!(v["size_ranges"]["sumr_mm"].as_array().map(|a| a.len()), Some(2), "{f}");
         assert!(v["disruption"]["disruption_factor"].as_f64().is_some());
     }
     let (rc, out, _) = run(&["packing", "fixtures/examples/packing_block1_luw.toml"]);
     assert_eq!(rc, 0);
     assert!(out.contains("VMA") && out.contains("CPS") && out.contains("DF") && out.contains("CN"));
+    assert!(out.contains("MPSR ") && out.contains("SUMR ") && out.contains("LUMR "), "{out}");
 }
 
 #[test]

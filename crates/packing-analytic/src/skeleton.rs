@@ -11,6 +11,11 @@ use crate::interaction::BAILEY_LIMIT_RATIO;
 use serde::{Deserialize, Serialize};
 
 /// The three size ranges of section 2.2.3 around a controlling particle size.
+///
+/// `mpsr_lower_mm` / `mpsr_upper_mm` are Eq 2.13's limits as computed (Table 2.6 prints them). The ranges
+/// themselves lie within the distribution's `[d_min, d_max]`: where a limit falls outside it (a controlling size
+/// so small that N < d_min, or so large that N > d_max), the range that would be empty or inverted is `None`
+/// (printed "N/A"), not a range with its bounds the wrong way round.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SizeRanges {
     /// The controlling particle size (mm).
@@ -21,6 +26,10 @@ pub struct SizeRanges {
     pub mpsr_upper_mm: f64,
     /// The small un-mixing range is `[d_min, N)`; its lower bound (mm).
     pub sumr_lower_mm: f64,
+    /// The main particle size range `[N, M]` within `[d_min, d_max]` (mm), `None` when empty.
+    pub mpsr_mm: Option<(f64, f64)>,
+    /// The small un-mixing range `[d_min, N)` (mm), `None` when N <= d_min (nothing is smaller than N).
+    pub sumr_mm: Option<(f64, f64)>,
     /// The large un-mixing range `(M, d_max]`, `None` when M reaches d_max (Table 2.6's "N/A").
     pub lumr_mm: Option<(f64, f64)>,
 }
@@ -33,12 +42,16 @@ pub fn size_ranges(cps_mm: f64, limit_ratio: f64, d_min_mm: f64, d_max_mm: f64) 
     let n = limit_ratio * cps_mm;
     let m_raw = cps_mm / limit_ratio;
     let m = m_raw.min(d_max_mm);
+    let (mpsr_lo, mpsr_hi) = (n.max(d_min_mm), m);
+    let sumr_hi = n.min(d_max_mm);
     Ok(SizeRanges {
         controlling_particle_size_mm: cps_mm,
         mpsr_lower_mm: n,
         mpsr_upper_mm: m,
         sumr_lower_mm: d_min_mm,
-        lumr_mm: if m_raw < d_max_mm { Some((m_raw, d_max_mm)) } else { None },
+        mpsr_mm: (mpsr_lo < mpsr_hi).then_some((mpsr_lo, mpsr_hi)),
+        sumr_mm: (d_min_mm < sumr_hi).then_some((d_min_mm, sumr_hi)),
+        lumr_mm: if m_raw < d_max_mm { Some((m_raw.max(d_min_mm), d_max_mm)) } else { None },
     })
 }
 
@@ -246,6 +259,23 @@ mod tests {
         assert_abs_diff_eq!(lo, 2.5 / 0.22, epsilon = 1e-12);
         assert_eq!(hi, 12.5);
         assert!(size_ranges(-1.0, 0.154, 0.0, 12.5).is_err());
+        // Table 2.6's case: all three ranges inside [d_min, d_max].
+        let r = size_ranges(5.5, 0.154, 0.0, 12.5).unwrap();
+        assert_eq!(r.sumr_mm, Some((0.0, r.mpsr_lower_mm)));
+        assert_eq!(r.mpsr_mm, Some((r.mpsr_lower_mm, r.mpsr_upper_mm)));
+        // A controlling size so small that N < d_min: no SUMR, and the MPSR starts at d_min.
+        let r = size_ranges(0.013, 0.154, 0.01, 12.5).unwrap();
+        assert!(r.mpsr_lower_mm < 0.01);
+        assert_eq!(r.sumr_mm, None);
+        assert_eq!(r.mpsr_mm, Some((0.01, 0.013 / 0.154)));
+        // So small that even M < d_min: every sphere of the distribution is in the LUMR.
+        let r = size_ranges(0.001, 0.154, 0.01, 12.5).unwrap();
+        assert_eq!((r.sumr_mm, r.mpsr_mm), (None, None));
+        assert_eq!(r.lumr_mm, Some((0.01, 12.5)));
+        // So large that N > d_max: the whole distribution is the SUMR.
+        let r = size_ranges(100.0, 0.154, 0.0, 12.5).unwrap();
+        assert_eq!((r.mpsr_mm, r.lumr_mm), (None, None));
+        assert_eq!(r.sumr_mm, Some((0.0, 12.5)));
         assert!(size_ranges(1.0, 0.0, 0.0, 12.5).is_err());
     }
 

@@ -312,18 +312,17 @@ pub fn report_text(r: &PackingReport) -> String {
         _ => {}
     }
     let z = &r.size_ranges;
+    let range = |r: Option<(f64, f64)>| match r {
+        Some((a, b)) => format!("{a:.3}-{b:.3} mm"),
+        None => "N/A".into(),
+    };
     let _ = writeln!(
         s,
-        "  size ranges   at CPS {:.3} mm: MPSR {:.3}-{:.3} mm, SUMR {:.3}-{:.3} mm, LUMR {}",
+        "  size ranges   at CPS {:.3} mm: MPSR {}, SUMR {}, LUMR {}",
         r.cps_mm,
-        z.mpsr_lower_mm,
-        z.mpsr_upper_mm,
-        z.sumr_lower_mm,
-        z.mpsr_lower_mm,
-        match z.lumr_mm {
-            Some((a, b)) => format!("{a:.3}-{b:.3} mm"),
-            None => "N/A".into(),
-        }
+        range(z.mpsr_mm),
+        range(z.sumr_mm),
+        range(z.lumr_mm)
     );
     let d = &r.disruption;
     let _ = writeln!(

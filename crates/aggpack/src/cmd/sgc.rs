@@ -140,9 +140,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let m = &report.measures;
+    // A measure the scene cannot give (no coarse or no fine particles in the zone) prints as "n/a".
+    let opt = |v: Option<f64>, digits: usize| v.map_or("n/a".to_string(), |v| format!("{v:.digits$}"));
     println!(
-        "zone solid fraction {:.4}, CN_c {:?}, P(coarse contact) {:?}, P(fine contact) {:?}",
-        m.zone_solid_fraction, m.cn_c, m.coarse_contact_probability, m.fine_contact_probability
+        "zone solid fraction {:.4}, CN_c {}, P(coarse contact) {}, P(fine contact) {}",
+        m.zone_solid_fraction,
+        opt(m.cn_c, 3),
+        opt(m.coarse_contact_probability, 4),
+        opt(m.fine_contact_probability, 4)
     );
     if let Some(p) = &report.force_pdf {
         println!(
