@@ -11,7 +11,9 @@
 //! from each code's final positions by the same Rust code.
 //!
 //! The machine is shared: the 1-minute load average is recorded before every run; compare
-//! ratios measured in one invocation only.
+//! ratios measured in one invocation only. A speed-up on two workers is read against the host's ceiling measured
+//! in the same invocation (`dem-core-independent`: two one-thread runs at once that share nothing): on this
+//! project's virtual machines the ceiling itself has been seen anywhere from 1.2x to 1.95x, from minute to minute.
 
 pub mod analysis;
 pub mod peers;
@@ -36,7 +38,9 @@ pub struct BenchPeersArgs {
     /// Scene sizes (overrides the default 1000,5000,20000 and --quick).
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
-    /// Codes to run: liggghts, lammps, yade, dem-core (default: all).
+    /// Codes to run: liggghts, lammps, yade, dem-core, dem-core-independent (default: all). With dem-core on more
+    /// than one worker, dem-core-independent is added: as many independent one-thread runs at once as workers, the
+    /// host's ceiling for the speed-up, measured beside it.
     #[arg(long, value_delimiter = ',')]
     pub codes: Vec<String>,
     /// Worker counts (default 1,2).
@@ -68,7 +72,8 @@ pub struct BenchPeersArgs {
 /// One run of one code.
 #[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Run {
-    /// `liggghts`, `lammps`, `yade` or `dem-core`.
+    /// `liggghts`, `lammps`, `yade`, `dem-core`, or `dem-core-independent` (`threads` independent one-thread
+    /// dem-core runs at once: the host's ceiling for `threads` workers).
     pub code: String,
     /// Workers (MPI ranks for LIGGGHTS/LAMMPS, threads for YADE and dem-core).
     pub threads: usize,
@@ -84,7 +89,8 @@ pub struct Run {
     pub settle_s: f64,
     /// Loop wall time of the dense segment (s).
     pub dense_s: f64,
-    /// Particle-steps per second in the dense segment (the compared figure).
+    /// Particle-steps per second in the dense segment (the compared figure); for `dem-core-independent`, the
+    /// sum over its independent one-thread runs.
     pub particle_steps_per_s: f64,
     /// Particle-steps per second in the settle segment.
     pub settle_particle_steps_per_s: f64,
@@ -183,6 +189,9 @@ fn cpu_s() -> f64 {
 enum Code {
     Peer(Peer),
     DemCore,
+    /// `w` independent one-thread dem-core runs at once, one per worker (none for one worker): what the host
+    /// gives `w` vCPUs that share nothing, the ceiling against which dem-core's `w`-thread speed-up is read.
+    DemCoreIndependent,
 }
 
 impl Code {
@@ -190,6 +199,7 @@ impl Code {
         match self {
             Code::Peer(p) => p.name(),
             Code::DemCore => "dem-core",
+            Code::DemCoreIndependent => "dem-core-independent",
         }
     }
     fn parse(s: &str) -> Result<Self> {
@@ -198,7 +208,8 @@ impl Code {
             "lammps" => Code::Peer(Peer::Lammps),
             "yade" => Code::Peer(Peer::Yade),
             "dem-core" | "dem_core" | "aggpack" => Code::DemCore,
-            _ => bail!("unknown code {s:?}: expected liggghts, lammps, yade or dem-core"),
+            "dem-core-independent" => Code::DemCoreIndependent,
+            _ => bail!("unknown code {s:?}: expected liggghts, lammps, yade, dem-core or dem-core-independent"),
         })
     }
 }
@@ -223,9 +234,20 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
         vec![1000, 5000, 20000]
     };
     let codes: Vec<Code> = if a.codes.is_empty() {
-        vec![Code::Peer(Peer::Liggghts), Code::Peer(Peer::Lammps), Code::Peer(Peer::Yade), Code::DemCore]
+        vec![
+            Code::Peer(Peer::Liggghts),
+            Code::Peer(Peer::Lammps),
+            Code::Peer(Peer::Yade),
+            Code::DemCore,
+            Code::DemCoreIndependent,
+        ]
     } else {
-        a.codes.iter().map(|s| Code::parse(s)).collect::<Result<_>>()?
+        let mut c: Vec<Code> = a.codes.iter().map(|s| Code::parse(s)).collect::<Result<_>>()?;
+        // dem-core on several workers is read against the host's ceiling measured in the same invocation.
+        if c.contains(&Code::DemCore) && !c.contains(&Code::DemCoreIndependent) && a.threads.iter().any(|&t| t > 1) {
+            c.push(Code::DemCoreIndependent);
+        }
+        c
     };
     if a.threads.contains(&0) {
         bail!("--threads: worker counts must be positive");
@@ -255,6 +277,9 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
         for rep in 0..a.repeats {
             for &code in &codes {
                 for &t in &a.threads {
+                    if code == Code::DemCoreIndependent && t < 2 {
+                        continue;
+                    }
                     let tag = format!("{}-N{n}-t{t}-r{rep}", code.name());
                     let load = load1();
                     let rtt0 = core_round_trip_ns();
@@ -272,6 +297,7 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                                 .map(|r| (r.settle_s, r.dense_s, r.dense_cpu_s, r.final_spheres, None))
                         }
                         Code::DemCore => ours::run(&sc, t, s1, s2),
+                        Code::DemCoreIndependent => ours::run_independent(&sc, t, s1, s2),
                     };
                     let (settle_s, dense_s, dense_cpu_s, fin, waiting_fraction) = match result {
                         Ok(r) => r,
@@ -402,9 +428,9 @@ pub fn report(runs: &[Run]) -> String {
         );
         let _ = writeln!(
             s,
-            "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up 2 vs 1 |"
+            "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up vs 1 | host ceiling: independent 1-thread runs vs 1 | dem-core's share of the ceiling |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for &(n, t) in &keys {
             let ours = med("dem-core", n, t);
             let ratio = |p: &str| {
@@ -417,13 +443,19 @@ pub fn report(runs: &[Run]) -> String {
                 }
             };
             let su = ours / med("dem-core", n, 1);
+            let indep = med("dem-core-independent", n, t);
+            let ceiling = indep / med("dem-core", n, 1);
+            let share = ours / indep;
+            let fig = |v: f64| if t > 1 && v.is_finite() { format!("{v:.2}") } else { "-".into() };
             let _ = writeln!(
                 s,
-                "| {n} | {t} | {ours:.3e} | {} | {} | {} | {} |",
+                "| {n} | {t} | {ours:.3e} | {} | {} | {} | {} | {} | {} |",
                 ratio("liggghts"),
                 ratio("lammps"),
                 ratio("yade"),
-                if t > 1 && su.is_finite() { format!("{su:.2}") } else { "-".into() }
+                fig(su),
+                fig(ceiling),
+                fig(share)
             );
         }
     }
@@ -470,8 +502,14 @@ mod tests {
             run("dem-core", 2, 5.4e6, None),
         ];
         let r = report(&runs);
-        assert!(r.contains("| 1000 | 1 | 3.000e6 | 1.50 [1.50] | - | - | - |"), "{r}");
-        assert!(r.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 |"), "{r}");
+        assert!(r.contains("| 1000 | 1 | 3.000e6 | 1.50 [1.50] | - | - | - | - | - |"), "{r}");
+        // No independent runs: no ceiling.
+        assert!(r.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 | - | - |"), "{r}");
+        // With them: the ceiling (5.7e6 / 3e6) and dem-core's share of it (5.4e6 / 5.7e6).
+        let mut with = runs.clone();
+        with.push(run("dem-core-independent", 2, 5.7e6, None));
+        let r2 = report(&with);
+        assert!(r2.contains("| 1000 | 2 | 5.400e6 | 1.35 | - | - | 1.80 | 1.90 | 0.95 |"), "{r2}");
         assert!(r.contains("| 1.00 | 80 / 300 | - |"), "the round trips in the run table: {r}");
         assert!(r.contains("| 80 / 300 | 5.1 / 18.3 |"), "the waiting shares of dem-core on two threads: {r}");
         // The JSON form round-trips (what --from-json reads).

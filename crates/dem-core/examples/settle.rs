@@ -1,7 +1,8 @@
 //! Development timing of the shared settle scene (not a benchmark; the criterion benches live in `benches/`).
 //! `cargo run --release -p dem-core --example settle -- /work/shared/peers/scenes/cloud_1000.txt 10000 40000 1`
-//! `HALVES=1` splits the bed at x = L/2 into two halves behind walls of their own (same N, nothing shared at the
-//! cut between two threads: docs/PERFORMANCE.md, session 10).
+//! `HALVES=1` splits the bed at x = L/2 into two halves behind walls of their own (same N, almost nothing shared
+//! at the cut between two threads: docs/PERFORMANCE.md, session 10); `HALVES=blocks` puts the split on a block
+//! boundary (the 128 k spheres of smallest x nearest N/2 on the left), so that nothing at all is shared (session 11).
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, Wall};
 use std::time::Instant;
 
@@ -18,15 +19,32 @@ fn main() {
     };
     let (l, h) = (get("L"), get("H_BOX"));
     let mut cloud = dem_core::io::read_cloud(&path).unwrap();
-    // HALVES=1: the spheres with x >= L/2 moved 5 r_max along x, behind walls of their own, so the two halves of
-    // the bed never touch (the same N and the same work per thread, with nothing shared at the cut).
+    // HALVES: the right half moved along x behind walls of its own, so the two halves of the bed never touch (the
+    // same N and the same work per thread, with nothing shared at the cut).
     let halves = std::env::var_os("HALVES").is_some();
     let rmax = cloud.iter().map(|c| c[3]).fold(0.0, f64::max);
+    // The left half: the spheres with x below L/2, or with `HALVES=blocks`, the 128 k spheres of smallest x
+    // nearest to N/2, so that the cut falls on a block boundary of the engine's 128-sphere blocks.
+    let by_blocks = std::env::var("HALVES").is_ok_and(|v| v == "blocks");
+    let mut order: Vec<usize> = (0..cloud.len()).collect();
+    order.sort_by(|&i, &j| cloud[i][0].total_cmp(&cloud[j][0]).then(i.cmp(&j)));
+    let k_left = if by_blocks {
+        (cloud.len() as f64 / 256.0).round() as usize * 128
+    } else {
+        cloud.iter().filter(|c| c[0] < 0.5 * l).count()
+    };
+    let x_left = order[..k_left].iter().map(|&i| cloud[i][0]).fold(f64::NEG_INFINITY, f64::max);
+    let x_right = order[k_left..].iter().map(|&i| cloud[i][0]).fold(f64::INFINITY, f64::min);
+    // The right half moves by 5 r_max along x (`HALVES=1`, session 10's bed), or (`blocks`) so that 5 r_max
+    // separate the two halves' nearest centres; the two inner walls stand between them.
+    let (shift, x_wall) = match (halves, by_blocks) {
+        (false, _) => (0.0, 0.0),
+        (true, false) => (5.0 * rmax, 0.5 * l),
+        (true, true) => ((x_left - x_right) + 5.0 * rmax, x_left),
+    };
     if halves {
-        for c in cloud.iter_mut() {
-            if c[0] >= 0.5 * l {
-                c[0] += 5.0 * rmax;
-            }
+        for &i in &order[k_left..] {
+            cloud[i][0] += shift;
         }
     }
     let mut b = SceneBuilder::new();
@@ -37,10 +55,10 @@ fn main() {
         .cundall_damping(0.0)
         .skin_m(0.0005)
         .threads(threads);
-    let lx = if halves { l + 5.0 * rmax } else { l };
+    let lx = l + shift.max(0.0);
     if halves {
-        b.wall(Wall::plane([0.5 * l + rmax, 0.0, 0.0], [-1.0, 0.0, 0.0]));
-        b.wall(Wall::plane([0.5 * l + 4.0 * rmax, 0.0, 0.0], [1.0, 0.0, 0.0]));
+        b.wall(Wall::plane([x_wall + rmax, 0.0, 0.0], [-1.0, 0.0, 0.0]));
+        b.wall(Wall::plane([x_wall + 4.0 * rmax, 0.0, 0.0], [1.0, 0.0, 0.0]));
     }
     for (p, n) in [
         ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),

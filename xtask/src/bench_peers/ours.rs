@@ -83,3 +83,64 @@ pub fn run(sc: &SettleScene, threads: usize, s1: u64, s2: u64) -> Result<Segment
     let mut s = builder(sc, threads).build(law)?;
     run_segments(&mut s, s1, s2)
 }
+
+/// `copies` independent one-thread dem-core runs of the settle scene at once, each on its own OS thread, their
+/// settle and dense segments started together (a barrier before each). They share nothing but the host, so the
+/// sum of their rates over one lone run's rate is what the host's vCPUs give work that never waits for another
+/// thread: the ceiling for dem-core's speed-up on `copies` threads, measured in the same invocation. Returns the
+/// segments as one run: the times are `1 / sum(1 / t_i)` (so that particle-steps per second is the sum of the
+/// copies' rates), the final spheres those of the first copy (all copies compute the same bits).
+pub fn run_independent(sc: &SettleScene, copies: usize, s1: u64, s2: u64) -> Result<Segments> {
+    if copies < 2 {
+        bail!("independent runs need at least two copies, got {copies}");
+    }
+    let mut scenes = (0..copies)
+        .map(|_| builder(sc, 1).build(HertzMindlin::from_materials(&[material()])))
+        .collect::<Result<Vec<_>, _>>()?;
+    let gate = std::sync::Barrier::new(copies);
+    let results: Vec<Result<(f64, f64)>> = std::thread::scope(|s| {
+        let handles: Vec<_> = scenes
+            .iter_mut()
+            .map(|scene| {
+                let gate = &gate;
+                s.spawn(move || {
+                    gate.wait();
+                    let t0 = Instant::now();
+                    let r1 = scene.run(s1);
+                    let t1 = Instant::now();
+                    gate.wait();
+                    let t2 = Instant::now();
+                    let r2 = scene.run(s2);
+                    let t3 = Instant::now();
+                    match r1.stop.or(r2.stop) {
+                        Some(stop) => bail!("dem-core stopped: {stop:?}"),
+                        None => Ok(((t1 - t0).as_secs_f64(), (t3 - t2).as_secs_f64())),
+                    }
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| bail!("an independent run panicked"))).collect()
+    });
+    let times = results.into_iter().collect::<Result<Vec<_>>>()?;
+    let harmonic = |f: fn(&(f64, f64)) -> f64| 1.0 / times.iter().map(|t| 1.0 / f(t)).sum::<f64>();
+    let sp = scenes[0].spheres();
+    let fin = sp.pos.iter().zip(&sp.radius).map(|(p, r)| [p[0], p[1], p[2], *r]).collect();
+    Ok((harmonic(|t| t.0), harmonic(|t| t.1), None, fin, None))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn independent_runs_compute_what_one_run_computes() {
+        let sc = SettleScene::generate(60, 7).unwrap();
+        let (_, _, _, lone, _) = run(&sc, 1, 30, 20).unwrap();
+        let (settle_s, dense_s, cpu, two, waiting) = run_independent(&sc, 2, 30, 20).unwrap();
+        let bits = |v: &[[f64; 4]]| v.iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&lone), bits(&two));
+        assert!(settle_s > 0.0 && dense_s > 0.0 && settle_s.is_finite() && dense_s.is_finite());
+        assert_eq!((cpu, waiting), (None, None));
+        assert!(run_independent(&sc, 1, 30, 20).is_err());
+    }
+}
