@@ -24,7 +24,7 @@
 //! (a spinning crew would then take the cores its own members wait for).
 
 use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, non_negative, positive, DemError};
+use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
 use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
 use crate::law::{ContactGeom, ContactLaw, CriticalDt};
 use crate::material::Material;
@@ -170,7 +170,8 @@ impl SceneBuilder {
         self
     }
 
-    /// Stop when an overlap exceeds this fraction of the smaller radius (default 0.25).
+    /// Stop when an overlap exceeds this fraction of the smaller radius (default 0.25; at most 2, a sphere inside
+    /// the other).
     pub fn overlap_limit(&mut self, f: f64) -> &mut Self {
         self.overlap_limit = Some(f);
         self
@@ -309,9 +310,25 @@ impl SceneBuilder {
         let (r_min, _) = sp.radius_range();
         let skin = positive("skin_m", self.skin_m.unwrap_or(0.5 * r_min))?;
         let overlap_limit = positive("overlap_limit", self.overlap_limit.unwrap_or(0.25))?;
+        in_range(
+            "overlap_limit",
+            overlap_limit,
+            0.0,
+            2.0,
+            "must be in (0, 2] (of the smaller radius; 2 is a sphere inside the other)",
+        )?;
         // Time step check.
         let crit = law.critical_dt(&sp, &self.materials);
         let safety = positive("dt_safety", self.dt_safety.unwrap_or(crit.default_safety))?;
+        // A fraction of the critical step: above 1 the check would pass steps beyond the estimate itself
+        // (`allow_unsafe_dt` is the way to run there).
+        in_range(
+            "dt_safety",
+            safety,
+            0.0,
+            1.0,
+            "must be in (0, 1] (a fraction of the critical step; see allow_unsafe_dt)",
+        )?;
         let dt_max = safety * crit.dt_s;
         if dt > dt_max && !self.allow_unsafe_dt {
             return Err(DemError::TimeStepTooLarge {

@@ -8,15 +8,15 @@
 //! cundall_damping = 0.0             # required (0 for none)
 //! threads = 1                       # optional; results do not depend on it
 //! skin_m = 5e-4                     # optional, default a quarter of the smallest diameter
-//! dt_safety = 0.35                  # optional, default the law's
+//! dt_safety = 0.35                  # optional, default the law's; in (0, 1]
 //! allow_unsafe_dt = false           # optional
-//! overlap_limit = 0.25              # optional
+//! overlap_limit = 0.25              # optional; in (0, 2], of the smaller radius
 //! track_dissipation = false         # optional
 //!
 //! [contact]
 //! law = "hertz_mindlin"  # linear_coulomb | frictionless_linear | hertz_mindlin | hertz_mindlin_rolling
 //!                        # | frictionless_hertz | burgers
-//! kt_over_kn = 0.3       # linear_coulomb only
+//! kt_over_kn = 0.3       # linear_coulomb only; in (0, 1]
 //! # [contact.burgers]    # burgers only: e_agg_pa, nu_agg, nu_mastic, e_m_pa, eta_m_pa_s, e_k_pa, eta_k_pa_s
 //!
 //! [[materials]]
@@ -357,7 +357,17 @@ impl SceneFile {
             "linear_coulomb" => {
                 let r =
                     c.kt_over_kn.ok_or_else(|| self.err("contact.kt_over_kn is required for linear_coulomb".into()))?;
+                // The sticking contact's tangential-rotational mode has omega^2 = 3.5 k_t / m (a sphere's
+                // 1/m + R^2/I = 3.5/m), the normal one k_n / m: with k_t <= k_n and a safety fraction <= 1 of
+                // sqrt(m / k_n), omega dt <= sqrt(3.5) < 2, inside velocity Verlet's limit.
                 crate::error::positive("contact.kt_over_kn", r)?;
+                crate::error::in_range(
+                    "contact.kt_over_kn",
+                    r,
+                    0.0,
+                    1.0,
+                    "must be in (0, 1]: the critical step covers the tangential spring only up to k_t = k_n",
+                )?;
                 AnyScene::LinearCoulomb(b.build(LinearCoulomb::from_materials(m, r))?)
             }
             "frictionless_linear" => AnyScene::FrictionlessLinear(b.build(FrictionlessLinear::from_materials(m))?),

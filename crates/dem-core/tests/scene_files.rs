@@ -83,6 +83,13 @@ fn bad_scene_files_are_refused_clearly() {
         (GOOD.to_string() + "[analysis]\nbox_min_m = [0.01, 0.0, 0.0]\nbox_max_m = [0.0, 0.01, 0.01]\n", "max > min"),
         (GOOD.to_string() + "[analysis]\nbox_min_m = [0.0, 0.0, 0.0]\nbox_max_m = [nan, 0.01, 0.01]\n", "analysis"),
         (GOOD.replace("[simulation]", "[simulation]\nthreads = 100000"), "threads"),
+        // A safety fraction above 1 would pass steps beyond the critical estimate (allow_unsafe_dt does that).
+        (GOOD.replace("[simulation]", "[simulation]\ndt_safety = 1e6"), "dt_safety = 1000000"),
+        (GOOD.replace("[simulation]", "[simulation]\noverlap_limit = 50.0"), "overlap_limit = 50"),
+        (
+            GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\"\nkt_over_kn = 100.0"),
+            "kt_over_kn = 100",
+        ),
     ];
     for (text, needle) in cases {
         let e = err_of(&text);

@@ -16,7 +16,7 @@ fn coincident_centres_are_refused_by_name_not_turned_into_nan() {
     b.sphere(sphere([0.0, 0.0, 5e-3], [0.0; 3], 1e-3));
     b.sphere(sphere([5e-3, 0.0, 5e-3], [0.0; 3], 1e-3));
     b.sphere(sphere([5e-3, 0.0, 5e-3], [0.0; 3], 1e-3));
-    b.dt_s(1e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).overlap_limit(50.0);
+    b.dt_s(1e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).overlap_limit(2.0);
     let e = b.build(HertzMindlin::from_materials(&[m])).err().expect("refused");
     assert!(matches!(e, DemError::InitialOverlap { .. }), "{e}");
     let msg = e.to_string();

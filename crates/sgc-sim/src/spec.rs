@@ -415,9 +415,15 @@ impl SgcSpec {
         Ok(s)
     }
 
-    /// Checks every field (the kinematics and servo check theirs when built).
+    /// Checks every field, the kinematics' and the servos' included (they check them again when built), so that
+    /// a bad value is refused before the settle and the load, not after them.
     pub fn validate(&self) -> Result<(), SgcError> {
         positive("mould.diameter_mm", self.mould.diameter_mm)?;
+        crate::kinematics::Gyration::new(&self.gyration.kinematics, [0.0; 3])?;
+        let g = self.loading.gain_factor;
+        if !(g.is_finite() && g > 0.0 && g <= 1.0) {
+            return Err(SgcError::Param { field: "loading.gain_factor", value: g, expected: "0 < alpha <= 1" });
+        }
         let m = &self.material;
         positive("material.density_kg_m3", m.density_kg_m3)?;
         positive("material.youngs_modulus_pa", m.youngs_modulus_pa)?;
@@ -627,5 +633,22 @@ fine_mass_percent = 0.0
         let bad = text.replace("eta_k_pa_s = 1e7", "eta_k_pa_s = -1.0");
         let e = SgcSpec::parse(&bad, "t").unwrap_err().to_string();
         assert!(e.contains("eta_k"), "{e}");
+    }
+
+    /// Kinematics and servo values are refused by `validate`, by the spec's field names, before anything runs.
+    #[test]
+    fn kinematics_and_seating_gain_are_refused_by_validate() {
+        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
+        assert!(SgcSpec::parse(base, "t").is_ok());
+        for (extra, field) in [
+            ("[gyration]\nspeedup = 0.0\n", "gyration.speedup"),
+            ("[gyration]\nspeedup = nan\n", "gyration.speedup"),
+            ("[gyration]\ninternal_angle_deg = 12.0\n", "gyration.internal_angle_deg"),
+            ("[loading]\ngain_factor = 0.0\n", "loading.gain_factor"),
+            ("[loading]\ngain_factor = 1.5\n", "loading.gain_factor"),
+        ] {
+            let e = SgcSpec::parse(&format!("{base}{extra}"), "t").unwrap_err().to_string();
+            assert!(e.contains(field), "{extra}: {e}");
+        }
     }
 }
