@@ -154,7 +154,7 @@ pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport>
             let hi = if *name == "regularity" { crate::descriptors::REGULARITY_CLAMP } else { 1.0 };
             if !(v.is_finite() && v > 0.0 && v <= hi) {
                 return Err(ShapeError::InvalidParameter {
-                    field: "target",
+                    field: name,
                     value: v,
                     reason: "descriptor targets must be in (0, 1] (regularity (0, 6])",
                 });
@@ -227,9 +227,12 @@ mod tests {
     #[test]
     fn fit_refuses_empty_or_out_of_range_targets() {
         assert!(fit(&DescriptorTargets::default(), &FitParams::default()).is_err());
+        // The refusal names the descriptor, not a generic "target".
         let bad = DescriptorTargets { flatness: Some(1.5), ..Default::default() };
-        assert!(fit(&bad, &FitParams::default()).is_err());
+        assert!(fit(&bad, &FitParams::default()).unwrap_err().to_string().contains("flatness"));
+        let zero = DescriptorTargets { flatness: Some(0.0), ..Default::default() };
+        assert!(fit(&zero, &FitParams::default()).unwrap_err().to_string().contains("flatness"));
         let nan = DescriptorTargets { elongation: Some(f64::NAN), ..Default::default() };
-        assert!(fit(&nan, &FitParams::default()).is_err());
+        assert!(fit(&nan, &FitParams::default()).unwrap_err().to_string().contains("elongation"));
     }
 }

@@ -242,6 +242,14 @@ pub fn random_moves<E: DistributionError>(
 ) -> Result<CvtReport, VoronoiError> {
     let start = Instant::now();
     check_counts(initial_seeds, target)?;
+    if !(params.target_error.is_finite() && params.target_error >= 0.0) {
+        // NaN would end the loop before the first move and report it as not converged, silently.
+        return Err(VoronoiError::InvalidParameter {
+            name: "target_error",
+            value: params.target_error,
+            reason: "must be finite and >= 0",
+        });
+    }
     validate_seeds(domain, initial_seeds, tess)?;
     let serial = TessellationParams { parallel: false, ..*tess };
     let mut seeds = initial_seeds.to_vec();

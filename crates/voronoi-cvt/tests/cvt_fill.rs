@@ -94,6 +94,13 @@ fn power_newton_gives_every_cell_its_target_volume() {
     assert!(r2.converged);
     let r3 = random_moves(&d, &seeds[..10], &t2, &Wasserstein, &RandomMoveParams::default(), &tp());
     assert!(matches!(r3, Err(VoronoiError::LengthMismatch { .. })));
+    // A target error that no error can reach or fall below is refused, not run for zero moves.
+    let t10 = TargetVolumes::from_volumes(&given[..10], 1.0).unwrap();
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        let p = RandomMoveParams { target_error: bad, ..RandomMoveParams::default() };
+        let r = random_moves(&d, &seeds[..10], &t10, &Wasserstein, &p, &tp());
+        assert!(matches!(r, Err(VoronoiError::InvalidParameter { name: "target_error", .. })), "{bad}: {r:?}");
+    }
 }
 
 /// A UV sphere of radius 1 (vertices on the sphere, triangles counter-clockwise from outside),

@@ -177,6 +177,12 @@ pub fn run(args: Args) -> Result<()> {
     if args.cells == 0 {
         bail!("-n must be at least 1");
     }
+    if args.orientation_trials == 0 {
+        bail!("--orientation-trials must be at least 1 (one orientation is the dissertation's), got 0");
+    }
+    if args.realisations == 0 {
+        bail!("--realisations must be at least 1, got 0");
+    }
     let target = match &args.volumes {
         Some(p) => {
             let v = read_volumes(p)?;
@@ -212,8 +218,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut nverts = 0;
     for cell in &cells {
         let mut best: Option<(shape_gen::Particle, voronoi_cvt::fill::Placement)> = None;
-        for j in 0..args.realisations.max(1) {
-            let index = (cell.seed * args.realisations.max(1) + j) as u64;
+        for j in 0..args.realisations {
+            let index = (cell.seed * args.realisations + j) as u64;
             let (particle, _) = generator.generate(args.seed, index).context("generating a particle")?;
             let unit_volume = particle.mesh.mass_properties().context("particle volume")?.volume;
             check_particle(&particle.mesh.vertices, unit_volume)?;

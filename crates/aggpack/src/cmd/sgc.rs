@@ -154,6 +154,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "contact forces: {} contacts, mean {:.4e} N, Eq 5.15 fit P1 {:.4} P2 {:.4} P3 {:.4} P4 {:.4} (R^2 {:.3})",
             p.contacts, p.mean_force_n, p.fit.p1, p.fit.p2, p.fit.p3, p.fit.p4, p.fit.r_squared
         );
+        // R^2 < 0 means the fit is worse than the histogram's mean: its parameters mean nothing.
+        if !(p.fit.r_squared >= 0.5) {
+            println!(
+                "  warning: the Eq 5.15 fit explains little of the force histogram (R^2 {:.3} from {} contacts); \
+                 its parameters are not a measurement",
+                p.fit.r_squared, p.contacts
+            );
+        }
     }
     println!(
         "wall time {:.2} s ({:.2e} particle-steps/s while gyrating)",
