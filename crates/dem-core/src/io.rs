@@ -10,6 +10,8 @@ use crate::Spheres;
 /// Parses an `x y z r` cloud (metres; whitespace or comma separated; `#` starts a comment; blank lines skipped).
 pub fn parse_cloud(text: &str, path: &Path) -> Result<Vec<[f64; 4]>, DemError> {
     let mut out = Vec::new();
+    // A UTF-8 byte order mark (some editors write one) is not part of the first number.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (ln, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
@@ -17,7 +19,9 @@ pub fn parse_cloud(text: &str, path: &Path) -> Result<Vec<[f64; 4]>, DemError> {
         }
         let err = |message: String| DemError::CloudFile { path: path.to_path_buf(), line: ln + 1, message };
         let fields: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty()).collect();
-        if fields.len() < 4 {
+        // Exactly four: a file with more columns (`id x y z r`, or velocities after r) would otherwise be read
+        // with its columns shifted, silently.
+        if fields.len() != 4 {
             return Err(err(format!("expected 4 numbers `x y z r`, found {}: {line:?}", fields.len())));
         }
         let mut v = [0.0; 4];
@@ -192,5 +196,9 @@ mod tests {
         assert!(e.contains("expected 4"), "{e}");
         assert!(parse_cloud("1 2 NaN 1\n", p).is_err());
         assert!(parse_cloud("# only comments\n", p).is_err());
+        // Extra columns are refused (they would be read shifted), a byte order mark is skipped.
+        let e = parse_cloud("1 2 3 0.5\n7 1 2 3 0.5\n", p).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("found 5"), "{e}");
+        assert_eq!(parse_cloud("\u{feff}1 2 3 0.5\n", p).unwrap(), vec![[1.0, 2.0, 3.0, 0.5]]);
     }
 }
