@@ -38,6 +38,26 @@ fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Particles whose area is below their hull's (Eq 5.3 undefined) are counted and named, not passed off silently
+/// as perfectly regular.
+#[test]
+fn particles_below_their_hull_area_are_counted() {
+    let args = ["shapes", "generate", "--d2", "0.1", "--d3", "0.05", "--d8", "0", "-n", "4", "--seed", "1"];
+    let out = aggpack().args(args).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let below = v["particles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["area"].as_f64().unwrap() < p["hull_area"].as_f64().unwrap())
+        .count();
+    assert!(below > 0, "this smooth population has particles below their hull area");
+    assert_eq!(v["regularity_at_clamp_below_hull"].as_u64(), Some(below as u64));
+    let text = String::from_utf8(aggpack().args(args).output().unwrap().stdout).unwrap();
+    assert!(text.contains(&format!("regularity: {below} of 4 particles")), "{text}");
+}
+
 #[test]
 fn bad_spectra_are_refused_with_the_field_named() {
     let out = aggpack().args(["shapes", "generate", "--d2", "-0.1"]).output().unwrap();

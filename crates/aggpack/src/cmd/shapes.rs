@@ -184,6 +184,8 @@ fn generate(a: GenerateArgs) -> Result<()> {
             "particles": particles,
             "mean": DESCRIPTOR_NAMES.iter().zip(s.mean).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
             "sd": DESCRIPTOR_NAMES.iter().zip(s.sd).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
+            // Particles with A < A_hull, where Eq 5.3 is undefined and the regularity is the clamp.
+            "regularity_at_clamp_below_hull": descs.iter().filter(|d| d.area < d.hull_area).count(),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
@@ -234,6 +236,17 @@ fn descriptor_table(spectrum: &Spectrum, descs: &[ShapeDescriptors]) -> String {
         t,
         "classes: form ExFy (Table 5.1), sphericity S1-S5 (Table 5.3, Riley), roundness R1-R6 (Table 5.2, Powers 1953)"
     );
+    let below = descs.iter().filter(|d| d.area < d.hull_area).count();
+    if below > 0 {
+        let _ = writeln!(
+            t,
+            "regularity: {below} of {} particles have a surface area below their convex hull's (A < A_hull, a waist or \
+             other saddle region), where Eq 5.3 log10(A / (A - A_hull)) is undefined; they are reported at the clamp \
+             {:.3} (no surface excess), and the mean includes them (docs/REPRODUCTION.md, shape-gen)",
+            descs.len(),
+            shape_gen::descriptors::REGULARITY_CLAMP
+        );
+    }
     t
 }
 
