@@ -310,6 +310,10 @@ impl Default for LoadingSpec {
     }
 }
 
+/// The keys of a SPEC.toml's `[gyration]` table.
+pub const GYRATION_KEYS: [&str; 5] =
+    ["internal_angle_deg", "gyrations_per_minute", "speedup", "tilt_ramp_gyrations", "gyrations"];
+
 /// The gyration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -393,8 +397,19 @@ fn positive(field: &'static str, v: f64) -> Result<(), SgcError> {
 impl SgcSpec {
     /// Parses a SPEC.toml text; `label` names it in errors.
     pub fn parse(text: &str, label: &str) -> Result<Self, SgcError> {
-        let s: SgcSpec =
-            toml::from_str(text).map_err(|e| SgcError::Parse { path: label.to_string(), message: e.to_string() })?;
+        let s: SgcSpec = toml::from_str(text).map_err(|e| {
+            let mut message = e.to_string();
+            // `[gyration]` flattens the kinematics into itself, and serde then names an unknown key without
+            // listing the valid ones (as it does for every other section).
+            if let Ok(v) = text.parse::<toml::Table>() {
+                if let Some(g) = v.get("gyration").and_then(|g| g.as_table()) {
+                    if let Some(k) = g.keys().find(|k| !GYRATION_KEYS.contains(&k.as_str())) {
+                        message = format!("unknown field `{k}` in [gyration], expected one of {GYRATION_KEYS:?}");
+                    }
+                }
+            }
+            SgcError::Parse { path: label.to_string(), message }
+        })?;
         s.validate()?;
         Ok(s)
     }
@@ -640,12 +655,17 @@ fine_mass_percent = 0.0
     fn kinematics_and_seating_gain_are_refused_by_validate() {
         let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
         assert!(SgcSpec::parse(base, "t").is_ok());
+        // Every listed [gyration] key is one the spec reads.
+        let all = "[gyration]\ninternal_angle_deg = 1.16\ngyrations_per_minute = 30.0\nspeedup = 800.0\ntilt_ramp_gyrations = 0.25\ngyrations = 3\n";
+        assert!(GYRATION_KEYS.iter().all(|k| all.contains(k)));
+        assert_eq!(SgcSpec::parse(&format!("{base}{all}"), "t").unwrap().gyration.gyrations, 3);
         for (extra, field) in [
             ("[gyration]\nspeedup = 0.0\n", "gyration.speedup"),
             ("[gyration]\nspeedup = nan\n", "gyration.speedup"),
             ("[gyration]\ninternal_angle_deg = 12.0\n", "gyration.internal_angle_deg"),
             ("[loading]\ngain_factor = 0.0\n", "loading.gain_factor"),
             ("[loading]\ngain_factor = 1.5\n", "loading.gain_factor"),
+            ("[gyration]\ngyraton_angle = 1.0\n", "expected one of [\"internal_angle_deg\""),
         ] {
             let e = SgcSpec::parse(&format!("{base}{extra}"), "t").unwrap_err().to_string();
             assert!(e.contains(field), "{extra}: {e}");
