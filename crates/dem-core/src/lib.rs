@@ -35,7 +35,10 @@
 //!
 //! ## What it refuses
 //! Non-finite or non-positive radii, densities, moduli, dt; Poisson ratios outside (-1, 0.5]; restitution
-//! outside (0, 1]; unknown materials; a dt above the safety fraction; initial overlaps above the overlap limit;
+//! outside (0, 1]; unknown materials; a dt above the safety fraction, a safety fraction outside (0, 1], an
+//! overlap limit outside (0, 2] and (scene files) a linear k_t/k_n outside (0, 1], beyond which the critical step
+//! would not cover the sticking contact's tangential-rotational mode (omega^2 = 3.5 k_t / m); initial overlaps above
+//! the overlap limit; cloud lines without exactly four numbers;
 //! cylinder radii not larger than the largest sphere; coincident sphere centres; more than 256 threads; Burgers
 //! viscosities outside [1e-3, 1e18] Pa s or moduli above 1e13 Pa; empty or inverted analysis boxes; malformed scene
 //! and cloud files. During a run it stops
@@ -55,7 +58,7 @@
 //! blocks ascending, group 1's descending); otherwise the gather sums it from the slots in the same order, so
 //! 1 and N threads give the same bits. On two threads each group prefetches, at the start of each stage, the
 //! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
-//! those lines: docs/PERFORMANCE.md). On a crew of two the kernel and the gather are one two-part stage: each
+//! those lines, and where the host places the two vCPUs: docs/PERFORMANCE.md, sessions 8-11). On a crew of two the kernel and the gather are one two-part stage: each
 //! thread gathers the blocks that depend on its own kernel alone right after it and waits for the other thread
 //! only before its blocks at the cut, so a step has two hand-offs between the threads instead of three. A thread
 //! that has finished its own blocks of a stage (of the two-part stage: its gather blocks, once both kernels are
