@@ -155,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             p.contacts, p.mean_force_n, p.fit.p1, p.fit.p2, p.fit.p3, p.fit.p4, p.fit.r_squared
         );
         // R^2 < 0 means the fit is worse than the histogram's mean: its parameters mean nothing.
-        if !(p.fit.r_squared >= 0.5) {
+        if p.fit.r_squared.is_nan() || p.fit.r_squared < 0.5 {
             println!(
                 "  warning: the Eq 5.15 fit explains little of the force histogram (R^2 {:.3} from {} contacts); \
                  its parameters are not a measurement",
