@@ -74,6 +74,8 @@ pub fn fit_void_ratios(
     if obs.is_empty() {
         return Err(ZonesError::Calibration { why: "no observations".into() });
     }
+    // Refused here, by name: inside the fit a bad gravity would only show as the residual penalty of every point.
+    BinaryBlend::new(0.5, 0.5, 0.5)?.with_specific_gravities(gsb_coarse, gsb_fine)?;
     let cost = |p: [f64; 2]| -> f64 {
         residuals(obs, p[0].exp(), p[1].exp(), gsb_coarse, gsb_fine).iter().map(|r| r * r).sum()
     };

@@ -247,10 +247,17 @@ impl BinaryBlend {
         })
     }
 
-    /// Sets the bulk specific gravities.
+    /// Sets the bulk specific gravities, each in [1, 5] (the bounds of the volumetrics; aggregates lie near
+    /// 2.4-3.2, so a value such as 27 is a typo, not a material).
     pub fn with_specific_gravities(mut self, gsb_coarse: f64, gsb_fine: f64) -> Result<Self, ZonesError> {
-        self.gsb_coarse = positive("gsb_coarse", gsb_coarse)?;
-        self.gsb_fine = positive("gsb_fine", gsb_fine)?;
+        for (field, v) in [("gsb_coarse", gsb_coarse), ("gsb_fine", gsb_fine)] {
+            finite(field, v)?;
+            if !(1.0..=5.0).contains(&v) {
+                return Err(ZonesError::OutOfRange { field, value: v, range: "[1, 5]" });
+            }
+        }
+        self.gsb_coarse = gsb_coarse;
+        self.gsb_fine = gsb_fine;
         Ok(self)
     }
 
@@ -477,6 +484,9 @@ mod tests {
         // Equal gravities: MFF = VFF.
         assert_abs_diff_eq!(b.mff_dft_pct(1.0).unwrap(), b.vff_dft_pct(1.0).unwrap(), epsilon = 1e-12);
         let g = b.with_specific_gravities(2.7, 2.5).unwrap();
+        // A gravity outside [1, 5] (a typo such as 27) is refused by name.
+        assert!(b.with_specific_gravities(27.0, 2.5).unwrap_err().to_string().contains("gsb_coarse"));
+        assert!(b.with_specific_gravities(2.7, 0.5).unwrap_err().to_string().contains("gsb_fine"));
         let m = 100.0 * 2.5 * x / (2.7 * 1.5 + 2.5 * x);
         assert_abs_diff_eq!(g.mff_dft_pct(1.0).unwrap(), m, epsilon = 1e-12);
     }
