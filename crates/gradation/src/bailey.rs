@@ -154,6 +154,28 @@ pub fn fine_graded_ratios(g: &Gradation, fcs: &ControlSieves) -> Result<BaileyRa
 }
 
 fn ratios_scaled(g: &Gradation, cs: &ControlSieves, scale: f64) -> Result<BaileyRatios, GradationError> {
+    let (passing, [ca, fac, faf]) = each_ratio_scaled(g, cs, scale)?;
+    Ok(BaileyRatios { passing_at_control_sieves: passing, ca_ratio: ca?, fac_ratio: fac?, faf_ratio: faf? })
+}
+
+/// The three ratios of [`ratios`] each on its own: CA, FAc, FAf, each an error only where its own denominator
+/// vanishes (100 % passing the HCS for CA, nothing passing the PCS for FAc, nothing passing the SCS for FAf), so
+/// that a mixture with nothing passing the PCS still has its CA ratio. Also returns the passing at the four control
+/// sieves (HCS, PCS, SCS, TCS).
+#[allow(clippy::type_complexity)]
+pub fn each_ratio(
+    g: &Gradation,
+    cs: &ControlSieves,
+) -> Result<([f64; 4], [Result<f64, GradationError>; 3]), GradationError> {
+    each_ratio_scaled(g, cs, 1.0)
+}
+
+#[allow(clippy::type_complexity)]
+fn each_ratio_scaled(
+    g: &Gradation,
+    cs: &ControlSieves,
+    scale: f64,
+) -> Result<([f64; 4], [Result<f64, GradationError>; 3]), GradationError> {
     let p = |s: f64| g.passing_at(s).map(|v| v * scale);
     let (h, pc, sc, tc) = (p(cs.hcs_mm)?, p(cs.pcs_mm)?, p(cs.scs_mm)?, p(cs.tcs_mm)?);
     let div = |num: f64, den: f64, field: &'static str| -> Result<f64, GradationError> {
@@ -163,12 +185,7 @@ fn ratios_scaled(g: &Gradation, cs: &ControlSieves, scale: f64) -> Result<Bailey
             Ok(num / den)
         }
     };
-    Ok(BaileyRatios {
-        passing_at_control_sieves: [h, pc, sc, tc],
-        ca_ratio: div(h - pc, 100.0 - h, "100 - P_HCS")?,
-        fac_ratio: div(sc, pc, "P_PCS")?,
-        faf_ratio: div(tc, sc, "P_SCS")?,
-    })
+    Ok(([h, pc, sc, tc], [div(h - pc, 100.0 - h, "100 - P_HCS"), div(sc, pc, "P_PCS"), div(tc, sc, "P_SCS")]))
 }
 
 /// A stockpile in a Bailey blend, coarse or fine. The unit weight is the one the method places
@@ -432,5 +449,18 @@ mod tests {
         let fcs = fine_graded_control_sieves(&cs);
         let p = |s: f64| g.passing_at(s).unwrap() * 100.0 / 30.0;
         assert!((f.ca_ratio - (p(fcs.hcs_mm) - p(fcs.pcs_mm)) / (100.0 - p(fcs.hcs_mm))).abs() < 1e-12);
+    }
+
+    /// Nothing passing the PCS leaves FAc and FAf undefined, not the CA ratio: (40 - 0) / (100 - 40).
+    #[test]
+    fn each_ratio_stands_on_its_own_denominator() {
+        let g = Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 1.18], vec![100.0, 90.0, 40.0, 0.0, 0.0]).unwrap();
+        let cs = control_sieves(9.5, ControlSieveOptions::default()).unwrap();
+        assert!(ratios(&g, &cs).is_err());
+        let (passing, [ca, fac, faf]) = each_ratio(&g, &cs).unwrap();
+        assert_eq!(passing[..2], [40.0, 0.0]);
+        assert!((ca.unwrap() - 40.0 / 60.0).abs() < 1e-12);
+        assert!(fac.unwrap_err().to_string().contains("P_PCS"));
+        assert!(faf.unwrap_err().to_string().contains("P_SCS"));
     }
 }

@@ -34,16 +34,29 @@ fn check_proportions(pcts: &[f64], names: &dyn Fn(usize) -> String) -> Result<()
 /// that stops at 0 % on 1.18 mm contributes 0 below it, while a size a component cannot answer
 /// is an error.
 pub fn blend(components: &[(&Gradation, f64)]) -> Result<Gradation, GradationError> {
-    let pcts: Vec<f64> = components.iter().map(|c| c.1).collect();
-    check_proportions(&pcts, &|i| format!("component {i}"))?;
+    let names: Vec<String> = (0..components.len()).map(|i| format!("component {i}")).collect();
+    let named: Vec<(&str, &Gradation, f64)> =
+        components.iter().zip(&names).map(|((g, w), n)| (n.as_str(), *g, *w)).collect();
+    blend_named(&named)
+}
+
+/// [`blend`] with a name per component (`(name, gradation, mass percent)`), which errors then give. A component
+/// at 0 % takes no part: its sieves are not added and it is not asked for its passing.
+pub fn blend_named(components: &[(&str, &Gradation, f64)]) -> Result<Gradation, GradationError> {
+    let pcts: Vec<f64> = components.iter().map(|c| c.2).collect();
+    check_proportions(&pcts, &|i| components[i].0.to_string())?;
     let sum: f64 = pcts.iter().sum();
-    let mut sieves: Vec<f64> = components.iter().flat_map(|c| c.0.sieves_mm().iter().copied()).collect();
+    let used: Vec<&(&str, &Gradation, f64)> = components.iter().filter(|c| c.2 > 0.0).collect();
+    let mut sieves: Vec<f64> = used.iter().flat_map(|c| c.1.sieves_mm().iter().copied()).collect();
     sieves.sort_by(|a, b| b.total_cmp(a));
     sieves.dedup();
     let mut passing = vec![0.0; sieves.len()];
-    for (g, w) in components {
+    for (name, g, w) in used {
         for (k, &s) in sieves.iter().enumerate() {
-            passing[k] += w / sum * g.passing_at(s)?;
+            let p = g
+                .passing_at(s)
+                .map_err(|e| GradationError::InComponent { name: name.to_string(), source: Box::new(e) })?;
+            passing[k] += w / sum * p;
         }
     }
     for p in &mut passing {
@@ -119,6 +132,21 @@ mod tests {
         assert!(blend(&[(&a, 60.0), (&b, 30.0)]).is_err());
         assert!(blend(&[]).is_err());
         assert!(blend(&[(&a, f64::NAN), (&b, 40.0)]).is_err());
+    }
+
+    /// Errors name the component; a component at 0 % takes no part (its sieves would otherwise be asked of the
+    /// others).
+    #[test]
+    fn named_components_and_zero_shares() {
+        let a = Gradation::new(vec![4.75, 2.36], vec![100.0, 10.0]).unwrap();
+        let b = Gradation::new(vec![4.75, 2.36], vec![100.0, 60.0]).unwrap();
+        let c = Gradation::new(vec![2.36, 1.18], vec![100.0, 40.0]).unwrap();
+        let m = blend_named(&[("CA", &a, 50.0), ("FA", &b, 50.0), ("sand", &c, 0.0)]).unwrap();
+        assert_eq!(m.sieves_mm(), &[4.75, 2.36]);
+        let e = blend_named(&[("CA", &a, 50.0), ("sand", &c, 50.0)]).unwrap_err().to_string();
+        assert!(e.contains("blend component CA") || e.contains("blend component sand"), "{e}");
+        let e = blend_named(&[("CA", &a, 130.0), ("FA", &b, -30.0)]).unwrap_err().to_string();
+        assert!(e.contains("(CA)"), "{e}");
     }
 
     #[test]

@@ -109,6 +109,15 @@ pub enum GradationError {
     /// A blend without components.
     #[error("a blend needs at least one component")]
     EmptyBlend,
+    /// A blend component's gradation cannot answer what the blend asks of it (a sieve outside its range).
+    #[error("blend component {name}: {source}")]
+    InComponent {
+        /// Component name.
+        name: String,
+        /// What went wrong in it.
+        #[source]
+        source: Box<GradationError>,
+    },
     /// No sieve retains more than the NMAS threshold.
     #[error("no sieve retains more than {threshold_pct} %: the nominal maximum aggregate size is undefined")]
     NmasUndefined {

@@ -5,7 +5,8 @@
 //! ```toml
 //! name = "CA medium"                 # optional
 //! sieve_unit = "mm"                  # optional: "mm" (default) or "in" (inch sizes snap to the standard sieve)
-//! sieves = [12.5, 9.5, "#4", "#8"]   # numbers in sieve_unit, or designations ("#8", "3/8 in", "2.36 mm")
+//! sieves = [12.5, 9.5, "#4", "#8"]   # numbers in sieve_unit, or designations ("#8", "3/8 in", "2.36 mm");
+//!                                     # openings in [0.01, 500] mm
 //! percent_passing = [100, 97, 30, 16]
 //! bulk_specific_gravity = 2.692      # optional stockpile properties
 //! loose_unit_weight_kg_m3 = 1420.8
@@ -231,6 +232,7 @@ fn gradation_from_table(t: &toml::Table, context: &str) -> Result<GradationFile,
             found: type_name(v),
         })?);
     }
+    plausible_sieves(&sieves, context)?;
     let gradation = Gradation::new(sieves, passing)
         .map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
     let uw_factor = match t.get("unit_weight_unit") {
@@ -342,9 +344,29 @@ pub fn from_csv_str(s: &str, context: &str) -> Result<GradationFile, GradationEr
             out.push(v);
         }
     }
+    plausible_sieves(&sieves, context)?;
     let gradation = Gradation::new(sieves, passing)
         .map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
     Ok(GradationFile::bare(gradation))
+}
+
+/// The sieve openings a gradation file may hold, in mm: test sieves run from 0.020 mm (No. 635) to 125 mm (5 in), so
+/// a size outside [0.01, 500] mm is a number in another unit (metres, microns), not a sieve.
+pub const PLAUSIBLE_SIEVE_MM: (f64, f64) = (0.01, 500.0);
+
+fn plausible_sieves(sieves: &[f64], context: &str) -> Result<(), GradationError> {
+    let (lo, hi) = PLAUSIBLE_SIEVE_MM;
+    match sieves.iter().position(|s| !(lo..=hi).contains(s)) {
+        Some(i) => Err(GradationError::Parse {
+            context: context.into(),
+            message: format!(
+                "sieves[{i}] = {} mm is outside [{lo}, {hi}] mm (test sieves run from 0.020 to 125 mm): a size in \
+                 another unit? (sieve_unit is \"mm\" or \"in\")",
+                sieves[i]
+            ),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Whether a CSV line is a comment: it starts with `#`, and its first cell is not a sieve number such as `#4`
@@ -659,6 +681,11 @@ mod tests {
         assert_eq!(g.sieves_mm().len(), 5, "{g:?}");
         assert!((g.passing_at(2.36).unwrap() - 35.0).abs() < 1e-12);
         assert!((g.passing_at(4.75).unwrap() - 55.0).abs() < 1e-12);
+        // Sizes that no sieve has (metres or microns read as mm) are refused by position and value.
+        let e = from_toml_str("sieves = [1e6, 1.0]\npercent_passing = [100, 50]\n", "t").unwrap_err().to_string();
+        assert!(e.contains("sieves[0] = 1000000 mm"), "{e}");
+        let e = from_csv_str("sieve_mm,percent_passing\n0.0095,100\n0.00475,50\n", "c").unwrap_err().to_string();
+        assert!(e.contains("sieves[0] = 0.0095 mm"), "{e}");
     }
 
     #[test]

@@ -57,7 +57,7 @@ pub mod superpave;
 #[cfg(feature = "xlsx")]
 pub mod xlsx;
 
-pub use blend::{blend, blend_specific_gravity};
+pub use blend::{blend, blend_named, blend_specific_gravity};
 pub use curve::{Gradation, PASSING_EPS_PCT};
 pub use error::GradationError;
 pub use particles::{particle_counts, FractionCount};

@@ -1,7 +1,7 @@
 //! The gradation report printed by `aggpack gradation` (text and JSON; the JSON schema is
 //! documented in `docs/gradation-json-schema.md`).
 
-use crate::bailey::{self, BaileyRatios, ControlSieveOptions, ControlSieves};
+use crate::bailey::{self, ControlSieveOptions, ControlSieves};
 use crate::curve::Gradation;
 use crate::error::GradationError;
 use crate::rdpi::{self, DiffSign};
@@ -284,11 +284,21 @@ impl GradationReport {
             None => None,
             Some(bn) => {
                 let cs: ControlSieves = bailey::control_sieves(bn, o.control_sieves)?;
-                let ratios: Option<BaileyRatios> = match bailey::ratios(g, &cs) {
-                    Ok(r) => Some(r),
+                // Each ratio on its own: one with a vanishing denominator does not take the others with it.
+                let [ca, fac, faf]: [Option<f64>; 3] = match bailey::each_ratio(g, &cs) {
+                    Ok((_, each)) => {
+                        let mut out = [None; 3];
+                        for (k, (r, name)) in each.into_iter().zip(["CA", "FAc", "FAf"]).enumerate() {
+                            match r {
+                                Ok(v) => out[k] = Some(v),
+                                Err(e) => notes2.push(format!("Bailey {name} ratio: {e}")),
+                            }
+                        }
+                        out
+                    }
                     Err(e) => {
                         notes2.push(format!("Bailey ratios: {e}"));
-                        None
+                        [None; 3]
                     }
                 };
                 let fcs = bailey::fine_graded_control_sieves(&cs);
@@ -315,9 +325,9 @@ impl GradationReport {
                     pcs_mm: cs.pcs_mm,
                     scs_mm: cs.scs_mm,
                     tcs_mm: cs.tcs_mm,
-                    ca_ratio: ratios.map(|r| r.ca_ratio),
-                    fac_ratio: ratios.map(|r| r.fac_ratio),
-                    faf_ratio: ratios.map(|r| r.faf_ratio),
+                    ca_ratio: ca,
+                    fac_ratio: fac,
+                    faf_ratio: faf,
                     fine_graded,
                 })
             }

@@ -105,8 +105,8 @@ fn mass_blend(args: &Args) -> Result<Blended> {
     if comps.is_empty() {
         bail!("nothing to blend: give a blend FILE, --stockpile FILE=PCT, or --bailey FILE");
     }
-    let parts: Vec<(&Gradation, f64)> = comps.iter().map(|c| (&c.1, c.2)).collect();
-    let g = gradation::blend(&parts)?;
+    let parts: Vec<(&str, &Gradation, f64)> = comps.iter().map(|c| (c.0.as_str(), &c.1, c.2)).collect();
+    let g = gradation::blend_named(&parts)?;
     Ok(Blended {
         method: "mass".into(),
         proportions: comps.iter().map(|c| (c.0.clone(), c.2)).collect(),
