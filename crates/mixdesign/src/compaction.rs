@@ -75,6 +75,19 @@ impl LockingPointRule {
     }
 }
 
+/// The rule as it is written in the field (and accepted by [`LockingPointRule::parse`]): `2-1`, `3-2-2`, ...
+impl std::fmt::Display for LockingPointRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Original => "original",
+            Self::Original322 => "3-2-2",
+            Self::TwoOne => "2-1",
+            Self::TwoTwo => "2-2",
+            Self::TwoThree => "2-3",
+        })
+    }
+}
+
 /// How areas under the curve (CEI, TDI) and crossing gyrations are integrated and interpolated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -665,7 +678,7 @@ impl CompactionCurve {
         match (&lps, locking_point) {
             (None, _) => warnings.push("no heights in the log: locking points need heights".into()),
             (Some(_), None) => warnings.push(format!(
-                "locking point ({:?}) not reached at {} mm height resolution",
+                "locking point ({}) not reached at {} mm height resolution",
                 params.locking_point_rule, params.height_resolution_mm
             )),
             _ => {}
@@ -736,6 +749,21 @@ impl CompactionCurve {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A rule prints as it is typed, and reads back.
+    #[test]
+    fn locking_point_rules_print_as_typed() {
+        for r in [
+            LockingPointRule::Original,
+            LockingPointRule::Original322,
+            LockingPointRule::TwoOne,
+            LockingPointRule::TwoTwo,
+            LockingPointRule::TwoThree,
+        ] {
+            assert_eq!(LockingPointRule::parse(&r.to_string()).unwrap(), r);
+        }
+        assert_eq!(LockingPointRule::TwoOne.to_string(), "2-1");
+    }
 
     /// %Gmm = a + b log10 N exactly, every gyration 1..=160.
     fn semilog(a: f64, b: f64) -> CompactionCurve {

@@ -146,7 +146,7 @@ pub fn sieve_classes(
             field: "percent_passing",
             context: format!("largest sieve {} mm: material retained on it has no size", sieves_mm[0]),
             value: percent_passing[0],
-            range: "100 on the largest sieve",
+            range: "[100, 100] (everything passes the largest sieve)",
         });
     }
     let mut out = Vec::new();

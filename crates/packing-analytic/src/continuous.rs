@@ -218,7 +218,7 @@ impl ContinuousModel {
                 field: "d_max_mm",
                 context: format!("continuous options (d_min_mm = {})", opts.d_min_mm),
                 value: opts.d_max_mm,
-                range: "> d_min_mm",
+                range: "(d_min_mm, inf)",
             });
         }
         if opts.points_per_panel == 0 || opts.points_per_panel > 256 {

@@ -435,7 +435,7 @@ impl StockpilePair {
             return Err(ZonesError::OutOfRange {
                 field: "fine_representative_mm",
                 value: f,
-                range: "< coarse_representative_mm",
+                range: "(0, coarse_representative_mm)",
             });
         }
         Ok(f / c)

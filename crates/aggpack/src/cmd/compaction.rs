@@ -344,7 +344,7 @@ where
         chart
             .draw_series(std::iter::once(Circle::new((x, y), 6, GREEN.filled())))
             .map_err(e)?
-            .label(format!("locking point ({:?}) N = {lp}", r.locking_point_rule))
+            .label(format!("locking point ({}) N = {lp}", r.locking_point_rule))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
     }
     chart
