@@ -502,6 +502,10 @@ impl AnyScene {
     pub fn dt_s(&self) -> f64 {
         each!(self, s => s.dt_s())
     }
+    /// Worker threads the scene runs on (a request of 0 runs on 1).
+    pub fn threads(&self) -> usize {
+        each!(self, s => s.threads())
+    }
     /// Bytes per neighbour slot.
     pub fn bytes_per_contact(&self) -> usize {
         each!(self, s => s.bytes_per_contact())

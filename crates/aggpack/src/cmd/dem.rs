@@ -148,7 +148,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         "scene": a.scene.display().to_string(),
         "law": scene.law_name(),
         "spheres": n,
-        "threads": file.simulation.threads.unwrap_or(1),
+        "threads": scene.threads(),
         "steps": done,
         "step_count": scene.step_count(),
         "dt_s": scene.dt_s(),
