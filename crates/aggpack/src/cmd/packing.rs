@@ -152,6 +152,9 @@ pub struct PackingReport {
     pub discrete_controlling_size_mm: Option<f64>,
     /// Whether rho0 of the controlling zone is outside Eq 2.6's fit range.
     pub extrapolated: bool,
+    /// What the numbers above should be read with: little of the distribution inside [d_min, d_max], or a
+    /// controlling size outside it.
+    pub warnings: Vec<String>,
     /// The options, echoed.
     pub options: OptionsInput,
 }
@@ -252,6 +255,26 @@ pub fn analyse(input: &PackingInput) -> Result<PackingReport> {
     };
     let cps = calibrated.as_ref().map(|c| c.cps_mm).unwrap_or(predictive.size_mm);
     let ranges = size_ranges(cps, copts.limit_ratio, copts.d_min_mm, copts.d_max_mm)?;
+    let mut warnings = Vec::new();
+    let dist = Rrsb { size_mm: rrsb.size_mm, n: rrsb.n };
+    let inside = dist.passing(copts.d_max_mm) - dist.passing(copts.d_min_mm);
+    if inside < 0.5 {
+        warnings.push(format!(
+            "only {:.1} % of the RRSB distribution (D_m {} mm, n {}) lies in [d_min, d_max] = [{}, {}] mm; the model \
+             truncates the rest",
+            100.0 * inside,
+            rrsb.size_mm,
+            rrsb.n,
+            copts.d_min_mm,
+            copts.d_max_mm
+        ));
+    }
+    if !(copts.d_min_mm..=copts.d_max_mm).contains(&cps) {
+        warnings.push(format!(
+            "the controlling particle size {cps:.4} mm is outside [d_min, d_max] = [{}, {}] mm",
+            copts.d_min_mm, copts.d_max_mm
+        ));
+    }
     let disruption = disruption_factor(&model, cps, dopts)?;
     let cn = coordination_number(&model, cps, nopts)?;
     Ok(PackingReport {
@@ -261,6 +284,7 @@ pub fn analyse(input: &PackingInput) -> Result<PackingReport> {
         vma_pct: 100.0 * predictive.porosity,
         predictive_cps_mm: predictive.size_mm,
         extrapolated: packing_analytic::continuous::extrapolated(&predictive),
+        warnings,
         predictive,
         calibrated,
         calibrated_note,
@@ -338,6 +362,9 @@ pub fn report_text(r: &PackingReport) -> String {
     if let (Some(v), Some(dc)) = (r.discrete_vma_pct, r.discrete_controlling_size_mm) {
         let _ = writeln!(s, "  discrete      VMA {v:.2} % on the sieve fractions (controlling fraction {dc:.3} mm)");
     }
+    for w in &r.warnings {
+        let _ = writeln!(s, "  warning: {w}");
+    }
     s
 }
 
@@ -391,6 +418,16 @@ mod tests {
         assert!(r.vma_pct > 10.0 && r.vma_pct < 40.0);
         assert!(r.calibrated.is_some());
         assert!(r.disruption.disruption_factor.is_finite() && r.coordination_number.is_finite());
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    }
+
+    /// A distribution mostly outside [d_min, d_max], or a controlling size outside it, is said so.
+    #[test]
+    fn a_distribution_outside_the_size_range_is_warned_of() {
+        let text = "coarse_packing_density = 0.528\nfine_packing_density = 0.703\nrrsb = { size_mm = 1e6, n = 0.9926 }";
+        let r = analyse(&parse(text, "x").unwrap()).unwrap();
+        assert!(r.warnings.iter().any(|w| w.contains("lies in [d_min, d_max]")), "{:?}", r.warnings);
+        assert!(report_text(&r).contains("warning: only"));
     }
 
     #[test]
