@@ -215,7 +215,8 @@ where
             .points
             .iter()
             .map(|p| {
-                let (lo, hi) = (p.min.unwrap_or(p.max.unwrap_or(0.0) - 1.0), p.max.unwrap_or(100.0));
+                // The admissible band: a max-only point (<= 90) allows 0 to 90, a min-only one its minimum to 100.
+                let (lo, hi) = (p.min.unwrap_or(0.0), p.max.unwrap_or(100.0));
                 Rectangle::new(
                     [(t(p.sieve_mm) - w, lo.max(0.0)), (t(p.sieve_mm) + w, hi.min(100.0))],
                     RED.stroke_width(2),
