@@ -298,7 +298,11 @@ fn check_shares(shares: &[f64], what: &'static str) -> Result<(), GradationError
         return Err(GradationError::EmptyBlend);
     }
     if (s - 100.0).abs() > crate::blend::BLEND_SUM_TOL_PCT {
-        return Err(GradationError::BlendSum { sum_pct: s, tolerance_pct: crate::blend::BLEND_SUM_TOL_PCT });
+        // Named: a Bailey file has two share lists, coarse and fine.
+        return Err(GradationError::Parse {
+            context: what.into(),
+            message: format!("the shares must sum to 100 % (tolerance {}), got {s}", crate::blend::BLEND_SUM_TOL_PCT),
+        });
     }
     Ok(())
 }
@@ -377,10 +381,12 @@ pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError>
     let filler_pct = match &d.filler {
         Some(f) => {
             if !f.mass_pct.is_finite() || f.mass_pct < 0.0 || f.mass_pct >= fa {
-                return Err(GradationError::InvalidParameter {
-                    field: "filler mass_pct",
-                    value: f.mass_pct,
-                    range: "in [0, fine aggregate %)",
+                return Err(GradationError::Parse {
+                    context: "filler mass_pct".into(),
+                    message: format!(
+                        "must be in [0, {fa:.2}) (the fine aggregate % of this blend, which it replaces), got {}",
+                        f.mass_pct
+                    ),
                 });
             }
             f.mass_pct

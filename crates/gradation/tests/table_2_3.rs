@@ -64,3 +64,35 @@ fn block4_printed_ruw_is_inconsistent() {
     assert!((b.fine_packing_density - 1616.3 / 2572.0).abs() < 1e-12);
     assert!((b.fine_packing_density - 0.680).abs() > 0.05);
 }
+
+/// Bailey inputs out of range are refused with the field named: the share list whose sum is off, and the filler
+/// percentage with the fine aggregate % it must stay below.
+#[test]
+fn bailey_share_and_filler_errors_name_the_field() {
+    use gradation::bailey::{self, BaileyDesign, FillerAddition, Stockpile};
+    let v = vavrik();
+    let (ci, fi) = block_stockpiles(1);
+    let stock = |name, g, share_pct, uw, gsb| Stockpile {
+        name,
+        gradation: g,
+        share_pct,
+        unit_weight_kg_m3: uw,
+        bulk_specific_gravity: gsb,
+    };
+    let design = |coarse_share: f64, filler_pct: f64| BaileyDesign {
+        filler: (filler_pct > 0.0).then_some(FillerAddition { name: "MF", gradation: &v.filler, mass_pct: filler_pct }),
+        ..BaileyDesign::new(
+            100.0,
+            vec![
+                stock("CA", &v.ca[ci], coarse_share, v.luw[ci], v.gsb_ca),
+                stock("CA2", &v.ca[ci], 30.0, v.luw[ci], v.gsb_ca),
+            ],
+            vec![stock("FA", &v.fa[fi], 100.0, v.ruw_fa[fi], v.gsb_fa)],
+            2.36,
+        )
+    };
+    let e = bailey::design_blend(&design(60.0, 0.0)).unwrap_err().to_string();
+    assert!(e.contains("coarse share_pct") && e.contains("got 90"), "{e}");
+    let e = bailey::design_blend(&design(70.0, 95.0)).unwrap_err().to_string();
+    assert!(e.contains("filler mass_pct") && e.contains("the fine aggregate %"), "{e}");
+}
