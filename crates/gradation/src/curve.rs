@@ -32,7 +32,11 @@ impl Gradation {
     /// Validates and builds a gradation. Errors name the sieve and the value: empty input,
     /// length mismatch, NaN/infinite values, non-positive or duplicate or non-decreasing sieves,
     /// passing outside `[0, 100]`, passing that increases on a finer sieve.
-    pub fn new(sieves_mm: Vec<f64>, percent_passing: Vec<f64>) -> Result<Gradation, GradationError> {
+    pub fn new(sieves_mm: Vec<f64>, mut percent_passing: Vec<f64>) -> Result<Gradation, GradationError> {
+        // -0 % (typed as such) is 0 %: otherwise it prints as "-0.0".
+        for p in percent_passing.iter_mut() {
+            *p += 0.0;
+        }
         if sieves_mm.len() != percent_passing.len() {
             return Err(GradationError::LengthMismatch { sieves: sieves_mm.len(), passing: percent_passing.len() });
         }
@@ -218,6 +222,15 @@ mod tests {
 
     fn g() -> Gradation {
         Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 1.18], vec![100.0, 97.0, 30.0, 16.0, 2.0]).unwrap()
+    }
+
+    /// -0 % is stored as +0 (so that it prints as 0), and errors give the zero-based index.
+    #[test]
+    fn negative_zero_and_indexed_errors() {
+        let g = Gradation::new(vec![4.75, 2.36], vec![100.0, -0.0]).unwrap();
+        assert!(g.percent_passing()[1].is_sign_positive());
+        let e = Gradation::new(vec![4.75, 2.36], vec![100.0, f64::NAN]).unwrap_err().to_string();
+        assert!(e.contains("percent_passing[1] (zero-based)"), "{e}");
     }
 
     #[test]

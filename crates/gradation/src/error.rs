@@ -18,7 +18,7 @@ pub enum GradationError {
         passing: usize,
     },
     /// A value is NaN or infinite.
-    #[error("{field} at position {index} must be a finite number, got {value}")]
+    #[error("{field}[{index}] (zero-based) must be a finite number, got {value}")]
     NotFinite {
         /// `sieve_mm` or `percent_passing`.
         field: &'static str,
@@ -28,7 +28,7 @@ pub enum GradationError {
         value: f64,
     },
     /// A sieve size that is zero or negative.
-    #[error("sieve_mm at position {index} must be > 0, got {sieve_mm}")]
+    #[error("sieve_mm[{index}] (zero-based) must be > 0, got {sieve_mm}")]
     NonPositiveSieve {
         /// Zero-based position.
         index: usize,
@@ -36,7 +36,7 @@ pub enum GradationError {
         sieve_mm: f64,
     },
     /// The same sieve twice.
-    #[error("duplicate sieve {sieve_mm} mm (positions {first} and {second})")]
+    #[error("duplicate sieve {sieve_mm} mm (sieve_mm[{first}] and [{second}], zero-based)")]
     DuplicateSieve {
         /// The repeated size.
         sieve_mm: f64,

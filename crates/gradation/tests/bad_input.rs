@@ -53,7 +53,7 @@ fn library_constructors_refuse_bad_values() {
     use gradation::Gradation;
     let cases: Vec<(Vec<f64>, Vec<f64>, &str)> = vec![
         (vec![12.5, 9.5], vec![100.0, f64::INFINITY], "finite"),
-        (vec![12.5, f64::NAN], vec![100.0, 50.0], "sieve_mm at position 1"),
+        (vec![12.5, f64::NAN], vec![100.0, 50.0], "sieve_mm[1] (zero-based)"),
         (vec![12.5, 0.0], vec![100.0, 50.0], "must be > 0, got 0"),
         (vec![12.5, -1.0], vec![100.0, 50.0], "must be > 0, got -1"),
         (vec![], vec![], "empty"),
