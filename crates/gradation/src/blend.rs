@@ -144,7 +144,7 @@ mod tests {
         let m = blend_named(&[("CA", &a, 50.0), ("FA", &b, 50.0), ("sand", &c, 0.0)]).unwrap();
         assert_eq!(m.sieves_mm(), &[4.75, 2.36]);
         let e = blend_named(&[("CA", &a, 50.0), ("sand", &c, 50.0)]).unwrap_err().to_string();
-        assert!(e.contains("blend component CA") || e.contains("blend component sand"), "{e}");
+        assert!(e.contains("CA of the blend") || e.contains("sand of the blend"), "{e}");
         let e = blend_named(&[("CA", &a, 130.0), ("FA", &b, -30.0)]).unwrap_err().to_string();
         assert!(e.contains("(CA)"), "{e}");
     }

@@ -110,7 +110,7 @@ pub enum GradationError {
     #[error("a blend needs at least one component")]
     EmptyBlend,
     /// A blend component's gradation cannot answer what the blend asks of it (a sieve outside its range).
-    #[error("blend component {name}: {source}")]
+    #[error("{name} of the blend: {source}")]
     InComponent {
         /// Component name.
         name: String,

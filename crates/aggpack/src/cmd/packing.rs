@@ -424,7 +424,7 @@ mod tests {
     /// A distribution mostly outside [d_min, d_max], or a controlling size outside it, is said so.
     #[test]
     fn a_distribution_outside_the_size_range_is_warned_of() {
-        let text = "coarse_packing_density = 0.528\nfine_packing_density = 0.703\nrrsb = { size_mm = 1e6, n = 0.9926 }";
+        let text = "coarse_packing_density = 0.528\nfine_packing_density = 0.703\nrrsb = { size_mm = 1e6, n = 1.0 }";
         let r = analyse(&parse(text, "x").unwrap()).unwrap();
         assert!(r.warnings.iter().any(|w| w.contains("lies in [d_min, d_max]")), "{:?}", r.warnings);
         assert!(report_text(&r).contains("warning: only"));
