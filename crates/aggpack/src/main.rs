@@ -66,7 +66,7 @@ fn reset_sigpipe() {}
 
 fn main() {
     reset_sigpipe();
-    let cli = Cli::parse();
+    let cli = parse_cli(std::env::args_os());
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),
@@ -90,6 +90,17 @@ fn main() {
     }
 }
 
+/// Parses the command line with negative numbers read as values in every subcommand (`--filler-pct -1` then
+/// reaches the option's own range check instead of clap's "unexpected argument").
+fn parse_cli(args: impl IntoIterator<Item = std::ffi::OsString>) -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    fn negatives(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true).mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).get_matches_from(args);
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 /// The error and its causes joined by ": ", leaving out a cause whose text the message already holds (errors
 /// that name their source in their own message would otherwise print it twice).
 fn error_chain(e: &anyhow::Error) -> String {
@@ -106,6 +117,14 @@ fn error_chain(e: &anyhow::Error) -> String {
 
 #[cfg(test)]
 mod tests {
+    /// A negative number is an option's value, not an unknown flag.
+    #[test]
+    fn negative_numbers_are_values() {
+        let args = ["aggpack", "shapes", "generate", "--d2", "-0.1"].map(std::ffi::OsString::from);
+        let cli = super::parse_cli(args);
+        assert!(cli.command.is_some());
+    }
+
     #[test]
     fn a_cause_already_in_the_message_is_not_repeated() {
         let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
