@@ -715,6 +715,7 @@ struct KinLanes {
 unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usize; LANES]) -> KinLanes {
     #[cfg(all(
         target_arch = "x86_64",
+        dem_lanes4,
         any(target_feature = "avx2", all(target_feature = "avx512f", target_feature = "avx512vl"))
     ))]
     // SAFETY: LANES = 4 with AVX2 or AVX-512 VL; indices as the caller promises; the records are 32-byte loads
@@ -771,6 +772,7 @@ unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usi
     }
     #[cfg(not(all(
         target_arch = "x86_64",
+        dem_lanes4,
         any(target_feature = "avx2", all(target_feature = "avx512f", target_feature = "avx512vl"))
     )))]
     // SAFETY: indices as the caller promises.

@@ -10,7 +10,9 @@
 //! lanes at N = 5000). The host build with four AVX-512 lanes against a build with two: 75.9 vs 88.0 ns per
 //! particle-step at N = 1000 and 85.5 vs 99.8 at 5000, one thread (Xeon, docs/PERFORMANCE.md, session 4); on
 //! an AVX2-only CPU (AMD EPYC, Zen 2) four lanes against two: 109.7 vs 115.7 at 1000, 114.2 vs 121.4 at 5000
-//! (session 8).
+//! (session 8). On a CPU whose floating-point units are 128 bits wide (AMD Zen and Zen+), every 256-bit
+//! instruction is two, and two lanes are the faster (session 12); the build script (`build.rs`) picks the
+//! width and sets `cfg(dem_lanes4)` for four, and `AGGPACK_DEM_LANES=2` or `=4` at build time overrides it.
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
@@ -28,20 +30,22 @@
 use super::{ContactGeom, LawOutput, NormalResponse};
 use wide::{CmpGt, CmpNe};
 
-/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 (one 256-bit register per value;
-/// `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value takes two registers and spills).
-#[cfg(any(target_feature = "avx2", target_feature = "avx512vl"))]
+/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 on a CPU with 256-bit floating-point
+/// units (one register per value; `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value
+/// takes two registers and spills; Zen 1: every 256-bit instruction is split in two). Chosen by `build.rs`.
+#[cfg(dem_lanes4)]
 pub const LANES: usize = 4;
-/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 (one 256-bit register per value;
-/// `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value takes two registers and spills).
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512vl")))]
+/// Contacts per lane group: 4 where the build targets AVX2 or AVX-512 on a CPU with 256-bit floating-point
+/// units (one register per value; `.cargo/config.toml` builds for the host CPU), else 2 (SSE2: a 4-lane value
+/// takes two registers and spills; Zen 1: every 256-bit instruction is split in two). Chosen by `build.rs`.
+#[cfg(not(dem_lanes4))]
 pub const LANES: usize = 2;
 
 /// One value per lane.
-#[cfg(any(target_feature = "avx2", target_feature = "avx512vl"))]
+#[cfg(dem_lanes4)]
 pub type L = wide::f64x4;
 /// One value per lane.
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512vl")))]
+#[cfg(not(dem_lanes4))]
 pub type L = wide::f64x2;
 
 /// A 3-vector per lane, stored by component.
