@@ -11,7 +11,8 @@
 //! particle-step at N = 1000 and 85.5 vs 99.8 at 5000, one thread (Xeon, docs/PERFORMANCE.md, session 4); on
 //! an AVX2-only CPU (AMD EPYC, Zen 2) four lanes against two: 109.7 vs 115.7 at 1000, 114.2 vs 121.4 at 5000
 //! (session 8). On a CPU whose floating-point units are 128 bits wide (AMD Zen and Zen+), every 256-bit
-//! instruction is two, and two lanes are the faster (session 12); the build script (`build.rs`) picks the
+//! instruction is two, and two lanes are the faster (session 12: 162 against 194 ns at N = 1000); on Zen 3 four
+//! lanes are again the faster (95 against 100, session 13). The build script (`build.rs`) picks the
 //! width and sets `cfg(dem_lanes4)` for four, and `AGGPACK_DEM_LANES=2` or `=4` at build time overrides it.
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
