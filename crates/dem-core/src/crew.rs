@@ -295,25 +295,20 @@ fn lead_timed<R>(pool: &rayon::ThreadPool, f: impl FnOnce() -> R) -> (R, CrewTim
 }
 
 /// Runs `f(b)` for the blocks `b` of `split[0]..split[last]` on the crew this thread leads on `pool` (member t
-/// takes `split[t]..split[t + 1]`, in descending order when `split[t] >= descending_from`), or returns `false`
-/// when it leads none there. `split` must have `members + 1` entries.
-pub(crate) fn run_if_leading(
-    pool: &rayon::ThreadPool,
-    split: &[usize],
-    descending_from: usize,
-    f: &(dyn Fn(usize) + Sync),
-) -> bool {
+/// takes `split[t]..split[t + 1]`, in ascending order), or returns `false` when it leads none there. `split` must
+/// have `members + 1` entries.
+pub(crate) fn run_if_leading(pool: &rayon::ThreadPool, split: &[usize], f: &(dyn Fn(usize) + Sync)) -> bool {
     let Some(crew) = crew_led_on(pool, split) else { return false };
     crew.reserve_claims(*split.last().unwrap_or(&0));
     crew.run(&|t| {
-        for b in member_blocks(split, t, descending_from) {
+        for b in member_blocks(split, t) {
             if !crew.claim(b) {
                 break;
             }
             f(b);
         }
         for o in others(split, t) {
-            for b in member_blocks(split, o, descending_from).rev() {
+            for b in member_blocks(split, o).rev() {
                 if !crew.claim(b) {
                     break;
                 }
@@ -343,14 +338,20 @@ fn crew_led_on<'a>(pool: &rayon::ThreadPool, split: &[usize]) -> Option<&'a Crew
     Some(crew)
 }
 
-/// Member t's blocks `split[t]..split[t + 1]`, in descending order when `split[t] >= descending_from`.
-fn member_blocks(split: &[usize], t: usize, descending_from: usize) -> impl DoubleEndedIterator<Item = usize> + Clone {
-    let (lo, hi, down) = (split[t], split[t + 1], split[t] >= descending_from);
-    (0..hi - lo).map(move |i| if down { hi - 1 - i } else { lo + i })
+/// Member t's blocks `split[t]..split[t + 1]`, ascending.
+///
+/// Every member in ascending order: the member below the cut reaches it at the end of a stage, the member above
+/// it at the start, never both at once. While both ran their blocks at the cut at the same time (the member
+/// above the cut in descending order, until session 13), the hardware prefetchers of the core below, running on
+/// past the end of its range, took lines that the other core was writing just then. Where the two vCPUs sat far
+/// apart (a 400 ns round trip), ascending order took a two-thread step at N = 1000 from 72.8-73.5 to 69.4-69.5 ns
+/// per particle-step (docs/PERFORMANCE.md, session 13; the `adjacent_halves` example shows the effect alone).
+fn member_blocks(split: &[usize], t: usize) -> impl DoubleEndedIterator<Item = usize> + Clone {
+    split[t]..split[t + 1]
 }
 
 /// A two-part stage on the crew this thread leads on `pool`, in place of two stages: member t runs `first(b)`
-/// for the blocks b of `split[t]..split[t + 1]` (in descending order when `split[t] >= descending_from`), then
+/// for the blocks b of `split[t]..split[t + 1]` (ascending), then
 /// `second(b)` for the same blocks in the same order, those with `after_all(b)` last and only once every member
 /// has finished its `first` blocks; `ready(t)` runs once, as soon as member t sees that (between two of its other
 /// blocks, or after waiting), before its `after_all` blocks. Where the second part of a block depends on no other
@@ -360,7 +361,6 @@ fn member_blocks(split: &[usize], t: usize, descending_from: usize) -> impl Doub
 pub(crate) fn run_two_if_leading(
     pool: &rayon::ThreadPool,
     split: &[usize],
-    descending_from: usize,
     first: &(dyn Fn(usize) + Sync),
     second: &(dyn Fn(usize) + Sync),
     after_all: &(dyn Fn(usize) -> bool + Sync),
@@ -370,11 +370,11 @@ pub(crate) fn run_two_if_leading(
     crew.reserve_claims(*split.last().unwrap_or(&0));
     // A member's second part: its blocks that need no other member, then those that do, in its order.
     let second_order = move |t: usize| {
-        let own = member_blocks(split, t, descending_from);
+        let own = member_blocks(split, t);
         own.clone().filter(move |&b| !after_all(b)).chain(own.filter(move |&b| after_all(b)))
     };
     crew.run(&|t| {
-        member_blocks(split, t, descending_from).for_each(first);
+        member_blocks(split, t).for_each(first);
         crew.signal_halfway(t);
         let mut seen = false;
         let mut mine = second_order(t).peekable();
@@ -440,7 +440,7 @@ mod tests {
         let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
         let total = lead(&pool, || {
             for _ in 0..1000 {
-                assert!(run_if_leading(&pool, &[0, 1, 2, 3], usize::MAX, &|b| {
+                assert!(run_if_leading(&pool, &[0, 1, 2, 3], &|b| {
                     hits[b].fetch_add(1, Ordering::Relaxed);
                 }));
             }
@@ -463,7 +463,6 @@ mod tests {
                 assert!(run_two_if_leading(
                     &pool,
                     &[0, 2, 4],
-                    2,
                     &|b| {
                         first[b].store(step, Ordering::Release);
                     },
@@ -524,9 +523,9 @@ mod tests {
     #[test]
     fn a_member_takes_over_the_blocks_a_slow_member_has_not_reached() {
         let counts = with_slow_leader(50, |pool, f| {
-            assert!(run_if_leading(pool, &[0, 3, 6], 3, f));
+            assert!(run_if_leading(pool, &[0, 3, 6], f));
         });
-        // The leader sleeps 2 ms in block 0, so the helper (done with blocks 5, 4, 3 in microseconds) takes
+        // The leader sleeps 2 ms in block 0, so the helper (done with blocks 3, 4, 5 in microseconds) takes
         // blocks 2 and 1 from the end of the leader's range.
         assert_taken_over(&counts, 50);
     }
@@ -540,7 +539,6 @@ mod tests {
             assert!(run_two_if_leading(
                 pool,
                 &[0, 3, 6],
-                3,
                 &|b| first[b].store(s, Ordering::Release),
                 &|b| {
                     assert!(first.iter().all(|x| x.load(Ordering::Acquire) == s) || (b != 2 && b != 3));
@@ -560,7 +558,7 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let ((), t) = lead_timed(&pool, || {
             for _ in 0..5 {
-                assert!(run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|_| {}));
+                assert!(run_if_leading(&pool, &[0, 1, 2], &|_| {}));
                 std::thread::sleep(std::time::Duration::from_millis(2));
             }
         });
@@ -583,7 +581,6 @@ mod tests {
                     run_two_if_leading(
                         &pool,
                         &[0, 1, 2],
-                        usize::MAX,
                         &|b| {
                             if b == bad {
                                 panic!("boom");
@@ -614,7 +611,7 @@ mod tests {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             lead(&pool, || {
-                run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|b| {
+                run_if_leading(&pool, &[0, 1, 2], &|b| {
                     if b == 0 {
                         panic!("boom");
                     }
@@ -624,6 +621,6 @@ mod tests {
         assert!(r.is_err());
         // The pool is still usable (the helper returned) and this thread leads no crew.
         assert_eq!(pool.install(|| 1 + 1), 2);
-        assert!(!run_if_leading(&pool, &[0, 1, 2], usize::MAX, &|_| {}));
+        assert!(!run_if_leading(&pool, &[0, 1, 2], &|_| {}));
     }
 }

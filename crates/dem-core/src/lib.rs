@@ -54,8 +54,8 @@
 //! chosen at run time and gives the same bits as the SSE2 one), and
 //! their forces are summed lane by lane in slot order. The lane laws equal the scalar laws bit for bit
 //! (tested), so wall contacts and contact listings, which use the scalar form, agree with the kernel exactly.
-//! On one thread and on a crew of two the kernel also sums each partner's side, per summation group (group 0's
-//! blocks ascending, group 1's descending); otherwise the gather sums it from the slots in the same order, so
+//! On one thread and on a crew of two the kernel also sums each partner's side, per summation group (each
+//! group's blocks ascending); otherwise the gather sums it from the slots in the same order, so
 //! 1 and N threads give the same bits. On two threads each group prefetches, at the start of each stage, the
 //! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
 //! those lines, and where the host places the two vCPUs: docs/PERFORMANCE.md, sessions 8-11). On a crew of two the kernel and the gather are one two-part stage: each

@@ -666,10 +666,10 @@ struct PairCtx<'a, L: ContactLaw> {
 unsafe impl<L: ContactLaw> Sync for PairCtx<'_, L> {}
 
 /// Whether block `b` is the first its summation group runs (of `nb` blocks, group 1 from `gs`): block 0 for
-/// group 0, the last block for group 1, whose blocks run in descending order on a crew of two ([`run_blocks`]).
+/// group 0, block `gs` for group 1 (every group runs its blocks in ascending order, [`run_blocks`]).
 #[inline(always)]
 fn opens_group(b: usize, gs: usize, nb: usize) -> bool {
-    (b == 0 && gs > 0) || (b + 1 == nb && b >= gs)
+    (b == 0 && gs > 0) || (b == gs && b < nb)
 }
 
 /// Prefetches (for writing with `W`) the first and last byte of `size` bytes at `base + stride * k` for each `k`
@@ -1027,30 +1027,25 @@ fn use_avx2() -> bool {
     })
 }
 
-/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: without a pool, blocks `0..gs` in order and then
-/// `gs..` in descending order; on the crew this thread leads, thread `t` takes range `split[t]..split[t + 1]`, in
-/// descending order from `gs` on (so on two threads each group's blocks at the cut come last, after the
-/// prefetches of the lines they share have landed), and a thread done with its range takes the blocks the other
-/// has not reached; else as a rayon parallel loop over single blocks. `f` must give the same result whichever
+/// Runs `f(b)` for every block `b` of `split[0]..split[last]`: without a pool, in ascending order; on the crew
+/// this thread leads, thread `t` takes range `split[t]..split[t + 1]`, in ascending order (so that the two
+/// threads of a crew of two never run their blocks at the cut at the same time: `crew::member_blocks`), and a
+/// thread done with its range takes the blocks the other has not reached; else as a rayon parallel loop over
+/// single blocks. `f` must give the same result whichever
 /// thread runs a block and in whatever order: the kernel that sums the partner sides (which needs each group's
 /// blocks in turn on one thread) runs here only without a pool, on a crew as the first part of
 /// `crew::run_two_if_leading`, where no block changes hands.
-fn run_blocks(
-    pool: Option<&std::sync::Arc<rayon::ThreadPool>>,
-    split: &[usize],
-    gs: usize,
-    f: impl Fn(usize) + Sync + Send,
-) {
+fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize], f: impl Fn(usize) + Sync + Send) {
     let nb = *split.last().unwrap_or(&0);
     match pool {
-        None => (0..gs.min(nb)).chain((gs.min(nb)..nb).rev()).for_each(f),
+        None => (0..nb).for_each(f),
         // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
         // and slots stay in one core's cache from stage to stage and step to step; a member that finishes early
         // takes the blocks another has not reached, from the end of that range. A lone step lets rayon share
         // single blocks out (a sleeping thread then costs no wait). Which thread runs a block does not change
         // any result.
         Some(p) => {
-            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, gs, &f) {
+            if crate::crew::leading_members(p) + 1 != split.len() || !crate::crew::run_if_leading(p, split, &f) {
                 p.install(|| {
                     use rayon::prelude::*;
                     (0..nb).into_par_iter().with_max_len(1).for_each(f)
@@ -1156,8 +1151,8 @@ pub struct Scene<L: ContactLaw> {
     /// recomputed after every reorder. The products are the ones the per-sphere form computes, so the same bits.
     kick3: (Vec<f64>, Vec<f64>),
     /// Per summation group and sphere, the partner side of its contacts (force, torque) with owners in that
-    /// group, summed by the pair kernel on one or two threads (each thread runs one group; group 0's blocks
-    /// in ascending order, group 1's in descending order, on both thread counts). A group's entries for its own
+    /// group, summed by the pair kernel on one or two threads (each thread runs one group, its blocks in
+    /// ascending order, on both thread counts). A group's entries for its own
     /// spheres are zero between steps (reset by the gather after reading); those for the other group's spheres
     /// are zeroed by the group's thread at the start of its next pair stage, and both arrays at every neighbour
     /// rebuild. A sphere's force is (own + group 0) + group 1, with the same grouping on every thread count.
@@ -1481,13 +1476,13 @@ impl<L: ContactLaw> Scene<L> {
         let body: &[u32] = &self.spheres.body;
         let inp = BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of };
         // The owners' lists are found block by block on the scene's threads (the crew, inside a run).
-        let (pool, split, gs, nb) = (self.pool.as_ref(), &self.split, self.group_split, self.partials.len());
+        let (pool, split, nb) = (self.pool.as_ref(), &self.split, self.partials.len());
         self.nl.build_chunked(
             &inp,
             BLOCK,
             |chunks, find| {
                 if chunks == nb && split.last() == Some(&nb) {
-                    run_blocks(pool, split, gs, find)
+                    run_blocks(pool, split, find)
                 } else {
                     (0..chunks).for_each(find)
                 }
@@ -1617,18 +1612,6 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_f.resize(self.wall_cand.len(), [0.0; 3]);
     }
 
-    /// Where the descending block order starts in the stages whose order changes no result (first half-step,
-    /// gather): the group split on a pool (on a crew of two the helper then takes its cut block last in every
-    /// stage, after its prefetches), nowhere on one thread (ascending blocks keep one memory stream per array).
-    /// Only the pair stage's order is fixed, by the sums.
-    fn stage_order(&self) -> usize {
-        if self.pool.is_some() {
-            self.group_split
-        } else {
-            usize::MAX
-        }
-    }
-
     /// Recomputes [`Self::xr`] from the positions and radii.
     pub(crate) fn refresh_xr(&mut self) {
         let sp = &self.spheres;
@@ -1661,7 +1644,6 @@ impl<L: ContactLaw> Scene<L> {
             self.refresh_kick3();
         }
         let (hm3, hi3) = (&self.kick3.0, &self.kick3.1);
-        let order = self.stage_order();
         let sp = &mut self.spheres;
         let pos = Shared::new(&mut sp.pos);
         let vel = Shared::new(&mut sp.vel);
@@ -1678,7 +1660,7 @@ impl<L: ContactLaw> Scene<L> {
         // On two threads, each group's thread asks early for the cache lines it shares with the other.
         let pf_on = self.split.len() == 3;
         let (remote, gsplit, nbk) = (&self.group_remote, self.group_split, self.partials.len());
-        run_blocks(self.pool.as_ref(), &self.split, order, |b| {
+        run_blocks(self.pool.as_ref(), &self.split, |b| {
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             if pf_on && opens_group(b, gsplit, nbk) {
                 // This group's spheres that the other group's contacts read: take their lines for writing now.
@@ -1884,7 +1866,7 @@ impl<L: ContactLaw> Scene<L> {
             None => true,
             Some(p) => self.split.len() == 3 && crate::crew::leading_members(p) == 2,
         };
-        let (split, gs) = (&self.split, self.group_split);
+        let split = &self.split;
         #[cfg(target_arch = "x86_64")]
         // SAFETY: each block index is run once, the blocks of a group by one thread in turn; the CPU has AVX2.
         let pair_avx_s = |b| unsafe { pair_block_avx2::<L, TALLY, true>(&ctx, b) };
@@ -1921,7 +1903,6 @@ impl<L: ContactLaw> Scene<L> {
         let wall_cand = &self.wall_cand;
         let wp = Shared::new(&mut self.wall_partials);
         let alpha = self.cundall;
-        let order = self.stage_order();
         let spm = &self.spheres;
         let pos = &spm.pos;
         let radius = &spm.radius;
@@ -1931,7 +1912,6 @@ impl<L: ContactLaw> Scene<L> {
         let material = &spm.material;
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
-        let slot_owner = &self.slot_owner;
         let own_ft = &self.own_ft;
         let [rev0, rev1] = &mut self.rev_ft;
         let rev = [Shared::new(rev0), Shared::new(rev1)];
@@ -2005,23 +1985,12 @@ impl<L: ContactLaw> Scene<L> {
                             a.1 = add(a.1, unsafe { *pair_t.get_unchecked(s) });
                         }
                     };
-                    // The kernel's order: group 0's slots ascending; group 1's by block in descending order,
-                    // ascending within a block (the reverse slots of k are ascending).
+                    // The kernel's order: each group's slots ascending (blocks ascending, slots ascending within a
+                    // block; the reverse slots of k are ascending).
                     let seg = &nl.rev_slot[nl.rev_start[k] as usize..nl.rev_start[k + 1] as usize];
                     let cut = seg.partition_point(|&s| (s as usize) < group_slot);
                     seg[..cut].iter().for_each(|&s| add_slot(0, s));
-                    let g1 = &seg[cut..];
-                    let block_of = |s: u32| slot_owner[s as usize] as usize / BLOCK;
-                    let mut end = g1.len();
-                    while end > 0 {
-                        let blk = block_of(g1[end - 1]);
-                        let mut start = end - 1;
-                        while start > 0 && block_of(g1[start - 1]) == blk {
-                            start -= 1;
-                        }
-                        g1[start..end].iter().for_each(|&s| add_slot(1, s));
-                        end = start;
-                    }
+                    seg[cut..].iter().for_each(|&s| add_slot(1, s));
                     acc
                 };
                 let mut f = add(add([o[0], o[1], o[2]], rf0), rf1);
@@ -2137,14 +2106,14 @@ impl<L: ContactLaw> Scene<L> {
         debug_assert!(!two_part || *split == [0, gsplit, nbk]);
         let ran = two_part
             && pool.is_some_and(|p| {
-                crate::crew::run_two_if_leading(p, split, gs, pair, &gather, &needs_other, &gather_prefetch)
+                crate::crew::run_two_if_leading(p, split, pair, &gather, &needs_other, &gather_prefetch)
             });
         if !ran {
             // The summing kernel runs a group's blocks in turn on one thread: never as a crew stage, where a member
             // may take another's blocks.
             debug_assert!(!scatter || pool.is_none());
-            run_blocks(pool, split, gs, pair);
-            run_blocks(pool, split, order, |b| {
+            run_blocks(pool, split, pair);
+            run_blocks(pool, split, |b| {
                 if pf_on && opens_group(b, gsplit, nbk) {
                     gather_prefetch(group_of(b));
                 }

@@ -1,0 +1,108 @@
+//! What two threads pay when each streams through its own half of the same arrays (a development measurement,
+//! not a benchmark of dem-core; docs/PERFORMANCE.md, session 13).
+//!
+//! `cargo run --release -p dem-core --example adjacent_halves -- [passes]`
+//!
+//! Two threads each read-modify-write their half (12 KiB) of 24 arrays, ascending, with a spinning barrier after
+//! every pass, as the crew's members do with their blocks of the scene's arrays. Between the two halves of each
+//! array lies a gap of G bytes that neither thread touches. With G = 0 the first thread's hardware prefetchers run
+//! on past the end of its half into the lines the other thread is writing, and those lines then cross between
+//! the cores. Measured on a Zen 3 host with the two vCPUs far apart (400 ns round trip): 27-28 us per pass with
+//! G = 0, 8-10 us with one cache line between the halves, 4.0-4.9 us with 4 KiB; one thread doing both halves
+//! 9.1-9.2 us. Printed: ns per pass for each gap, and for one thread doing both halves.
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::time::Instant;
+
+const ARRAYS: usize = 24;
+const HALF_BYTES: usize = 12 * 1024;
+const HALF: usize = HALF_BYTES / 8;
+
+#[repr(align(128))]
+struct Line<T>(T);
+
+/// One array: two halves of `HALF` values with `gap` values between them, the first half starting on a page.
+struct Gapped {
+    buf: Vec<f64>,
+    first: usize,
+    gap: usize,
+}
+
+impl Gapped {
+    fn new(gap: usize) -> Self {
+        let buf = vec![0.0; 2 * HALF + gap + 512];
+        let first = buf.as_ptr().align_offset(4096).min(511);
+        Gapped { buf, first, gap }
+    }
+    fn half(&self, t: usize) -> *mut f64 {
+        let off = self.first + if t == 0 { 0 } else { HALF + self.gap };
+        // SAFETY: off + HALF <= buf.len().
+        unsafe { self.buf.as_ptr().add(off) as *mut f64 }
+    }
+}
+
+struct Ptrs(Vec<*mut f64>);
+// SAFETY: each thread writes only its own half of every array.
+unsafe impl Send for Ptrs {}
+unsafe impl Sync for Ptrs {}
+
+fn pass(p: *mut f64) {
+    for i in 0..HALF {
+        // SAFETY: i < HALF, inside the caller's half.
+        unsafe { *p.add(i) = *p.add(i) * 0.999_999 + 1e-9 };
+    }
+}
+
+fn two_threads(gap_bytes: usize, passes: usize) -> f64 {
+    let arrays: Vec<Gapped> = (0..ARRAYS).map(|_| Gapped::new(gap_bytes / 8)).collect();
+    let halves: [Ptrs; 2] = [0, 1].map(|t| Ptrs(arrays.iter().map(|a| a.half(t)).collect()));
+    let (count, gen) = (Line(AtomicUsize::new(0)), Line(AtomicU64::new(0)));
+    let barrier = |g: &mut u64| {
+        *g += 1;
+        if count.0.fetch_add(1, Ordering::AcqRel) == 1 {
+            count.0.store(0, Ordering::Relaxed);
+            gen.0.store(*g, Ordering::Release);
+        } else {
+            while gen.0.load(Ordering::Acquire) < *g {
+                std::hint::spin_loop();
+            }
+        }
+    };
+    let times: Vec<f64> = std::thread::scope(|s| {
+        let hs: Vec<_> = halves
+            .iter()
+            .map(|h| {
+                let barrier = &barrier;
+                s.spawn(move || {
+                    let mut g = 0;
+                    barrier(&mut g);
+                    let t0 = Instant::now();
+                    for _ in 0..passes {
+                        for &p in &h.0 {
+                            pass(p);
+                        }
+                        barrier(&mut g);
+                    }
+                    t0.elapsed().as_secs_f64() * 1e9 / passes as f64
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    times.iter().copied().fold(0.0, f64::max)
+}
+
+fn main() {
+    let passes: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(20_000);
+    let arrays: Vec<Gapped> = (0..ARRAYS).map(|_| Gapped::new(0)).collect();
+    let t0 = Instant::now();
+    for _ in 0..passes {
+        for a in &arrays {
+            pass(a.half(0));
+            pass(a.half(1));
+        }
+    }
+    println!("one thread, both halves: {:.0} ns per pass", t0.elapsed().as_secs_f64() * 1e9 / passes as f64);
+    for gap in [0, 64, 256, 512, 1024, 2048, 4096, 8192] {
+        println!("two threads, gap {gap:5} B: {:.0} ns per pass", two_threads(gap, passes));
+    }
+}
