@@ -3,19 +3,27 @@
 //!
 //! `cargo run --release -p dem-core --example adjacent_halves -- [passes]`
 //!
+//! Two orders are timed. *Array by array*: each thread runs through its whole half of one array, then the next.
+//! *Block by block*, as the crew does: each half is 4 blocks of 3 KiB per array; a thread takes its blocks in
+//! ascending order, and for each block every array's slice. The thread below the cut then reaches it at the end of
+//! a pass, the one above at the start.
+//!
 //! Two threads each read-modify-write their half (12 KiB) of 24 arrays, ascending, with a spinning barrier after
 //! every pass, as the crew's members do with their blocks of the scene's arrays. Between the two halves of each
 //! array lies a gap of G bytes that neither thread touches. With G = 0 the first thread's hardware prefetchers run
 //! on past the end of its half into the lines the other thread is writing, and those lines then cross between
-//! the cores. Measured on a Zen 3 host with the two vCPUs far apart (400 ns round trip): 27-28 us per pass with
-//! G = 0, 8-10 us with one cache line between the halves, 4.0-4.9 us with 4 KiB; one thread doing both halves
-//! 9.1-9.2 us. Printed: ns per pass for each gap, and for one thread doing both halves.
+//! the cores. Measured on a Zen 3 host with the two vCPUs far apart (400 ns round trip), array by array: 27-28 us
+//! per pass with G = 0, 8-10 us with one cache line between the halves, 4.0-4.9 us with 4 KiB; one thread doing
+//! both halves 9.1-9.2 us (docs/PERFORMANCE.md, session 13, also for block by block). Printed: ns per pass for
+//! each gap and order, and for one thread doing both halves.
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 
 const ARRAYS: usize = 24;
 const HALF_BYTES: usize = 12 * 1024;
 const HALF: usize = HALF_BYTES / 8;
+/// Blocks per half in the block-by-block order.
+const BLOCKS: usize = 4;
 
 #[repr(align(128))]
 struct Line<T>(T);
@@ -46,13 +54,17 @@ unsafe impl Send for Ptrs {}
 unsafe impl Sync for Ptrs {}
 
 fn pass(p: *mut f64) {
-    for i in 0..HALF {
-        // SAFETY: i < HALF, inside the caller's half.
+    pass_range(p, HALF);
+}
+
+fn pass_range(p: *mut f64, len: usize) {
+    for i in 0..len {
+        // SAFETY: the caller's range, inside its half.
         unsafe { *p.add(i) = *p.add(i) * 0.999_999 + 1e-9 };
     }
 }
 
-fn two_threads(gap_bytes: usize, passes: usize) -> f64 {
+fn two_threads(gap_bytes: usize, passes: usize, by_block: bool) -> f64 {
     let arrays: Vec<Gapped> = (0..ARRAYS).map(|_| Gapped::new(gap_bytes / 8)).collect();
     let halves: [Ptrs; 2] = [0, 1].map(|t| Ptrs(arrays.iter().map(|a| a.half(t)).collect()));
     let (count, gen) = (Line(AtomicUsize::new(0)), Line(AtomicU64::new(0)));
@@ -77,8 +89,17 @@ fn two_threads(gap_bytes: usize, passes: usize) -> f64 {
                     barrier(&mut g);
                     let t0 = Instant::now();
                     for _ in 0..passes {
-                        for &p in &h.0 {
-                            pass(p);
+                        if by_block {
+                            for b in 0..BLOCKS {
+                                for &p in &h.0 {
+                                    // SAFETY: block b of the caller's half.
+                                    pass_range(unsafe { p.add(b * HALF / BLOCKS) }, HALF / BLOCKS);
+                                }
+                            }
+                        } else {
+                            for &p in &h.0 {
+                                pass(p);
+                            }
                         }
                         barrier(&mut g);
                     }
@@ -103,6 +124,10 @@ fn main() {
     }
     println!("one thread, both halves: {:.0} ns per pass", t0.elapsed().as_secs_f64() * 1e9 / passes as f64);
     for gap in [0, 64, 256, 512, 1024, 2048, 4096, 8192] {
-        println!("two threads, gap {gap:5} B: {:.0} ns per pass", two_threads(gap, passes));
+        println!(
+            "two threads, gap {gap:5} B: array by array {:.0}, block by block {:.0} ns per pass",
+            two_threads(gap, passes, false),
+            two_threads(gap, passes, true)
+        );
     }
 }
