@@ -45,16 +45,15 @@ fn half_width_fpu() -> bool {
         return false;
     }
     let flags = env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default();
-    let cpu = flags
-        .split('\x1f')
-        .collect::<Vec<_>>()
-        .windows(2)
-        .filter_map(|w| match (w[0], w[1]) {
-            ("-C", v) => v.strip_prefix("target-cpu="),
-            (v, _) => v.strip_prefix("-Ctarget-cpu="),
-        })
-        .next_back()
-        .map(str::to_owned);
+    // The last `-C target-cpu=X` or `-Ctarget-cpu=X`, wherever it stands in the list.
+    let mut cpu = None;
+    let mut args = flags.split('\x1f');
+    while let Some(a) = args.next() {
+        let value = if a == "-C" { args.next() } else { a.strip_prefix("-C") };
+        if let Some(v) = value.and_then(|v| v.strip_prefix("target-cpu=")) {
+            cpu = Some(v.to_owned());
+        }
+    }
     match cpu.as_deref() {
         Some("znver1") => true,
         Some("native") => host_is_zen1(),
