@@ -7,7 +7,7 @@
 //! run that wrote it (test `checkpoint_restart_is_bitwise`). Files are written atomically (temporary file,
 //! fsync, rename), so a killed run loses at most one checkpoint interval.
 //!
-//! Format: little-endian; magic `AGPKDEM2`, the law's type name, sizes, then the arrays as raw `f64`/`u32`
+//! Format: little-endian; magic `AGPKDEM3` (3: the storage holds the spacer block, `scene::SPACER_MIN_SPHERES`), the law's type name, sizes, then the arrays as raw `f64`/`u32`
 //! bits. It is an internal format, tied to this version of dem-core.
 
 use std::path::Path;
@@ -18,7 +18,7 @@ use crate::math::V3;
 use crate::scene::Scene;
 use crate::walls::WallShape;
 
-const MAGIC: &[u8; 8] = b"AGPKDEM2";
+const MAGIC: &[u8; 8] = b"AGPKDEM3";
 
 struct W(Vec<u8>);
 impl W {
@@ -206,6 +206,9 @@ impl<L: ContactLaw> Scene<L> {
     /// Restores from bytes (see [`Scene::restore_checkpoint`]); `path` only names the source in errors.
     pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
         let mut r = R { b: bytes, at: 0, path };
+        if bytes.get(..7) == Some(&MAGIC[..7]) && bytes.get(..8) != Some(MAGIC.as_slice()) {
+            return Err(r.err("a dem-core checkpoint of another format version (made by another dem-core release)"));
+        }
         if bytes.get(..8) != Some(MAGIC.as_slice()) {
             return Err(r.err("not a dem-core checkpoint"));
         }
@@ -338,6 +341,7 @@ impl<L: ContactLaw> Scene<L> {
             }
         }
         self.user_of = user_of;
+        self.locate_spacer();
         self.next_sort_step = next_sort_step;
         self.invalidate_views();
         self.step = step;
@@ -371,6 +375,7 @@ impl<L: ContactLaw> Scene<L> {
         // the position records.
         self.refresh_kick3();
         self.refresh_xr();
+        self.pad_tails();
         self.ledger.initial_total_j = l[0];
         self.ledger.initial_potential_j = l[1];
         self.ledger.wall_work_j = l[2];

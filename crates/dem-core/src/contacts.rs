@@ -95,7 +95,7 @@ impl<L: ContactLaw> Scene<L> {
     pub fn contact_forces(&self) -> Vec<ContactForce> {
         let sp = &self.spheres;
         let mut out = Vec::new();
-        for a in 0..sp.len() {
+        for a in self.sphere_indices() {
             for s in self.nl.start[a] as usize..self.nl.start[a + 1] as usize {
                 let b = self.nl.partner[s] as usize;
                 // The kernel's own arithmetic, so the test "in touch" and the normal are bitwise the kernel's.

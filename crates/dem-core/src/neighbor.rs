@@ -56,6 +56,12 @@ pub struct BuildInput<'a> {
     /// it the sign convention of every history, does not change when the storage is re-ordered); empty: the
     /// storage index.
     pub tie: &'a [u32],
+    /// Storage indices that hold no particle (the scene's spacer block): they get no slots, are nobody's
+    /// partner and do not count in the grid's extent.
+    pub skip: std::ops::Range<usize>,
+    /// Slots given to the first skipped index, each with that index as its own partner: storage between the
+    /// slots of the spheres before and after the skipped ones (the scene's spacer slots; nothing evaluates them).
+    pub pad: usize,
 }
 
 /// The cell grid of a build: lower corner, cells per axis, inverse edge.
@@ -67,9 +73,10 @@ struct Grid {
 
 impl Grid {
     /// Edge `2 r_min + skin`, grown until there are at most 8 n + 64 cells.
-    fn new(pos: &[V3], r_min: f64, skin: f64) -> Grid {
+    fn new(pos: &[V3], skip: std::ops::Range<usize>, r_min: f64, skin: f64) -> Grid {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in pos {
+        let kept = pos.len() - skip.len().min(pos.len());
+        for (_, p) in pos.iter().enumerate().filter(|(k, _)| !skip.contains(k)) {
             for c in 0..3 {
                 lo[c] = lo[c].min(p[c]);
                 hi[c] = hi[c].max(p[c]);
@@ -77,7 +84,7 @@ impl Grid {
         }
         let mut edge = 2.0 * r_min + skin;
         let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
-        let max_cells = (8 * pos.len() + 64) as f64;
+        let max_cells = (8 * kept + 64) as f64;
         loop {
             let cells: f64 = ext.iter().map(|e| (e / edge).floor() + 1.0).product();
             if cells <= max_cells {
@@ -112,7 +119,7 @@ pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
         return Vec::new();
     }
     let r_min = radius.iter().fold(f64::INFINITY, |a, &r| a.min(r));
-    let g = Grid::new(pos, r_min, skin);
+    let g = Grid::new(pos, 0..0, r_min, skin);
     let mut count = vec![0u32; g.len() + 1];
     // The axis with the most cells varies slowest: a contiguous range of the order (a thread's blocks) is then
     // a slab across the longest extent, the one with the smallest cut (LAMMPS's `processors` grid makes the
@@ -189,7 +196,8 @@ impl NeighborList {
         }
         let r_min = inp.radius.iter().fold(f64::INFINITY, |a, &r| a.min(r));
         let skin = self.skin_m;
-        let grid = Grid::new(inp.pos, r_min, skin);
+        let skip = inp.skip.clone();
+        let grid = Grid::new(inp.pos, skip.clone(), r_min, skin);
         let (dims, inv) = (grid.dims, grid.inv);
         let ncell = grid.len();
         let cell_of = |p: &V3| grid.cell(p);
@@ -197,7 +205,11 @@ impl NeighborList {
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         self.sphere_cell.clear();
-        for p in inp.pos {
+        for (i, p) in inp.pos.iter().enumerate() {
+            if skip.contains(&i) {
+                self.sphere_cell.push(u32::MAX);
+                continue;
+            }
             let c = cell_of(p);
             let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
             self.sphere_cell.push(id as u32);
@@ -207,10 +219,13 @@ impl NeighborList {
             self.cell_start[k + 1] += self.cell_start[k];
         }
         self.cell_items.clear();
-        self.cell_items.resize(n, 0);
+        self.cell_items.resize(n - skip.len().min(n), 0);
         {
             let mut fill: Vec<u32> = self.cell_start[..ncell].to_vec();
             for (i, &c) in self.sphere_cell.iter().enumerate() {
+                if c == u32::MAX {
+                    continue;
+                }
                 self.cell_items[fill[c as usize] as usize] = i as u32;
                 fill[c as usize] += 1;
             }
@@ -234,6 +249,13 @@ impl NeighborList {
             let mut out = Found::default();
             let mut scratch: Vec<u32> = Vec::with_capacity(64);
             for i in c * chunk..((c + 1) * chunk).min(n) {
+                if skip.contains(&i) {
+                    let pad = if i == skip.start { inp.pad } else { 0 };
+                    out.partner.extend(std::iter::repeat_n(i as u32, pad));
+                    out.old.extend(std::iter::repeat_n(0, pad));
+                    out.count.push(pad as u32);
+                    continue;
+                }
                 let pi = inp.pos[i];
                 let ri = inp.radius[i];
                 let reach = ((2.0 * ri + skin) * inv).ceil() as isize;
@@ -405,17 +427,59 @@ mod tests {
         v
     }
 
+    /// Skipped entries (the scene's spacer) get only their pad slots, are nobody's partner and do not change
+    /// the list of the others, even where they sit among them.
+    #[test]
+    fn skipped_entries_are_left_out_of_the_list() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
+        let n = 300;
+        let mut pos: Vec<V3> = (0..n).map(|_| std::array::from_fn(|_| rng.random::<f64>() * 0.03)).collect();
+        let rad: Vec<f64> = (0..n).map(|_| 0.001 + 0.002 * rng.random::<f64>()).collect();
+        let skip = 128..256;
+        // The skipped entries sit on top of kept spheres (and one far away, which must not widen the grid).
+        for k in skip.clone() {
+            pos[k] = pos[k % 100];
+        }
+        pos[200] = [1e3, 1e3, 1e3];
+        let kept: Vec<usize> = (0..n).filter(|k| !skip.contains(k)).collect();
+        let kpos: Vec<V3> = kept.iter().map(|&k| pos[k]).collect();
+        let krad: Vec<f64> = kept.iter().map(|&k| rad[k]).collect();
+        let mut full = NeighborList::new(0.001);
+        let pad = 9;
+        full.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: skip.clone(), pad }, |_, _| {});
+        let pairs: Vec<(u32, u32)> = (0..n)
+            .filter(|k| !skip.contains(k))
+            .flat_map(|i| {
+                let full = &full;
+                (full.start[i]..full.start[i + 1]).map(move |s| (i as u32, full.partner[s as usize]))
+            })
+            .collect();
+        let expect: Vec<(u32, u32)> = brute(&kpos, &krad, 0.001)
+            .into_iter()
+            .map(|(i, j)| (kept[i as usize] as u32, kept[j as usize] as u32))
+            .collect();
+        let mut got = pairs.clone();
+        got.sort();
+        assert_eq!(got, expect);
+        for k in skip.clone() {
+            let row = &full.partner[full.start[k] as usize..full.start[k + 1] as usize];
+            let want = if k == skip.start { pad } else { 0 };
+            assert!(row.len() == want && row.iter().all(|&j| j as usize == k), "entry {k}: {row:?}");
+        }
+        assert_eq!(full.len(), expect.len() + pad);
+    }
+
     #[test]
     fn chunked_builds_equal_the_serial_build_in_any_order() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
         let pos: Vec<V3> = (0..700).map(|_| std::array::from_fn(|_| rng.random::<f64>() * 0.05)).collect();
         let rad: Vec<f64> = (0..700).map(|_| 0.001 + 0.002 * rng.random::<f64>()).collect();
-        let inp = BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[] };
+        let inp = BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: 0..0, pad: 0 };
         let mut serial = NeighborList::new(0.001);
         serial.build(&inp, |_, _| {});
         // A second build, moved a little, carries histories: compare the carry maps too.
         let moved: Vec<V3> = pos.iter().map(|p| [p[0] + 1e-4, p[1], p[2] - 1e-4]).collect();
-        let inp2 = BuildInput { pos: &moved, radius: &rad, body: &[], tie: &[] };
+        let inp2 = BuildInput { pos: &moved, radius: &rad, body: &[], tie: &[], skip: 0..0, pad: 0 };
         let mut carry_serial = vec![];
         let mut a = serial.clone();
         a.build(&inp2, |s, o| carry_serial.push((s, o)));
@@ -443,7 +507,7 @@ mod tests {
             rad.push(if k % 50 == 0 { 0.05 } else { 0.0005 + 0.002 * rng.random::<f64>() });
         }
         let mut nl = NeighborList::new(0.001);
-        nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[] }, |_, _| {});
+        nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: 0..0, pad: 0 }, |_, _| {});
         let mut got = vec![];
         for i in 0..pos.len() {
             for s in nl.start[i]..nl.start[i + 1] {

@@ -58,6 +58,37 @@ impl Spheres {
         self.material.push(material);
     }
 
+    /// Appends `count` spacers: entries that hold no particle (no mass, no velocity, no neighbours; the
+    /// scene's spacer block, see `scene::SPACER_MIN_SPHERES`), with radius `radius` and position `pos` so that
+    /// folds over radii and positions see nothing new.
+    pub(crate) fn push_spacers(&mut self, count: usize, pos: V3, radius: f64) {
+        for _ in 0..count {
+            self.push(pos, [0.0; 3], radius, 1.0, 0);
+            let k = self.len() - 1;
+            self.mass_kg[k] = 0.0;
+            self.inv_mass[k] = 0.0;
+            self.inv_inertia[k] = 0.0;
+            if !self.body.is_empty() {
+                self.body.push(FREE);
+            }
+        }
+    }
+
+    /// Keeps the first `n` entries of every array.
+    pub(crate) fn truncate(&mut self, n: usize) {
+        self.pos.truncate(n);
+        self.vel.truncate(n);
+        self.omega.truncate(n);
+        self.force.truncate(n);
+        self.torque.truncate(n);
+        self.radius.truncate(n);
+        self.mass_kg.truncate(n);
+        self.inv_mass.truncate(n);
+        self.inv_inertia.truncate(n);
+        self.material.truncate(n);
+        self.body.truncate(n);
+    }
+
     /// Re-orders the storage: the sphere at `order[k]` moves to `k`.
     pub(crate) fn permute(&mut self, order: &[u32]) {
         fn perm<T: Copy>(v: &mut Vec<T>, order: &[u32]) {

@@ -40,6 +40,41 @@ use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
 
+/// Scenes of at least this many spheres carry a spacer block: [`BLOCK`] storage entries that hold no particle,
+/// kept between the two summation groups' spheres (its first index is always the first sphere past group 0's
+/// blocks), so that every per-sphere array has 3-6 KiB that no thread touches between the spheres of the two
+/// members of a crew of two.
+///
+/// Why: two cores read-modify-writing adjacent ranges of one array lose time to each other. The hardware
+/// prefetchers of the core below the cut run on past the end of its range into lines the other core writes,
+/// and those lines then cross between the cores at every stage. Measured with the `adjacent_halves` example on
+/// a Zen 3 host whose two vCPUs sat far apart (400 ns round trip), block by block: 14-15 us per pass with no
+/// gap, 3.9-5.8 us with 2-4 KiB, 9.2 us for one thread doing both halves (docs/PERFORMANCE.md, session 13).
+/// The spacer lies in the storage, not in any result: it is in no block anyone runs (see `block_span`), in no
+/// neighbour list, and in no public view; the summation groups and block contents are the ones the scene has
+/// without it, so the results are the same bits.
+pub const SPACER_MIN_SPHERES: usize = 2 * BLOCK;
+
+/// Neighbour-list slots of the spacer block (owned by its first entry, which is their partner): the same gap in
+/// every per-slot array (1 KiB of activity flags, 24 KiB of pair forces) between the two groups' slots.
+pub const SPACER_SLOTS: usize = 1024;
+
+/// Bytes kept free after the end of every array a step writes (reserved capacity that nothing touches), so
+/// that the next allocation, whose first entries the other thread of a crew of two writes, does not start where
+/// this array's last entries end (the same effect as the one [`SPACER_MIN_SPHERES`] keeps away from the cut).
+/// With both, a two-thread step at N = 1000 on the Zen 3 host with its vCPUs far apart took 63.0-64.7 ns per
+/// particle-step (p10) against 69.7-75.8 before; each alone, 67.2-72.0 (spacer) and 69.9-70.8 (tails)
+/// (docs/PERFORMANCE.md, session 14).
+const TAIL_BYTES: usize = 4096;
+
+/// Makes sure `v` has [`TAIL_BYTES`] of capacity past its end (reallocating once if not).
+fn pad_tail<T>(v: &mut Vec<T>) {
+    let want = TAIL_BYTES.div_ceil(std::mem::size_of::<T>().max(1));
+    if v.capacity() - v.len() < want {
+        v.reserve_exact(want);
+    }
+}
+
 /// The most worker threads a scene accepts (each is an OS thread; results never depend on the count).
 pub const MAX_THREADS: usize = 256;
 
@@ -88,6 +123,9 @@ pub struct SceneBuilder {
     overlap_limit: Option<f64>,
     track_dissipation: bool,
     quadrature: ClumpQuadrature,
+    /// Unit tests only: build without the spacer block, to compare against.
+    #[cfg(test)]
+    pub(crate) no_spacer: bool,
 }
 
 impl SceneBuilder {
@@ -351,6 +389,15 @@ impl SceneBuilder {
         } else {
             None
         };
+        let n_user = sp.len();
+        #[cfg(test)]
+        let want_spacer = !self.no_spacer;
+        #[cfg(not(test))]
+        let want_spacer = true;
+        if want_spacer && n_user >= SPACER_MIN_SPHERES {
+            // Placed between the groups by the first sort, below.
+            sp.push_spacers(BLOCK, sp.pos[0], r_min);
+        }
         let n = sp.len();
         let nb = n.div_ceil(BLOCK);
         for f in sp.force.iter_mut() {
@@ -374,6 +421,8 @@ impl SceneBuilder {
             wall_shape_prev,
             nl: NeighborList::new(skin),
             user_of: (0..n as u32).collect(),
+            n_user,
+            spacer: usize::MAX,
             next_sort_step: SORT_INTERVAL_STEPS,
             user_view: std::sync::OnceLock::new(),
             user_clumps: std::sync::OnceLock::new(),
@@ -659,6 +708,8 @@ struct PairCtx<'a, L: ContactLaw> {
     dt: f64,
     nmat: usize,
     n: usize,
+    /// First storage index of the spacer block, or `usize::MAX` (see [`block_span`]).
+    spacer: usize,
 }
 
 // SAFETY: the raw pointers are only used on the disjoint indices of one block (see `pair_block`); the rest are
@@ -806,7 +857,7 @@ unsafe fn load_kin(xr: &[[f64; 4]], sp: &Spheres, is: &[usize; LANES], js: &[usi
 /// in it are touched only here (each slot belongs to one owner).
 #[inline(always)]
 unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &PairCtx<'_, L>, b: usize) {
-    let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(c.n));
+    let (lo, hi) = block_span(b, c.n, c.spacer);
     let sp = c.sp;
     let nl = c.nl;
     let torque_on = L::TANGENTIAL || L::ROLLING;
@@ -817,6 +868,10 @@ unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER: bool>(c: &
     // vector store's overhang.
     let half = s_hi - s_lo + touch_scan::OVERHANG;
     if buf.len() < 2 * half {
+        // With a free tail, as every array a step writes (`pad_tail`): the blocks' lists are allocated by
+        // whichever thread runs a block first, so one member's list may otherwise end where the other's begins.
+        buf.reserve_exact(2 * half - buf.len());
+        pad_tail(buf);
         buf.resize(2 * half, [0; 2]);
     }
     let (mut nt, mut ns) = (0usize, 0usize);
@@ -1055,6 +1110,25 @@ fn run_blocks(pool: Option<&std::sync::Arc<rayon::ThreadPool>>, split: &[usize],
     }
 }
 
+/// The storage indices `lo..hi` of block `b` of `n` entries: empty for the spacer block, which starts at
+/// `spacer` (`usize::MAX` when the scene has none; [`SPACER_MIN_SPHERES`]).
+#[inline(always)]
+fn block_span(b: usize, n: usize, spacer: usize) -> (usize, usize) {
+    let lo = b * BLOCK;
+    if lo == spacer {
+        (lo, lo)
+    } else {
+        (lo, ((b + 1) * BLOCK).min(n))
+    }
+}
+
+/// The order that puts the `spacers` just past the first `at` entries of `spheres` (both lists of storage
+/// indices).
+fn spacer_at(spheres: &[u32], spacers: &[u32], at: usize) -> Vec<u32> {
+    let at = at.min(spheres.len() / BLOCK * BLOCK);
+    spheres[..at].iter().chain(spacers).chain(&spheres[at..]).copied().collect()
+}
+
 /// `parts + 1` block indices cutting blocks of the given costs into contiguous ranges of about equal cost.
 fn balanced_ranges(cost: &[f64], parts: usize) -> Vec<usize> {
     let total: f64 = cost.iter().sum();
@@ -1121,6 +1195,11 @@ pub struct Scene<L: ContactLaw> {
     /// User index (order of addition) of the sphere stored at each position: the storage is sorted spatially
     /// (see [`SORT_INTERVAL_STEPS`]); every public output is in user order.
     pub(crate) user_of: Vec<u32>,
+    /// Spheres of the scene (the storage may hold a spacer block more: [`SPACER_MIN_SPHERES`]); user indices
+    /// from here on are the spacer's entries.
+    pub(crate) n_user: usize,
+    /// First storage index of the spacer block, or `usize::MAX` when the scene has none.
+    pub(crate) spacer: usize,
     /// The step from which the next neighbour rebuild also sorts the storage.
     pub(crate) next_sort_step: u64,
     /// The spheres in user order, made on demand after each step.
@@ -1195,7 +1274,11 @@ impl<L: ContactLaw> Scene<L> {
     /// clump). The engine stores them sorted in space; this is a copy in user order made on the first call
     /// after each step (O(N)), so read it when needed rather than every step of a long run.
     pub fn spheres(&self) -> &Spheres {
-        self.user_view.get_or_init(|| self.spheres.scattered(&self.user_of))
+        self.user_view.get_or_init(|| {
+            let mut v = self.spheres.scattered(&self.user_of);
+            v.truncate(self.n_user);
+            v
+        })
     }
     /// The clumps, if any, with member indices in user order (a copy made on the first call after each step).
     pub fn clumps(&self) -> Option<&Clumps> {
@@ -1264,7 +1347,8 @@ impl<L: ContactLaw> Scene<L> {
         self.critical
     }
     /// The user index of the sphere at each storage position (the engine sorts its storage spatially every
-    /// [`SORT_INTERVAL_STEPS`] steps, at a neighbour rebuild, for memory locality).
+    /// [`SORT_INTERVAL_STEPS`] steps, at a neighbour rebuild, for memory locality). Entries of
+    /// `spheres().len()` and more mark the spacer block, storage that holds no sphere ([`SPACER_MIN_SPHERES`]).
     pub fn storage_order(&self) -> &[u32] {
         &self.user_of
     }
@@ -1383,7 +1467,7 @@ impl<L: ContactLaw> Scene<L> {
     fn coincident_pair(&self) -> Option<(usize, usize)> {
         let (x, r) = (&self.spheres.pos, &self.spheres.radius);
         let nl = &self.nl;
-        (0..nl.start.len().saturating_sub(1)).find_map(|i| {
+        self.sphere_indices().find_map(|i| {
             (nl.start[i] as usize..nl.start[i + 1] as usize).map(|s| nl.partner[s] as usize).find_map(|j| {
                 let d = sub(x[i], x[j]);
                 (dot(d, d) <= (1e-12 * (r[i] + r[j])).powi(2)).then_some((i, j))
@@ -1421,9 +1505,41 @@ impl<L: ContactLaw> Scene<L> {
     /// Sorts the sphere storage spatially (cell order, ties by storage index) and moves every per-sphere and
     /// per-slot array with it; `user_of` keeps the user order. Ownership of a pair does not change (ties are
     /// broken by user index), so histories keep their sign.
+    /// The spacer block keeps its place among the spheres: as many spheres before it as before the sort (at
+    /// construction, half the blocks); the next [`Self::place_spacer`] moves it to the groups' cut.
     fn sort_spheres(&mut self) {
-        let order = crate::neighbor::spatial_order(&self.spheres.pos, &self.spheres.radius, self.nl.skin_m);
+        let n_user = self.n_user;
+        let (real, spacers): (Vec<u32>, Vec<u32>) =
+            (0..self.spheres.len() as u32).partition(|&k| (self.user_of[k as usize] as usize) < n_user);
+        let order = if spacers.is_empty() {
+            crate::neighbor::spatial_order(&self.spheres.pos, &self.spheres.radius, self.nl.skin_m)
+        } else {
+            let pos: Vec<V3> = real.iter().map(|&k| self.spheres.pos[k as usize]).collect();
+            let rad: Vec<f64> = real.iter().map(|&k| self.spheres.radius[k as usize]).collect();
+            let sorted: Vec<u32> = crate::neighbor::spatial_order(&pos, &rad, self.nl.skin_m)
+                .into_iter()
+                .map(|o| real[o as usize])
+                .collect();
+            let at = if self.spacer == usize::MAX { n_user.div_ceil(BLOCK) / 2 * BLOCK } else { self.spacer };
+            spacer_at(&sorted, &spacers, at)
+        };
+        self.reorder(&order);
+    }
+
+    /// Moves the spacer block to just past the first `blocks` blocks of spheres (their order unchanged).
+    fn move_spacer(&mut self, blocks: usize) {
+        let n_user = self.n_user;
+        let (real, spacers): (Vec<u32>, Vec<u32>) =
+            (0..self.spheres.len() as u32).partition(|&k| (self.user_of[k as usize] as usize) < n_user);
+        let order = spacer_at(&real, &spacers, blocks * BLOCK);
+        self.reorder(&order);
+    }
+
+    /// Re-orders the storage (the sphere stored at `order[k]` moves to `k`) and moves every per-sphere and
+    /// per-slot array with it.
+    fn reorder(&mut self, order: &[u32]) {
         if order.iter().enumerate().all(|(k, &o)| k == o as usize) {
+            self.locate_spacer();
             return;
         }
         let n = order.len();
@@ -1431,16 +1547,17 @@ impl<L: ContactLaw> Scene<L> {
         for (k, &o) in order.iter().enumerate() {
             inv[o as usize] = k as u32;
         }
-        self.spheres.permute(&order);
+        self.spheres.permute(order);
         self.refresh_kick3();
         self.refresh_xr();
         self.user_of = order.iter().map(|&o| self.user_of[o as usize]).collect();
+        self.locate_spacer();
         if let Some(cl) = self.clumps.as_mut() {
             for m in cl.members.iter_mut() {
                 *m = inv[*m as usize];
             }
         }
-        let map = self.nl.renumber(&order, &inv);
+        let map = self.nl.renumber(order, &inv);
         if !map.is_empty() {
             self.hist = map.iter().map(|&s| self.hist[s as usize]).collect();
             self.pair_f = map.iter().map(|&s| self.pair_f[s as usize]).collect();
@@ -1455,7 +1572,7 @@ impl<L: ContactLaw> Scene<L> {
             let mut hist = Vec::with_capacity(self.wall_cand.len());
             let mut wf = Vec::with_capacity(self.wall_cand.len());
             start.push(0u32);
-            for &o in &order {
+            for &o in order {
                 for c in self.wall_cand_start[o as usize] as usize..self.wall_cand_start[o as usize + 1] as usize {
                     cand.push(self.wall_cand[c]);
                     hist.push(self.wall_hist[c]);
@@ -1470,11 +1587,93 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
+    /// The storage indices that hold spheres (all but the spacer block's) that the neighbour list covers.
+    pub(crate) fn sphere_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        let n = self.nl.start.len().saturating_sub(1);
+        let spacer = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        (0..n).filter(move |k| !spacer.contains(k))
+    }
+
+    /// Gives every array a step writes its free tail ([`TAIL_BYTES`]); after each rebuild and restore.
+    pub(crate) fn pad_tails(&mut self) {
+        let sp = &mut self.spheres;
+        for v in [&mut sp.pos, &mut sp.vel, &mut sp.omega, &mut sp.force, &mut sp.torque, &mut self.wall_f] {
+            pad_tail(v);
+        }
+        for v in [&mut self.pair_f, &mut self.pair_t] {
+            pad_tail(v);
+        }
+        pad_tail(&mut self.xr);
+        let [r0, r1] = &mut self.rev_ft;
+        for v in [&mut self.own_ft, r0, r1] {
+            pad_tail(v);
+        }
+        pad_tail(&mut self.kick3.0);
+        pad_tail(&mut self.kick3.1);
+        pad_tail(&mut self.hist);
+        pad_tail(&mut self.wall_hist);
+        pad_tail(&mut self.active);
+        pad_tail(&mut self.partials);
+    }
+
+    /// Finds the spacer block in the storage (from `user_of`).
+    pub(crate) fn locate_spacer(&mut self) {
+        let n_user = self.n_user as u32;
+        self.spacer = self.user_of.iter().position(|&u| u >= n_user).unwrap_or(usize::MAX);
+        debug_assert!(self.spacer == usize::MAX || self.spacer.is_multiple_of(BLOCK));
+    }
+
+    /// The pair kernel's work in each block (about 6 units per touching slot at the last rebuild, 1 per slot, 1
+    /// per sphere), from the list and the positions at its build; 0 for the spacer block.
+    fn block_costs(&self) -> Vec<f64> {
+        let n = self.spheres.len();
+        let nb = self.partials.len();
+        let nl = &self.nl;
+        let r = &self.spheres.radius;
+        let x = &nl.pos_at_build;
+        (0..nb)
+            .map(|b| {
+                let (lo, hi) = block_span(b, n, self.spacer);
+                let mut c = 0.0;
+                if nl.start.len() == n + 1 && x.len() == n {
+                    for i in lo..hi {
+                        c += 1.0;
+                        for s in nl.start[i] as usize..nl.start[i + 1] as usize {
+                            let j = nl.partner[s] as usize;
+                            let d = sub(x[i], x[j]);
+                            let rs = r[i] + r[j];
+                            c += if dot(d, d) < rs * rs { 7.0 } else { 1.0 };
+                        }
+                    }
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// Moves the spacer block to the cut that balances the pair kernel's work between the two summation groups
+    /// (the cut a scene without a spacer takes: the same blocks of spheres on either side).
+    fn place_spacer(&mut self) {
+        if self.spacer == usize::MAX {
+            return;
+        }
+        let sb = self.spacer / BLOCK;
+        let mut cost = self.block_costs();
+        cost.remove(sb);
+        let cut = balanced_ranges(&cost, 2)[1];
+        if cut != sb {
+            self.move_spacer(cut);
+        }
+    }
+
     fn rebuild_neighbours(&mut self) {
         let old_hist = std::mem::take(&mut self.hist);
         let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64);
         let body: &[u32] = &self.spheres.body;
-        let inp = BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of };
+        let skip = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        let pad = if skip.is_empty() { 0 } else { SPACER_SLOTS };
+        let inp =
+            BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of, skip, pad };
         // The owners' lists are found block by block on the scene's threads (the crew, inside a run).
         let (pool, split, nb) = (self.pool.as_ref(), &self.split, self.partials.len());
         self.nl.build_chunked(
@@ -1498,11 +1697,13 @@ impl<L: ContactLaw> Scene<L> {
         if L::TANGENTIAL || L::ROLLING {
             self.pair_t.resize(m, [0.0; 3]);
         }
-        self.balance_split();
-        self.refresh_slot_owner();
         // Slots moved: mark all possibly set, so the next evaluation resets the separated ones.
         self.active.clear();
         self.active.resize(m, true);
+        self.place_spacer();
+        self.balance_split();
+        self.refresh_slot_owner();
+        self.pad_tails();
     }
 
     /// The two summation groups and the threads' block ranges, balanced by the pair kernel's work in each block
@@ -1513,27 +1714,10 @@ impl<L: ContactLaw> Scene<L> {
         let n = self.spheres.len();
         let nb = self.partials.len();
         let nl = &self.nl;
-        let r = &self.spheres.radius;
-        let x = &nl.pos_at_build;
-        let cost: Vec<f64> = (0..nb)
-            .map(|b| {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-                let mut c = 0.0;
-                if nl.start.len() == n + 1 && x.len() == n {
-                    for i in lo..hi {
-                        c += 1.0;
-                        for s in nl.start[i] as usize..nl.start[i + 1] as usize {
-                            let j = nl.partner[s] as usize;
-                            let d = sub(x[i], x[j]);
-                            let rs = r[i] + r[j];
-                            c += if dot(d, d) < rs * rs { 7.0 } else { 1.0 };
-                        }
-                    }
-                }
-                c
-            })
-            .collect();
-        self.group_split = balanced_ranges(&cost, 2)[1];
+        let cost = self.block_costs();
+        // With a spacer block, group 1 starts past it (`place_spacer` put it at the balanced cut).
+        self.group_split =
+            if self.spacer == usize::MAX { balanced_ranges(&cost, 2)[1] } else { self.spacer / BLOCK + 1 };
         let cut = (self.group_split * BLOCK).min(n);
         self.group_reach = [(0, cut), (cut, n)].map(|(lo, hi)| {
             let mut reach = (usize::MAX, 0);
@@ -1587,14 +1771,20 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_cand_start.reserve(n + 1);
         self.wall_cand_start.push(0);
         let r_max = self.spheres.radius_range().1;
-        let (lo, hi) = self.spheres.pos.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), x| {
+        let spacer = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        let real = || self.spheres.pos.iter().enumerate().filter(|(k, _)| !spacer.contains(k)).map(|(_, x)| x);
+        let (lo, hi) = real().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), x| {
             ([lo[0].min(x[0]), lo[1].min(x[1]), lo[2].min(x[2])], [hi[0].max(x[0]), hi[1].max(x[1]), hi[2].max(x[2])])
         });
         let c = scale(add(lo, hi), 0.5);
-        let reach = self.spheres.pos.iter().map(|x| crate::math::norm(sub(*x, c))).fold(0.0, f64::max);
+        let reach = real().map(|x| crate::math::norm(sub(*x, c))).fold(0.0, f64::max);
         self.wall_ref_c = c;
         self.wall_ref_r = reach + r_max + skin;
         for k in 0..n {
+            if spacer.contains(&k) {
+                self.wall_cand_start.push(self.wall_cand.len() as u32);
+                continue;
+            }
             let x = self.spheres.pos[k];
             let r = self.spheres.radius[k];
             let (os, oe) =
@@ -1616,6 +1806,7 @@ impl<L: ContactLaw> Scene<L> {
     pub(crate) fn refresh_xr(&mut self) {
         let sp = &self.spheres;
         self.xr = sp.pos.iter().zip(&sp.radius).map(|(x, &r)| [x[0], x[1], x[2], r]).collect();
+        pad_tail(&mut self.xr);
     }
 
     /// Recomputes [`Self::slot_owner`] from the neighbour list.
@@ -1633,6 +1824,8 @@ impl<L: ContactLaw> Scene<L> {
         let sp = &self.spheres;
         let rep3 = |v: &[f64]| v.iter().flat_map(|&a| [h * a; 3]).collect::<Vec<f64>>();
         self.kick3 = (rep3(&sp.inv_mass), rep3(&sp.inv_inertia));
+        pad_tail(&mut self.kick3.0);
+        pad_tail(&mut self.kick3.1);
     }
 
     /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
@@ -1660,8 +1853,9 @@ impl<L: ContactLaw> Scene<L> {
         // On two threads, each group's thread asks early for the cache lines it shares with the other.
         let pf_on = self.split.len() == 3;
         let (remote, gsplit, nbk) = (&self.group_remote, self.group_split, self.partials.len());
+        let spacer = self.spacer;
         run_blocks(self.pool.as_ref(), &self.split, |b| {
-            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let (lo, hi) = block_span(b, n, spacer);
             if pf_on && opens_group(b, gsplit, nbk) {
                 // This group's spheres that the other group's contacts read: take their lines for writing now.
                 let other = &remote[(b < gsplit) as usize];
@@ -1854,6 +2048,7 @@ impl<L: ContactLaw> Scene<L> {
             dt,
             nmat,
             n,
+            spacer: self.spacer,
         };
         // Stage InteractionLoop: the pair kernel over the half list, owners in fixed blocks (`pair_block`).
         // With `scatter` the kernel also sums each partner's side into its summation group's `rev_ft` (each group
@@ -1925,8 +2120,9 @@ impl<L: ContactLaw> Scene<L> {
             prefetch_rows::<true>(v.0 as *const u8, 24, 24, mine);
             prefetch_rows::<true>(w.0 as *const u8, 24, 24, mine);
         };
+        let spacer = self.spacer;
         let gather = |b: usize| {
-            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let (lo, hi) = block_span(b, n, spacer);
             // SAFETY: partial b and wall partials b*nw..(b+1)*nw belong to block b.
             let p = unsafe { parts.at(b) };
             if WALLS {
@@ -2092,7 +2288,7 @@ impl<L: ContactLaw> Scene<L> {
         // velocities, rewritten here) or sums into (`reach`: a range around them).
         let group_of = |b: usize| (b >= gsplit) as usize;
         let needs_other = |b: usize| {
-            let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let (lo, hi) = block_span(b, n, spacer);
             let (rlo, rhi) = reach[1 - group_of(b)];
             lo < rhi && rlo < hi
         };
@@ -2142,7 +2338,7 @@ impl<L: ContactLaw> Scene<L> {
             }
         }
         let mut el = 0.0;
-        for i in 0..sp.len() {
+        for i in self.sphere_indices() {
             for s in self.nl.start[i] as usize..self.nl.start[i + 1] as usize {
                 let j = self.nl.partner[s] as usize;
                 let d = sub(sp.pos[i], sp.pos[j]);
@@ -2203,7 +2399,7 @@ impl<L: ContactLaw> Scene<L> {
     pub fn contact_counts(&self) -> Vec<u32> {
         let sp = &self.spheres;
         let mut z = vec![0u32; sp.len()];
-        for i in 0..sp.len() {
+        for i in self.sphere_indices() {
             for s in self.nl.start[i] as usize..self.nl.start[i + 1] as usize {
                 let j = self.nl.partner[s] as usize;
                 let d = sub(sp.pos[i], sp.pos[j]);
@@ -2214,6 +2410,7 @@ impl<L: ContactLaw> Scene<L> {
                 }
             }
         }
+        z.truncate(self.n_user);
         z
     }
 
@@ -2348,3 +2545,7 @@ fn clump_second_half(cl: &mut Clumps, sp: &mut Spheres, gravity: V3, alpha: f64,
         }
     }
 }
+
+#[cfg(test)]
+#[path = "spacer_tests.rs"]
+mod spacer_tests;
