@@ -15,7 +15,9 @@
 //! the cores. Measured on a Zen 3 host with the two vCPUs far apart (400 ns round trip), array by array: 27-28 us
 //! per pass with G = 0, 8-10 us with one cache line between the halves, 4.0-4.9 us with 4 KiB; one thread doing
 //! both halves 9.1-9.2 us (docs/PERFORMANCE.md, session 13, also for block by block). Printed: ns per pass for
-//! each gap and order, and for one thread doing both halves.
+//! each gap and order, and for one thread doing both halves. The scene applies this since session 14: a spacer
+//! block between the two summation groups (`dem_core::scene::SPACER_MIN_SPHERES`) and a free tail after every
+//! array a step writes.
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 

@@ -346,6 +346,7 @@ fn crew_led_on<'a>(pool: &rayon::ThreadPool, split: &[usize]) -> Option<&'a Crew
 /// past the end of its range, took lines that the other core was writing just then. Where the two vCPUs sat far
 /// apart (a 400 ns round trip), ascending order took a two-thread step at N = 1000 from 72.8-73.5 to 69.4-69.5 ns
 /// per particle-step (docs/PERFORMANCE.md, session 13; the `adjacent_halves` example shows the effect alone).
+/// Since session 14 the scene also keeps a spacer block between the members' ranges (`scene::SPACER_MIN_SPHERES`).
 fn member_blocks(split: &[usize], t: usize) -> impl DoubleEndedIterator<Item = usize> + Clone {
     split[t]..split[t + 1]
 }

@@ -383,6 +383,11 @@ impl NeighborList {
         map
     }
 
+    /// Recomputes the reverse index after the caller changed `start` and `partner` in place.
+    pub(crate) fn rebuild_reverse(&mut self, n: usize) {
+        self.build_reverse(n);
+    }
+
     /// The reverse index (`rev_start`, `rev_slot`) of the current list.
     fn build_reverse(&mut self, n: usize) {
         self.rev_start.clear();

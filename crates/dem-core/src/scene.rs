@@ -17,6 +17,11 @@
 //! slots, grouped the same way. So the result is bitwise the same for any thread count (`tests/determinism.rs`
 //! runs 1, 2 and 3 threads).
 //!
+//! **Storage.** The spheres are stored sorted in space (every [`SORT_INTERVAL_STEPS`]), and a scene of at least
+//! [`SPACER_MIN_SPHERES`] spheres keeps a spacer block, storage that holds no sphere, between the two summation
+//! groups, and a free tail after every array a step writes (`TAIL_BYTES`): so that two threads never stream
+//! through adjacent memory. Neither is in any result or public view.
+//!
 //! **Threads.** [`Scene::run`] and [`Scene::in_pool`] hold the pool's threads as a crew (`crew` module): thread
 //! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
 //! stage that lets it fall asleep and moves blocks between cores. A lone [`Scene::step`] runs its stages as
@@ -62,9 +67,10 @@ pub const SPACER_SLOTS: usize = 1024;
 /// Bytes kept free after the end of every array a step writes (reserved capacity that nothing touches), so
 /// that the next allocation, whose first entries the other thread of a crew of two writes, does not start where
 /// this array's last entries end (the same effect as the one [`SPACER_MIN_SPHERES`] keeps away from the cut).
-/// With both, a two-thread step at N = 1000 on the Zen 3 host with its vCPUs far apart took 63.0-64.7 ns per
-/// particle-step (p10) against 69.7-75.8 before; each alone, 67.2-72.0 (spacer) and 69.9-70.8 (tails)
-/// (docs/PERFORMANCE.md, session 14).
+/// Measured on the Zen 3 host with its vCPUs far apart, a two-thread step at N = 1000 (median over 8 interleaved
+/// runs of the per-step p10, ns per particle-step): 75.2 before, 72.7 with the spacer alone, 67.5 with the spacer
+/// and these tails; the tails alone (a padding allocator, no spacer) changed nothing (docs/PERFORMANCE.md,
+/// session 14).
 const TAIL_BYTES: usize = 4096;
 
 /// Makes sure `v` has [`TAIL_BYTES`] of capacity past its end (reallocating once if not).
@@ -1526,13 +1532,99 @@ impl<L: ContactLaw> Scene<L> {
         self.reorder(&order);
     }
 
-    /// Moves the spacer block to just past the first `blocks` blocks of spheres (their order unchanged).
+    /// Moves the spacer block to just past the first `blocks` blocks of spheres, the spheres keeping their order:
+    /// every array is rotated by one block (the per-slot arrays by the spacer's slots) between the spacer's old
+    /// and new place, and the partners are renumbered in one pass. The cut often steps back and forth by one
+    /// block from rebuild to rebuild (20 moves in 41 rebuilds while 20k spheres settle), so this costs a few
+    /// blocks' worth of copying where a full re-order ([`Self::reorder`]) would copy and re-sort everything.
     fn move_spacer(&mut self, blocks: usize) {
-        let n_user = self.n_user;
-        let (real, spacers): (Vec<u32>, Vec<u32>) =
-            (0..self.spheres.len() as u32).partition(|&k| (self.user_of[k as usize] as usize) < n_user);
-        let order = spacer_at(&real, &spacers, blocks * BLOCK);
-        self.reorder(&order);
+        if self.spacer == usize::MAX {
+            return;
+        }
+        let (a, c) = (self.spacer / BLOCK, blocks.min(self.n_user / BLOCK));
+        if a == c {
+            return;
+        }
+        let (lo, hi) = (a.min(c) * BLOCK, (a.max(c) + 1) * BLOCK);
+        // Up: the spacer sits first in lo..hi and goes last (rotate left); down: the reverse.
+        let up = c > a;
+        fn rot<T>(v: &mut [T], lo: usize, hi: usize, k: usize, left: bool) {
+            if v.len() >= hi {
+                if left {
+                    v[lo..hi].rotate_left(k);
+                } else {
+                    v[lo..hi].rotate_right(k);
+                }
+            }
+        }
+        let (old0, new0) = (a * BLOCK, c * BLOCK);
+        let map = |k: u32| -> u32 {
+            let ku = k as usize;
+            if ku < lo || ku >= hi {
+                k
+            } else if (old0..old0 + BLOCK).contains(&ku) {
+                (ku - old0 + new0) as u32
+            } else if up {
+                k - BLOCK as u32
+            } else {
+                k + BLOCK as u32
+            }
+        };
+        let b = BLOCK;
+        let sp = &mut self.spheres;
+        for v in [&mut sp.pos, &mut sp.vel, &mut sp.omega, &mut sp.force, &mut sp.torque] {
+            rot(v, lo, hi, b, up);
+        }
+        for v in [&mut sp.radius, &mut sp.mass_kg, &mut sp.inv_mass, &mut sp.inv_inertia] {
+            rot(v, lo, hi, b, up);
+        }
+        rot(&mut sp.material, lo, hi, b, up);
+        rot(&mut sp.body, lo, hi, b, up);
+        rot(&mut self.user_of, lo, hi, b, up);
+        rot(&mut self.xr, lo, hi, b, up);
+        rot(&mut self.own_ft, lo, hi, b, up);
+        for v in self.rev_ft.iter_mut() {
+            rot(v, lo, hi, b, up);
+        }
+        rot(&mut self.kick3.0, 3 * lo, 3 * hi, 3 * b, up);
+        rot(&mut self.kick3.1, 3 * lo, 3 * hi, 3 * b, up);
+        if let Some(cl) = self.clumps.as_mut() {
+            for m in cl.members.iter_mut() {
+                *m = map(*m);
+            }
+        }
+        // Compressed rows (the list, the wall candidates): rotate the row lengths, sum them again from `lo`.
+        fn rows(start: &mut [u32], lo: usize, hi: usize, up: bool) {
+            if start.len() > hi {
+                let mut len: Vec<u32> = (lo..hi).map(|k| start[k + 1] - start[k]).collect();
+                rot(&mut len, 0, hi - lo, BLOCK, up);
+                for (k, l) in (lo..hi).zip(len) {
+                    start[k + 1] = start[k] + l;
+                }
+            }
+        }
+        let nl = &mut self.nl;
+        rot(&mut nl.pos_at_build, lo, hi, b, up);
+        if nl.start.len() > hi {
+            let (s_lo, s_hi) = (nl.start[lo] as usize, nl.start[hi] as usize);
+            let pad = (nl.start[old0 + 1] - nl.start[old0]) as usize;
+            for j in nl.partner.iter_mut() {
+                *j = map(*j);
+            }
+            rot(&mut nl.partner, s_lo, s_hi, pad, up);
+            rot(&mut self.hist, s_lo, s_hi, pad, up);
+            rot(&mut self.pair_f, s_lo, s_hi, pad, up);
+            rot(&mut self.pair_t, s_lo, s_hi, pad, up);
+            rot(&mut self.active, s_lo, s_hi, pad, up);
+            rows(&mut nl.start, lo, hi, up);
+            let n = self.spheres.len();
+            nl.rebuild_reverse(n);
+        }
+        // The spacer has no wall candidates: only the row lengths move.
+        rows(&mut self.wall_cand_start, lo, hi, up);
+        self.invalidate_views();
+        self.locate_spacer();
+        debug_assert_eq!(self.spacer, new0);
     }
 
     /// Re-orders the storage (the sphere stored at `order[k]` moves to `k`) and moves every per-sphere and
@@ -1653,22 +1745,28 @@ impl<L: ContactLaw> Scene<L> {
 
     /// Moves the spacer block to the cut that balances the pair kernel's work between the two summation groups
     /// (the cut a scene without a spacer takes: the same blocks of spheres on either side).
-    fn place_spacer(&mut self) {
+    /// Returns the block costs for the storage as it is after the move.
+    fn place_spacer(&mut self) -> Vec<f64> {
+        let cost = self.block_costs();
         if self.spacer == usize::MAX {
-            return;
+            return cost;
         }
         let sb = self.spacer / BLOCK;
-        let mut cost = self.block_costs();
-        cost.remove(sb);
-        let cut = balanced_ranges(&cost, 2)[1];
-        if cut != sb {
-            self.move_spacer(cut);
+        let mut real = cost.clone();
+        real.remove(sb);
+        let cut = balanced_ranges(&real, 2)[1];
+        if cut == sb {
+            return cost;
         }
+        self.move_spacer(cut);
+        self.block_costs()
     }
 
     fn rebuild_neighbours(&mut self) {
         let old_hist = std::mem::take(&mut self.hist);
-        let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64);
+        // With room for its free tail (`pad_tails`), so that it is not copied again.
+        let tail = TAIL_BYTES.div_ceil(std::mem::size_of::<L::History>().max(1));
+        let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64 + tail);
         let body: &[u32] = &self.spheres.body;
         let skip = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
         let pad = if skip.is_empty() { 0 } else { SPACER_SLOTS };
@@ -1700,8 +1798,8 @@ impl<L: ContactLaw> Scene<L> {
         // Slots moved: mark all possibly set, so the next evaluation resets the separated ones.
         self.active.clear();
         self.active.resize(m, true);
-        self.place_spacer();
-        self.balance_split();
+        let cost = self.place_spacer();
+        self.balance_split_with(cost);
         self.refresh_slot_owner();
         self.pad_tails();
     }
@@ -1711,10 +1809,15 @@ impl<L: ContactLaw> Scene<L> {
     /// neighbour rebuild and on restore from the list and the positions at its build, so it does not depend on
     /// the thread count.
     pub(crate) fn balance_split(&mut self) {
+        let cost = self.block_costs();
+        self.balance_split_with(cost);
+    }
+
+    /// [`Self::balance_split`] with the block costs given ([`Self::block_costs`]).
+    fn balance_split_with(&mut self, cost: Vec<f64>) {
         let n = self.spheres.len();
         let nb = self.partials.len();
         let nl = &self.nl;
-        let cost = self.block_costs();
         // With a spacer block, group 1 starts past it (`place_spacer` put it at the balanced cut).
         self.group_split =
             if self.spacer == usize::MAX { balanced_ranges(&cost, 2)[1] } else { self.spacer / BLOCK + 1 };
