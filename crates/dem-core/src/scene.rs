@@ -20,7 +20,8 @@
 //! **Storage.** The spheres are stored sorted in space (every [`SORT_INTERVAL_STEPS`]), and a scene of at least
 //! [`SPACER_MIN_SPHERES`] spheres keeps a spacer block, storage that holds no sphere, between the two summation
 //! groups, and a free tail after every array a step writes (`TAIL_BYTES`): so that two threads never stream
-//! through adjacent memory. Neither is in any result or public view.
+//! through adjacent memory. Neither changes any result, and no output holds the spacer (only the storage views
+//! [`Scene::storage_order`] and [`Scene::neighbour_list`] show it).
 //!
 //! **Threads.** [`Scene::run`] and [`Scene::in_pool`] hold the pool's threads as a crew (`crew` module): thread
 //! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
@@ -1358,7 +1359,9 @@ impl<L: ContactLaw> Scene<L> {
     pub fn storage_order(&self) -> &[u32] {
         &self.user_of
     }
-    /// The neighbour list (sphere indices are the engine's storage order, not the user's).
+    /// The neighbour list (sphere indices are the engine's storage order, not the user's). With a spacer block
+    /// ([`SPACER_MIN_SPHERES`]) its first entry holds [`SPACER_SLOTS`] slots with itself as partner, which no step
+    /// evaluates; no other slot has a spacer entry as partner.
     pub fn neighbour_list(&self) -> &NeighborList {
         &self.nl
     }
@@ -1511,6 +1514,7 @@ impl<L: ContactLaw> Scene<L> {
     /// Sorts the sphere storage spatially (cell order, ties by storage index) and moves every per-sphere and
     /// per-slot array with it; `user_of` keeps the user order. Ownership of a pair does not change (ties are
     /// broken by user index), so histories keep their sign.
+    ///
     /// The spacer block keeps its place among the spheres: as many spheres before it as before the sort (at
     /// construction, half the blocks); the next [`Self::place_spacer`] moves it to the groups' cut.
     fn sort_spheres(&mut self) {
