@@ -1683,10 +1683,19 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
+    /// The storage indices of the spacer block (empty when the scene has none).
+    pub(crate) fn spacer_range(&self) -> std::ops::Range<usize> {
+        if self.spacer == usize::MAX {
+            0..0
+        } else {
+            self.spacer..self.spacer + BLOCK
+        }
+    }
+
     /// The storage indices that hold spheres (all but the spacer block's) that the neighbour list covers.
     pub(crate) fn sphere_indices(&self) -> impl Iterator<Item = usize> + '_ {
         let n = self.nl.start.len().saturating_sub(1);
-        let spacer = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        let spacer = self.spacer_range();
         (0..n).filter(move |k| !spacer.contains(k))
     }
 
@@ -1763,7 +1772,10 @@ impl<L: ContactLaw> Scene<L> {
             return cost;
         }
         self.move_spacer(cut);
-        self.block_costs()
+        // A block's cost depends on its spheres alone, and every block but the spacer's keeps its spheres.
+        real.insert(self.spacer / BLOCK, 0.0);
+        debug_assert_eq!(real, self.block_costs());
+        real
     }
 
     fn rebuild_neighbours(&mut self) {
@@ -1772,7 +1784,7 @@ impl<L: ContactLaw> Scene<L> {
         let tail = TAIL_BYTES.div_ceil(std::mem::size_of::<L::History>().max(1));
         let mut new_hist: Vec<L::History> = Vec::with_capacity(old_hist.len() + 64 + tail);
         let body: &[u32] = &self.spheres.body;
-        let skip = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        let skip = self.spacer_range();
         let pad = if skip.is_empty() { 0 } else { SPACER_SLOTS };
         let inp =
             BuildInput { pos: &self.spheres.pos, radius: &self.spheres.radius, body, tie: &self.user_of, skip, pad };
@@ -1878,7 +1890,7 @@ impl<L: ContactLaw> Scene<L> {
         self.wall_cand_start.reserve(n + 1);
         self.wall_cand_start.push(0);
         let r_max = self.spheres.radius_range().1;
-        let spacer = if self.spacer == usize::MAX { 0..0 } else { self.spacer..self.spacer + BLOCK };
+        let spacer = self.spacer_range();
         let real = || self.spheres.pos.iter().enumerate().filter(|(k, _)| !spacer.contains(k)).map(|(_, x)| x);
         let (lo, hi) = real().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), x| {
             ([lo[0].min(x[0]), lo[1].min(x[1]), lo[2].min(x[2])], [hi[0].max(x[0]), hi[1].max(x[1]), hi[2].max(x[2])])

@@ -52,7 +52,7 @@ fn check_spacer(s: &Scene<HertzMindlin>, n: usize) {
     assert!(s.spacer != usize::MAX && s.spacer.is_multiple_of(BLOCK), "spacer at {}", s.spacer);
     assert_eq!(s.group_split, s.spacer / BLOCK + 1, "group 1 starts past the spacer");
     assert_eq!(s.spheres.len(), n + BLOCK);
-    let spacer = s.spacer..s.spacer + BLOCK;
+    let spacer = s.spacer_range();
     for k in 0..s.spheres.len() {
         assert_eq!(spacer.contains(&k), s.user_of[k] as usize >= n, "storage {k}");
     }
