@@ -14,6 +14,7 @@ mod convergence_dem;
 mod convergence_packing;
 mod convergence_sgc;
 mod fixtures;
+mod peer_trajectories;
 mod sgc;
 mod sgc_force_pdf;
 mod shapes;
@@ -49,6 +50,8 @@ enum Command {
     SgcCnProbe(sgc::ProbeArgs),
     /// shape-gen: descriptor map over (D2, D3, D8) like Figure 5.6, degree curve, clump error vs spheres.
     ShapeMap(shapes::ShapeMapArgs),
+    /// Rerun LIGGGHTS on the small trajectory scenes and write fixtures/peers/liggghts (needs liggghts).
+    PeerTrajectories(peer_trajectories::PeerTrajectoryArgs),
     // -- further tasks: one line per module --
 }
 
@@ -65,5 +68,6 @@ fn main() -> Result<()> {
         Command::SgcForcePdf(a) => sgc_force_pdf::run(a),
         Command::SgcCnProbe(a) => sgc::cn_probe(a),
         Command::ShapeMap(a) => shapes::shape_map(a),
+        Command::PeerTrajectories(a) => peer_trajectories::run(a),
     }
 }

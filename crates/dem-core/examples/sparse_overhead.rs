@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p dem-core --example sparse_overhead -- THREADS [N]`
 //!
-//! Prints the best of 10 runs of 5000 steps, in microseconds per step. On the Zen 3 host of session 14, N = 1024:
+//! Prints the best of 10 runs of 5000 steps, in microseconds per step, then the 10th and 50th percentiles of
+//! 50,000 steps timed one at a time. On the Zen 3 host of session 14, N = 1024:
 //! 19.5-24.0 us on one thread, 11.7-21.4 us on two. So 2-11 us per step that two threads do not divide: the stage
 //! hand-offs, the leader's serial reductions and the kick-drift and gather's per-sphere work.
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, SphereSpec};
@@ -34,5 +35,23 @@ fn main() {
         sc.run(5000);
         best = best.min(t.elapsed().as_secs_f64() / 5000.0 * 1e6);
     }
-    println!("us per step (best of 10 x 5000): {best:.2}");
+    // Then every step timed on its own (the crew held around the loop, as `run` holds it): the 10th and 50th
+    // percentiles of 50,000 steps, which a host that takes a vCPU away for a while moves less than the best run.
+    let team = sc.thread_team();
+    let mut per_step: Vec<f64> = team.hold(|| {
+        (0..50_000)
+            .map(|_| {
+                let t = Instant::now();
+                sc.step();
+                t.elapsed().as_secs_f64() * 1e6
+            })
+            .collect()
+    });
+    per_step.sort_by(f64::total_cmp);
+    let pct = |q: f64| per_step[((per_step.len() - 1) as f64 * q) as usize];
+    println!(
+        "us per step (best of 10 x 5000): {best:.2}; one step at a time: p10 {:.2}, p50 {:.2}",
+        pct(0.1),
+        pct(0.5)
+    );
 }

@@ -21,6 +21,11 @@
 //!   `tangential_model_history.h`): k_n = 4/3 Y* sqrt(R* d), gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),
 //!   S_n = 2 Y* sqrt(R* d), k_t = 8 G* sqrt(R* d), beta = ln e / sqrt(ln^2 e + pi^2); tangential spring history
 //!   projected into the tangent plane and capped at mu |F_n|.
+//! - Rolling friction (LIGGGHTS `rolling_friction cdt`, `rolling_model_cdt.h`): M_r = -mu_r R* k_n d
+//!   (w_rel - (w_rel . n) n) / |w_rel| on i, the elastic normal force only.
+//! - Pair values: restitution, friction and rolling friction of a pair of materials are the means of the two
+//!   materials' values unless a [`PairOverride`] sets them (LIGGGHTS's `peratomtypepair` matrices; scene files
+//!   `[[pairs]]`; [`law::Composite::with_pairs`]).
 //! - Linear spring k_n = 2 E R* (YADE FrictPhys), restitution dashpot gamma = -2 beta sqrt(k m*), Cundall-Strack
 //!   tangential spring k_t = ratio k_n.
 //! - Burgers (Eqs 5.11 and 5.12 with the ERRATA subscripts corrected): exact exponential integration, stable for
@@ -29,7 +34,9 @@
 //!   springs, sqrt(m/K_mn) for Burgers; the builder refuses dt above the safety fraction unless overridden.
 //!
 //! ## Accuracy (tests in `tests/`)
-//! Restitution within 1 % of e for linear and Hertz; Hertz contact time within 1 % of 2.87 (m*^2/(R* E*^2 v))^(1/5);
+//! Step for step equal to LIGGGHTS-PUBLIC 3.8 within 5e-15 of each quantity's scale on three small scenes with
+//! unequal spheres, two materials, per-pair values, a plane and rolling friction (`tests/liggghts_trajectories.rs`,
+//! LIGGGHTS's own output in `fixtures/peers/liggghts/`). Restitution within 1 % of e for linear and Hertz; Hertz contact time within 1 % of 2.87 (m*^2/(R* E*^2 v))^(1/5);
 //! energy drift < 1e-6 over 1e5 steps of an elastic frictionless box; Burgers relaxation equal to the
 //! analytic solution to 1e-12 relative at any dt; clump mass properties within 3e-4 (volume) of closed form.
 //!
@@ -120,7 +127,7 @@ pub use contacts::{ContactForce, WallContactForce};
 pub use crew::CrewTimes;
 pub use error::DemError;
 pub use law::ContactLaw;
-pub use material::Material;
+pub use material::{Material, PairOverride, PairProperty};
 pub use neighbor::NeighborList;
 pub use particles::Spheres;
 pub use scene::{

@@ -83,6 +83,127 @@ pub fn pair_mean(a: f64, b: f64) -> f64 {
     0.5 * (a + b)
 }
 
+/// Values for one pair of materials that replace the mixing rule ([`pair_mean`]) for that pair, as LIGGGHTS's
+/// `peratomtypepair` matrices give any value to any pair (a wall of its own material with less friction than
+/// the grains, for instance). `None` keeps the mean. Applied to a law by
+/// [`Composite::with_pairs`](crate::law::Composite::with_pairs), or by `[[pairs]]` in a scene file.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairOverride {
+    /// The two material indices, in either order (the pair is symmetric; both may be the same material).
+    pub materials: [u16; 2],
+    /// Normal restitution coefficient of the pair, in (0, 1].
+    #[serde(default)]
+    pub restitution: Option<f64>,
+    /// Coulomb friction coefficient of the pair, >= 0.
+    #[serde(default)]
+    pub friction_coefficient: Option<f64>,
+    /// Rolling friction coefficient of the pair, >= 0.
+    #[serde(default)]
+    pub rolling_friction: Option<f64>,
+}
+
+/// A property that [`PairOverride`] can set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairProperty {
+    /// [`Material::restitution`].
+    Restitution,
+    /// [`Material::friction_coefficient`].
+    Friction,
+    /// [`Material::rolling_friction`].
+    RollingFriction,
+}
+
+impl PairProperty {
+    /// The field name, as in [`PairOverride`] and the scene file.
+    pub fn field(self) -> &'static str {
+        match self {
+            PairProperty::Restitution => "restitution",
+            PairProperty::Friction => "friction_coefficient",
+            PairProperty::RollingFriction => "rolling_friction",
+        }
+    }
+
+    fn of_material(self, m: &Material) -> f64 {
+        match self {
+            PairProperty::Restitution => m.restitution,
+            PairProperty::Friction => m.friction_coefficient,
+            PairProperty::RollingFriction => m.rolling_friction,
+        }
+    }
+
+    fn of_override(self, p: &PairOverride) -> Option<f64> {
+        match self {
+            PairProperty::Restitution => p.restitution,
+            PairProperty::Friction => p.friction_coefficient,
+            PairProperty::RollingFriction => p.rolling_friction,
+        }
+    }
+}
+
+impl PairOverride {
+    /// Checks the indices against `n_materials` and every value set; `index` names the entry in the error
+    /// (`pairs[index].field`).
+    pub fn validate(&self, index: usize, n_materials: usize) -> Result<(), DemError> {
+        let f = |n: &str| format!("pairs[{index}].{n}");
+        for (k, &m) in self.materials.iter().enumerate() {
+            if m as usize >= n_materials {
+                return Err(DemError::param(f(&format!("materials[{k}]")), m as f64, "names no material of the scene"));
+            }
+        }
+        if let Some(e) = self.restitution {
+            if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+                return Err(DemError::param(f("restitution"), e, "must lie in (0, 1]"));
+            }
+        }
+        if let Some(mu) = self.friction_coefficient {
+            in_range(&f("friction_coefficient"), mu, 0.0, 1e6, "must be finite and >= 0")?;
+        }
+        if let Some(mu) = self.rolling_friction {
+            in_range(&f("rolling_friction"), mu, 0.0, 1e6, "must be finite and >= 0")?;
+        }
+        Ok(())
+    }
+
+    /// Whether this entry is for the pair (i, j), in either order.
+    fn is_pair(&self, i: usize, j: usize) -> bool {
+        let [a, b] = self.materials.map(usize::from);
+        (a, b) == (i, j) || (a, b) == (j, i)
+    }
+}
+
+/// Checks a list of pair values against `n_materials`: each entry ([`PairOverride::validate`]), and that no
+/// property is set twice for the same pair.
+pub fn validate_pairs(pairs: &[PairOverride], n_materials: usize) -> Result<(), DemError> {
+    for (k, p) in pairs.iter().enumerate() {
+        p.validate(k, n_materials)?;
+        let [i, j] = p.materials.map(usize::from);
+        for prop in [PairProperty::Restitution, PairProperty::Friction, PairProperty::RollingFriction] {
+            if prop.of_override(p).is_some()
+                && pairs[..k].iter().any(|q| q.is_pair(i, j) && prop.of_override(q).is_some())
+            {
+                return Err(DemError::param(
+                    format!("pairs[{k}].{}", prop.field()),
+                    prop.of_override(p).unwrap_or(f64::NAN),
+                    "sets a value an earlier entry already set for the same pair",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The pair value of `prop` for materials i and j: the value a [`PairOverride`] of `pairs` sets for that pair,
+/// otherwise the mean of the two materials' values ([`pair_mean`]).
+pub fn pair_value(materials: &[Material], pairs: &[PairOverride], prop: PairProperty, i: usize, j: usize) -> f64 {
+    pairs
+        .iter()
+        .rev()
+        .filter(|p| p.is_pair(i, j))
+        .find_map(|p| prop.of_override(p))
+        .unwrap_or_else(|| pair_mean(prop.of_material(&materials[i]), prop.of_material(&materials[j])))
+}
+
 /// A symmetric table of per-material-pair values, indexed by `i * n + j`.
 #[derive(Debug, Clone)]
 pub struct PairTable<T> {
@@ -103,6 +224,22 @@ impl<T: Copy> PairTable<T> {
         PairTable { n, values }
     }
 
+    /// Builds the table from `f(i, j)` over material indices.
+    pub fn build_indexed(n: usize, f: impl Fn(usize, usize) -> T) -> Self {
+        let values = (0..n * n).map(|k| f(k / n, k % n)).collect();
+        PairTable { n, values }
+    }
+
+    /// The table of `f(pair_value(prop))` for every pair ([`pair_value`]: overrides, else the mean).
+    pub fn of_property(
+        materials: &[Material],
+        pairs: &[PairOverride],
+        prop: PairProperty,
+        f: impl Fn(f64) -> T,
+    ) -> Self {
+        Self::build_indexed(materials.len(), |i, j| f(pair_value(materials, pairs, prop, i, j)))
+    }
+
     /// The value of pair index `k = i * n + j`.
     #[inline(always)]
     pub fn get(&self, k: usize) -> T {
@@ -117,5 +254,49 @@ impl<T: Copy> PairTable<T> {
     /// All values.
     pub fn values(&self) -> &[T] {
         &self.values
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pair_value_replaces_the_mean_for_its_pair_only_in_either_order() {
+        let a = Material::settle_benchmark();
+        let b = Material { restitution: 0.9, friction_coefficient: 0.1, ..a };
+        let m = [a, b];
+        let pairs = [PairOverride { materials: [1, 0], restitution: Some(0.3), ..Default::default() }];
+        validate_pairs(&pairs, 2).unwrap();
+        for (i, j) in [(0, 1), (1, 0)] {
+            assert_eq!(pair_value(&m, &pairs, PairProperty::Restitution, i, j), 0.3);
+            // Friction of the pair is not set: the mean.
+            assert_eq!(pair_value(&m, &pairs, PairProperty::Friction, i, j), pair_mean(0.7, 0.1));
+        }
+        assert_eq!(pair_value(&m, &pairs, PairProperty::Restitution, 0, 0), 0.5);
+        assert_eq!(pair_value(&m, &pairs, PairProperty::Restitution, 1, 1), 0.9);
+        let t = PairTable::of_property(&m, &pairs, PairProperty::Restitution, |e| e);
+        assert_eq!(t.values(), &[0.5, 0.3, 0.3, 0.9]);
+    }
+
+    #[test]
+    fn pair_values_are_checked_by_field() {
+        let e = |p: PairOverride, n| validate_pairs(&[p], n).unwrap_err().to_string();
+        assert!(e(PairOverride { materials: [0, 2], ..Default::default() }, 2).contains("pairs[0].materials[1] = 2"));
+        let bad_e = PairOverride { restitution: Some(1.5), ..Default::default() };
+        assert!(e(bad_e, 1).contains("pairs[0].restitution = 1.5"));
+        let bad_mu = PairOverride { friction_coefficient: Some(f64::INFINITY), ..Default::default() };
+        assert!(e(bad_mu, 1).contains("pairs[0].friction_coefficient"));
+        let bad_r = PairOverride { rolling_friction: Some(-1.0), ..Default::default() };
+        assert!(e(bad_r, 1).contains("pairs[0].rolling_friction = -1"));
+        let twice = [
+            PairOverride { materials: [0, 1], restitution: Some(0.4), ..Default::default() },
+            PairOverride { materials: [1, 0], restitution: Some(0.5), ..Default::default() },
+        ];
+        assert!(validate_pairs(&twice, 2).unwrap_err().to_string().contains("pairs[1].restitution = 0.5"));
+        // Different properties of one pair in two entries are fine.
+        let split =
+            [twice[0], PairOverride { materials: [1, 0], friction_coefficient: Some(0.2), ..Default::default() }];
+        validate_pairs(&split, 2).unwrap();
     }
 }

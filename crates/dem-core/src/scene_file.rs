@@ -26,6 +26,10 @@
 //! friction_coefficient = 0.7
 //! restitution = 0.5
 //!
+//! [[pairs]]                # optional: values for one pair of materials in place of their mean
+//! materials = [0, 1]         # (LIGGGHTS peratomtypepair); any of restitution, friction_coefficient,
+//! friction_coefficient = 0.3 # rolling_friction
+//!
 //! [particles]
 //! cloud = "cloud_1000.txt"   # x y z r in metres, relative to this file; or [particles.generate]
 //! material = 0
@@ -59,7 +63,7 @@ use crate::law::{
 use crate::math::V3;
 use crate::scene::{Scene, SceneBuilder, StepReport};
 use crate::walls::{Wall, WallMotion};
-use crate::{EnergyReport, Material, Spheres};
+use crate::{EnergyReport, Material, PairOverride, Spheres};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, Deserialize)]
@@ -227,6 +231,9 @@ pub struct SceneFile {
     pub contact: ContactSection,
     /// `[[materials]]`.
     pub materials: Vec<Material>,
+    /// `[[pairs]]`: values for pairs of materials in place of the mixing rule.
+    #[serde(default)]
+    pub pairs: Vec<PairOverride>,
     /// `[particles]`.
     pub particles: ParticlesSection,
     /// `[[walls]]`.
@@ -339,6 +346,7 @@ impl SceneFile {
     pub fn build(&self) -> Result<AnyScene, DemError> {
         let b = self.builder()?;
         let m = &self.materials;
+        let pr = &self.pairs;
         let c = &self.contact;
         let only = |what: &str, ok: bool| -> Result<(), DemError> {
             if ok {
@@ -368,15 +376,21 @@ impl SceneFile {
                     1.0,
                     "must be in (0, 1]: the critical step covers the tangential spring only up to k_t = k_n",
                 )?;
-                AnyScene::LinearCoulomb(b.build(LinearCoulomb::from_materials(m, r))?)
+                AnyScene::LinearCoulomb(b.build(LinearCoulomb::from_materials(m, r).with_pairs(m, pr)?)?)
             }
-            "frictionless_linear" => AnyScene::FrictionlessLinear(b.build(FrictionlessLinear::from_materials(m))?),
-            "hertz_mindlin" => AnyScene::HertzMindlin(b.build(HertzMindlin::from_materials(m))?),
-            "hertz_mindlin_rolling" => AnyScene::HertzMindlinRolling(b.build(HertzMindlinRolling::from_materials(m))?),
-            "frictionless_hertz" => AnyScene::FrictionlessHertz(b.build(FrictionlessHertz::from_materials(m))?),
+            "frictionless_linear" => {
+                AnyScene::FrictionlessLinear(b.build(FrictionlessLinear::from_materials(m).with_pairs(m, pr)?)?)
+            }
+            "hertz_mindlin" => AnyScene::HertzMindlin(b.build(HertzMindlin::from_materials(m).with_pairs(m, pr)?)?),
+            "hertz_mindlin_rolling" => {
+                AnyScene::HertzMindlinRolling(b.build(HertzMindlinRolling::from_materials(m).with_pairs(m, pr)?)?)
+            }
+            "frictionless_hertz" => {
+                AnyScene::FrictionlessHertz(b.build(FrictionlessHertz::from_materials(m).with_pairs(m, pr)?)?)
+            }
             "burgers" => {
                 let p = c.burgers.ok_or_else(|| self.err("[contact.burgers] is required for law burgers".into()))?;
-                AnyScene::Burgers(b.build(BurgersLaw::new(&p, m)?)?)
+                AnyScene::Burgers(b.build(BurgersLaw::new(&p, m)?.with_pairs(m, pr)?)?)
             }
             other => {
                 return Err(self.err(format!(

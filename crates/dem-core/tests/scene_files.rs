@@ -56,6 +56,23 @@ fn good_inline_scene_builds() {
 }
 
 #[test]
+fn pair_values_in_a_scene_file_build() {
+    // Two materials; the pair (0, 1) gets its own restitution and friction, and (0, 0) its own friction.
+    let second = "[[materials]]\ndensity_kg_m3 = 7800.0\nyoungs_modulus_pa = 2e8\npoisson_ratio = 0.25\n\
+                  friction_coefficient = 0.2\nrestitution = 0.8\n";
+    let pairs = "[[pairs]]\nmaterials = [1, 0]\nrestitution = 0.45\nfriction_coefficient = 0.1\n\
+                 [[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = 0.4\n";
+    let text = GOOD.replace("[particles]", &format!("{second}{pairs}[particles]"));
+    let f = SceneFile::parse(&text, Path::new("pairs.toml")).unwrap();
+    assert_eq!(f.pairs.len(), 2);
+    assert_eq!(f.pairs[0].materials, [1, 0]);
+    assert_eq!(f.pairs[0].restitution, Some(0.45));
+    assert_eq!(f.pairs[1].rolling_friction, None);
+    let mut s = f.build().unwrap();
+    assert!(s.run(5).stop.is_none());
+}
+
+#[test]
 fn bad_scene_files_are_refused_clearly() {
     let cases: Vec<(String, &str)> = vec![
         (GOOD.replace("dt_s = 1e-6\n", ""), "dt_s"),
@@ -90,6 +107,18 @@ fn bad_scene_files_are_refused_clearly() {
             GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\"\nkt_over_kn = 100.0"),
             "kt_over_kn = 100",
         ),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 2]\nfriction_coefficient = 0.3\n", "pairs[0].materials[1] = 2"),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nrestitution = 0.0\n", "pairs[0].restitution = 0"),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = -0.1\n", "pairs[0].friction_coefficient = -0.1"),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = nan\n", "pairs[0].friction_coefficient = NaN"),
+        (
+            GOOD.to_string()
+                + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = 0.3\n[[pairs]]\nmaterials = [0, 0]\nrestitution = 0.4\nfriction_coefficient = 0.2\n",
+            "pairs[1].friction_coefficient = 0.2",
+        ),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nrolling_friction = 0.1\n", "not used by this contact law"),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfrction = 0.1\n", "frction"),
+        (GOOD.to_string() + "[[pairs]]\nmaterials = [0]\nrestitution = 0.4\n", "an array of length 2"),
     ];
     for (text, needle) in cases {
         let e = err_of(&text);

@@ -29,7 +29,7 @@
 
 use super::{ContactGeom, CriticalDt, DampingPart, NormalPart, NormalResponse, TangentialPart};
 use crate::error::{positive, DemError};
-use crate::material::{pair_mean, Material, PairTable};
+use crate::material::{pair_mean, Material, PairOverride, PairProperty, PairTable};
 use crate::math::{axpy, dot, norm, scale, V3};
 use crate::particles::Spheres;
 
@@ -284,6 +284,10 @@ impl BurgersShear {
 }
 
 impl TangentialPart for BurgersShear {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::Friction);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.mu = PairTable::of_property(materials, pairs, PairProperty::Friction, |mu| mu);
+    }
     type State = [f64; 6];
     const ACTIVE: bool = true;
     #[inline(always)]

@@ -19,9 +19,10 @@ pub use parts::{
     LinearSpring, MindlinFriction, NoDamping, NoFriction, NoRolling,
 };
 
-use crate::material::Material;
+use crate::material::{validate_pairs, Material, PairOverride, PairProperty};
 use crate::math::V3;
 use crate::particles::Spheres;
+use crate::DemError;
 use lanes::{lanes, GeomLanes, NormalLanes, OutLanes, L, L3, LANES};
 
 /// Per-contact state that can be stored, carried over neighbour-list rebuilds and checkpointed bit for bit.
@@ -184,6 +185,11 @@ pub struct NormalResponse {
 
 /// Damping part: viscous coefficients.
 pub trait DampingPart: Send + Sync + 'static {
+    /// The pair property this part reads per pair of materials, if any ([`Composite::with_pairs`]).
+    const PAIR_PROPERTY: Option<PairProperty> = None;
+    /// Rebuilds the part's per-pair values of [`Self::PAIR_PROPERTY`] from `materials` and `pairs`
+    /// ([`crate::material::pair_value`]); `materials` are those the part was built from.
+    fn set_pairs(&mut self, _materials: &[Material], _pairs: &[PairOverride]) {}
     /// Normal damping coefficient gamma_n >= 0 (N s/m); the damping force is -gamma_n vn.
     fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64;
     /// Tangential damping coefficient for tangential stiffness `kt` (N s/m).
@@ -214,6 +220,11 @@ pub trait DampingPart: Send + Sync + 'static {
 
 /// Tangential part: friction.
 pub trait TangentialPart: Send + Sync + 'static {
+    /// The pair property this part reads per pair of materials, if any ([`Composite::with_pairs`]).
+    const PAIR_PROPERTY: Option<PairProperty> = None;
+    /// Rebuilds the part's per-pair values of [`Self::PAIR_PROPERTY`] from `materials` and `pairs`
+    /// ([`crate::material::pair_value`]); `materials` are those the part was built from.
+    fn set_pairs(&mut self, _materials: &[Material], _pairs: &[PairOverride]) {}
     /// Tangential state per contact.
     type State: HistoryData;
     /// Whether this part is present.
@@ -262,17 +273,23 @@ pub trait TangentialPart: Send + Sync + 'static {
 
 /// Rolling part: rolling-resistance torque.
 pub trait RollingPart: Send + Sync + 'static {
+    /// The pair property this part reads per pair of materials, if any ([`Composite::with_pairs`]).
+    const PAIR_PROPERTY: Option<PairProperty> = None;
+    /// Rebuilds the part's per-pair values of [`Self::PAIR_PROPERTY`] from `materials` and `pairs`
+    /// ([`crate::material::pair_value`]); `materials` are those the part was built from.
+    fn set_pairs(&mut self, _materials: &[Material], _pairs: &[PairOverride]) {}
     /// Whether this part is present.
     const ACTIVE: bool;
-    /// Torque on i (N m) and dissipated power (W).
-    fn torque(&self, g: &ContactGeom, fn_total: f64) -> (V3, f64);
+    /// Torque on i (N m) and dissipated power (W); `fn_elastic` is the normal part's elastic force (without
+    /// damping), as LIGGGHTS's rolling models take it.
+    fn torque(&self, g: &ContactGeom, fn_elastic: f64) -> (V3, f64);
     /// [`Self::torque`] on lanes (default: lane by lane).
     #[inline(always)]
-    fn torque_lanes(&self, g: &GeomLanes, fn_total: &L) -> (L3, L) {
+    fn torque_lanes(&self, g: &GeomLanes, fn_elastic: &L) -> (L3, L) {
         let mut m: L3 = [L::ZERO; 3];
         let mut w = L::ZERO;
         for l in 0..LANES {
-            let (ml, wl) = self.torque(&g.lane(l), lanes::get(*fn_total, l));
+            let (ml, wl) = self.torque(&g.lane(l), lanes::get(*fn_elastic, l));
             for c in 0..3 {
                 m[c].as_array_mut()[l] = ml[c];
             }
@@ -295,6 +312,41 @@ pub struct Composite<N, D, T, R> {
     pub rolling: R,
 }
 
+impl<N, D: DampingPart, T: TangentialPart, R: RollingPart> Composite<N, D, T, R> {
+    /// The law with the pair values of `pairs` in place of the mixing rule for those pairs (LIGGGHTS's
+    /// `peratomtypepair` matrices): restitution for the damping part, friction for the tangential part, rolling
+    /// friction for the rolling part. `materials` must be the materials the law was built from. Refused with an
+    /// error naming the entry and field: an index that names no material, a value out of range, a value set twice
+    /// for one pair, or a property this law does not use (friction for a frictionless law, restitution for
+    /// Burgers, whose damping is its dashpots).
+    pub fn with_pairs(mut self, materials: &[Material], pairs: &[PairOverride]) -> Result<Self, DemError> {
+        validate_pairs(pairs, materials.len())?;
+        let used = [D::PAIR_PROPERTY, T::PAIR_PROPERTY, R::PAIR_PROPERTY];
+        for (k, p) in pairs.iter().enumerate() {
+            let set = [
+                (PairProperty::Restitution, p.restitution),
+                (PairProperty::Friction, p.friction_coefficient),
+                (PairProperty::RollingFriction, p.rolling_friction),
+            ];
+            for (prop, v) in set {
+                if let Some(v) = v {
+                    if !used.contains(&Some(prop)) {
+                        return Err(DemError::param(
+                            format!("pairs[{k}].{}", prop.field()),
+                            v,
+                            "is not used by this contact law",
+                        ));
+                    }
+                }
+            }
+        }
+        self.damping.set_pairs(materials, pairs);
+        self.tangential.set_pairs(materials, pairs);
+        self.rolling.set_pairs(materials, pairs);
+        Ok(self)
+    }
+}
+
 impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLaw for Composite<N, D, T, R> {
     type History = (N::State, T::State);
     const TANGENTIAL: bool = T::ACTIVE;
@@ -315,7 +367,7 @@ impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLa
             out.friction_w = fw;
         }
         if R::ACTIVE {
-            let (m, w) = self.rolling.torque(g, normal_n);
+            let (m, w) = self.rolling.torque(g, n.force_n);
             out.rolling_nm = m;
             out.friction_w += w;
         }
@@ -338,7 +390,7 @@ impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> ContactLa
             out.friction_w = fw;
         }
         if R::ACTIVE {
-            let (m, w) = self.rolling.torque_lanes(g, &normal_n);
+            let (m, w) = self.rolling.torque_lanes(g, &n.force_n);
             out.rolling_nm = m;
             out.friction_w += w;
         }

@@ -3,7 +3,8 @@
 use super::lanes::{history_spring_lanes, lanes, splat, GeomLanes, NormalLanes, L, L3, LANES};
 use super::{ContactGeom, CriticalDt, DampingPart, NormalPart, NormalResponse, RollingPart, TangentialPart};
 use crate::material::{
-    beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_mean, Material, PairTable,
+    beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_mean, Material, PairOverride,
+    PairProperty, PairTable,
 };
 use crate::math::{axpy, dot, norm, scale, V3};
 use crate::particles::Spheres;
@@ -159,6 +160,10 @@ impl LinearRestitutionDamping {
 }
 
 impl DampingPart for LinearRestitutionDamping {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::Restitution);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.beta = PairTable::of_property(materials, pairs, PairProperty::Restitution, beta_from_restitution);
+    }
     #[inline(always)]
     fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64 {
         -2.0 * self.beta.get(g.pair) * (n.kn * g.m_eff_kg).sqrt()
@@ -200,6 +205,10 @@ impl HertzRestitutionDamping {
 }
 
 impl DampingPart for HertzRestitutionDamping {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::Restitution);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.beta = PairTable::of_property(materials, pairs, PairProperty::Restitution, beta_from_restitution);
+    }
     #[inline(always)]
     fn gamma_n(&self, g: &ContactGeom, n: &NormalResponse) -> f64 {
         -2.0 * SQRT_FIVE_OVER_SIX * self.beta.get(g.pair) * (1.5 * n.kn * g.m_eff_kg).sqrt()
@@ -325,6 +334,10 @@ impl LinearCoulombFriction {
 }
 
 impl TangentialPart for LinearCoulombFriction {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::Friction);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.mu = PairTable::of_property(materials, pairs, PairProperty::Friction, |mu| mu);
+    }
     type State = [f64; 3];
     const ACTIVE: bool = true;
     #[inline(always)]
@@ -384,6 +397,10 @@ impl MindlinFriction {
 }
 
 impl TangentialPart for MindlinFriction {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::Friction);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.mu = PairTable::of_property(materials, pairs, PairProperty::Friction, |mu| mu);
+    }
     type State = [f64; 3];
     const ACTIVE: bool = true;
     #[inline(always)]
@@ -437,8 +454,12 @@ impl RollingPart for NoRolling {
     }
 }
 
-/// Constant directional torque rolling resistance, M_r = -mu_r R* |F_n| w_rel / |w_rel| on i
-/// (LIGGGHTS `rolling_friction cdt`).
+/// Constant directional torque rolling resistance as LIGGGHTS-PUBLIC 3.8's `rolling_friction cdt`
+/// (`rolling_model_cdt.h`): on i, M_r = -mu_r R* F_e (w_rel - (w_rel . n) n) / |w_rel|, with F_e = k_n delta the
+/// elastic normal force (damping left out), w_rel = w_i - w_j (w_i at a wall) and R* the particle's radius at a
+/// wall. The normal (twisting) part of the torque is removed after scaling by the whole |w_rel|, so a contact
+/// that also twists gets less rolling torque, as in LIGGGHTS. Checked against LIGGGHTS step for step
+/// (`tests/liggghts_trajectories.rs`).
 #[derive(Debug, Clone)]
 pub struct ConstantTorqueRolling {
     mu_r: PairTable<f64>,
@@ -452,17 +473,21 @@ impl ConstantTorqueRolling {
 }
 
 impl RollingPart for ConstantTorqueRolling {
+    const PAIR_PROPERTY: Option<PairProperty> = Some(PairProperty::RollingFriction);
+    fn set_pairs(&mut self, materials: &[Material], pairs: &[PairOverride]) {
+        self.mu_r = PairTable::of_property(materials, pairs, PairProperty::RollingFriction, |mu| mu);
+    }
     const ACTIVE: bool = true;
     #[inline(always)]
-    fn torque(&self, g: &ContactGeom, fn_total: f64) -> (V3, f64) {
-        // Only the rolling (tangential-plane) part of the relative rotation is resisted.
-        let w = axpy(g.w_rel, -dot(g.w_rel, g.en), g.en);
-        let wm = norm(w);
+    fn torque(&self, g: &ContactGeom, fn_elastic: f64) -> (V3, f64) {
+        let wm = norm(g.w_rel);
         if wm < 1e-300 {
             return ([0.0; 3], 0.0);
         }
-        let m = self.mu_r.get(g.pair) * g.r_eff_m * fn_total.abs();
+        // Only the rolling (tangential-plane) part of the torque acts.
+        let w = axpy(g.w_rel, -dot(g.w_rel, g.en), g.en);
+        let m = self.mu_r.get(g.pair) * g.r_eff_m * fn_elastic.abs();
         let t = scale(w, -m / wm);
-        (t, m * wm)
+        (t, -dot(t, g.w_rel))
     }
 }

@@ -1,0 +1,170 @@
+//! dem-core against LIGGGHTS-PUBLIC 3.8 on two small scenes, step for step.
+//!
+//! The trajectories in `fixtures/peers/liggghts/` are LIGGGHTS's own output (`cargo xtask peer-trajectories`
+//! reruns it from the inputs in `xtask/peers/`): positions, velocities and angular velocities every 10 or 50
+//! steps. The scenes here are the same, built through dem-core's API. Both scenes have two materials whose
+//! pair values (restitution, friction, rolling friction) are not the means of the materials' own, so they also
+//! check [`PairOverride`].
+//!
+//! - `pair_impact`: two unequal spheres (r = 1 and 0.5 mm) of two materials (E, nu, density, e, mu all
+//!   differ), an oblique impact without gravity; Hertz-Mindlin with history (`model hertz tangential history`).
+//! - `pair_roll`: the same with rolling friction (`rolling_friction cdt`).
+//! - `wall_roll`: under gravity, a sphere thrown obliquely at the plane z = 0 (of the second material) and a
+//!   smaller one sliding on it until it rolls; Hertz-Mindlin with constant directional torque rolling friction
+//!   (`rolling_friction cdt`), sphere-wall contacts only.
+//!
+//! The two codes do the same arithmetic in a different order, so they agree to rounding: the tolerance is
+//! 1e-9 of each quantity's scale (1 mm, 1 m/s, 100 rad/s), where a wrong effective radius, mass, modulus or
+//! pair value would differ by 1e-2 or more at the end of the contact.
+use dem_core::law::{HertzMindlin, HertzMindlinRolling};
+use dem_core::{ContactLaw, Material, PairOverride, Scene, SceneBuilder, SphereSpec, Wall};
+
+/// One row of a trajectory: step, LIGGGHTS atom id (1-based), then x, v, omega.
+type Row = (u64, usize, [f64; 9]);
+
+fn trajectory(name: &str) -> Vec<Row> {
+    let path = format!("{}/../../fixtures/peers/liggghts/{name}.csv", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            assert_eq!(f.len(), 11, "{path}: {l}");
+            (f[0] as u64, f[1] as usize, std::array::from_fn(|k| f[2 + k]))
+        })
+        .collect()
+}
+
+/// Steps `sc` to every dumped step and returns the largest scaled difference from LIGGGHTS, with where it was.
+fn worst_difference<L: ContactLaw>(sc: &mut Scene<L>, rows: &[Row]) -> (f64, String) {
+    const SCALE: [f64; 9] = [1e-3, 1e-3, 1e-3, 1.0, 1.0, 1.0, 100.0, 100.0, 100.0];
+    let mut worst = (0.0, String::new());
+    for &(step, id, want) in rows {
+        while sc.step_count() < step {
+            let r = sc.step();
+            assert!(r.stop.is_none(), "stopped: {:?}", r.stop);
+        }
+        let sp = sc.spheres();
+        let i = id - 1;
+        let got = [
+            sp.pos[i][0],
+            sp.pos[i][1],
+            sp.pos[i][2],
+            sp.vel[i][0],
+            sp.vel[i][1],
+            sp.vel[i][2],
+            sp.omega[i][0],
+            sp.omega[i][1],
+            sp.omega[i][2],
+        ];
+        for k in 0..9 {
+            let d = (got[k] - want[k]).abs() / SCALE[k];
+            assert!(d.is_finite(), "step {step}, atom {id}, component {k}: {} against {}", got[k], want[k]);
+            if d > worst.0 {
+                worst = (d, format!("step {step}, atom {id}, component {k}: {} against {}", got[k], want[k]));
+            }
+        }
+    }
+    worst
+}
+
+fn grain() -> Material {
+    Material { rolling_friction: 0.05, ..Material::settle_benchmark() }
+}
+
+fn second() -> Material {
+    Material {
+        density_kg_m3: 2200.0,
+        youngs_modulus_pa: 2e8,
+        poisson_ratio: 0.2,
+        friction_coefficient: 0.3,
+        restitution: 0.7,
+        rolling_friction: 0.1,
+    }
+}
+
+/// The two spheres of `pair_impact` and `pair_roll`.
+fn pair_builder(mats: &[Material; 2]) -> SceneBuilder {
+    let mut b = SceneBuilder::new();
+    let (a, c) = (b.material(mats[0]), b.material(mats[1]));
+    b.sphere(SphereSpec { pos_m: [0.0, 0.0, 0.0], vel_m_s: [0.8, 0.1, 0.0], radius_m: 1e-3, material: a });
+    b.sphere(SphereSpec { pos_m: [1.6e-3, 0.0, 0.7e-3], vel_m_s: [-0.4, 0.0, 0.2], radius_m: 0.5e-3, material: c });
+    b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).skin_m(0.5e-3);
+    b
+}
+
+#[test]
+fn unequal_spheres_of_two_materials_match_liggghts() {
+    let rows = trajectory("pair_impact");
+    let mats = [Material::settle_benchmark(), second()];
+    // LIGGGHTS's matrices: restitution 0.5 0.45 / 0.45 0.7, friction 0.7 0.25 / 0.25 0.3.
+    let pairs = [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.45),
+        friction_coefficient: Some(0.25),
+        rolling_friction: None,
+    }];
+    let b = pair_builder(&mats);
+    let law = HertzMindlin::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
+    let mut sc = b.build(law).unwrap();
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
+    // The contact happened: sphere 1 left with a velocity other than its initial one.
+    assert!((sc.spheres().vel[0][0] - 0.8).abs() > 0.1);
+
+    // With the means instead (restitution 0.6, friction 0.5), the same scene departs from LIGGGHTS by far more.
+    let mut mean = pair_builder(&mats).build(HertzMindlin::from_materials(&mats)).unwrap();
+    let (worst_mean, _) = worst_difference(&mut mean, &rows);
+    assert!(worst_mean > 1e-3, "the pair values made no difference ({worst_mean:.3e})");
+}
+
+#[test]
+fn unequal_spheres_with_rolling_friction_match_liggghts() {
+    let rows = trajectory("pair_roll");
+    let mats = [grain(), second()];
+    // LIGGGHTS's matrices as in `pair_impact`, and rolling friction 0.05 0.03 / 0.03 0.1.
+    let pairs = [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.45),
+        friction_coefficient: Some(0.25),
+        rolling_friction: Some(0.03),
+    }];
+    let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
+    let mut sc = pair_builder(&mats).build(law).unwrap();
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
+    // Rolling friction changed the outcome: the same scene without it ends elsewhere.
+    // (A law without rolling refuses a rolling value: the pair is given without it.)
+    let no_rolling = [PairOverride { rolling_friction: None, ..pairs[0] }];
+    let plain = HertzMindlin::from_materials(&mats).with_pairs(&mats, &no_rolling).unwrap();
+    let (worst_plain, _) = worst_difference(&mut pair_builder(&mats).build(plain).unwrap(), &rows);
+    assert!(worst_plain > 1e-6, "rolling friction made no difference ({worst_plain:.3e})");
+}
+
+#[test]
+fn spheres_on_a_plane_with_rolling_friction_match_liggghts() {
+    let rows = trajectory("wall_roll");
+    let mats = [grain(), second()];
+    // LIGGGHTS's matrices: restitution 0.5 0.4 / 0.4 0.7, friction 0.7 0.2 / 0.2 0.3, rolling 0.05 0.02 / 0.02 0.1.
+    let pairs = [PairOverride {
+        materials: [1, 0],
+        restitution: Some(0.4),
+        friction_coefficient: Some(0.2),
+        rolling_friction: Some(0.02),
+    }];
+    let mut b = SceneBuilder::new();
+    let (a, c) = (b.material(mats[0]), b.material(mats[1]));
+    b.sphere(SphereSpec { pos_m: [0.0, 0.0, 1.2e-3], vel_m_s: [0.5, 0.2, -0.8], radius_m: 1e-3, material: a });
+    b.sphere(SphereSpec { pos_m: [5e-3, 0.0, 0.6e-3], vel_m_s: [0.3, 0.0, 0.0], radius_m: 0.6e-3, material: a });
+    b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]).with_material(c));
+    b.dt_s(1e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).skin_m(0.5e-3);
+    let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
+    let mut sc = b.build(law).unwrap();
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
+    // The sliding sphere spun up (friction) and the thrown one bounced.
+    assert!(sc.spheres().omega[1][1] > 10.0 && sc.spheres().vel[0][2] > 0.0);
+}
