@@ -1,7 +1,8 @@
 //! `cargo xtask peer-trajectories`: reruns LIGGGHTS on the small scenes of `xtask/peers/` (`pair_impact`,
-//! `pair_roll`, `wall_roll`) and writes their trajectories to `fixtures/peers/liggghts/<scene>.csv`, which
-//! `crates/dem-core/tests/liggghts_trajectories.rs` compares dem-core against step for step. LIGGGHTS is a
-//! development tool here (`scripts/install-peers.sh`); the tests read only the committed files.
+//! `pair_roll`, `wall_roll`) and YADE on `linear_yade.py`, and writes their trajectories to
+//! `fixtures/peers/liggghts/<scene>.csv` and `fixtures/peers/yade/linear_frictionless.csv`, which
+//! `crates/dem-core/tests/{liggghts,yade}_trajectories.rs` compare dem-core against step for step. The peers
+//! are development tools here (`scripts/install-peers.sh`); the tests read only the committed files.
 //!
 //! With `--check`, only compares what LIGGGHTS writes now with the committed files (to 1e-12 of each value's
 //! scale, as a rerun on another CPU may round differently) and changes nothing.
@@ -24,6 +25,21 @@ const SCENES: [(&str, &str); 3] =
     [("pair_impact", "pair_impact.data"), ("pair_roll", "pair_impact.data"), ("wall_roll", "wall_roll.data")];
 
 const HEADER: &str = "step,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
+const YADE_HEADER: &str = "iteration,body,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
+
+/// Our YADE script's rows (11 values separated by spaces) as CSV.
+fn yade_to_csv(rows: &str) -> Result<String> {
+    let mut out = format!("{YADE_HEADER}\n");
+    for row in rows.lines() {
+        let f: Vec<&str> = row.split_whitespace().collect();
+        if f.len() != 11 {
+            bail!("YADE row has {} fields, 11 expected: {row}", f.len());
+        }
+        out.push_str(&f.join(","));
+        out.push('\n');
+    }
+    Ok(out)
+}
 
 /// LIGGGHTS's custom dump (`id x y z vx vy vz omegax omegay omegaz`, sorted by id) as CSV rows with the step.
 fn dump_to_csv(dump: &str) -> Result<String> {
@@ -71,47 +87,74 @@ fn largest_difference(a: &str, b: &str) -> Result<f64> {
     Ok(worst)
 }
 
+/// Writes `csv` to `path`, or with `check` compares it with the file there.
+fn write_or_check(path: &std::path::Path, csv: &str, check: bool, secs: f64) -> Result<()> {
+    if check {
+        let committed = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let d = largest_difference(&committed, csv)?;
+        println!("{}: largest scaled difference from the committed file {d:.2e}", path.display());
+        if d > 1e-12 {
+            bail!("{} differs from the peer's output now by {d:.2e}", path.display());
+        }
+    } else {
+        std::fs::write(path, csv)?;
+        println!("wrote {} ({secs:.2} s)", path.display());
+    }
+    Ok(())
+}
+
+/// Runs `program args` in a fresh directory holding `files` from `xtask/peers/`; returns the directory.
+fn run_in_fresh_dir(program: &str, args: &[&str], files: &[&str], tag: &str) -> Result<std::path::PathBuf> {
+    let peers = workspace_root().join("xtask/peers");
+    let work = std::env::temp_dir().join(format!("aggpack-peer-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&work)?;
+    for f in files {
+        std::fs::copy(peers.join(f), work.join(f)).with_context(|| format!("copying {f}"))?;
+    }
+    let out =
+        Command::new(program).args(args).current_dir(&work).output().with_context(|| format!("running {program}"))?;
+    if !out.status.success() {
+        bail!("{program} failed on {tag} (in {}): {}", work.display(), String::from_utf8_lossy(&out.stderr));
+    }
+    Ok(work)
+}
+
 /// Runs the scenes and writes (or checks) the fixtures.
 pub fn run(args: PeerTrajectoryArgs) -> Result<()> {
-    if !on_path("liggghts") {
-        bail!("`liggghts` is not on PATH (run scripts/install-peers.sh)");
+    for bin in ["liggghts", "yade"] {
+        if !on_path(bin) {
+            bail!("`{bin}` is not on PATH (run scripts/install-peers.sh)");
+        }
     }
     let root = workspace_root();
-    let peers = root.join("xtask/peers");
     let out_dir = root.join("fixtures/peers/liggghts");
     std::fs::create_dir_all(&out_dir)?;
     for (scene, data) in SCENES {
-        let work = std::env::temp_dir().join(format!("aggpack-peer-{scene}-{}", std::process::id()));
-        std::fs::create_dir_all(&work)?;
-        let input = format!("{scene}.liggghts.in");
-        for f in [input.as_str(), data] {
-            std::fs::copy(peers.join(f), work.join(f)).with_context(|| format!("copying {f}"))?;
-        }
         let t0 = std::time::Instant::now();
-        let st = Command::new("liggghts")
-            .args(["-in", &input, "-log", "log.txt", "-screen", "none"])
-            .current_dir(&work)
-            .status()
-            .context("running liggghts")?;
-        if !st.success() {
-            bail!("liggghts failed on {scene} (see {})", work.join("log.txt").display());
-        }
+        let input = format!("{scene}.liggghts.in");
+        let args_l = ["-in", input.as_str(), "-log", "log.txt", "-screen", "none"];
+        let work = run_in_fresh_dir("liggghts", &args_l, &[input.as_str(), data], scene)?;
         let dump = std::fs::read_to_string(work.join("trajectory.txt")).context("reading LIGGGHTS's dump")?;
-        let csv = dump_to_csv(&dump)?;
-        let path = out_dir.join(format!("{scene}.csv"));
-        if args.check {
-            let committed = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-            let d = largest_difference(&committed, &csv)?;
-            println!("{scene}: largest scaled difference from the committed file {d:.2e}");
-            if d > 1e-12 {
-                bail!("{} differs from LIGGGHTS's output now by {d:.2e}", path.display());
-            }
-        } else {
-            std::fs::write(&path, csv)?;
-            println!("{scene}: wrote {} ({:.2} s)", path.display(), t0.elapsed().as_secs_f64());
-        }
+        write_or_check(
+            &out_dir.join(format!("{scene}.csv")),
+            &dump_to_csv(&dump)?,
+            args.check,
+            t0.elapsed().as_secs_f64(),
+        )?;
         std::fs::remove_dir_all(&work).ok();
     }
+    let yade_dir = root.join("fixtures/peers/yade");
+    std::fs::create_dir_all(&yade_dir)?;
+    let t0 = std::time::Instant::now();
+    let work = run_in_fresh_dir("yade", &["-n", "-x", "linear_yade.py"], &["linear_yade.py"], "yade")?;
+    let rows = std::fs::read_to_string(work.join("trajectory.txt")).context("reading YADE's rows")?;
+    write_or_check(
+        &yade_dir.join("linear_frictionless.csv"),
+        &yade_to_csv(&rows)?,
+        args.check,
+        t0.elapsed().as_secs_f64(),
+    )?;
+    std::fs::remove_dir_all(&work).ok();
     Ok(())
 }
 
@@ -127,5 +170,8 @@ mod tests {
         assert_eq!(csv, format!("{HEADER}\n10,1,1,2,3,4,5,6,7,8,9\n10,2,9,8,7,6,5,4,3,2,1\n"));
         assert_eq!(largest_difference(&csv, &csv).unwrap(), 0.0);
         assert!(dump_to_csv("ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS\n1 2 3\n").is_err());
+        let y = yade_to_csv("0 1 1 2 3 4 5 6 7 8 9\n").unwrap();
+        assert_eq!(y, format!("{YADE_HEADER}\n0,1,1,2,3,4,5,6,7,8,9\n"));
+        assert!(yade_to_csv("0 1 2\n").is_err());
     }
 }
