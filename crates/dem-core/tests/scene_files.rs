@@ -17,6 +17,21 @@ fn generated_example_builds_and_runs() {
     assert_eq!(s.law_name(), "linear_coulomb");
 }
 
+#[test]
+fn every_example_builds_and_runs() {
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(examples()).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            let f = SceneFile::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let mut s = f.build().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert!(s.run(100).stop.is_none(), "{}", path.display());
+            names.push(path.file_name().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    assert!(names.iter().any(|n| n == "steel_mould_pairs.toml"), "{names:?}");
+}
+
 fn err_of(text: &str) -> String {
     let p = Path::new("bad.toml");
     match SceneFile::parse(text, p).and_then(|f| f.build().map(|_| ())) {
