@@ -34,8 +34,8 @@
 //!   springs, sqrt(m/K_mn) for Burgers; the builder refuses dt above the safety fraction unless overridden.
 //!
 //! ## Accuracy (tests in `tests/`)
-//! Step for step equal to LIGGGHTS-PUBLIC 3.8 within 5e-15 of each quantity's scale on three small scenes with
-//! unequal spheres, two materials, per-pair values, a plane and rolling friction (`tests/liggghts_trajectories.rs`,
+//! Step for step equal to LIGGGHTS-PUBLIC 3.8 within 5e-15 of each quantity's scale on four small scenes with
+//! unequal spheres, two materials, per-pair values, initial spins, a plane and rolling friction (`tests/liggghts_trajectories.rs`,
 //! LIGGGHTS's own output in `fixtures/peers/liggghts/`); the frictionless linear law equal to YADE's FrictPhys
 //! between spheres within 5e-17 of 1 mm (YADE's walls are half as stiff: `tests/yade_trajectories.rs`).
 //! Restitution within 1 % of e for linear and Hertz; Hertz contact time within 1 % of 2.87 (m*^2/(R* E*^2 v))^(1/5);

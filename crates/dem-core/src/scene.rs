@@ -118,6 +118,8 @@ pub struct ClumpSpec {
 pub struct SceneBuilder {
     materials: Vec<Material>,
     spheres: Vec<SphereSpec>,
+    /// Initial angular velocities of spheres given one ([`Self::spinning_sphere`]): (sphere index, rad/s).
+    spins: Vec<(usize, V3)>,
     clumps: Vec<ClumpSpec>,
     walls: Vec<Wall>,
     dt_s: Option<f64>,
@@ -149,6 +151,14 @@ impl SceneBuilder {
 
     /// Adds a sphere.
     pub fn sphere(&mut self, s: SphereSpec) -> &mut Self {
+        self.spheres.push(s);
+        self
+    }
+
+    /// Adds a sphere that starts with angular velocity `omega_rad_s` (rad/s, world frame), as the `omega`
+    /// columns of a LIGGGHTS data file's Velocities section or YADE's `state.angVel` set it.
+    pub fn spinning_sphere(&mut self, s: SphereSpec, omega_rad_s: V3) -> &mut Self {
+        self.spins.push((self.spheres.len(), omega_rad_s));
         self.spheres.push(s);
         self
     }
@@ -260,6 +270,10 @@ impl SceneBuilder {
             let rho = self.materials[s.material as usize].density_kg_m3;
             let m = rho * 4.0 / 3.0 * std::f64::consts::PI * s.radius_m.powi(3);
             sp.push(s.pos_m, s.vel_m_s, s.radius_m, m, s.material);
+        }
+        for &(i, w) in &self.spins {
+            finite_vec(&format!("spheres[{i}].omega_rad_s"), w)?;
+            sp.omega[i] = w;
         }
         if self.clumps.is_empty() {
             return Ok((sp, None));

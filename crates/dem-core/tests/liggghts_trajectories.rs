@@ -9,6 +9,8 @@
 //! - `pair_impact`: two unequal spheres (r = 1 and 0.5 mm) of two materials (E, nu, density, e, mu all
 //!   differ), an oblique impact without gravity; Hertz-Mindlin with history (`model hertz tangential history`).
 //! - `pair_roll`: the same with rolling friction (`rolling_friction cdt`).
+//! - `pair_spin`: the same as `pair_impact` with both spheres spinning at the start
+//!   ([`SceneBuilder::spinning_sphere`]).
 //! - `wall_roll`: under gravity, a sphere thrown obliquely at the plane z = 0 (of the second material) and a
 //!   smaller one sliding on it until it rolls; Hertz-Mindlin with constant directional torque rolling friction
 //!   (`rolling_friction cdt`), sphere-wall contacts only.
@@ -117,6 +119,38 @@ fn unequal_spheres_of_two_materials_match_liggghts() {
     let mut mean = pair_builder(&mats).build(HertzMindlin::from_materials(&mats)).unwrap();
     let (worst_mean, _) = worst_difference(&mut mean, &rows);
     assert!(worst_mean > 1e-3, "the pair values made no difference ({worst_mean:.3e})");
+}
+
+#[test]
+fn spinning_spheres_match_liggghts() {
+    let rows = trajectory("pair_spin");
+    let mats = [Material::settle_benchmark(), second()];
+    let pairs = [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.45),
+        friction_coefficient: Some(0.25),
+        rolling_friction: None,
+    }];
+    let mut b = SceneBuilder::new();
+    let (a, c) = (b.material(mats[0]), b.material(mats[1]));
+    let s1 = SphereSpec { pos_m: [0.0, 0.0, 0.0], vel_m_s: [0.8, 0.1, 0.0], radius_m: 1e-3, material: a };
+    let s2 = SphereSpec { pos_m: [1.6e-3, 0.0, 0.7e-3], vel_m_s: [-0.4, 0.0, 0.2], radius_m: 0.5e-3, material: c };
+    b.spinning_sphere(s1, [10.0, -20.0, 50.0]).spinning_sphere(s2, [30.0, 0.0, -40.0]);
+    b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).skin_m(0.5e-3);
+    let mut sc = b.build(HertzMindlin::from_materials(&mats).with_pairs(&mats, &pairs).unwrap()).unwrap();
+    assert_eq!(sc.spheres().omega[1], [30.0, 0.0, -40.0]);
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.2e} at {at}");
+    // A bad spin is refused by name.
+    let mut bad = SceneBuilder::new();
+    bad.material(mats[0]);
+    bad.spinning_sphere(s1, [f64::NAN, 0.0, 0.0]).dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0);
+    let e = match bad.build(HertzMindlin::from_materials(&mats[..1])) {
+        Ok(_) => panic!("a NaN spin was accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("spheres[0].omega_rad_s"), "{e}");
 }
 
 #[test]
