@@ -55,6 +55,9 @@ pub struct BenchPeersArgs {
     /// Seed of the generated RSA cloud.
     #[arg(long, default_value_t = 12345)]
     pub seed: u64,
+    /// A polydisperse variant of the scene: radii uniform in [q, 1] mm (q in [0.1, 1]; 1 is the benchmark).
+    #[arg(long, default_value_t = 1.0)]
+    pub radius_ratio: f64,
     /// Override the settle segment's step count (default 10,000).
     #[arg(long)]
     pub settle_steps: Option<u64>,
@@ -257,8 +260,9 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
     let mut skipped: Vec<String> = Vec::new();
     for &n in &sizes {
         let sc = match &a.cloud_dir {
+            Some(_) if a.radius_ratio != 1.0 => bail!("--radius-ratio applies to generated clouds, not --cloud-dir"),
             Some(d) => SettleScene::read_cloud(&d.join(format!("cloud_{n}.txt")))?,
-            None => SettleScene::generate(n, a.seed)?,
+            None => SettleScene::generate_polydisperse(n, a.seed, a.radius_ratio)?,
         };
         let s1 = a.settle_steps.unwrap_or(scene::SETTLE_STEPS);
         let s2 = a.dense_steps.unwrap_or_else(|| scene::dense_steps(n));

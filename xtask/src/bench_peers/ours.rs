@@ -32,7 +32,7 @@ pub fn builder(sc: &SettleScene, threads: usize) -> SceneBuilder {
     let mut b = SceneBuilder::new();
     let m = b.material(material());
     b.dt_s(sc.dt_s).gravity_m_s2([0.0, 0.0, -scene::GRAVITY_M_S2]).cundall_damping(0.0).skin_m(SKIN_M).threads(threads);
-    let cloud: Vec<[f64; 4]> = sc.centres_m.iter().map(|p| [p[0], p[1], p[2], sc.radius_m]).collect();
+    let cloud: Vec<[f64; 4]> = sc.centres_m.iter().zip(&sc.radii_m).map(|(p, &r)| [p[0], p[1], p[2], r]).collect();
     b.cloud(&cloud, m);
     let (l, h) = (sc.box_side_m, sc.box_height_m);
     for (point, normal) in [

@@ -66,8 +66,8 @@ pub struct SettleScene {
     pub box_height_m: f64,
     /// Time step (s).
     pub dt_s: f64,
-    /// Sphere radius (m).
-    pub radius_m: f64,
+    /// Sphere radii (m): all 1 mm in the benchmark scene, uniform in [q, 1] mm with `--radius-ratio q`.
+    pub radii_m: Vec<f64>,
     /// Initial centres (m).
     pub centres_m: Vec<[f64; 3]>,
     /// Where the cloud came from (seed or file), for the report.
@@ -77,14 +77,29 @@ pub struct SettleScene {
 impl SettleScene {
     fn dimensions(n: usize) -> (f64, f64, f64) {
         let sphere_volume_m3 = std::f64::consts::PI / 6.0 * DIAMETER_M.powi(3);
-        let side = (n as f64 * sphere_volume_m3 / (BED_SOLID_FRACTION * BED_HEIGHT_M)).sqrt();
-        let cloud_height =
-            n as f64 * sphere_volume_m3 / (CLOUD_SOLID_FRACTION * (side - DIAMETER_M).powi(2)) + DIAMETER_M;
+        Self::dimensions_for_volume(n as f64 * sphere_volume_m3)
+    }
+
+    /// Box side, cloud height and box height for spheres of total volume `volume_m3` (at most 2 mm across).
+    fn dimensions_for_volume(volume_m3: f64) -> (f64, f64, f64) {
+        let side = (volume_m3 / (BED_SOLID_FRACTION * BED_HEIGHT_M)).sqrt();
+        let cloud_height = volume_m3 / (CLOUD_SOLID_FRACTION * (side - DIAMETER_M).powi(2)) + DIAMETER_M;
         (side, cloud_height, cloud_height + 2.0 * DIAMETER_M)
     }
 
+    /// 0.3 Rayleigh steps of the smallest sphere.
+    fn dt_for(r_min_m: f64) -> f64 {
+        DT_FRACTION_OF_RAYLEIGH * rayleigh_dt_s(r_min_m, DENSITY_KG_M3, YOUNGS_MODULUS_PA, POISSON_RATIO)
+    }
+
     fn dt() -> f64 {
-        DT_FRACTION_OF_RAYLEIGH * rayleigh_dt_s(DIAMETER_M / 2.0, DENSITY_KG_M3, YOUNGS_MODULUS_PA, POISSON_RATIO)
+        Self::dt_for(DIAMETER_M / 2.0)
+    }
+
+    /// The largest radius (m).
+    #[cfg(test)]
+    pub fn max_radius_m(&self) -> f64 {
+        self.radii_m.iter().copied().fold(0.0, f64::max)
     }
 
     /// Builds the scene by random sequential addition with `Pcg64::seed_from_u64(seed)`.
@@ -93,17 +108,33 @@ impl SettleScene {
     /// closer than `1.0001 d`; a cell grid of side >= d keeps each trial O(1). Fails after
     /// `200 n` trials (cannot happen at solid fraction 0.30).
     pub fn generate(n: usize, seed: u64) -> Result<Self> {
+        Self::generate_polydisperse(n, seed, 1.0)
+    }
+
+    /// [`Self::generate`] with radii drawn uniform in [q, 1] mm (by number) from the same generator, before
+    /// the centres, for `radius_ratio` q in [0.1, 1]; q = 1 draws no radius and gives exactly the benchmark's
+    /// cloud. The box is sized from the spheres' total volume as for the benchmark, two spheres may not come
+    /// closer than `1.0001 (r_i + r_j)`, and dt is 0.3 Rayleigh steps of the smallest sphere.
+    pub fn generate_polydisperse(n: usize, seed: u64, radius_ratio: f64) -> Result<Self> {
         if n == 0 {
             bail!("settle scene: n must be positive, got 0");
         }
-        let (side, cloud_height, box_height) = Self::dimensions(n);
-        let r = DIAMETER_M / 2.0;
-        let min_dist2 = (DIAMETER_M * 1.0001).powi(2);
+        if !(radius_ratio.is_finite() && (0.1..=1.0).contains(&radius_ratio)) {
+            bail!("settle scene: --radius-ratio must lie in [0.1, 1], got {radius_ratio}");
+        }
+        let r_max = DIAMETER_M / 2.0;
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let radii: Vec<f64> = if radius_ratio == 1.0 {
+            vec![r_max; n]
+        } else {
+            (0..n).map(|_| r_max * (radius_ratio + (1.0 - radius_ratio) * rng.random::<f64>())).collect()
+        };
+        let volume: f64 = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum();
+        let (side, cloud_height, box_height) = Self::dimensions_for_volume(volume);
         let ext = [side, side, cloud_height];
         let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / DIAMETER_M).floor() as usize).max(1));
         let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
-        let mut rng = Pcg64::seed_from_u64(seed);
         let mut pts: Vec<[f64; 3]> = Vec::with_capacity(n);
         let mut tries = 0usize;
         while pts.len() < n {
@@ -111,6 +142,7 @@ impl SettleScene {
             if tries > 200 * n {
                 bail!("settle scene: RSA failed after {tries} trials for n = {n}");
             }
+            let r = radii[pts.len()];
             let p: [f64; 3] = std::array::from_fn(|k| r + rng.random::<f64>() * (ext[k] - 2.0 * r));
             let c: [usize; 3] = std::array::from_fn(|k| ((p[k] / cs[k]) as usize).min(nc[k] - 1));
             let mut ok = true;
@@ -120,7 +152,7 @@ impl SettleScene {
                         for &q in &cells[(i * nc[1] + j) * nc[2] + k] {
                             let o = pts[q as usize];
                             let d2 = (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2);
-                            if d2 < min_dist2 {
+                            if d2 < ((r + radii[q as usize]) * 1.0001).powi(2) {
                                 ok = false;
                                 break 'search;
                             }
@@ -133,14 +165,17 @@ impl SettleScene {
                 pts.push(p);
             }
         }
+        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
+        let ratio =
+            if radius_ratio == 1.0 { String::new() } else { format!(", radii uniform in [{radius_ratio}, 1] mm") };
         Ok(SettleScene {
             n,
             box_side_m: side,
             box_height_m: box_height,
-            dt_s: Self::dt(),
-            radius_m: r,
+            dt_s: Self::dt_for(r_min),
+            radii_m: radii,
             centres_m: pts,
-            origin: format!("RSA, Pcg64 seed {seed}, {tries} trials"),
+            origin: format!("RSA, Pcg64 seed {seed}{ratio}, {tries} trials"),
         })
     }
 
@@ -169,7 +204,7 @@ impl SettleScene {
             box_side_m: side,
             box_height_m: box_height,
             dt_s: Self::dt(),
-            radius_m: r,
+            radii_m: vec![r; n],
             centres_m: spheres.iter().map(|s| [s[0], s[1], s[2]]).collect(),
             origin: format!("read from {}", path.display()),
         })
@@ -179,8 +214,8 @@ impl SettleScene {
     pub fn to_xyzr(&self) -> String {
         let mut s =
             format!("# L={:.9e} H_BOX={:.9e} N={} {}\n", self.box_side_m, self.box_height_m, self.n, self.origin);
-        for p in &self.centres_m {
-            let _ = writeln!(s, "{:.9e} {:.9e} {:.9e} {:.9e}", p[0], p[1], p[2], self.radius_m);
+        for (p, r) in self.centres_m.iter().zip(&self.radii_m) {
+            let _ = writeln!(s, "{:.9e} {:.9e} {:.9e} {:.9e}", p[0], p[1], p[2], r);
         }
         s
     }
@@ -196,7 +231,7 @@ impl SettleScene {
                 s,
                 "{} 1 {:.9e} {:.6} {:.9e} {:.9e} {:.9e}",
                 i + 1,
-                2.0 * self.radius_m,
+                2.0 * self.radii_m[i],
                 DENSITY_KG_M3,
                 p[0],
                 p[1],
@@ -265,12 +300,32 @@ mod tests {
                 let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
                 assert!(d2 >= d2min, "spheres {i} and {j} overlap");
             }
-            let p = a.centres_m[i];
-            assert!(p[0] >= a.radius_m && p[0] <= a.box_side_m - a.radius_m);
-            assert!(p[2] >= a.radius_m && p[2] <= a.box_height_m - 2.0 * DIAMETER_M - a.radius_m + 1e-12);
+            let (p, r) = (a.centres_m[i], a.radii_m[i]);
+            assert!(p[0] >= r && p[0] <= a.box_side_m - r);
+            assert!(p[2] >= r && p[2] <= a.box_height_m - 2.0 * DIAMETER_M - r + 1e-12);
         }
         let c = SettleScene::generate(300, 1).unwrap();
         assert_ne!(a.centres_m[0], c.centres_m[0]);
+    }
+
+    #[test]
+    fn a_polydisperse_cloud_keeps_its_radii_apart_and_ratio_one_is_the_benchmark() {
+        let a = SettleScene::generate_polydisperse(400, 5, 0.5).unwrap();
+        let (lo, hi) = (a.radii_m.iter().copied().fold(1.0, f64::min), a.max_radius_m());
+        assert!(lo >= 0.5e-3 && hi <= 1e-3 && hi - lo > 0.4e-3, "{lo} {hi}");
+        for i in 0..a.n {
+            for j in 0..i {
+                let d: f64 = (0..3).map(|k| (a.centres_m[i][k] - a.centres_m[j][k]).powi(2)).sum::<f64>().sqrt();
+                assert!(d >= a.radii_m[i] + a.radii_m[j], "{i} {j}");
+            }
+        }
+        // dt from the smallest sphere: below the benchmark's.
+        assert!(a.dt_s < SettleScene::generate(10, 5).unwrap().dt_s);
+        let (b, c) =
+            (SettleScene::generate(300, 12345).unwrap(), SettleScene::generate_polydisperse(300, 12345, 1.0).unwrap());
+        assert_eq!(b.centres_m, c.centres_m);
+        assert!(SettleScene::generate_polydisperse(10, 1, 0.05).is_err());
+        assert!(SettleScene::generate_polydisperse(10, 1, f64::NAN).is_err());
     }
 
     #[test]
