@@ -24,12 +24,22 @@ fn every_example_builds_and_runs() {
         let path = e.unwrap().path();
         if path.extension().is_some_and(|x| x == "toml") {
             let f = SceneFile::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            // `settle_1000_hertz.toml` reads the shared settle cloud beside the repository, which a clone
+            // elsewhere does not have.
+            if let Some(c) = &f.particles.cloud {
+                if !f.base_dir.join(c).exists() {
+                    println!("{}: cloud {} not present, not run", path.display(), c.display());
+                    continue;
+                }
+            }
             let mut s = f.build().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             assert!(s.run(100).stop.is_none(), "{}", path.display());
             names.push(path.file_name().unwrap().to_string_lossy().into_owned());
         }
     }
-    assert!(names.iter().any(|n| n == "steel_mould_pairs.toml"), "{names:?}");
+    for must in ["steel_mould_pairs.toml", "small_generated_cylinder.toml"] {
+        assert!(names.iter().any(|n| n == must), "{names:?}");
+    }
 }
 
 fn err_of(text: &str) -> String {
