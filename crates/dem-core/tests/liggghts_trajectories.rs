@@ -85,28 +85,37 @@ fn second() -> Material {
     }
 }
 
-/// The two spheres of `pair_impact` and `pair_roll`.
-fn pair_builder(mats: &[Material; 2]) -> SceneBuilder {
+/// The two spheres of `pair_impact`, `pair_roll` and (with `spins`) `pair_spin`.
+fn pair_builder(mats: &[Material; 2], spins: [[f64; 3]; 2]) -> SceneBuilder {
     let mut b = SceneBuilder::new();
     let (a, c) = (b.material(mats[0]), b.material(mats[1]));
-    b.sphere(SphereSpec { pos_m: [0.0, 0.0, 0.0], vel_m_s: [0.8, 0.1, 0.0], radius_m: 1e-3, material: a });
-    b.sphere(SphereSpec { pos_m: [1.6e-3, 0.0, 0.7e-3], vel_m_s: [-0.4, 0.0, 0.2], radius_m: 0.5e-3, material: c });
+    let s1 = SphereSpec { pos_m: [0.0, 0.0, 0.0], vel_m_s: [0.8, 0.1, 0.0], radius_m: 1e-3, material: a };
+    let s2 = SphereSpec { pos_m: [1.6e-3, 0.0, 0.7e-3], vel_m_s: [-0.4, 0.0, 0.2], radius_m: 0.5e-3, material: c };
+    b.spinning_sphere(s1, spins[0]).spinning_sphere(s2, spins[1]);
     b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).skin_m(0.5e-3);
     b
 }
+
+/// LIGGGHTS's off-diagonal pair values of the pair scenes: restitution 0.45 (mean 0.6), friction 0.25 (mean 0.5),
+/// and `rolling` (pair_roll: 0.03, mean 0.075).
+fn impact_pairs(rolling: Option<f64>) -> [PairOverride; 1] {
+    [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.45),
+        friction_coefficient: Some(0.25),
+        rolling_friction: rolling,
+    }]
+}
+
+const NO_SPIN: [[f64; 3]; 2] = [[0.0; 3]; 2];
 
 #[test]
 fn unequal_spheres_of_two_materials_match_liggghts() {
     let rows = trajectory("pair_impact");
     let mats = [Material::settle_benchmark(), second()];
     // LIGGGHTS's matrices: restitution 0.5 0.45 / 0.45 0.7, friction 0.7 0.25 / 0.25 0.3.
-    let pairs = [PairOverride {
-        materials: [0, 1],
-        restitution: Some(0.45),
-        friction_coefficient: Some(0.25),
-        rolling_friction: None,
-    }];
-    let b = pair_builder(&mats);
+    let pairs = impact_pairs(None);
+    let b = pair_builder(&mats, NO_SPIN);
     let law = HertzMindlin::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
     let mut sc = b.build(law).unwrap();
     let (worst, at) = worst_difference(&mut sc, &rows);
@@ -116,7 +125,7 @@ fn unequal_spheres_of_two_materials_match_liggghts() {
     assert!((sc.spheres().vel[0][0] - 0.8).abs() > 0.1);
 
     // With the means instead (restitution 0.6, friction 0.5), the same scene departs from LIGGGHTS by far more.
-    let mut mean = pair_builder(&mats).build(HertzMindlin::from_materials(&mats)).unwrap();
+    let mut mean = pair_builder(&mats, NO_SPIN).build(HertzMindlin::from_materials(&mats)).unwrap();
     let (worst_mean, _) = worst_difference(&mut mean, &rows);
     assert!(worst_mean > 1e-3, "the pair values made no difference ({worst_mean:.3e})");
 }
@@ -125,32 +134,19 @@ fn unequal_spheres_of_two_materials_match_liggghts() {
 fn spinning_spheres_match_liggghts() {
     let rows = trajectory("pair_spin");
     let mats = [Material::settle_benchmark(), second()];
-    let pairs = [PairOverride {
-        materials: [0, 1],
-        restitution: Some(0.45),
-        friction_coefficient: Some(0.25),
-        rolling_friction: None,
-    }];
-    let mut b = SceneBuilder::new();
-    let (a, c) = (b.material(mats[0]), b.material(mats[1]));
-    let s1 = SphereSpec { pos_m: [0.0, 0.0, 0.0], vel_m_s: [0.8, 0.1, 0.0], radius_m: 1e-3, material: a };
-    let s2 = SphereSpec { pos_m: [1.6e-3, 0.0, 0.7e-3], vel_m_s: [-0.4, 0.0, 0.2], radius_m: 0.5e-3, material: c };
-    b.spinning_sphere(s1, [10.0, -20.0, 50.0]).spinning_sphere(s2, [30.0, 0.0, -40.0]);
-    b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).skin_m(0.5e-3);
-    let mut sc = b.build(HertzMindlin::from_materials(&mats).with_pairs(&mats, &pairs).unwrap()).unwrap();
+    let b = pair_builder(&mats, [[10.0, -20.0, 50.0], [30.0, 0.0, -40.0]]);
+    let mut sc = b.build(HertzMindlin::from_materials(&mats).with_pairs(&mats, &impact_pairs(None)).unwrap()).unwrap();
     assert_eq!(sc.spheres().omega[1], [30.0, 0.0, -40.0]);
     let (worst, at) = worst_difference(&mut sc, &rows);
     println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
     assert!(worst < 1e-9, "largest scaled difference {worst:.2e} at {at}");
     // A bad spin is refused by name.
-    let mut bad = SceneBuilder::new();
-    bad.material(mats[0]);
-    bad.spinning_sphere(s1, [f64::NAN, 0.0, 0.0]).dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0);
-    let e = match bad.build(HertzMindlin::from_materials(&mats[..1])) {
+    let bad = pair_builder(&mats, [[0.0; 3], [0.0, f64::NAN, 0.0]]);
+    let e = match bad.build(HertzMindlin::from_materials(&mats)) {
         Ok(_) => panic!("a NaN spin was accepted"),
         Err(e) => e.to_string(),
     };
-    assert!(e.contains("spheres[0].omega_rad_s"), "{e}");
+    assert!(e.contains("spheres[1].omega_rad_s"), "{e}");
 }
 
 #[test]
@@ -158,22 +154,15 @@ fn unequal_spheres_with_rolling_friction_match_liggghts() {
     let rows = trajectory("pair_roll");
     let mats = [grain(), second()];
     // LIGGGHTS's matrices as in `pair_impact`, and rolling friction 0.05 0.03 / 0.03 0.1.
-    let pairs = [PairOverride {
-        materials: [0, 1],
-        restitution: Some(0.45),
-        friction_coefficient: Some(0.25),
-        rolling_friction: Some(0.03),
-    }];
-    let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
-    let mut sc = pair_builder(&mats).build(law).unwrap();
+    let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &impact_pairs(Some(0.03))).unwrap();
+    let mut sc = pair_builder(&mats, NO_SPIN).build(law).unwrap();
     let (worst, at) = worst_difference(&mut sc, &rows);
     println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
     assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
     // Rolling friction changed the outcome: the same scene without it ends elsewhere.
     // (A law without rolling refuses a rolling value: the pair is given without it.)
-    let no_rolling = [PairOverride { rolling_friction: None, ..pairs[0] }];
-    let plain = HertzMindlin::from_materials(&mats).with_pairs(&mats, &no_rolling).unwrap();
-    let (worst_plain, _) = worst_difference(&mut pair_builder(&mats).build(plain).unwrap(), &rows);
+    let plain = HertzMindlin::from_materials(&mats).with_pairs(&mats, &impact_pairs(None)).unwrap();
+    let (worst_plain, _) = worst_difference(&mut pair_builder(&mats, NO_SPIN).build(plain).unwrap(), &rows);
     assert!(worst_plain > 1e-6, "rolling friction made no difference ({worst_plain:.3e})");
 }
 
