@@ -294,6 +294,10 @@ mod tests {
             PairOverride { materials: [1, 0], restitution: Some(0.5), ..Default::default() },
         ];
         assert!(validate_pairs(&twice, 2).unwrap_err().to_string().contains("pairs[1].restitution = 0.5"));
+        // A law gets the materials it was built from, or an error.
+        let law = crate::law::HertzMindlin::from_materials(&[Material::settle_benchmark()]);
+        let two = [Material::settle_benchmark(); 2];
+        assert!(law.with_pairs(&two, &[]).unwrap_err().to_string().contains("materials"));
         // Different properties of one pair in two entries are fine.
         let split =
             [twice[0], PairOverride { materials: [1, 0], friction_coefficient: Some(0.2), ..Default::default() }];

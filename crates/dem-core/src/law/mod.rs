@@ -312,7 +312,7 @@ pub struct Composite<N, D, T, R> {
     pub rolling: R,
 }
 
-impl<N, D: DampingPart, T: TangentialPart, R: RollingPart> Composite<N, D, T, R> {
+impl<N: NormalPart, D: DampingPart, T: TangentialPart, R: RollingPart> Composite<N, D, T, R> {
     /// The law with the pair values of `pairs` in place of the mixing rule for those pairs (LIGGGHTS's
     /// `peratomtypepair` matrices): restitution for the damping part, friction for the tangential part, rolling
     /// friction for the rolling part. `materials` must be the materials the law was built from. Refused with an
@@ -320,6 +320,13 @@ impl<N, D: DampingPart, T: TangentialPart, R: RollingPart> Composite<N, D, T, R>
     /// for one pair, or a property this law does not use (friction for a frictionless law, restitution for
     /// Burgers, whose damping is its dashpots).
     pub fn with_pairs(mut self, materials: &[Material], pairs: &[PairOverride]) -> Result<Self, DemError> {
+        if materials.len() != self.normal.n_materials() {
+            return Err(DemError::param(
+                "with_pairs: materials (their count)",
+                materials.len() as f64,
+                "must be the materials the law was built from (another count)",
+            ));
+        }
         validate_pairs(pairs, materials.len())?;
         let used = [D::PAIR_PROPERTY, T::PAIR_PROPERTY, R::PAIR_PROPERTY];
         for (k, p) in pairs.iter().enumerate() {
