@@ -1,5 +1,5 @@
 //! `cargo xtask peer-trajectories`: reruns LIGGGHTS on the small scenes of `xtask/peers/` (`pair_impact`,
-//! `pair_roll`, `pair_spin`, `wall_roll`) and YADE on `linear_yade.py`, and writes their trajectories to
+//! `pair_roll`, `pair_spin`, `wall_roll`, `cyl_roll`) and YADE on `linear_yade.py`, and writes their trajectories to
 //! `fixtures/peers/liggghts/<scene>.csv` and `fixtures/peers/yade/linear_frictionless.csv`, which
 //! `crates/dem-core/tests/{liggghts,yade}_trajectories.rs` compare dem-core against step for step. The peers
 //! are development tools here (`scripts/install-peers.sh`); the tests read only the committed files.
@@ -21,11 +21,12 @@ pub struct PeerTrajectoryArgs {
 }
 
 /// The scenes: input script and data file in `xtask/peers/`.
-const SCENES: [(&str, &str); 4] = [
+const SCENES: [(&str, &str); 5] = [
     ("pair_impact", "pair_impact.data"),
     ("pair_roll", "pair_impact.data"),
     ("pair_spin", "pair_spin.data"),
     ("wall_roll", "wall_roll.data"),
+    ("cyl_roll", "cyl_roll.data"),
 ];
 
 const HEADER: &str = "step,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";

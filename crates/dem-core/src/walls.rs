@@ -202,7 +202,9 @@ pub fn sphere_wall(shape: &WallShape, x: V3, r: f64) -> Option<(V3, f64, V3)> {
             }
             let radial = sub(q, scale(axis, h));
             let rho = norm(radial);
-            let overlap = rho + r - radius_m;
+            // As LIGGGHTS orders it (`(R - rho) - r`): the overlap is a difference of lengths of the size of R, and
+            // another order rounds differently by ~1e-12 of a micrometre overlap.
+            let overlap = r - (radius_m - rho);
             if overlap <= 0.0 || rho < 1e-300 {
                 return None;
             }

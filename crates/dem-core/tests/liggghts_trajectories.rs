@@ -1,8 +1,8 @@
-//! dem-core against LIGGGHTS-PUBLIC 3.8 on two small scenes, step for step.
+//! dem-core against LIGGGHTS-PUBLIC 3.8 on five small scenes, step for step.
 //!
 //! The trajectories in `fixtures/peers/liggghts/` are LIGGGHTS's own output (`cargo xtask peer-trajectories`
 //! reruns it from the inputs in `xtask/peers/`): positions, velocities and angular velocities every 10 or 50
-//! steps. The scenes here are the same, built through dem-core's API. Both scenes have two materials whose
+//! steps. The scenes here are the same, built through dem-core's API. Every scene has two materials whose
 //! pair values (restitution, friction, rolling friction) are not the means of the materials' own, so they also
 //! check [`PairOverride`].
 //!
@@ -14,12 +14,18 @@
 //! - `wall_roll`: under gravity, a sphere thrown obliquely at the plane z = 0 (of the second material) and a
 //!   smaller one sliding on it until it rolls; Hertz-Mindlin with constant directional torque rolling friction
 //!   (`rolling_friction cdt`), sphere-wall contacts only.
+//! - `cyl_roll`: the same law, three spheres inside a cylinder of radius 5 mm (the second material) whose
+//!   surface moves along its axis (LIGGGHTS `zcylinder ... shear z 0.05`), under gravity: each meets the curved
+//!   wall once or more over 4000 steps. The overlap there is the difference of two lengths of about 5 mm, so
+//!   its rounding is about 1e-12 of a micrometre overlap: dem-core computes it in LIGGGHTS's order
+//!   (`(R - rho) - r`); in another order the two codes part by 7e-9 at the end, the later impacts multiplying the
+//!   first's 6e-12.
 //!
 //! The two codes do the same arithmetic in a different order, so they agree to rounding: the tolerance is
 //! 1e-9 of each quantity's scale (1 mm, 1 m/s, 100 rad/s), where a wrong effective radius, mass, modulus or
 //! pair value would differ by 1e-2 or more at the end of the contact.
 use dem_core::law::{HertzMindlin, HertzMindlinRolling};
-use dem_core::{ContactLaw, Material, PairOverride, Scene, SceneBuilder, SphereSpec, Wall};
+use dem_core::{ContactLaw, Material, PairOverride, Scene, SceneBuilder, SphereSpec, Wall, WallMotion};
 
 /// One row of a trajectory: step, LIGGGHTS atom id (1-based), then x, v, omega.
 type Row = (u64, usize, [f64; 9]);
@@ -190,4 +196,44 @@ fn spheres_on_a_plane_with_rolling_friction_match_liggghts() {
     assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
     // The sliding sphere spun up (friction) and the thrown one bounced.
     assert!(sc.spheres().omega[1][1] > 10.0 && sc.spheres().vel[0][2] > 0.0);
+}
+
+#[test]
+fn spheres_inside_a_moving_cylinder_match_liggghts() {
+    let rows = trajectory("cyl_roll");
+    let mats = [grain(), second()];
+    // LIGGGHTS's matrices as in `wall_roll`.
+    let pairs = [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.4),
+        friction_coefficient: Some(0.2),
+        rolling_friction: Some(0.02),
+    }];
+    let build = |surface_speed_m_s: f64| {
+        let mut b = SceneBuilder::new();
+        let (a, c) = (b.material(mats[0]), b.material(mats[1]));
+        let sphere = |pos_m, vel_m_s, radius_m| SphereSpec { pos_m, vel_m_s, radius_m, material: a };
+        b.spinning_sphere(sphere([3.5e-3, 0.0, 5e-3], [0.6, 0.3, -0.2], 1e-3), [0.0, 40.0, -30.0]);
+        b.sphere(sphere([0.0, -4.35e-3, 8e-3], [0.5, 0.0, 0.0], 0.6e-3));
+        b.spinning_sphere(sphere([-2e-3, 2.5e-3, 2e-3], [-0.3, 0.4, 0.1], 0.8e-3), [20.0, 0.0, 60.0]);
+        // LIGGGHTS's `zcylinder` is infinite: this one reaches 50 mm past the spheres at both ends. Its surface
+        // moves along the axis (LIGGGHTS `shear z 0.05`), which changes only the contacts' sliding velocity.
+        let motion = WallMotion { velocity_m_s: [0.0, 0.0, surface_speed_m_s], ..Default::default() };
+        b.wall(Wall::cylinder([0.0, 0.0, -0.05], [0.0, 0.0, 1.0], 5e-3, 0.1).with_material(c).with_motion(motion));
+        b.dt_s(1e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).skin_m(0.5e-3);
+        let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
+        b.build(law).unwrap()
+    };
+    let mut sc = build(0.05);
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
+    // All three met the wall: the thrown ones came back towards the axis, the running one stayed on it.
+    let sp = sc.spheres();
+    assert!(sp.vel[0][0] < 0.0 && sp.vel[2][1] < 0.0);
+    let rho = (sp.pos[1][0].powi(2) + sp.pos[1][1].powi(2)).sqrt();
+    assert!(rho > 4.35e-3, "{rho}");
+    // The wall's motion mattered: a cylinder at rest ends elsewhere.
+    let (worst_still, _) = worst_difference(&mut build(0.0), &rows);
+    assert!(worst_still > 1e-6, "the wall's motion made no difference ({worst_still:.3e})");
 }
