@@ -1,5 +1,6 @@
 //! `cargo xtask peer-trajectories`: reruns LIGGGHTS on the small scenes of `xtask/peers/` (`pair_impact`,
-//! `pair_roll`, `pair_spin`, `wall_roll`, `cyl_roll`) and YADE on `linear_yade.py`, and writes their trajectories to
+//! `pair_roll`, `pair_spin`, `wall_roll`, `cyl_roll`,
+//! `tilt_roll`) and YADE on `linear_yade.py`, and writes their trajectories to
 //! `fixtures/peers/liggghts/<scene>.csv` and `fixtures/peers/yade/linear_frictionless.csv`, which
 //! `crates/dem-core/tests/{liggghts,yade}_trajectories.rs` compare dem-core against step for step. The peers
 //! are development tools here (`scripts/install-peers.sh`); the tests read only the committed files.
@@ -20,13 +21,14 @@ pub struct PeerTrajectoryArgs {
     pub check: bool,
 }
 
-/// The scenes: input script and data file in `xtask/peers/`.
-const SCENES: [(&str, &str); 5] = [
-    ("pair_impact", "pair_impact.data"),
-    ("pair_roll", "pair_impact.data"),
-    ("pair_spin", "pair_spin.data"),
-    ("wall_roll", "wall_roll.data"),
-    ("cyl_roll", "cyl_roll.data"),
+/// The scenes: input script and the other files it reads, in `xtask/peers/`.
+const SCENES: [(&str, &[&str]); 6] = [
+    ("pair_impact", &["pair_impact.data"]),
+    ("pair_roll", &["pair_impact.data"]),
+    ("pair_spin", &["pair_spin.data"]),
+    ("wall_roll", &["wall_roll.data"]),
+    ("cyl_roll", &["cyl_roll.data"]),
+    ("tilt_roll", &["tilt_roll.data", "tilt_plane.stl"]),
 ];
 
 const HEADER: &str = "step,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
@@ -134,11 +136,13 @@ pub fn run(args: PeerTrajectoryArgs) -> Result<()> {
     let root = workspace_root();
     let out_dir = root.join("fixtures/peers/liggghts");
     std::fs::create_dir_all(&out_dir)?;
-    for (scene, data) in SCENES {
+    for (scene, inputs) in SCENES {
         let t0 = std::time::Instant::now();
         let input = format!("{scene}.liggghts.in");
-        let args_l = ["-in", input.as_str(), "-log", "log.txt", "-screen", "none"];
-        let work = run_in_fresh_dir("liggghts", &args_l, &[input.as_str(), data], scene)?;
+        // The screen to a file, not `none`: LIGGGHTS 3.8's mesh walls write to it and crash without one.
+        let args_l = ["-in", input.as_str(), "-log", "log.txt", "-screen", "screen.txt"];
+        let files: Vec<&str> = std::iter::once(input.as_str()).chain(inputs.iter().copied()).collect();
+        let work = run_in_fresh_dir("liggghts", &args_l, &files, scene)?;
         let dump = std::fs::read_to_string(work.join("trajectory.txt")).context("reading LIGGGHTS's dump")?;
         write_or_check(
             &out_dir.join(format!("{scene}.csv")),

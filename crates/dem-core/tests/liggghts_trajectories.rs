@@ -1,4 +1,4 @@
-//! dem-core against LIGGGHTS-PUBLIC 3.8 on five small scenes, step for step.
+//! dem-core against LIGGGHTS-PUBLIC 3.8 on six small scenes, step for step.
 //!
 //! The trajectories in `fixtures/peers/liggghts/` are LIGGGHTS's own output (`cargo xtask peer-trajectories`
 //! reruns it from the inputs in `xtask/peers/`): positions, velocities and angular velocities every 10 or 50
@@ -20,12 +20,20 @@
 //!   its rounding is about 1e-12 of a micrometre overlap: dem-core computes it in LIGGGHTS's order
 //!   (`(R - rho) - r`); in another order the two codes part by 7e-9 at the end, the later impacts multiplying the
 //!   first's 6e-12.
+//! - `tilt_roll`: the same law, two spheres and a plane (a LIGGGHTS mesh of two triangles) turning about the y axis
+//!   at 12.6 rad/s (`move/mesh rotate`): one resting on it at the start, left behind and landing on it later, one
+//!   thrown at it. They agree to 6e-12 (dem-core turns the plane one step at a time, so its normal rounds
+//!   differently). LIGGGHTS's mesh is at rest in the force at t = 0 (its mover sets the velocity from step 1): the
+//!   test starts the plane after `build` to do the same; turning from t = 0, as a dem-core wall given its motion in
+//!   the builder does, the resting sphere leaves its 7-step first contact otherwise and lands elsewhere.
 //!
 //! The two codes do the same arithmetic in a different order, so they agree to rounding: the tolerance is
 //! 1e-9 of each quantity's scale (1 mm, 1 m/s, 100 rad/s), where a wrong effective radius, mass, modulus or
 //! pair value would differ by 1e-2 or more at the end of the contact.
 use dem_core::law::{HertzMindlin, HertzMindlinRolling};
 use dem_core::{ContactLaw, Material, PairOverride, Scene, SceneBuilder, SphereSpec, Wall, WallMotion};
+
+type V3 = [f64; 3];
 
 /// One row of a trajectory: step, LIGGGHTS atom id (1-based), then x, v, omega.
 type Row = (u64, usize, [f64; 9]);
@@ -236,4 +244,51 @@ fn spheres_inside_a_moving_cylinder_match_liggghts() {
     // The wall's motion mattered: a cylinder at rest ends elsewhere.
     let (worst_still, _) = worst_difference(&mut build(0.0), &rows);
     assert!(worst_still > 1e-6, "the wall's motion made no difference ({worst_still:.3e})");
+}
+
+#[test]
+fn spheres_on_a_turning_plane_match_liggghts() {
+    let rows = trajectory("tilt_roll");
+    let mats = [grain(), second()];
+    // LIGGGHTS's matrices as in `wall_roll`.
+    let pairs = [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.4),
+        friction_coefficient: Some(0.2),
+        rolling_friction: Some(0.02),
+    }];
+    // LIGGGHTS `move/mesh rotate ... axis 0 1 0 period 0.5`: 2 pi / 0.5 s about +y through the origin.
+    let omega = [0.0, 2.0 * std::f64::consts::PI / 0.5, 0.0];
+    // `from_start`: the plane turns from t = 0, as dem-core's walls do. LIGGGHTS's mesh has no velocity until its
+    // mover first runs, in step 1, so the force at t = 0 (the one the first half-kick uses) sees the plane at
+    // rest; building the plane at rest and starting it after `build` (which computes that force) does the same.
+    let build = |omega_rad_s: V3, from_start: bool| {
+        let mut b = SceneBuilder::new();
+        let (a, c) = (b.material(mats[0]), b.material(mats[1]));
+        let sphere = |pos_m, vel_m_s, radius_m| SphereSpec { pos_m, vel_m_s, radius_m, material: a };
+        b.sphere(sphere([6e-3, 3e-3, 0.999e-3], [0.0; 3], 1e-3));
+        b.spinning_sphere(sphere([-6e-3, 4e-3, 1.5e-3], [0.2, 0.1, -0.3], 0.6e-3), [0.0, 30.0, 0.0]);
+        let motion = WallMotion { angular_velocity_rad_s: omega_rad_s, ..Default::default() };
+        let plane = Wall::plane([0.0; 3], [0.0, 0.0, 1.0]).with_material(c);
+        b.wall(if from_start { plane.with_motion(motion) } else { plane });
+        b.dt_s(2e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).skin_m(0.5e-3);
+        let law = HertzMindlinRolling::from_materials(&mats).with_pairs(&mats, &pairs).unwrap();
+        let mut sc = b.build(law).unwrap();
+        sc.wall_mut(0).unwrap().motion = motion;
+        sc
+    };
+    let mut sc = build(omega, false);
+    let (worst, at) = worst_difference(&mut sc, &rows);
+    println!("largest scaled difference from LIGGGHTS {worst:.2e} ({at})");
+    assert!(worst < 1e-9, "largest scaled difference {worst:.3e} at {at}");
+    // The resting sphere was left behind by the plane, landed on it again and was set turning.
+    let sp = sc.spheres();
+    assert!(sp.pos[0][2] < 0.0 && sp.omega[0][1] > 10.0, "{:?} {:?}", sp.pos[0], sp.omega[0]);
+    // The start matters here: the resting sphere's first contact lasts 7 steps, and with the plane turning at
+    // t = 0 it leaves with another velocity and lands elsewhere.
+    let (worst_start, _) = worst_difference(&mut build(omega, true), &rows);
+    assert!(worst_start > 1e-3, "the start made no difference ({worst_start:.3e})");
+    // So does the turning: a plane at rest ends elsewhere.
+    let (worst_still, _) = worst_difference(&mut build([0.0; 3], true), &rows);
+    assert!(worst_still > 1e-3, "the wall's turning made no difference ({worst_still:.3e})");
 }
