@@ -136,4 +136,4 @@ pub use scene::{
     ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport, ThreadTeam,
 };
 pub use scene_file::{AnyScene, SceneFile};
-pub use walls::{Wall, WallLoad, WallMotion, WallShape};
+pub use walls::{Wall, WallLoad, WallMotion, WallRadius, WallShape};

@@ -41,7 +41,7 @@ use crate::math::{
 use crate::neighbor::{BuildInput, NeighborList};
 use crate::particles::{Spheres, FREE};
 use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallShape};
+use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
@@ -131,6 +131,7 @@ pub struct SceneBuilder {
     allow_unsafe_dt: bool,
     overlap_limit: Option<f64>,
     track_dissipation: bool,
+    wall_radius: WallRadius,
     quadrature: ClumpQuadrature,
     /// Unit tests only: build without the spacer block, to compare against.
     #[cfg(test)]
@@ -235,6 +236,13 @@ impl SceneBuilder {
     /// Tally the power dissipated by damping and friction in every contact (costs a few percent).
     pub fn track_dissipation(&mut self, yes: bool) -> &mut Self {
         self.track_dissipation = yes;
+        self
+    }
+
+    /// How walls enter a contact's effective radius: [`WallRadius::HalfSpace`] (R* = r, LIGGGHTS; the default)
+    /// or [`WallRadius::EqualSphere`] (R* = r / 2, YADE's FrictPhys).
+    pub fn wall_radius(&mut self, w: WallRadius) -> &mut Self {
+        self.wall_radius = w;
         self
     }
 
@@ -472,6 +480,7 @@ impl SceneBuilder {
             wall_partials: vec![[0.0; 8]; nb * nw],
             overlap_limit,
             track_dissipation: self.track_dissipation,
+            wall_r_eff: self.wall_radius.factor(),
             ledger: EnergyLedger::default(),
             stopped: None,
             critical: crit,
@@ -1278,6 +1287,8 @@ pub struct Scene<L: ContactLaw> {
     wall_partials: Vec<[f64; 8]>,
     overlap_limit: f64,
     track_dissipation: bool,
+    /// R* / r at a wall ([`WallRadius::factor`]).
+    wall_r_eff: f64,
     pub(crate) ledger: EnergyLedger,
     pub(crate) stopped: Option<StopReport>,
     critical: CriticalDt,
@@ -2225,6 +2236,7 @@ impl<L: ContactLaw> Scene<L> {
         // Stage ForceGather (+ WallLoop, gravity, Cundall, final kick).
         let nw = self.walls.len();
         let walls = &self.walls;
+        let wall_r_eff = self.wall_r_eff;
         let wh = Shared::new(&mut self.wall_hist);
         let wf = Shared::new(&mut self.wall_f);
         let wall_cand_start = &self.wall_cand_start;
@@ -2349,7 +2361,7 @@ impl<L: ContactLaw> Scene<L> {
                         let g = ContactGeom {
                             en,
                             overlap_m: delta,
-                            r_eff_m: r,
+                            r_eff_m: wall_r_eff * r,
                             r_ave_m: r,
                             m_eff_kg: mass[k],
                             vn,
@@ -2504,7 +2516,7 @@ impl<L: ContactLaw> Scene<L> {
                     let g = ContactGeom {
                         en,
                         overlap_m: delta,
-                        r_eff_m: sp.radius[i],
+                        r_eff_m: self.wall_r_eff * sp.radius[i],
                         r_ave_m: sp.radius[i],
                         m_eff_kg: sp.mass_kg[i],
                         vn: 0.0,

@@ -12,6 +12,7 @@
 //! allow_unsafe_dt = false           # optional
 //! overlap_limit = 0.25              # optional; in (0, 2], of the smaller radius
 //! track_dissipation = false         # optional
+//! wall_radius = "half_space"        # optional: R* = r at a wall (LIGGGHTS), or "equal_sphere", R* = r / 2 (YADE)
 //!
 //! [contact]
 //! law = "hertz_mindlin"  # linear_coulomb | frictionless_linear | hertz_mindlin | hertz_mindlin_rolling
@@ -62,7 +63,7 @@ use crate::law::{
 };
 use crate::math::V3;
 use crate::scene::{Scene, SceneBuilder, StepReport};
-use crate::walls::{Wall, WallMotion};
+use crate::walls::{Wall, WallMotion, WallRadius};
 use crate::{EnergyReport, Material, PairOverride, Spheres};
 
 /// `[simulation]`.
@@ -95,6 +96,9 @@ pub struct SimulationSection {
     /// Tally damping and friction dissipation.
     #[serde(default)]
     pub track_dissipation: bool,
+    /// How walls enter the effective radius (`half_space`, the default, or `equal_sphere`).
+    #[serde(default)]
+    pub wall_radius: WallRadius,
 }
 
 /// `[contact]`.
@@ -281,7 +285,10 @@ impl SceneFile {
             b.material(*m);
         }
         b.dt_s(s.dt_s).gravity_m_s2(s.gravity_m_s2).cundall_damping(s.cundall_damping);
-        b.threads(s.threads.unwrap_or(1)).allow_unsafe_dt(s.allow_unsafe_dt).track_dissipation(s.track_dissipation);
+        b.threads(s.threads.unwrap_or(1))
+            .allow_unsafe_dt(s.allow_unsafe_dt)
+            .track_dissipation(s.track_dissipation)
+            .wall_radius(s.wall_radius);
         if let Some(v) = s.skin_m {
             b.skin_m(v);
         }

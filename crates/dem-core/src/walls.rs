@@ -28,6 +28,32 @@ pub enum WallShape {
     },
 }
 
+/// How a wall enters a sphere-wall contact's effective radius R* (and through it the linear spring's
+/// k_n = 2 E R*, the Hertz stiffness 4/3 Y* sqrt(R* delta) and the rolling arm). The peers differ here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallRadius {
+    /// R* = r: the wall as a sphere of infinite radius (a half-space), as LIGGGHTS's walls (`fix wall/gran`,
+    /// primitive and mesh: checked step for step, `tests/liggghts_trajectories.rs`). The default.
+    #[default]
+    HalfSpace,
+    /// R* = r / 2: the wall as a second sphere of the sphere's own radius, as YADE's `Ip2_FrictMat_FrictMat_FrictPhys`
+    /// (k_n = 2 E_a R_a E_b R_b / (E_a R_a + E_b R_b), a wall's radius taken as the sphere's: k_n = E r for one
+    /// material, half of `HalfSpace`'s) and `Ip2_FrictMat_FrictMat_MindlinPhys` do. Checked step for step,
+    /// frictionless, for both (`tests/yade_trajectories.rs`).
+    EqualSphere,
+}
+
+impl WallRadius {
+    /// R* / r at a wall.
+    pub fn factor(self) -> f64 {
+        match self {
+            WallRadius::HalfSpace => 1.0,
+            WallRadius::EqualSphere => 0.5,
+        }
+    }
+}
+
 /// Prescribed rigid motion of a wall: translation velocity plus rotation with angular velocity
 /// `angular_velocity_rad_s` about an axis through `pivot_m` (the pivot moves with the translation). Change it
 /// between steps (servo control, gyration) with [`Scene::wall_mut`](crate::Scene::wall_mut).

@@ -81,6 +81,21 @@ fn good_inline_scene_builds() {
 }
 
 #[test]
+fn the_wall_radius_convention_is_read() {
+    let floor = "[[walls]]\ntype = \"plane\"\npoint_m = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n";
+    let run = |convention: &str| {
+        let text = GOOD.replace("[simulation]", &format!("[simulation]{convention}")) + floor;
+        let f = SceneFile::parse(&text, Path::new("walls.toml")).unwrap();
+        let mut s = f.build().unwrap();
+        assert!(s.run(10).stop.is_none());
+        f.simulation.wall_radius
+    };
+    assert_eq!(run(""), dem_core::WallRadius::HalfSpace);
+    assert_eq!(run("\nwall_radius = \"half_space\""), dem_core::WallRadius::HalfSpace);
+    assert_eq!(run("\nwall_radius = \"equal_sphere\""), dem_core::WallRadius::EqualSphere);
+}
+
+#[test]
 fn pair_values_in_a_scene_file_build() {
     // Two materials; the pair (0, 1) gets its own restitution and friction, and (0, 0) its own friction.
     let second = "[[materials]]\ndensity_kg_m3 = 7800.0\nyoungs_modulus_pa = 2e8\npoisson_ratio = 0.25\n\
@@ -144,6 +159,7 @@ fn bad_scene_files_are_refused_clearly() {
         (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nrolling_friction = 0.1\n", "not used by this contact law"),
         (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfrction = 0.1\n", "frction"),
         (GOOD.to_string() + "[[pairs]]\nmaterials = [0]\nrestitution = 0.4\n", "an array of length 2"),
+        (GOOD.replace("[simulation]", "[simulation]\nwall_radius = \"yade\""), "unknown variant `yade`"),
     ];
     for (text, needle) in cases {
         let e = err_of(&text);

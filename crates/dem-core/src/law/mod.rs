@@ -74,7 +74,8 @@ pub struct ContactGeom {
     pub en: V3,
     /// Overlap delta_n > 0 (m).
     pub overlap_m: f64,
-    /// Effective radius R* = r_i r_j / (r_i + r_j), or r_i for a wall (m).
+    /// Effective radius R* = r_i r_j / (r_i + r_j), or at a wall r_i (r_i / 2 with
+    /// [`WallRadius::EqualSphere`](crate::WallRadius::EqualSphere)) (m).
     pub r_eff_m: f64,
     /// Mean radius (r_i + r_j)/2, or r_i for a wall (m): the R_ave of Eqs 5.11-5.12.
     pub r_ave_m: f64,
