@@ -30,7 +30,7 @@ pub enum WallShape {
 
 /// How a wall enters a sphere-wall contact's effective radius R* (and through it the linear spring's
 /// k_n = 2 E R*, the Hertz stiffness 4/3 Y* sqrt(R* delta) and the rolling arm). The peers differ here.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WallRadius {
     /// R* = r: the wall as a sphere of infinite radius (a half-space), as LIGGGHTS's walls (`fix wall/gran`,

@@ -140,6 +140,10 @@ pub struct MaterialSpec {
     pub cundall_damping: f64,
     /// Friction angle of the mould and plates, degrees (lubricated plates of the SGC; default = particles).
     pub wall_friction_angle_deg: Option<f64>,
+    /// How the mould and plates enter a contact's effective radius: `half_space` (R* = r, LIGGGHTS's walls; the
+    /// default, and every figure in docs/REPRODUCTION.md) or `equal_sphere` (R* = r / 2, YADE's walls: half the
+    /// linear law's k_n = 2 E R*), [`dem_core::WallRadius`]. The dissertation does not say what its walls were.
+    pub wall_radius: dem_core::WallRadius,
     /// The run stops when an overlap exceeds this fraction of the smaller radius. Table 3.1's soft
     /// E = 5e7 Pa at 600 kPa gives mean overlaps of about 4 % of the radius and strong force chains
     /// of 5-10 times the mean force, so the default is 0.5 (dem-core's own default, 0.25, stops them).
@@ -200,6 +204,7 @@ impl Default for MaterialSpec {
             restitution: 0.5,
             cundall_damping: 0.0,
             wall_friction_angle_deg: None,
+            wall_radius: dem_core::WallRadius::HalfSpace,
             overlap_limit: 0.5,
             burgers: None,
             burgers_keep_deborah: true,
@@ -648,6 +653,17 @@ fine_mass_percent = 0.0
         let bad = text.replace("eta_k_pa_s = 1e7", "eta_k_pa_s = -1.0");
         let e = SgcSpec::parse(&bad, "t").unwrap_err().to_string();
         assert!(e.contains("eta_k"), "{e}");
+    }
+
+    #[test]
+    fn the_wall_radius_convention_is_read() {
+        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
+        assert_eq!(SgcSpec::parse(base, "t").unwrap().material.wall_radius, dem_core::WallRadius::HalfSpace);
+        let yade = format!("{base}[material]\nwall_radius = \"equal_sphere\"\n");
+        assert_eq!(SgcSpec::parse(&yade, "t").unwrap().material.wall_radius, dem_core::WallRadius::EqualSphere);
+        let bad = format!("{base}[material]\nwall_radius = \"soft\"\n");
+        let e = SgcSpec::parse(&bad, "t").unwrap_err().to_string();
+        assert!(e.contains("soft") && e.contains("equal_sphere"), "{e}");
     }
 
     /// Kinematics and servo values are refused by `validate`, by the spec's field names, before anything runs.
