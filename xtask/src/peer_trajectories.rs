@@ -1,6 +1,6 @@
 //! `cargo xtask peer-trajectories`: reruns LIGGGHTS on the small scenes of `xtask/peers/` (`pair_impact`,
 //! `pair_roll`, `pair_spin`, `wall_roll`, `cyl_roll`,
-//! `tilt_roll`) and YADE on `linear_yade.py` and `hertz_yade.py`, and writes their trajectories to
+//! `tilt_roll`) and YADE on `frictionless_yade.py` (linear and Hertz), and writes their trajectories to
 //! `fixtures/peers/liggghts/<scene>.csv` and `fixtures/peers/yade/{linear,hertz}_frictionless.csv`, which
 //! `crates/dem-core/tests/{liggghts,yade}_trajectories.rs` compare dem-core against step for step. The peers
 //! are development tools here (`scripts/install-peers.sh`); the tests read only the committed files.
@@ -31,9 +31,9 @@ const SCENES: [(&str, &[&str]); 6] = [
     ("tilt_roll", &["tilt_roll.data", "tilt_plane.stl"]),
 ];
 
-/// The YADE scenes: script in `xtask/peers/`, fixture in `fixtures/peers/yade/`.
-const YADE_SCENES: [(&str, &str); 2] =
-    [("linear_yade.py", "linear_frictionless.csv"), ("hertz_yade.py", "hertz_frictionless.csv")];
+/// The YADE scenes: the argument of `xtask/peers/frictionless_yade.py` (the law) and the fixture in
+/// `fixtures/peers/yade/`.
+const YADE_SCENES: [(&str, &str); 2] = [("linear", "linear_frictionless.csv"), ("hertz", "hertz_frictionless.csv")];
 
 const HEADER: &str = "step,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
 const YADE_HEADER: &str = "iteration,body,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s";
@@ -158,9 +158,10 @@ pub fn run(args: PeerTrajectoryArgs) -> Result<()> {
     }
     let yade_dir = root.join("fixtures/peers/yade");
     std::fs::create_dir_all(&yade_dir)?;
-    for (script, fixture) in YADE_SCENES {
+    const YADE_SCRIPT: &str = "frictionless_yade.py";
+    for (law, fixture) in YADE_SCENES {
         let t0 = std::time::Instant::now();
-        let work = run_in_fresh_dir("yade", &["-n", "-x", script], &[script], "yade")?;
+        let work = run_in_fresh_dir("yade", &["-n", "-x", YADE_SCRIPT, law], &[YADE_SCRIPT], "yade")?;
         let rows = std::fs::read_to_string(work.join("trajectory.txt")).context("reading YADE's rows")?;
         write_or_check(&yade_dir.join(fixture), &yade_to_csv(&rows)?, args.check, t0.elapsed().as_secs_f64())?;
         std::fs::remove_dir_all(&work).ok();

@@ -123,6 +123,17 @@ fn impact_pairs(rolling: Option<f64>) -> [PairOverride; 1] {
 
 const NO_SPIN: [[f64; 3]; 2] = [[0.0; 3]; 2];
 
+/// The sphere-wall values of the wall scenes (`wall_roll`, `cyl_roll`, `tilt_roll`; LIGGGHTS's matrices
+/// restitution 0.5 0.4 / 0.4 0.7, friction 0.7 0.2 / 0.2 0.3, rolling 0.05 0.02 / 0.02 0.1).
+fn wall_pairs() -> [PairOverride; 1] {
+    [PairOverride {
+        materials: [0, 1],
+        restitution: Some(0.4),
+        friction_coefficient: Some(0.2),
+        rolling_friction: Some(0.02),
+    }]
+}
+
 #[test]
 fn unequal_spheres_of_two_materials_match_liggghts() {
     let rows = trajectory("pair_impact");
@@ -184,13 +195,7 @@ fn unequal_spheres_with_rolling_friction_match_liggghts() {
 fn spheres_on_a_plane_with_rolling_friction_match_liggghts() {
     let rows = trajectory("wall_roll");
     let mats = [grain(), second()];
-    // LIGGGHTS's matrices: restitution 0.5 0.4 / 0.4 0.7, friction 0.7 0.2 / 0.2 0.3, rolling 0.05 0.02 / 0.02 0.1.
-    let pairs = [PairOverride {
-        materials: [1, 0],
-        restitution: Some(0.4),
-        friction_coefficient: Some(0.2),
-        rolling_friction: Some(0.02),
-    }];
+    let pairs = wall_pairs();
     let mut b = SceneBuilder::new();
     let (a, c) = (b.material(mats[0]), b.material(mats[1]));
     b.sphere(SphereSpec { pos_m: [0.0, 0.0, 1.2e-3], vel_m_s: [0.5, 0.2, -0.8], radius_m: 1e-3, material: a });
@@ -210,13 +215,7 @@ fn spheres_on_a_plane_with_rolling_friction_match_liggghts() {
 fn spheres_inside_a_moving_cylinder_match_liggghts() {
     let rows = trajectory("cyl_roll");
     let mats = [grain(), second()];
-    // LIGGGHTS's matrices as in `wall_roll`.
-    let pairs = [PairOverride {
-        materials: [0, 1],
-        restitution: Some(0.4),
-        friction_coefficient: Some(0.2),
-        rolling_friction: Some(0.02),
-    }];
+    let pairs = wall_pairs();
     let build = |surface_speed_m_s: f64| {
         let mut b = SceneBuilder::new();
         let (a, c) = (b.material(mats[0]), b.material(mats[1]));
@@ -250,13 +249,7 @@ fn spheres_inside_a_moving_cylinder_match_liggghts() {
 fn spheres_on_a_turning_plane_match_liggghts() {
     let rows = trajectory("tilt_roll");
     let mats = [grain(), second()];
-    // LIGGGHTS's matrices as in `wall_roll`.
-    let pairs = [PairOverride {
-        materials: [0, 1],
-        restitution: Some(0.4),
-        friction_coefficient: Some(0.2),
-        rolling_friction: Some(0.02),
-    }];
+    let pairs = wall_pairs();
     // LIGGGHTS `move/mesh rotate ... axis 0 1 0 period 0.5`: 2 pi / 0.5 s about +y through the origin.
     let omega = [0.0, 2.0 * std::f64::consts::PI / 0.5, 0.0];
     // `from_start`: the plane turns from t = 0, as dem-core's walls do. LIGGGHTS's mesh has no velocity until its

@@ -1,11 +1,12 @@
 //! dem-core's linear and Hertz laws against YADE 2023.02a, the engine of the dissertation, step for step.
 //!
-//! `fixtures/peers/yade/linear_frictionless.csv` is YADE's own output (`xtask/peers/linear_yade.py`, rerun by
-//! `cargo xtask peer-trajectories`): `Ip2_FrictMat_FrictMat_FrictPhys` with `Law2_ScGeom_FrictPhys_CundallStrack`,
-//! frictionless, no damping, no gravity; two unequal spheres in an oblique impact, and a third sphere thrown at a
-//! wall. `hertz_frictionless.csv` (`hertz_yade.py`) is the same scene under `Ip2_FrictMat_FrictMat_MindlinPhys`
-//! with `Law2_ScGeom_MindlinPhys_Mindlin` (F_n = 4/3 E* sqrt(R*) delta^1.5, no damping). YADE integrates by leapfrog, so its velocities are half a step off dem-core's velocity Verlet ones; the
-//! positions are the same sequence in both, and are what is compared.
+//! `fixtures/peers/yade/linear_frictionless.csv` is YADE's own output (`xtask/peers/frictionless_yade.py linear`,
+//! rerun by `cargo xtask peer-trajectories`): `Ip2_FrictMat_FrictMat_FrictPhys` with
+//! `Law2_ScGeom_FrictPhys_CundallStrack`, frictionless, no damping, no gravity; two unequal spheres in an oblique
+//! impact, and a third sphere thrown at a wall. `hertz_frictionless.csv` (`frictionless_yade.py hertz`) is the same
+//! scene under `Ip2_FrictMat_FrictMat_MindlinPhys` with `Law2_ScGeom_MindlinPhys_Mindlin` (F_n = 4/3 E* sqrt(R*)
+//! delta^1.5, no damping). YADE integrates by leapfrog, so its velocities are half a step off dem-core's velocity
+//! Verlet ones; the positions are the same sequence in both, and are what is compared.
 //!
 //! What it shows:
 //! - Sphere-sphere: k_n = 2 E R* is YADE's 2 E_a R_a E_b R_b / (E_a R_a + E_b R_b) for one material; the positions
