@@ -3,6 +3,8 @@
 //! `HALVES=1` splits the bed at x = L/2 into two halves behind walls of their own (same N, almost nothing shared
 //! at the cut between two threads: docs/PERFORMANCE.md, session 10); `HALVES=blocks` puts the split on a block
 //! boundary (the 128 k spheres of smallest x nearest N/2 on the left), so that nothing at all is shared (session 11).
+//! `CKPT=FILE` starts the dense segment from a checkpoint (written there when absent); `PCTL=1` times every dense
+//! step alone and prints percentiles, the tail (what steps slower than twice the median add) and the rebuild steps.
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, Wall};
 use std::time::Instant;
 
@@ -158,6 +160,18 @@ fn main() {
         per_step.sort_by(f64::total_cmp);
         let q = |f: f64| per_step[((per_step.len() - 1) as f64 * f) as usize] * 1e9 / n;
         println!("per-step ns/particle-step p10 {:.1} p25 {:.1} p50 {:.1}", q(0.1), q(0.25), q(0.5));
+        // The tail: what the steps slower than twice the median add to the segment, beyond the median.
+        let med = per_step[(per_step.len() - 1) / 2];
+        let slow: Vec<f64> = per_step.iter().copied().filter(|&t| t > 2.0 * med).collect();
+        let excess: f64 = slow.iter().map(|t| t - med).sum();
+        println!(
+            "tail: p90 {:.1} p99 {:.1} p99.9 {:.1}; {} steps slower than 2 x the median add {:.1} % to the median's time",
+            q(0.9),
+            q(0.99),
+            q(0.999),
+            slow.len(),
+            100.0 * excess / (med * per_step.len() as f64)
+        );
         rebuild_steps.sort_by(f64::total_cmp);
         let all: f64 = per_step.iter().chain(&rebuild_steps).sum();
         println!(
