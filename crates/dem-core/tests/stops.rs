@@ -1,7 +1,7 @@
 //! Scenes that cannot run are refused at build time with the spheres named, and a run that stops suggests a
 //! time step that can help (or says that none will).
 
-use dem_core::law::{FrictionlessLinear, HertzMindlin};
+use dem_core::law::{FrictionlessLinear, HertzMindlin, LinearCoulomb};
 use dem_core::{DemError, Material, SceneBuilder, SphereSpec, StopReason, Wall};
 
 fn sphere(x: [f64; 3], v: [f64; 3], r: f64) -> SphereSpec {
@@ -33,6 +33,25 @@ fn a_thread_count_beyond_the_limit_is_refused() {
     b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0).threads(100_000);
     let e = b.build(HertzMindlin::from_materials(&[m])).err().expect("refused").to_string();
     assert!(e.contains("threads") && e.contains("100000"), "{e}");
+}
+
+/// A stiffness ratio k_t / k_n the critical step does not cover (above 1), or none at all, is refused by name at
+/// build time, also when the law is made through the API rather than a scene file.
+#[test]
+fn a_tangential_stiffness_ratio_out_of_range_is_refused() {
+    let m = Material::settle_benchmark();
+    let build = |ratio: f64| {
+        let mut b = SceneBuilder::new();
+        b.material(m);
+        b.sphere(sphere([0.0, 0.0, 5e-3], [0.0; 3], 1e-3));
+        b.dt_s(1e-6).gravity_m_s2([0.0; 3]).cundall_damping(0.0);
+        b.build(LinearCoulomb::from_materials(&[m], ratio)).map(|_| ())
+    };
+    assert!(build(1.0).is_ok() && build(0.25).is_ok());
+    for bad in [2.0, 0.0, -0.3, f64::NAN, f64::INFINITY] {
+        let e = build(bad).err().unwrap_or_else(|| panic!("k_t / k_n = {bad} was accepted")).to_string();
+        assert!(e.contains("kt_over_kn"), "{bad}: {e}");
+    }
 }
 
 /// Run far above the stability limit (allowed on request), the stop suggests the admissible step, not half of

@@ -54,6 +54,8 @@ impl NormalPart for LinearSpring {
         0.5 * self.kn(g) * g.overlap_m * g.overlap_m
     }
     /// Spring-mass estimate sqrt(m_i / k_max,i), k_max,i = 2 E r_i (the stiffest contact a sphere can have, a wall).
+    /// It also covers the tangential-rotational mode of a Cundall-Strack spring with k_t <= k_n, which
+    /// [`LinearCoulombFriction`] enforces (omega dt <= 1.87 at this step; see its `prepare`).
     fn critical_dt(&self, sp: &Spheres, _m: &[Material]) -> CriticalDt {
         let e_max = self.e_pair.values().iter().cloned().fold(0.0, f64::max);
         let dt =
@@ -370,6 +372,21 @@ impl TangentialPart for LinearCoulombFriction {
     }
     fn energy(&self, _: &ContactGeom, n: &NormalResponse, s: &[f64; 3]) -> f64 {
         0.5 * self.kt_over_kn * n.kn * dot(*s, *s)
+    }
+    /// Refuses a k_t / k_n outside (0, 1]: the critical step ([`LinearSpring`]'s sqrt(m / (2 E r))) covers the
+    /// sticking contact's tangential-rotational mode only up to k_t = k_n. That mode has omega^2 = 3.5 k_t / m at a
+    /// wall (1/m + r^2/I = 3.5/m) and 7 k_t / m between two equal spheres (whose k_n is half a wall's), so with
+    /// k_t <= k_n a step of sqrt(m / (2 E r)) gives omega dt <= sqrt(3.5) = 1.87, inside velocity Verlet's limit of 2.
+    fn prepare(&mut self, _dt_s: f64) -> Result<(), crate::DemError> {
+        crate::error::positive("kt_over_kn", self.kt_over_kn)?;
+        crate::error::in_range(
+            "kt_over_kn",
+            self.kt_over_kn,
+            0.0,
+            1.0,
+            "must be in (0, 1]: the critical step covers the tangential spring only up to k_t = k_n",
+        )?;
+        Ok(())
     }
 }
 
