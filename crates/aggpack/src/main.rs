@@ -8,6 +8,9 @@
 
 use clap::{Parser, Subcommand};
 
+#[macro_use]
+mod out;
+
 mod cmd;
 
 /// aggpack: aggregate packing, gradation design and gyratory-compaction simulation for asphalt mixtures.

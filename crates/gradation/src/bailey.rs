@@ -275,7 +275,8 @@ pub struct BaileyBlend {
     pub filler_pct: f64,
     /// Coarse % before the PCS correction.
     pub coarse_pct_uncorrected: f64,
-    /// Mass % of each stockpile, in the order coarse..., fine..., filler.
+    /// Mass % of each stockpile, in the order coarse..., fine..., filler (JSON: `[{ name, mass_pct }]`).
+    #[serde(rename = "stockpiles", serialize_with = "named_mass_pct")]
     pub stockpile_mass_pct: Vec<(String, f64)>,
     /// Coarse packing density `CUW / (G_sb rho_w)` (Eq 2.11a with the CUW, Table 2.3).
     pub coarse_packing_density: f64,
@@ -285,6 +286,21 @@ pub struct BaileyBlend {
     pub voids_in_coarse: f64,
     /// The blended gradation (mass basis).
     pub gradation: Gradation,
+}
+
+/// Writes `(name, mass %)` pairs as objects `{ "name": .., "mass_pct": .. }`.
+pub fn named_mass_pct<S: serde::Serializer>(pairs: &[(String, f64)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    #[derive(Serialize)]
+    struct Share<'a> {
+        name: &'a str,
+        mass_pct: f64,
+    }
+    let mut seq = s.serialize_seq(Some(pairs.len()))?;
+    for (name, mass_pct) in pairs {
+        seq.serialize_element(&Share { name, mass_pct: *mass_pct })?;
+    }
+    seq.end()
 }
 
 fn check_shares(shares: &[f64], what: &'static str) -> Result<(), GradationError> {

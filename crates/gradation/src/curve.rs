@@ -25,6 +25,7 @@ pub const PASSING_EPS_PCT: f64 = 1e-9;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Gradation {
     sieves_mm: Vec<f64>,
+    #[serde(rename = "passing_pct")]
     percent_passing: Vec<f64>,
 }
 

@@ -80,14 +80,19 @@ pub struct SieveRow {
     /// Label, e.g. `"#8 (2.36 mm)"`.
     pub label: String,
     /// Cumulative % passing.
+    #[serde(rename = "passing_pct")]
     pub percent_passing: f64,
     /// % retained on this sieve alone.
+    #[serde(rename = "retained_pct")]
     pub percent_retained: f64,
     /// MDL % passing (null when no anchor).
+    #[serde(rename = "mdl_passing_pct")]
     pub mdl_percent_passing: Option<f64>,
     /// Control point lower limit at this sieve, if any.
+    #[serde(rename = "control_min_pct")]
     pub control_min: Option<f64>,
     /// Control point upper limit, if any.
+    #[serde(rename = "control_max_pct")]
     pub control_max: Option<f64>,
     /// Whether the passing satisfies the control point (null when none).
     pub control_pass: Option<bool>,

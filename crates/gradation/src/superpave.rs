@@ -124,9 +124,11 @@ pub struct ControlPoint {
     pub sieve_mm: f64,
     /// Lower limit (% passing), if any.
     #[serde(default)]
+    #[serde(rename(serialize = "min_pct"))]
     pub min: Option<f64>,
     /// Upper limit (% passing), if any.
     #[serde(default)]
+    #[serde(rename(serialize = "max_pct"))]
     pub max: Option<f64>,
     /// Whether the number was checked against a public source (`false` = \[K\], unverified).
     #[serde(default)]
@@ -276,6 +278,7 @@ pub struct Classification {
     /// The limit there (% passing).
     pub limit_pct: f64,
     /// The gradation's passing at the PCS (interpolated if the sieve is missing).
+    #[serde(rename = "passing_pct")]
     pub percent_passing: f64,
 }
 
@@ -303,6 +306,7 @@ pub struct ControlPointCheck {
     /// The point.
     pub point: ControlPoint,
     /// The gradation's passing there (interpolated if the sieve is missing).
+    #[serde(rename = "passing_pct")]
     pub percent_passing: f64,
     /// Whether it is inside the limits.
     pub pass: bool,

@@ -182,6 +182,7 @@ pub struct SpecReport {
     /// Specification used.
     pub spec_name: String,
     /// Gyration levels of the traffic level (N_ini, N_des, N_max).
+    #[serde(with = "levels")]
     pub gyration_levels: (u32, u32, u32),
     /// The checks.
     pub checks: Vec<SpecCheck>,
@@ -235,6 +236,28 @@ pub fn check(spec: &SpecData, v: &Volumetrics, ctx: &SpecContext) -> Result<Spec
     }
     let pass = checks.iter().all(|c| c.pass);
     Ok(SpecReport { spec_name: spec.name.clone(), gyration_levels: (t.nini, t.ndes, t.nmax), checks, pass })
+}
+
+
+/// `(Nini, Ndes, Nmax)` as the object `{ "nini", "ndes", "nmax" }` in JSON.
+mod levels {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct Levels {
+        nini: u32,
+        ndes: u32,
+        nmax: u32,
+    }
+
+    pub fn serialize<S: Serializer>(l: &(u32, u32, u32), s: S) -> Result<S::Ok, S::Error> {
+        Levels { nini: l.0, ndes: l.1, nmax: l.2 }.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<(u32, u32, u32), D::Error> {
+        let l = Levels::deserialize(d)?;
+        Ok((l.nini, l.ndes, l.nmax))
+    }
 }
 
 #[cfg(test)]

@@ -334,10 +334,35 @@ pub struct CaseResult {
     pub index: usize,
     /// Case id.
     pub id: String,
-    /// Case seed.
+    /// Case seed (JSON: a decimal string, so that readers holding numbers as doubles keep all 64 bits;
+    /// a number is read too).
+    #[serde(with = "seed_string")]
     pub seed: u64,
     /// What the runner returned.
     pub result: serde_json::Value,
+}
+
+/// A `u64` written as a decimal string and read from a string or a number.
+mod seed_string {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&v.to_string())
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        Number(u64),
+        Text(String),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        match Either::deserialize(d)? {
+            Either::Number(n) => Ok(n),
+            Either::Text(t) => t.parse().map_err(|_| serde::de::Error::custom(format!("seed \"{t}\" is not a u64"))),
+        }
+    }
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SgcError + '_ {

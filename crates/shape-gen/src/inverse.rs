@@ -46,12 +46,24 @@ impl DescriptorTargets {
 /// Mean and standard deviation of the five descriptors over a population.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DescriptorStats {
-    /// Means, in [`DESCRIPTOR_NAMES`] order.
+    /// Means, in [`DESCRIPTOR_NAMES`] order (JSON: an object keyed by the names).
+    #[serde(serialize_with = "by_name")]
     pub mean: [f64; 5],
     /// Sample standard deviations.
+    #[serde(serialize_with = "by_name")]
     pub sd: [f64; 5],
     /// Population size.
     pub n: usize,
+}
+
+/// Writes five values in [`DESCRIPTOR_NAMES`] order as an object keyed by the names.
+fn by_name<T: Serialize, S: serde::Serializer>(v: &[T; 5], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut m = s.serialize_map(Some(5))?;
+    for (k, x) in DESCRIPTOR_NAMES.iter().zip(v) {
+        m.serialize_entry(k, x)?;
+    }
+    m.end()
 }
 
 /// The five values of a descriptor record, in [`DESCRIPTOR_NAMES`] order.
@@ -118,7 +130,8 @@ pub struct FitReport {
     pub targets: DescriptorTargets,
     /// Descriptors of the validation population.
     pub achieved: DescriptorStats,
-    /// achieved mean - target per targeted descriptor (None where not targeted).
+    /// achieved mean - target per targeted descriptor (None where not targeted; JSON: keyed by name).
+    #[serde(serialize_with = "by_name")]
     pub residual: [Option<f64>; 5],
     /// Root-mean-square residual over the targeted descriptors.
     pub rms_residual: f64,

@@ -42,12 +42,22 @@ pub struct Args {
 pub struct BlendOutput {
     /// Method: `mass` or `bailey`.
     pub method: String,
-    /// Mass % of each stockpile.
+    /// Mass % of each stockpile (`[{ name, mass_pct }]`).
+    #[serde(serialize_with = "gradation::bailey::named_mass_pct")]
     pub proportions: Vec<(String, f64)>,
     /// Bailey details (packing densities, voids), when the Bailey method was used.
-    pub bailey: Option<serde_json::Value>,
+    pub bailey: Option<gradation::bailey::BaileyBlend>,
     /// The report of the blended gradation.
     pub report: GradationReport,
+}
+
+/// `(name, mass %)` pairs that serialise as `[{ name, mass_pct }]`.
+pub struct NamedShares<'a>(pub &'a [(String, f64)]);
+
+impl serde::Serialize for NamedShares<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        gradation::bailey::named_mass_pct(self.0, s)
+    }
 }
 
 /// The result of a blend command, shared with the demo.
@@ -138,33 +148,41 @@ pub fn blend_text(b: &Blended, report: &GradationReport) -> String {
     s
 }
 
-/// Runs `aggpack blend`.
-pub fn run(args: Args) -> Result<()> {
-    let b = match &args.bailey {
+/// Blends as `args` say (a Bailey design, a blend file, `--stockpile`s).
+pub fn blend(args: &Args) -> Result<Blended> {
+    match &args.bailey {
         Some(f) => {
             let text = std::fs::read_to_string(f).with_context(|| format!("reading {f}"))?;
-            bailey_from_str(&text, f, args.cuw_pct, args.filler_pct)?
+            bailey_from_str(&text, f, args.cuw_pct, args.filler_pct)
         }
-        None => mass_blend(&args)?,
-    };
+        None => mass_blend(args),
+    }
+}
+
+/// The document of `aggpack blend --json` (docs/json/blend.md) for a blend.
+pub fn output(b: &Blended, analysis: &AnalysisArgs) -> Result<BlendOutput> {
+    let report = GradationReport::build(&b.gradation, None, &analysis.options()?)?;
+    let out =
+        BlendOutput { method: b.method.clone(), proportions: b.proportions.clone(), bailey: b.bailey.clone(), report };
+    crate::out::check_finite(&out)?;
+    Ok(out)
+}
+
+/// Runs `aggpack blend`.
+pub fn run(args: Args) -> Result<()> {
+    let b = blend(&args)?;
     if args.csv {
-        println!("sieve_mm,percent_passing");
+        outln!("sieve_mm,percent_passing");
         for (s, p) in b.gradation.sieves_mm().iter().zip(b.gradation.percent_passing()) {
-            println!("{s},{p:.4}");
+            outln!("{s},{p:.4}");
         }
         return Ok(());
     }
-    let report = GradationReport::build(&b.gradation, None, &args.analysis.options()?)?;
+    let out = output(&b, &args.analysis)?;
     if args.json {
-        let out = BlendOutput {
-            method: b.method.clone(),
-            proportions: b.proportions.clone(),
-            bailey: b.bailey.as_ref().map(serde_json::to_value).transpose()?,
-            report,
-        };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::json(&out)?;
     } else {
-        print!("{}", blend_text(&b, &report));
+        out!("{}", blend_text(&b, &out.report));
     }
     Ok(())
 }

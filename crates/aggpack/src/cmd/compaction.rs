@@ -19,9 +19,9 @@ use std::fmt::Write as _;
 /// The font embedded for chart text (the same asset as `aggpack plot`).
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
 
-/// Options of `aggpack compaction`.
+/// The log and the analysis options (shared by `compaction` and `plot compaction`).
 #[derive(clap::Args, Debug)]
-pub struct Args {
+pub struct AnalysisArgs {
     /// Height log: CSV (`gyration,height_mm`) or `.xlsx`.
     pub log: String,
     /// Maximum specific gravity of the mix (T 209).
@@ -63,6 +63,14 @@ pub struct Args {
     /// Worksheet of an xlsx log (default: the first).
     #[arg(long)]
     pub sheet: Option<String>,
+}
+
+/// Options of `aggpack compaction`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The log and the analysis.
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
     /// Also draw the curve to this file (`.svg` or `.png`).
     #[arg(long)]
     pub plot: Option<String>,
@@ -79,7 +87,7 @@ pub struct PlotArgs {
     pub output: String,
     /// The analysis options.
     #[command(flatten)]
-    pub analysis: Args,
+    pub analysis: AnalysisArgs,
 }
 
 /// Reads a height log: (gyrations, heights in mm).
@@ -103,6 +111,8 @@ pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)>
         .ok_or_else(|| anyhow!("{path}: no header row with a 'gyration' and a 'height_mm' column"))?;
     let gi = rows[header].iter().position(|c| c.to_ascii_lowercase().contains("gyration")).unwrap_or(0);
     let hi = rows[header].iter().position(|c| c.to_ascii_lowercase().contains("height")).unwrap_or(1);
+    let hname = rows[header][hi].clone();
+    let to_mm = height_unit_mm(&hname).with_context(|| format!("{path}: column \"{hname}\""))?;
     let (mut g, mut h) = (Vec::new(), Vec::new());
     for (k, r) in rows.iter().enumerate().skip(header + 1) {
         if r.iter().all(|c| c.is_empty()) {
@@ -116,14 +126,28 @@ pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)>
             bail!("{path} row {line}: gyration {gv} is not a whole non-negative number");
         }
         let hv: f64 =
-            cell(hi).parse().map_err(|_| anyhow!("{path} row {line}: height_mm \"{}\" is not a number", cell(hi)))?;
+            cell(hi).parse().map_err(|_| anyhow!("{path} row {line}: {hname} \"{}\" is not a number", cell(hi)))?;
         g.push(gv as u32);
-        h.push(hv);
+        h.push(hv * to_mm);
     }
     if g.is_empty() {
         bail!("{path}: no data rows after the header");
     }
     Ok((g, h))
+}
+
+/// Millimetres per unit of a height column named `height`, `height_mm`, `height_in`, `height (in)`,
+/// `height_cm`, `height_m` (no unit: mm, as compactors log); any other unit is refused.
+fn height_unit_mm(name: &str) -> Result<f64> {
+    let l = name.to_ascii_lowercase();
+    let unit = l.split_once("height").map_or("", |(_, u)| u).trim_matches(|c: char| " _()[]-".contains(c));
+    Ok(match unit {
+        "" | "mm" => 1.0,
+        "in" | "inch" | "inches" => 25.4,
+        "cm" => 10.0,
+        "m" => 1000.0,
+        other => bail!("height unit \"{other}\" unknown: name the column height_mm, height_cm, height_m or height_in"),
+    })
 }
 
 fn read_xlsx(path: &str, sheet: Option<&str>) -> Result<Vec<Vec<String>>> {
@@ -150,7 +174,7 @@ fn read_xlsx(path: &str, sheet: Option<&str>) -> Result<Vec<Vec<String>>> {
         .collect())
 }
 
-fn params(a: &Args) -> Result<CompactionParams> {
+fn params(a: &AnalysisArgs) -> Result<CompactionParams> {
     let (mut nini, mut ndes, mut nmax) = (8, 100, a.nmax);
     if let Some(e) = a.esals {
         let spec = SpecData::default();
@@ -181,7 +205,7 @@ fn params(a: &Args) -> Result<CompactionParams> {
 }
 
 /// Reads, builds and analyses.
-pub fn analyse(a: &Args) -> Result<(CompactionCurve, CompactionReport)> {
+pub fn analyse(a: &AnalysisArgs) -> Result<(CompactionCurve, CompactionReport)> {
     let (g, h) = read_log(&a.log, a.sheet.as_deref())?;
     let spec = SpecimenProperties {
         specimen_mass_g: a.mass,
@@ -199,13 +223,15 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 }
 
 /// Runs `aggpack compaction`.
-pub fn run(a: Args) -> Result<()> {
-    let (curve, r) = analyse(&a)?;
-    if let Some(p) = &a.plot {
+pub fn run(args: Args) -> Result<()> {
+    let a = &args.analysis;
+    let (curve, r) = analyse(a)?;
+    crate::out::check_finite(&r).with_context(|| a.log.clone())?;
+    if let Some(p) = &args.plot {
         write_plot(p, &a.log, &curve, &r)?;
     }
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+    if args.json {
+        crate::out::json(&r)?;
         return Ok(());
     }
     let mut s = String::new();
@@ -254,7 +280,7 @@ pub fn run(a: Args) -> Result<()> {
     for w in &r.warnings {
         let _ = writeln!(s, "  note: {w}");
     }
-    print!("{s}");
+    out!("{s}");
     Ok(())
 }
 
@@ -360,7 +386,7 @@ where
 
 /// The demo section: the predicted compactability of the demo mixture (Tables 4.10 and 4.13 models,
 /// corrected Eq 4.14) from its gradation parameters.
-pub fn demo_section() -> Result<String> {
+pub fn demo_section() -> Result<(String, serde_json::Value)> {
     let (_, report) = super::demo::gradation_section()?;
     let rdpi = report.rdpi.ok_or_else(|| anyhow!("demo mixture has no RDPI: {:?}", report.notes))?;
     let rr = report.rrsb.as_ref().ok_or_else(|| anyhow!("demo mixture has no RRSB fit: {:?}", report.notes))?;
@@ -392,5 +418,6 @@ pub fn demo_section() -> Result<String> {
     if c.extrapolated {
         let _ = writeln!(s, "  note: outside the range the models were fitted on (Table 4.8): an extrapolation; 0..1 is the dissertation's 15-mixture range");
     }
-    Ok(s)
+    let json = serde_json::json!({ "gradation_params": crate::out::value(&g)?, "prediction": crate::out::value(&c)? });
+    Ok((s, json))
 }

@@ -51,6 +51,66 @@ struct RunArgs {
     quiet: bool,
 }
 
+/// Energies at the end of the run.
+#[derive(serde::Serialize)]
+pub struct Energies {
+    /// Kinetic energy.
+    pub kinetic_j: f64,
+    /// Potential energy in gravity.
+    pub potential_gravity_j: f64,
+    /// Elastic energy stored in the contacts.
+    pub elastic_j: f64,
+    /// Work done by the walls.
+    pub wall_work_j: f64,
+    /// Dissipated by damping.
+    pub damping_j: f64,
+    /// Dissipated by friction.
+    pub friction_j: f64,
+    /// Dissipated in all.
+    pub dissipated_j: f64,
+}
+
+/// The document of `aggpack dem run --json` (docs/json/dem-run.md).
+#[derive(serde::Serialize)]
+pub struct DemReport {
+    /// The scene file.
+    pub scene: String,
+    /// Contact law.
+    pub law: String,
+    /// Spheres in the scene.
+    pub spheres: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Steps run by this command.
+    pub steps: u64,
+    /// Step counter of the scene (after a resume: the steps before it too).
+    pub step_count: u64,
+    /// Time step.
+    pub dt_s: f64,
+    /// Wall time of the stepping.
+    pub wall_time_s: f64,
+    /// Spheres times steps per wall-clock second.
+    pub particle_steps_per_s: f64,
+    /// Memory per contact of the contact store.
+    pub bytes_per_contact: usize,
+    /// Energies at the end.
+    pub energies: Energies,
+    /// Mean contacts per sphere over all spheres.
+    pub coordination_number_all: f64,
+    /// Packing fraction in the `[analysis]` box (`null` without one).
+    pub packing_fraction: Option<f64>,
+    /// Its estimated error (sphere caps cut by the box).
+    pub packing_fraction_error: Option<f64>,
+    /// Mean coordination number of the spheres in the box.
+    pub coordination_number: Option<f64>,
+    /// Spheres whose centre is in the box.
+    pub spheres_in_box: Option<usize>,
+    /// Why the engine stopped the run early (`null`: it ran to the end).
+    pub stopped: Option<String>,
+    /// Folder of the output files (`null`: the scene writes none).
+    pub output_dir: Option<String>,
+}
+
 /// Entry point.
 pub fn run(a: Args) -> Result<()> {
     match a.command {
@@ -76,7 +136,9 @@ fn run_scene(a: RunArgs) -> Result<()> {
     let o = file.output.clone();
     let writes = o.vtk_every > 0 || o.csv_every > 0 || o.checkpoint_every > 0 || o.final_cloud.is_some();
     if writes {
-        std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+        std::fs::create_dir_all(&out_dir)
+            .with_context(|| format!("creating the output directory {}", out_dir.display()))?;
+        eprintln!("dem run: output files go to {}", out_dir.display());
     }
     let n = scene.spheres().len();
     let start_step = scene.step_count();
@@ -139,51 +201,59 @@ fn run_scene(a: RunArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some(f) = &o.final_cloud {
         write_cloud(&out_dir.join(f), scene.spheres())?;
+        eprintln!("wrote {}", out_dir.join(f).display());
     }
     let e = scene.energy();
     let z = scene.contact_counts();
     let analysis = file.analysis.as_ref().map(|b| analyse_box(scene.spheres(), &z, b.box_min_m, b.box_max_m));
     let z_all = z.iter().map(|&c| c as f64).sum::<f64>() / n.max(1) as f64;
-    let summary = serde_json::json!({
-        "scene": a.scene.display().to_string(),
-        "law": scene.law_name(),
-        "spheres": n,
-        "threads": scene.threads(),
-        "steps": done,
-        "step_count": scene.step_count(),
-        "dt_s": scene.dt_s(),
-        "wall_time_s": wall_s,
-        "particle_steps_per_s": if wall_s > 0.0 { n as f64 * done as f64 / wall_s } else { 0.0 },
-        "bytes_per_contact": scene.bytes_per_contact(),
-        "energies_j": {
-            "kinetic": e.kinetic_j, "potential_gravity": e.potential_gravity_j, "elastic": e.elastic_j,
-            "wall_work": e.wall_work_j, "damping": e.damping_j, "friction": e.friction_j, "dissipated": e.dissipated_j,
-        },
-        "coordination_number_all": z_all,
-        "packing_fraction": analysis.map(|x| x.packing_fraction),
-        "packing_fraction_error": analysis.map(|x| x.packing_fraction_error),
-        "coordination_number": analysis.map(|x| x.coordination_number),
-        "spheres_in_box": analysis.map(|x| x.spheres_in_box),
-        "stopped": stop.map(|s| s.to_string()),
-        "out_dir": if writes { Some(out_dir.display().to_string()) } else { None },
-    });
+    let energies = Energies {
+        kinetic_j: e.kinetic_j,
+        potential_gravity_j: e.potential_gravity_j,
+        elastic_j: e.elastic_j,
+        wall_work_j: e.wall_work_j,
+        damping_j: e.damping_j,
+        friction_j: e.friction_j,
+        dissipated_j: e.dissipated_j,
+    };
+    let summary = DemReport {
+        scene: a.scene.display().to_string(),
+        law: scene.law_name().to_string(),
+        spheres: n,
+        threads: scene.threads(),
+        steps: done,
+        step_count: scene.step_count(),
+        dt_s: scene.dt_s(),
+        wall_time_s: wall_s,
+        particle_steps_per_s: if wall_s > 0.0 { n as f64 * done as f64 / wall_s } else { 0.0 },
+        bytes_per_contact: scene.bytes_per_contact(),
+        energies,
+        coordination_number_all: z_all,
+        packing_fraction: analysis.map(|x| x.packing_fraction),
+        packing_fraction_error: analysis.map(|x| x.packing_fraction_error),
+        coordination_number: analysis.map(|x| x.coordination_number),
+        spheres_in_box: analysis.map(|x| x.spheres_in_box),
+        stopped: stop.map(|s| s.to_string()),
+        output_dir: if writes { Some(out_dir.display().to_string()) } else { None },
+    };
+    crate::out::check_finite(&summary).with_context(|| a.scene.display().to_string())?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        crate::out::json(&summary)?;
     } else {
-        println!(
+        outln!(
             "{} spheres, {} steps in {:.2} s ({:.3e} particle-steps/s), law {}",
             n,
             done,
             wall_s,
-            summary["particle_steps_per_s"].as_f64().unwrap_or(0.0),
+            summary.particle_steps_per_s,
             scene.law_name()
         );
-        println!(
+        outln!(
             "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J; mean coordination {z_all:.3}",
             e.kinetic_j, e.elastic_j, e.dissipated_j
         );
         if let Some(x) = analysis {
-            println!(
+            outln!(
                 "box: packing fraction {:.4} (+-{:.4}), coordination {:.3} over {} spheres",
                 x.packing_fraction, x.packing_fraction_error, x.coordination_number, x.spheres_in_box
             );

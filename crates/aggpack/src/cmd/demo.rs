@@ -37,28 +37,42 @@ pub fn gradation_section() -> Result<(String, GradationReport)> {
     Ok((s, report))
 }
 
+/// The demo's text sections and its JSON document (docs/json/demo.md).
+pub fn demo() -> Result<(Vec<String>, serde_json::Value)> {
+    let b = demo_blend()?;
+    let (text, report) = gradation_section()?;
+    let (compaction_text, compactability) = super::compaction::demo_section()?;
+    let (packing_text, packing) = super::packing::demo_section()?;
+    let (shapes_text, shapes) = super::shapes::demo_section()?;
+    let (voronoi_text, voronoi) = super::voronoi::demo_section()?;
+    let blend = serde_json::json!({
+        "method": b.method,
+        "proportions": crate::out::value(&super::blend::NamedShares(&b.proportions))?,
+        "bailey": crate::out::value(&b.bailey)?,
+    });
+    let json = serde_json::json!({
+        "blend": blend,
+        "gradation": crate::out::value(&report)?,
+        "compactability": compactability,
+        "packing": packing["packing"],
+        "zone": packing["zone"],
+        "shapes": shapes,
+        "voronoi": voronoi,
+    });
+    Ok((vec![text, compaction_text, packing_text, shapes_text, voronoi_text], json))
+}
+
 /// Runs the demo.
 pub fn run(args: Args) -> Result<()> {
     let t0 = Instant::now();
-    let (text, report) = gradation_section()?;
-    #[allow(unused_mut)]
-    let mut sections: Vec<String> = vec![text];
-    // Each later crate adds ONE line below, e.g. `sections.push(super::packing::demo_section()?);`
-    // where `demo_section() -> anyhow::Result<String>` (it may call `super::demo::demo_blend()`).
-    // -- demo sections from later crates: one line each --
-    sections.push(super::compaction::demo_section()?);
-    sections.push(super::packing::demo_section()?);
-    sections.push(super::shapes::demo_section()?);
-    sections.push(super::voronoi::demo_section()?);
-    sections.push(super::sgc::demo_section()?);
+    let (sections, json) = demo()?;
     if args.json {
-        let v = serde_json::json!({ "gradation": report, "sections": sections });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        crate::out::json(&json)?;
     } else {
         for s in &sections {
-            println!("{s}");
+            outln!("{s}");
         }
-        println!("(demo ran in {:.3} s)", t0.elapsed().as_secs_f64());
+        outln!("(demo ran in {:.3} s)", t0.elapsed().as_secs_f64());
     }
     Ok(())
 }

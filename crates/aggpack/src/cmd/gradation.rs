@@ -2,7 +2,7 @@
 //! control points, NMAS, Bailey sieves and ratios, RRSB fit, RDPI). JSON schema:
 //! `docs/gradation-json-schema.md`.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use gradation::io::{self, GradationFile};
 use gradation::report::{GradationReport, ReportOptions};
 use gradation::rrsb::{FitBasis, RrsbOptions, SieveSelection};
@@ -166,14 +166,27 @@ pub fn loader(base: &str) -> impl FnMut(&str) -> Result<GradationFile, gradation
     }
 }
 
+/// Reads the file of `args` and builds its report (docs/json/gradation.md).
+pub fn report(args: &Args) -> Result<GradationReport> {
+    let f = read_gradation_sheet(&args.file, args.sheet.as_deref())?;
+    let opts = args.analysis.options()?;
+    if let Some(d) = args.analysis.rdpi_mdl_nmas {
+        if !(d.is_finite() && d > 0.0 && d <= 1000.0) {
+            bail!("--rdpi-mdl-nmas {d}: the size D of the RDPI's maximum density line must lie in (0, 1000] mm");
+        }
+    }
+    let report = GradationReport::build(&f.gradation, f.name.clone(), &opts)?;
+    crate::out::check_finite(&report).with_context(|| args.file.clone())?;
+    Ok(report)
+}
+
 /// Runs `aggpack gradation`.
 pub fn run(args: Args) -> Result<()> {
-    let f = read_gradation_sheet(&args.file, args.sheet.as_deref())?;
-    let report = GradationReport::build(&f.gradation, f.name.clone(), &args.analysis.options()?)?;
+    let report = report(&args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        crate::out::json(&report)?;
     } else {
-        print!("{}", report.to_text());
+        out!("{}", report.to_text());
     }
     Ok(())
 }

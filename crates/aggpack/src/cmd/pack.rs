@@ -100,20 +100,36 @@ pub struct Args {
     pub json: bool,
 }
 
+/// The document of `aggpack pack --json` (docs/json/pack.md).
 #[derive(Serialize)]
-struct Summary {
-    cells: usize,
-    method: String,
-    target_cv: f64,
-    distribution_error: f64,
-    cvt_iterations: usize,
-    cvt_seconds: f64,
-    target_solid_fraction: f64,
-    solid_fraction: f64,
-    capped_cells: usize,
-    worst_containment_violation: f64,
-    particle_vertices: usize,
-    output: String,
+pub struct PackReport {
+    /// Cells (particles).
+    pub cells: usize,
+    /// `power` or `moves`.
+    pub method: String,
+    /// Seed of every random choice (a decimal string).
+    #[serde(serialize_with = "crate::out::seed_string")]
+    pub seed: u64,
+    /// CV of the target cell volumes.
+    pub target_cv: f64,
+    /// Normalised Wasserstein-1 distance of the cell volumes to the target.
+    pub distribution_error: f64,
+    /// Iterations of the constrained tessellation.
+    pub cvt_iterations: usize,
+    /// Run time of the constrained tessellation.
+    pub cvt_time_s: f64,
+    /// `--solid-fraction`.
+    pub target_solid_fraction: f64,
+    /// Reached solid fraction (particle volume over cell volume, all cells).
+    pub solid_fraction: f64,
+    /// Cells whose particle could not reach the target scale.
+    pub capped_cells: usize,
+    /// Largest distance of a particle vertex beyond its cell wall (domain units; <= 0 inside).
+    pub worst_containment_violation: f64,
+    /// Vertices of each particle mesh.
+    pub particle_vertices: usize,
+    /// The particle file written.
+    pub output_file: String,
 }
 
 fn read_volumes(path: &PathBuf) -> Result<Vec<f64>> {
@@ -256,28 +272,29 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(p) = &args.cells_vtk {
         write_cells_vtk(&cells, p).with_context(|| format!("writing {}", p.display()))?;
     }
-    let s = Summary {
+    let s = PackReport {
         cells: n,
         method: format!("{:?}", args.method).to_lowercase(),
+        seed: args.seed,
         target_cv: target.cv(),
         distribution_error: report.error,
         cvt_iterations: report.iterations,
-        cvt_seconds: report.elapsed_s,
+        cvt_time_s: report.elapsed_s,
         target_solid_fraction: phi,
         solid_fraction: if total > 0.0 { solid / total } else { 0.0 },
         capped_cells: capped,
         worst_containment_violation: worst,
         particle_vertices: nverts,
-        output: args.output.display().to_string(),
+        output_file: args.output.display().to_string(),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&s)?);
+        crate::out::json(&s)?;
     } else {
-        println!(
+        outln!(
             "{} cells by {} (target CV {:.3}): distribution error {:.2e} after {} iterations in {:.2} s",
-            s.cells, s.method, s.target_cv, s.distribution_error, s.cvt_iterations, s.cvt_seconds
+            s.cells, s.method, s.target_cv, s.distribution_error, s.cvt_iterations, s.cvt_time_s
         );
-        println!(
+        outln!(
             "particles ({} vertices each, shape-gen D2 {} D3 {} D8 {}): solid fraction {:.4} of target {:.4}, \
              {} cells capped by their shape; worst vertex beyond its cell wall by {:.1e} (rounding)",
             s.particle_vertices,
@@ -289,7 +306,7 @@ pub fn run(args: Args) -> Result<()> {
             s.capped_cells,
             s.worst_containment_violation.max(0.0)
         );
-        println!("wrote {}", s.output);
+        outln!("wrote {}", s.output_file);
     }
     Ok(())
 }

@@ -374,16 +374,16 @@ pub fn run(args: Args) -> Result<()> {
     let input = parse(&text, &args.file)?;
     let r = analyse(&input).with_context(|| args.file.clone())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        crate::out::json(&r)?;
     } else {
-        print!("{}", report_text(&r));
+        out!("{}", report_text(&r));
     }
     Ok(())
 }
 
 /// The demo's packing and zone section: the demo blend fitted to RRSB, run through the model
 /// with the Bailey design's packing densities, and the blend's structure zone.
-pub fn demo_section() -> Result<String> {
+pub fn demo_section() -> Result<(String, serde_json::Value)> {
     let b = super::demo::demo_blend()?;
     let bailey = b.bailey.as_ref().ok_or_else(|| anyhow!("the demo blend has no Bailey design"))?;
     let input = PackingInput {
@@ -402,8 +402,9 @@ pub fn demo_section() -> Result<String> {
     let mut s =
         String::from("== Packing (linear-mixture model; lab VMA 16.58 % of Table 2.2 for the calibrated CPS) ==\n");
     s.push_str(&report_text(&r));
-    s.push_str(&super::zones::demo_zone_text(bailey)?);
-    Ok(s)
+    let (zone_text, zone) = super::zones::demo_zone(bailey)?;
+    s.push_str(&zone_text);
+    Ok((s, serde_json::json!({ "packing": crate::out::value(&r)?, "zone": zone })))
 }
 
 #[cfg(test)]

@@ -67,17 +67,19 @@ impl Observer for Bar {
     }
 }
 
-/// The JSON summary of a run (keys promised by the CLI).
+/// The JSON summary of a run (docs/json/sgc-run.md). Check the report with
+/// [`crate::out::check_finite`] first: `json!` writes a non-finite number as `null`.
 pub fn summary(r: &SgcReport) -> serde_json::Value {
     serde_json::json!({
         "name": r.name,
+        "seed": r.seed.to_string(),
         "gyrations": r.gyrations.iter().map(|g| g.gyration).collect::<Vec<_>>(),
         "height_mm": r.heights_mm(),
         "pct_gmm": r.pct_gmm(),
         "wall_time_s": r.wall_time_s,
         "speedup": r.speedup,
         "particles": r.particles,
-        "fine_mass_percent": r.fine_mass_percent,
+        "fine_mass_pct": r.fine_mass_percent,
         "servo_mean_error": r.gyrations.iter().map(|g| g.servo_mean_error).collect::<Vec<_>>(),
         "inertial_number": r.gyrations.iter().map(|g| g.inertial_number_gyration).collect::<Vec<_>>(),
         "measures": r.measures,
@@ -124,17 +126,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         b.finish_and_clear();
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary(&report))?);
+        crate::out::json(&summary(&report))?;
         return Ok(());
     }
-    println!(
+    outln!(
         "{}: {} particles ({:.1} % fines by mass), mould {} mm, S = {}, dt = {:.3e} s",
         report.name, report.particles, report.fine_mass_percent, report.mould_diameter_mm, report.speedup, report.dt_s
     );
-    println!("loaded height {:.3} mm", report.loaded_height_mm);
-    println!("{:>4} {:>10} {:>8} {:>10} {:>10}", "N", "h (mm)", "%Gmm", "servo err", "I");
+    outln!("loaded height {:.3} mm", report.loaded_height_mm);
+    outln!("{:>4} {:>10} {:>8} {:>10} {:>10}", "N", "h (mm)", "%Gmm", "servo err", "I");
     for g in &report.gyrations {
-        println!(
+        outln!(
             "{:>4} {:>10.4} {:>8.3} {:>10.2e} {:>10.2e}",
             g.gyration, g.height_mm, g.pct_gmm, g.servo_mean_error, g.inertial_number_gyration
         );
@@ -142,7 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let m = &report.measures;
     // A measure the scene cannot give (no coarse or no fine particles in the zone) prints as "n/a".
     let opt = |v: Option<f64>, digits: usize| v.map_or("n/a".to_string(), |v| format!("{v:.digits$}"));
-    println!(
+    outln!(
         "zone solid fraction {:.4}, CN_c {}, P(coarse contact) {}, P(fine contact) {}",
         m.zone_solid_fraction,
         opt(m.cn_c, 3),
@@ -150,20 +152,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         opt(m.fine_contact_probability, 4)
     );
     if let Some(p) = &report.force_pdf {
-        println!(
+        outln!(
             "contact forces: {} contacts, mean {:.4e} N, Eq 5.15 fit P1 {:.4} P2 {:.4} P3 {:.4} P4 {:.4} (R^2 {:.3})",
             p.contacts, p.mean_force_n, p.fit.p1, p.fit.p2, p.fit.p3, p.fit.p4, p.fit.r_squared
         );
         // R^2 < 0 means the fit is worse than the histogram's mean: its parameters mean nothing.
         if p.fit.r_squared.is_nan() || p.fit.r_squared < 0.5 {
-            println!(
+            outln!(
                 "  warning: the Eq 5.15 fit explains little of the force histogram (R^2 {:.3} from {} contacts); \
                  its parameters are not a measurement",
                 p.fit.r_squared, p.contacts
             );
         }
     }
-    println!(
+    outln!(
         "wall time {:.2} s ({:.2e} particle-steps/s while gyrating)",
         report.wall_time_s, report.particle_steps_per_s
     );

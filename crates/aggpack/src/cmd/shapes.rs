@@ -160,36 +160,10 @@ fn generate(a: GenerateArgs) -> Result<()> {
     write(&a.stl, &|w| write_stl(&laid, w))?;
     write(&a.vtk, &|w| write_vtk(&laid, w))?;
     if a.json {
-        let particles: Vec<serde_json::Value> = descs
-            .iter()
-            .enumerate()
-            .map(|(i, d)| {
-                let mut v = serde_json::to_value(d).unwrap_or_default();
-                v["index"] = i.into();
-                v["form_class"] = form_designation(d.elongation, d.flatness).unwrap_or_default().into();
-                v["sphericity_class"] =
-                    sphericity_class(d.sphericity).map(|c| format!("S{c}")).unwrap_or_default().into();
-                v["roundness_class_powers"] = roundness_class(d.roundness, RoundnessScheme::Powers1953)
-                    .map(|c| format!("R{c}"))
-                    .unwrap_or_default()
-                    .into();
-                v
-            })
-            .collect();
-        let s = summarize(&descs);
-        let out = serde_json::json!({
-            "spectrum": spectrum,
-            "seed": a.seed,
-            "mesh_vertices": g.sphere().vertices.len(),
-            "particles": particles,
-            "mean": DESCRIPTOR_NAMES.iter().zip(s.mean).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
-            "sd": DESCRIPTOR_NAMES.iter().zip(s.sd).map(|(k, v)| (k.to_string(), v.into())).collect::<serde_json::Map<_, _>>(),
-            // Particles with A < A_hull, where Eq 5.3 is undefined and the regularity is the clamp.
-            "regularity_at_clamp_below_hull": descs.iter().filter(|d| d.area < d.hull_area).count(),
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::json(&population_json(&spectrum, a.seed, g.sphere().vertices.len(), &descs)?)?;
     } else {
-        print!("{}", descriptor_table(&spectrum, &descs));
+        crate::out::check_finite(&descs).context("particle descriptors")?;
+        out!("{}", descriptor_table(&spectrum, &descs));
     }
     Ok(())
 }
@@ -267,18 +241,19 @@ fn run_fit(a: FitArgs) -> Result<()> {
         ..FitParams::default()
     };
     let r = fit(&targets, &params).context("fitting the spectrum")?;
+    crate::out::check_finite(&r).context("the fitted spectrum")?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        crate::out::json(&r)?;
         return Ok(());
     }
-    println!(
+    outln!(
         "fitted spectrum: D2 = {:.4}, D3 = {:.4}, D8 = {:.4} ({} evaluations)",
         r.spectrum.d2, r.spectrum.d3, r.spectrum.d8, r.evaluations
     );
-    println!("{:<11} {:>8} {:>9} {:>8} {:>9}", "descriptor", "target", "achieved", "sd", "residual");
+    outln!("{:<11} {:>8} {:>9} {:>8} {:>9}", "descriptor", "target", "achieved", "sd", "residual");
     for k in 0..5 {
         let t = [targets.flatness, targets.elongation, targets.roundness, targets.sphericity, targets.regularity][k];
-        println!(
+        outln!(
             "{:<11} {:>8} {:>9.4} {:>8.4} {:>9}",
             DESCRIPTOR_NAMES[k],
             t.map_or("-".into(), |v| format!("{v:.4}")),
@@ -287,7 +262,7 @@ fn run_fit(a: FitArgs) -> Result<()> {
             r.residual[k].map_or("-".into(), |v| format!("{v:+.4}"))
         );
     }
-    println!(
+    outln!(
         "rms residual over the targets: {:.4} (validation population of {}, seed {})",
         r.rms_residual,
         r.achieved.n,
@@ -298,9 +273,49 @@ fn run_fit(a: FitArgs) -> Result<()> {
 
 /// The demo section: one generated population (20 particles of the dissertation-like spectrum
 /// D2 = 0.1, D3 = 0.05, D8 = 0.02) with its descriptor table.
-pub fn demo_section() -> Result<String> {
+pub fn demo_section() -> Result<(String, serde_json::Value)> {
     let spectrum = Spectrum::new(0.1, 0.05, 0.02);
+    let seed = 2026;
     let g = Generator::spherical_harmonic(&spectrum, 4)?;
-    let descs: Vec<ShapeDescriptors> = g.population_with_descriptors(2026, 20)?.into_iter().map(|(_, d)| d).collect();
-    Ok(format!("== shape-gen: virtual aggregate particles ==\n{}", descriptor_table(&spectrum, &descs)))
+    let descs: Vec<ShapeDescriptors> = g.population_with_descriptors(seed, 20)?.into_iter().map(|(_, d)| d).collect();
+    let text = format!("== shape-gen: virtual aggregate particles ==\n{}", descriptor_table(&spectrum, &descs));
+    Ok((text, population_json(&spectrum, seed, g.sphere().vertices.len(), &descs)?))
+}
+
+/// The population document of `shapes generate --json` (docs/json/shapes-generate.md).
+fn population_json(
+    spectrum: &Spectrum,
+    seed: u64,
+    mesh_vertices: usize,
+    descs: &[ShapeDescriptors],
+) -> Result<serde_json::Value> {
+    crate::out::check_finite(descs).context("particle descriptors")?;
+    let particles: Vec<serde_json::Value> = descs
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let mut v = serde_json::to_value(d).unwrap_or_default();
+            v["index"] = i.into();
+            v["form_class"] = form_designation(d.elongation, d.flatness).ok().into();
+            v["sphericity_class"] = sphericity_class(d.sphericity).map(|c| format!("S{c}")).ok().into();
+            v["roundness_class_powers"] =
+                roundness_class(d.roundness, RoundnessScheme::Powers1953).map(|c| format!("R{c}")).ok().into();
+            v
+        })
+        .collect();
+    let s = summarize(descs);
+    let named = |x: [f64; 5]| -> serde_json::Map<String, serde_json::Value> {
+        DESCRIPTOR_NAMES.iter().zip(x).map(|(k, v)| (k.to_string(), v.into())).collect()
+    };
+    crate::out::check_finite(&s).context("population statistics")?;
+    Ok(serde_json::json!({
+        "spectrum": spectrum,
+        "seed": seed.to_string(),
+        "mesh_vertices": mesh_vertices,
+        "particles": particles,
+        "mean": named(s.mean),
+        "sd": named(s.sd),
+        // Particles with A < A_hull, where Eq 5.3 is undefined and the regularity is the clamp.
+        "regularity_at_clamp_below_hull": descs.iter().filter(|d| d.area < d.hull_area).count(),
+    }))
 }

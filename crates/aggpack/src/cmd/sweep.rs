@@ -84,12 +84,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 Ok(super::sgc::summary(&r))
             })
             .with_context(|| format!("sweep {}", manifest.display()))?;
-            println!("{}", serde_json::to_string(&rep)?);
+            crate::out::json_line(&rep)?;
         }
         Action::Merge { manifest, out } => {
             let m = Manifest::load(&manifest)?;
             let merged = merge(&m, &out_dir(&manifest, out))?;
-            println!("{}", serde_json::to_string_pretty(&merged)?);
+            crate::out::json(&merged)?;
         }
     }
     Ok(())

@@ -70,8 +70,19 @@ struct SpecimenFile {
     pct_gmm_at_nmax: Option<f64>,
 }
 
-/// Runs `aggpack volumetrics`.
-pub fn run(a: Args) -> Result<()> {
+/// The document of `aggpack volumetrics --json` (docs/json/volumetrics.md): the volumetrics and the
+/// specification checks (`null` without an NMAS).
+#[derive(serde::Serialize)]
+pub struct VolumetricsReport {
+    /// Va, VMA, VFA, Gse, Pba, Pbe, Ps, Vbe, DP and warnings.
+    #[serde(flatten)]
+    pub volumetrics: mixdesign::volumetrics::Volumetrics,
+    /// The M 323 checks, with `--nmas` (or `nmas_mm` in the file).
+    pub spec: Option<mixdesign::spec::SpecReport>,
+}
+
+/// Reads the specimen (file or flags), computes the volumetrics and the checks.
+pub fn report(a: &Args) -> Result<VolumetricsReport> {
     let (input, nmas, esals, nini, nmax) = match &a.file {
         Some(path) => {
             if a.gmb.is_some() || a.gmm.is_some() || a.pb.is_some() || a.gsb.is_some() || a.gb.is_some() {
@@ -132,19 +143,18 @@ pub fn run(a: Args) -> Result<()> {
         }
         None => None,
     };
+    let r = VolumetricsReport { volumetrics: v, spec: spec_report };
+    crate::out::check_finite(&r)?;
+    Ok(r)
+}
+
+/// Runs `aggpack volumetrics`.
+pub fn run(a: Args) -> Result<()> {
+    let r = report(&a)?;
     if a.json {
-        let mut j = serde_json::to_value(&v)?;
-        if v.dust_proportion.is_none() {
-            if let Some(o) = j.as_object_mut() {
-                o.remove("dust_proportion");
-            }
-        }
-        if let (Some(o), Some(r)) = (j.as_object_mut(), &spec_report) {
-            o.insert("spec".into(), serde_json::to_value(r)?);
-        }
-        println!("{}", serde_json::to_string_pretty(&j)?);
-        return Ok(());
+        return crate::out::json(&r);
     }
+    let (v, spec_report) = (&r.volumetrics, &r.spec);
     let mut s = String::new();
     let _ = writeln!(s, "Volumetrics (AASHTO R 35 / MS-2)");
     let _ = writeln!(s, "  Va   {:>8.2} %      (%Gmm {:.2})", v.va_pct, v.pct_gmm);
@@ -179,6 +189,6 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
     }
-    print!("{s}");
+    out!("{s}");
     Ok(())
 }

@@ -28,20 +28,70 @@ pub struct Args {
     pub json: bool,
 }
 
+/// One cell of `aggpack voronoi --json` (lengths in the seeds' unit).
 #[derive(Serialize)]
-struct CellOut {
-    seed: usize,
-    volume: f64,
-    centroid: [f64; 3],
-    neighbors: Vec<usize>,
-    faces: usize,
+pub struct CellOut {
+    /// Row of the cell's seed in the file, 0-based.
+    pub seed_index: usize,
+    /// Cell volume.
+    pub volume: f64,
+    /// Cell centroid.
+    pub centroid: [f64; 3],
+    /// Seed indices (0-based) of the cells sharing a face (walls left out).
+    pub neighbours: Vec<usize>,
+    /// Faces, walls included.
+    pub faces: usize,
 }
 
+/// The document of `aggpack voronoi --json` (docs/json/voronoi.md).
 #[derive(Serialize)]
-struct Out {
-    domain_volume: f64,
-    total_volume: f64,
-    cells: Vec<CellOut>,
+pub struct VoronoiReport {
+    /// Volume of the domain.
+    pub domain_volume: f64,
+    /// Sum of the cell volumes.
+    pub total_volume: f64,
+    /// |total - domain| / domain.
+    pub relative_gap: f64,
+    /// The cells in seed order.
+    pub cells: Vec<CellOut>,
+}
+
+/// Tessellates the seeds of `args` and builds the report.
+pub fn report(args: &Args) -> Result<VoronoiReport> {
+    let domain = domain_from(&args.bounds, &args.cylinder, args.sides)?;
+    let dv = domain.volume();
+    if !(dv.is_finite() && dv > 0.0) {
+        bail!("{}: the domain volume is {dv}: give coordinates whose extents multiply to a finite volume", domain_flag(args));
+    }
+    let seeds = read_seeds(&args.seeds)?;
+    let cells: Vec<Cell> = tessellate(&domain, &seeds, &TessellationParams::default())
+        .with_context(|| format!("tessellating {}", args.seeds.display()))?;
+    let total: f64 = cells.iter().map(|c| c.volume).sum();
+    let r = VoronoiReport {
+        domain_volume: dv,
+        total_volume: total,
+        relative_gap: (total - dv).abs() / dv,
+        cells: cells
+            .iter()
+            .map(|c| CellOut {
+                seed_index: c.seed,
+                volume: c.volume,
+                centroid: c.centroid,
+                neighbours: c.neighbors(),
+                faces: c.faces.len(),
+            })
+            .collect(),
+    };
+    crate::out::check_finite(&r).with_context(|| format!("{} with {}", domain_flag(args), args.seeds.display()))?;
+    Ok(r)
+}
+
+fn domain_flag(args: &Args) -> &'static str {
+    if args.cylinder.is_some() {
+        "--cylinder"
+    } else {
+        "--box"
+    }
 }
 
 /// Builds the domain from `--box` or `--cylinder`.
@@ -90,38 +140,21 @@ pub fn read_seeds(path: &PathBuf) -> Result<Vec<[f64; 3]>> {
 
 /// Runs `aggpack voronoi`.
 pub fn run(args: Args) -> Result<()> {
-    let domain = domain_from(&args.bounds, &args.cylinder, args.sides)?;
-    let seeds = read_seeds(&args.seeds)?;
-    let cells: Vec<Cell> = tessellate(&domain, &seeds, &TessellationParams::default())
-        .with_context(|| format!("tessellating {}", args.seeds.display()))?;
-    let out = Out {
-        domain_volume: domain.volume(),
-        total_volume: cells.iter().map(|c| c.volume).sum(),
-        cells: cells
-            .iter()
-            .map(|c| CellOut {
-                seed: c.seed,
-                volume: c.volume,
-                centroid: c.centroid,
-                neighbors: c.neighbors(),
-                faces: c.faces.len(),
-            })
-            .collect(),
-    };
+    let out = report(&args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::json(&out)?;
     } else {
-        println!("{:>6} {:>14} {:>6}  neighbours", "seed", "volume", "faces");
+        outln!("{:>6} {:>14} {:>6}  neighbours (seed indices, 0-based)", "seed", "volume", "faces");
         for c in &out.cells {
-            let nb: Vec<String> = c.neighbors.iter().map(|j| j.to_string()).collect();
-            println!("{:>6} {:>14.8e} {:>6}  {}", c.seed, c.volume, c.faces, nb.join(" "));
+            let nb: Vec<String> = c.neighbours.iter().map(|j| j.to_string()).collect();
+            outln!("{:>6} {:>14.8e} {:>6}  {}", c.seed_index, c.volume, c.faces, nb.join(" "));
         }
-        println!(
+        outln!(
             "{} cells, total volume {:.15e} (domain {:.15e}, relative gap {:.1e})",
             out.cells.len(),
             out.total_volume,
             out.domain_volume,
-            (out.total_volume - out.domain_volume).abs() / out.domain_volume
+            out.relative_gap
         );
     }
     Ok(())
@@ -131,7 +164,7 @@ pub fn run(args: Args) -> Result<()> {
 /// cube, normal volumes with CV 0.8 (censored at 0.1 of the mean), by the dissertation's random
 /// moves to 10 % error and by the power-diagram Newton method, each with its reached volume CV,
 /// distribution error and run time.
-pub fn demo_section() -> Result<String> {
+pub fn demo_section() -> Result<(String, serde_json::Value)> {
     use rand::SeedableRng;
     use std::fmt::Write as _;
     use voronoi_cvt::cvt::{
@@ -150,8 +183,18 @@ pub fn demo_section() -> Result<String> {
     let _ = writeln!(s, "== voronoi-cvt: constrained Voronoi tessellation, {n} cells in the unit cube ==");
     let _ = writeln!(s, "target: normal cell volumes, CV 0.8 censored at 0.1 mean -> CV {:.3}", target.cv());
     let _ = writeln!(s, "{:<34} {:>9} {:>10} {:>11} {:>9}", "method", "volume CV", "W1 error", "iterations", "time s");
-    for (name, r) in [("random moves (dissertation)", &rm), ("power diagram, Newton weights", &pn)] {
+    let mut methods = Vec::new();
+    for (name, key, r) in
+        [("random moves (dissertation)", "moves", &rm), ("power diagram, Newton weights", "power", &pn)]
+    {
         let v: Vec<f64> = r.cells.iter().map(|c| c.volume).collect();
+        methods.push(DemoMethod {
+            method: key,
+            volume_cv: coefficient_of_variation(&v),
+            distribution_error: r.error,
+            iterations: r.iterations,
+            time_s: r.elapsed_s,
+        });
         let _ = writeln!(
             s,
             "{:<34} {:>9.3} {:>10.2e} {:>11} {:>9.3}",
@@ -162,5 +205,20 @@ pub fn demo_section() -> Result<String> {
             r.elapsed_s
         );
     }
-    Ok(s)
+    let json = serde_json::json!({
+        "cells": n,
+        "target_cv": target.cv(),
+        "methods": crate::out::value(&methods)?,
+    });
+    Ok((s, json))
+}
+
+/// One method of the demo's constrained tessellation.
+#[derive(Serialize)]
+struct DemoMethod {
+    method: &'static str,
+    volume_cv: f64,
+    distribution_error: f64,
+    iterations: usize,
+    time_s: f64,
 }

@@ -16,9 +16,9 @@ use structure_zones::{BinaryBlend, StockpilePair, Thresholds, Zone};
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
 
-/// Options of `aggpack zones`.
+/// The coarse/fine pair and the thresholds asked for (shared by `zones` and `plot zones`).
 #[derive(clap::Args, Debug, Clone)]
-pub struct Args {
+pub struct PairArgs {
     /// Void ratio of the coarse material alone, e_c.
     #[arg(long)]
     pub coarse_void_ratio: f64,
@@ -46,6 +46,14 @@ pub struct Args {
     /// Classify a blend with this mass of fine fraction (%).
     #[arg(long)]
     pub mff: Option<f64>,
+}
+
+/// Options of `aggpack zones`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// The pair.
+    #[command(flatten)]
+    pub pair: PairArgs,
     /// Write the zone chart (packing density and boundaries vs fine fraction) to FILE.svg|png.
     #[arg(long)]
     pub plot: Option<String>,
@@ -59,7 +67,7 @@ pub struct Args {
 pub struct PlotArgs {
     /// The pair.
     #[command(flatten)]
-    pub pair: Args,
+    pub pair: PairArgs,
     /// Output file, `.svg` or `.png`.
     #[arg(short, long)]
     pub output: String,
@@ -74,14 +82,16 @@ pub struct ZonesReport {
     pub fine_void_ratio: f64,
     /// D_f / D_c.
     pub size_ratio: f64,
-    /// Representative sizes, when from stockpile files.
-    pub representative_sizes_mm: Option<(f64, f64)>,
+    /// Representative size D_c of the coarse stockpile (RRSB d_r), when from stockpile files.
+    pub coarse_representative_mm: Option<f64>,
+    /// Representative size D_f of the fine stockpile, when from stockpile files.
+    pub fine_representative_mm: Option<f64>,
     /// G_sb coarse.
     pub gsb_coarse: f64,
     /// G_sb fine.
     pub gsb_fine: f64,
     /// CN_c (Eq 3.6).
-    pub coarse_cn: f64,
+    pub cn_c: f64,
     /// SRF used.
     pub srf: f64,
     /// SRF clamped to 0 below sr = 0.0671.
@@ -95,19 +105,14 @@ pub struct ZonesReport {
     /// MFF at DFT(k=2) (%).
     pub mff_dft_k2_pct: f64,
     /// The k of `--k`.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub k: Option<f64>,
     /// MFF at DFT(k) (%), with `--k`.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub mff_dft_k_pct: Option<f64>,
     /// The blend's MFF, with `--mff`.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub mff_pct: Option<f64>,
     /// Its zone (CP, CDP, FDP, FP).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub zone: Option<String>,
     /// The k at which its MFF is the dense-fine threshold (none below DFT(k=0)).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub k_at_mff: Option<f64>,
 }
 
@@ -119,12 +124,22 @@ fn stockpile(path: &str) -> Result<(f64, Option<f64>)> {
 }
 
 /// Builds the blend from the arguments.
-pub fn blend_from(a: &Args) -> Result<(BinaryBlend, Option<(f64, f64)>)> {
+pub fn blend_from(a: &PairArgs) -> Result<(BinaryBlend, Option<(f64, f64)>)> {
     let (sr, reps, gc_file, gf_file) = match (a.size_ratio, &a.coarse_stockpile, &a.fine_stockpile) {
+        (Some(sr), None, None) if sr > 1.0 && sr.is_finite() => bail!(
+            "--size-ratio {sr}: the size ratio is D_f / D_c, at most 1; {:.4} would be the ratio the other way round",
+            1.0 / sr
+        ),
         (Some(sr), None, None) => (sr, None, None, None),
         (None, Some(c), Some(f)) => {
             let (dc, gc) = stockpile(c)?;
             let (df, gf) = stockpile(f)?;
+            if dc < df {
+                bail!(
+                    "the coarse stockpile {c} has a representative size of {dc:.3} mm, smaller than the fine \
+                     stockpile {f}'s {df:.3} mm: are --coarse-stockpile and --fine-stockpile swapped?"
+                );
+            }
             let pair = StockpilePair { coarse_representative_mm: dc, fine_representative_mm: df };
             (pair.size_ratio()?, Some((dc, df)), gc, gf)
         }
@@ -147,21 +162,26 @@ pub fn blend_from(a: &Args) -> Result<(BinaryBlend, Option<(f64, f64)>)> {
 }
 
 /// Computes the report.
-pub fn report(a: &Args) -> Result<(ZonesReport, BinaryBlend, Thresholds)> {
+pub fn report(a: &PairArgs) -> Result<(ZonesReport, BinaryBlend, Thresholds)> {
     let (b, reps) = blend_from(a)?;
     let t = b.thresholds()?;
-    let mff_k = a.k.map(|k| b.mff_dft_pct(k)).transpose()?;
+    let mff_k = a.k.map(|k| b.mff_dft_pct(k)).transpose().context("--k")?;
+    if let (Some(k), Some(m)) = (a.k, mff_k) {
+        if !m.is_finite() {
+            bail!("--k {k}: MFF at DFT(k) is {m}; give a k the threshold can be computed for");
+        }
+    }
     let zone = a.mff.map(|m| b.zone(m)).transpose()?;
     let k_at = a.mff.and_then(|m| b.k_at(m).ok());
-    Ok((
-        ZonesReport {
+    let r = ZonesReport {
             coarse_void_ratio: b.coarse_void_ratio,
             fine_void_ratio: b.fine_void_ratio,
             size_ratio: b.size_ratio,
-            representative_sizes_mm: reps,
+            coarse_representative_mm: reps.map(|r| r.0),
+            fine_representative_mm: reps.map(|r| r.1),
             gsb_coarse: b.gsb_coarse,
             gsb_fine: b.gsb_fine,
-            coarse_cn: t.coarse_cn,
+            cn_c: t.coarse_cn,
             srf: t.srf,
             srf_clamped: t.srf_clamped,
             vff_cdt_pct: t.vff_cdt_pct,
@@ -172,11 +192,10 @@ pub fn report(a: &Args) -> Result<(ZonesReport, BinaryBlend, Thresholds)> {
             mff_dft_k_pct: mff_k,
             mff_pct: a.mff,
             zone: zone.map(|z| z.abbreviation().to_string()),
-            k_at_mff: k_at,
-        },
-        b,
-        t,
-    ))
+        k_at_mff: k_at,
+    };
+    crate::out::check_finite(&r)?;
+    Ok((r, b, t))
 }
 
 fn text(r: &ZonesReport) -> String {
@@ -188,9 +207,9 @@ fn text(r: &ZonesReport) -> String {
         r.coarse_void_ratio,
         r.fine_void_ratio,
         r.size_ratio,
-        match r.representative_sizes_mm {
-            Some((c, f)) => format!(" (D_c {c:.3} mm, D_f {f:.3} mm)"),
-            None => String::new(),
+        match (r.coarse_representative_mm, r.fine_representative_mm) {
+            (Some(c), Some(f)) => format!(" (D_c {c:.3} mm, D_f {f:.3} mm)"),
+            _ => String::new(),
         },
         r.gsb_coarse,
         r.gsb_fine
@@ -198,7 +217,7 @@ fn text(r: &ZonesReport) -> String {
     let _ = writeln!(
         s,
         "  CN_c {:.2}, SRF {:.4}{}",
-        r.coarse_cn,
+        r.cn_c,
         r.srf,
         if r.srf_clamped { " (clamped to 0: sr below 0.0671)" } else { "" }
     );
@@ -223,16 +242,16 @@ fn text(r: &ZonesReport) -> String {
 
 /// Runs `aggpack zones`.
 pub fn run(a: Args) -> Result<()> {
-    let (r, b, t) = report(&a)?;
+    let (r, b, t) = report(&a.pair)?;
     if let Some(p) = &a.plot {
-        write_plot(p, &b, &t, a.mff)?;
+        write_plot(p, &b, &t, a.pair.mff)?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        crate::out::json(&r)?;
     } else {
-        print!("{}", text(&r));
+        out!("{}", text(&r));
         if let Some(p) = &a.plot {
-            println!("  chart written to {p}");
+            outln!("  chart written to {p}");
         }
     }
     Ok(())
@@ -333,7 +352,7 @@ where
 /// The demo's zone lines: the demo stockpiles (CA medium, FA medium) as a binary pair, void ratios
 /// from the Bailey design's packing densities (e = 1/phi - 1), representative sizes by RRSB, and
 /// the zone of the blend's fine fraction (fine + filler).
-pub fn demo_zone_text(bailey: &gradation::bailey::BaileyBlend) -> Result<String> {
+pub fn demo_zone(bailey: &gradation::bailey::BaileyBlend) -> Result<(String, serde_json::Value)> {
     let ca = gradation::io::from_str_by_name(
         include_str!("../../../../fixtures/examples/vavrik_ca_medium.toml"),
         "vavrik_ca_medium.toml",
@@ -365,15 +384,36 @@ pub fn demo_zone_text(bailey: &gradation::bailey::BaileyBlend) -> Result<String>
         "  MFF at CDT {:.1} %, DFT(k=1) {:.1} %, DFT(k=2) {:.1} %; the blend has {mff:.1} % fine: {z}",
         t.mff_cdt_pct, t.mff_dft_k1_pct, t.mff_dft_k2_pct
     );
-    Ok(s)
+    let r = ZonesReport {
+        coarse_void_ratio: ec,
+        fine_void_ratio: ef,
+        size_ratio: b.size_ratio,
+        coarse_representative_mm: Some(dc),
+        fine_representative_mm: Some(df),
+        gsb_coarse: b.gsb_coarse,
+        gsb_fine: b.gsb_fine,
+        cn_c: t.coarse_cn,
+        srf: t.srf,
+        srf_clamped: t.srf_clamped,
+        vff_cdt_pct: t.vff_cdt_pct,
+        mff_cdt_pct: t.mff_cdt_pct,
+        mff_dft_k1_pct: t.mff_dft_k1_pct,
+        mff_dft_k2_pct: t.mff_dft_k2_pct,
+        k: None,
+        mff_dft_k_pct: None,
+        mff_pct: Some(mff),
+        zone: Some(z.abbreviation().to_string()),
+        k_at_mff: b.k_at(mff).ok(),
+    };
+    Ok((s, crate::out::value(&r)?))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn args() -> Args {
-        Args {
+    fn args() -> PairArgs {
+        PairArgs {
             coarse_void_ratio: 0.69,
             fine_void_ratio: 0.42,
             size_ratio: Some(0.1435),
@@ -383,8 +423,6 @@ mod tests {
             gsb_fine: Some(2.612),
             k: Some(0.3),
             mff: Some(40.0),
-            plot: None,
-            json: true,
         }
     }
 
