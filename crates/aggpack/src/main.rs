@@ -3,6 +3,9 @@
 //! Exit codes: 0 success, 1 bad input or failed computation (message on stderr naming the
 //! file, field and value), 2 usage error (clap). The binary never panics on user data.
 //!
+//! File arguments: `-` reads stdin (inputs) or writes stdout (`-o -`); an existing output file is
+//! replaced only with `--force`; every file written is announced on stderr (`wrote PATH`).
+//!
 //! Each subcommand lives in its own module under `cmd/` with an `Args` struct and a
 //! `run(args) -> anyhow::Result<()>`; this file only dispatches.
 
@@ -12,6 +15,8 @@ use clap::{Parser, Subcommand};
 mod out;
 
 mod cmd;
+mod files;
+mod progress;
 
 /// aggpack: aggregate packing, gradation design and gyratory-compaction simulation for asphalt mixtures.
 #[derive(Parser)]
@@ -19,6 +24,9 @@ mod cmd;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Replace output files that exist (without it an existing file is an error and is left as it is).
+    #[arg(long, global = true)]
+    force: bool,
 }
 
 #[derive(Subcommand)]
@@ -72,6 +80,7 @@ fn reset_sigpipe() {}
 fn main() {
     reset_sigpipe();
     let cli = parse_cli(std::env::args_os());
+    files::set_force(cli.force);
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),

@@ -22,11 +22,11 @@ fn dem_run_json_summary() {
     assert_eq!(j["steps"], 400);
     assert!(j["particle_steps_per_s"].as_f64().unwrap() > 0.0);
     assert!(j["packing_fraction"].as_f64().is_some());
-    assert!(j["energies_j"]["kinetic"].as_f64().unwrap() > 0.0);
+    assert!(j["energies"]["kinetic_j"].as_f64().unwrap() > 0.0);
     assert!(out.join("final.txt").exists());
     // The summary gives the threads the scene ran on: a request of 0 runs on 1.
     assert_eq!(j["threads"], 1);
-    assert_eq!(run(&["--threads", "0"])["threads"], 1);
+    assert_eq!(run(&["--threads", "0", "--force"])["threads"], 1);
     std::fs::remove_dir_all(&out).ok();
 }
 

@@ -15,10 +15,10 @@ fn volumetrics_flags_json_keys() {
         assert!(v.get(k).and_then(|x| x.as_f64()).is_some(), "missing {k}: {out}");
     }
     assert!((v["vma_pct"].as_f64().unwrap() - 14.44417314095449).abs() < 1e-9);
-    // Without P200 there is no dust proportion key.
+    // Without P200 the dust proportion is null (docs/json.md: keys are always present).
     let (_, out, _) = run(&[&example[..], &["--json"]].concat());
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(v.get("dust_proportion").is_none());
+    assert!(v["dust_proportion"].is_null(), "{out}");
 }
 
 #[test]

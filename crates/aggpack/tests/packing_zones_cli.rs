@@ -38,7 +38,7 @@ fn zones_json_keys() {
     for k in ["mff_cdt_pct", "mff_dft_k1_pct", "mff_dft_k2_pct"] {
         assert!(v.get(k).and_then(|x| x.as_f64()).is_some(), "missing {k}");
     }
-    assert!(v.get("mff_dft_k_pct").is_none());
+    assert!(v["mff_dft_k_pct"].is_null(), "without --k: {out}");
     let mut with_k = base.to_vec();
     with_k.extend(["--k", "0.3", "--mff", "40"]);
     let (rc, out, _) = run(&with_k);

@@ -27,7 +27,7 @@ fn voronoi_json_gives_voro_plus_plus_neighbours_in_seed_order() {
         let vol: f64 = it.next().unwrap().parse().unwrap();
         let mut nb: Vec<u64> = it.map(|t| t.parse::<i64>().unwrap()).filter(|&j| j >= 0).map(|j| j as u64).collect();
         nb.sort_unstable();
-        let ours: Vec<u64> = cell["neighbors"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
+        let ours: Vec<u64> = cell["neighbours"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
         assert_eq!(ours, nb, "cell {i}");
         let v = cell["volume"].as_f64().unwrap();
         assert!((v - vol).abs() <= 1e-5 * vol, "cell {i}: {v} vs voro++ {vol}");

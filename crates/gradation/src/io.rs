@@ -383,12 +383,32 @@ fn is_comment_line(line: &str) -> bool {
     digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit())
 }
 
-/// Parses by file extension: `.csv` as CSV, anything else as TOML.
+/// Parses by file extension: `.csv` as CSV, `.toml` as TOML, any other name by its content
+/// ([`looks_like_csv`]).
 pub fn from_str_by_name(s: &str, file_name: &str) -> Result<GradationFile, GradationError> {
-    if file_name.to_ascii_lowercase().ends_with(".csv") {
+    let lower = file_name.to_ascii_lowercase();
+    let csv = if lower.ends_with(".csv") {
+        true
+    } else if lower.ends_with(".toml") {
+        false
+    } else {
+        looks_like_csv(s)
+    };
+    if csv {
         from_csv_str(s, file_name)
     } else {
         from_toml_str(s, file_name)
+    }
+}
+
+/// Whether text reads as the CSV input rather than TOML: its first line that is neither blank nor a
+/// `#` comment has a comma and no `=` and does not open a `[table]` (a TOML file's first such line is a
+/// `key = value` or a `[table]` header; the CSV's is the header row `sieve_mm,percent_passing`).
+pub fn looks_like_csv(s: &str) -> bool {
+    let first = s.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('#'));
+    match first {
+        Some(l) => l.contains(',') && !l.contains('=') && !l.starts_with('['),
+        None => false,
     }
 }
 

@@ -17,23 +17,39 @@
 use crate::curve::Gradation;
 use crate::error::GradationError;
 use crate::io::GradationFile;
-use calamine::{open_workbook_auto, Data, Range, Reader};
+use calamine::{open_workbook_auto, open_workbook_auto_from_rs, Data, Range, Reader, Sheets};
 use std::path::Path;
 
 /// Reads the gradation on `sheet` (default: the first sheet) of the workbook at `path`.
 pub fn from_xlsx_path(path: &Path, sheet: Option<&str>) -> Result<GradationFile, GradationError> {
     let context = path.display().to_string();
-    let mut wb = open_workbook_auto(path)
+    let wb = open_workbook_auto(path)
         .map_err(|e| GradationError::Parse { context: context.clone(), message: format!("not a workbook: {e}") })?;
+    from_workbook(wb, &context, sheet)
+}
+
+/// Reads the gradation on `sheet` (default: the first sheet) of a workbook held in memory (a file
+/// read from stdin); `context` names it in errors.
+pub fn from_xlsx_bytes(bytes: &[u8], context: &str, sheet: Option<&str>) -> Result<GradationFile, GradationError> {
+    let wb = open_workbook_auto_from_rs(std::io::Cursor::new(bytes))
+        .map_err(|e| GradationError::Parse { context: context.to_string(), message: format!("not a workbook: {e}") })?;
+    from_workbook(wb, context, sheet)
+}
+
+fn from_workbook<RS: std::io::Read + std::io::Seek>(
+    mut wb: Sheets<RS>,
+    context: &str,
+    sheet: Option<&str>,
+) -> Result<GradationFile, GradationError> {
     let names = wb.sheet_names();
     let name = match sheet {
         Some(s) => names.iter().find(|n| n.as_str() == s).cloned().ok_or_else(|| GradationError::MissingSheet {
-            context: context.clone(),
+            context: context.to_string(),
             sheet: s.to_string(),
             available: names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", "),
         })?,
         None => names.first().cloned().ok_or_else(|| GradationError::Parse {
-            context: context.clone(),
+            context: context.to_string(),
             message: "the workbook has no worksheets".into(),
         })?,
     };

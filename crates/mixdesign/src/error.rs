@@ -43,7 +43,7 @@ pub enum MixDesignError {
         right: usize,
     },
     /// A column that must increase strictly does not.
-    #[error("{field} must increase strictly: row {index} has {value} after {previous}")]
+    #[error("{field} must increase strictly: row {} (1-based) has {value} after {previous}", .index + 1)]
     NotIncreasing {
         /// Name of the column.
         field: &'static str,

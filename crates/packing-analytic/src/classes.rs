@@ -21,7 +21,7 @@ impl SizeClass {
     }
 
     fn validate(&self, index: usize) -> Result<(), PackingError> {
-        let ctx = || format!("size class {index}");
+        let ctx = || format!("size class {} (1-based)", index + 1);
         positive("diameter_mm", ctx, self.diameter_mm)?;
         in_range("volume_fraction", ctx, self.volume_fraction, 0.0, 1.0 + 1e-9, false, "[0, 1]")?;
         in_range("initial_packing_density", ctx, self.initial_packing_density, 0.0, 1.0, true, "(0, 1]")?;
@@ -119,14 +119,14 @@ pub fn sieve_classes(
         });
     }
     for (i, (&s, &p)) in sieves_mm.iter().zip(percent_passing).enumerate() {
-        let ctx = || format!("sieve {i} ({s} mm)");
+        let ctx = || format!("sieve {} (1-based, {s} mm)", i + 1);
         positive("sieve_mm", ctx, s)?;
         in_range("percent_passing", ctx, p, 0.0, 100.0, false, "[0, 100]")?;
         if i > 0 {
             if s >= sieves_mm[i - 1] {
                 return Err(PackingError::OutOfRange {
                     field: "sieve_mm",
-                    context: format!("sieve {i}: sizes must decrease"),
+                    context: format!("sieve {} (1-based): sizes must decrease", i + 1),
                     value: s,
                     range: "< previous sieve",
                 });
@@ -134,7 +134,7 @@ pub fn sieve_classes(
             if p > percent_passing[i - 1] + 1e-9 {
                 return Err(PackingError::OutOfRange {
                     field: "percent_passing",
-                    context: format!("sieve {i} ({s} mm): passing must not increase on a smaller sieve"),
+                    context: format!("sieve {} (1-based, {s} mm): passing must not increase on a smaller sieve", i + 1),
                     value: p,
                     range: "<= passing of the previous sieve",
                 });

@@ -213,7 +213,7 @@ impl Manifest {
             if let Some(prev) = seen.insert(id.clone(), index) {
                 return Err(SgcError::Parse {
                     path: label.to_string(),
-                    message: format!("case id {id:?} repeats (cases {prev} and {index})"),
+                    message: format!("case id {id:?} repeats (cases {} and {}, counting from 1)", prev + 1, index + 1),
                 });
             }
             let mut spec = base.clone();

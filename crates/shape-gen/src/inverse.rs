@@ -154,6 +154,22 @@ pub fn population_stats(
 
 /// Fits (D2, D3, D8) to the targets.
 pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport> {
+    fit_observed(targets, params, &mut |_, _| {})
+}
+
+/// The evaluations [`fit`] makes at most: a 27-point start grid, then `params.max_evaluations` of the
+/// Nelder-Mead search (and one validation population).
+pub fn max_fit_evaluations(params: &FitParams) -> usize {
+    27 + params.max_evaluations
+}
+
+/// As [`fit`], calling `progress(evaluations, best objective)` after each objective evaluation (each one
+/// generates a population of `params.n_particles`).
+pub fn fit_observed(
+    targets: &DescriptorTargets,
+    params: &FitParams,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<FitReport> {
     let t = targets.as_array();
     if t.iter().all(Option::is_none) {
         return Err(ShapeError::InvalidParameter {
@@ -182,11 +198,16 @@ pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport>
     let sphere = Arc::new(geodesic_sphere(params.level));
     let basis = Arc::new(ShBasis::new(&sphere, params.template.max_degree));
     let spectrum_at = |x: &[f64; 3]| Spectrum { d2: x[0] * x[0], d3: x[1] * x[1], d8: x[2] * x[2], ..params.template };
-    let objective = |x: &[f64; 3]| -> f64 {
-        match population_stats(&sphere, &basis, &spectrum_at(x), params.seed, params.n_particles) {
+    let (mut calls, mut best_seen) = (0usize, f64::INFINITY);
+    let mut objective = |x: &[f64; 3]| -> f64 {
+        let v = match population_stats(&sphere, &basis, &spectrum_at(x), params.seed, params.n_particles) {
             Ok(s) => t.iter().zip(s.mean).filter_map(|(t, m)| t.map(|t| (m - t).powi(2))).sum(),
             Err(_) => 1e3,
-        }
+        };
+        calls += 1;
+        best_seen = best_seen.min(v);
+        progress(calls, best_seen);
+        v
     };
     let mut evaluations = 0;
     let mut best = ([0.0; 3], f64::INFINITY);
@@ -202,7 +223,7 @@ pub fn fit(targets: &DescriptorTargets, params: &FitParams) -> Result<FitReport>
             }
         }
     }
-    let m = nelder_mead(objective, best.0, [0.08, 0.06, 0.04], 1e-4, 1e-8, params.max_evaluations);
+    let m = nelder_mead(&mut objective, best.0, [0.08, 0.06, 0.04], 1e-4, 1e-8, params.max_evaluations);
     evaluations += m.evaluations;
     let spectrum = spectrum_at(&m.x);
     let achieved = population_stats(&sphere, &basis, &spectrum, params.seed.wrapping_add(1), params.n_validation)?;

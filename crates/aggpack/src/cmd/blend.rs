@@ -99,7 +99,7 @@ pub fn bailey_from_str(text: &str, context: &str, cuw: Option<f64>, filler: Opti
 fn mass_blend(args: &Args) -> Result<Blended> {
     let mut comps: Vec<(String, Gradation, f64)> = Vec::new();
     if let Some(f) = &args.file {
-        let text = std::fs::read_to_string(f).with_context(|| format!("reading {f}"))?;
+        let text = crate::files::read_text(std::path::Path::new(f))?;
         for c in io::blend_from_toml_str(&text, f, &mut loader(f))? {
             let name = c.stockpile.name.clone().unwrap_or_else(|| format!("stockpile {}", comps.len() + 1));
             comps.push((name, c.stockpile.gradation, c.mass_pct));
@@ -152,7 +152,7 @@ pub fn blend_text(b: &Blended, report: &GradationReport) -> String {
 pub fn blend(args: &Args) -> Result<Blended> {
     match &args.bailey {
         Some(f) => {
-            let text = std::fs::read_to_string(f).with_context(|| format!("reading {f}"))?;
+            let text = crate::files::read_text(std::path::Path::new(f))?;
             bailey_from_str(&text, f, args.cuw_pct, args.filler_pct)
         }
         None => mass_blend(args),

@@ -90,18 +90,28 @@ pub struct PlotArgs {
     pub analysis: AnalysisArgs,
 }
 
-/// Reads a height log: (gyrations, heights in mm).
+/// Reads a height log: (gyrations, heights in mm). `-` reads stdin; a workbook is known by its
+/// extension or its content. Rows in messages count from 1 at the first row under the header.
 pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)> {
-    let rows: Vec<Vec<String>> =
-        if path.to_ascii_lowercase().ends_with(".xlsx") || path.to_ascii_lowercase().ends_with(".xls") {
-            read_xlsx(path, sheet)?
-        } else {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
-            text.lines()
-                .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-                .map(|l| l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect())
-                .collect()
-        };
+    let p = std::path::Path::new(path);
+    let path = &crate::files::name(p);
+    let bytes = crate::files::read_bytes(p)?;
+    let lower = path.to_ascii_lowercase();
+    let workbook = [".xlsx", ".xlsm", ".xls", ".ods"].iter().any(|e| lower.ends_with(e))
+        || bytes.starts_with(b"PK\x03\x04")
+        || bytes.starts_with(&[0xD0, 0xCF, 0x11, 0xE0]);
+    let rows: Vec<Vec<String>> = if workbook {
+        read_xlsx(path, bytes, sheet)?
+    } else {
+        if sheet.is_some() {
+            bail!("{path}: --sheet given, but this is not a workbook (.xlsx, .xls, .ods)");
+        }
+        let text = String::from_utf8(bytes).map_err(|_| anyhow!("{path}: neither a CSV text file nor a workbook"))?;
+        text.lines()
+            .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+            .map(|l| l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect())
+            .collect()
+    };
     let header = rows
         .iter()
         .position(|r| {
@@ -118,15 +128,20 @@ pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)>
         if r.iter().all(|c| c.is_empty()) {
             continue;
         }
-        let line = k + 1;
+        let line = k - header;
         let cell = |i: usize| r.get(i).map(|s| s.as_str()).unwrap_or("");
-        let gv: f64 =
-            cell(gi).parse().map_err(|_| anyhow!("{path} row {line}: gyration \"{}\" is not a number", cell(gi)))?;
-        if gv < 0.0 || gv.fract() != 0.0 || gv > 1e6 {
-            bail!("{path} row {line}: gyration {gv} is not a whole non-negative number");
+        let gv: f64 = cell(gi)
+            .parse()
+            .map_err(|_| anyhow!("{path} data row {line} (1-based): gyration \"{}\" is not a number", cell(gi)))?;
+        if !(gv >= 0.0 && gv.fract() == 0.0 && gv <= 1e6) {
+            bail!("{path} data row {line} (1-based): gyration {gv} is not a whole number in 0..=1000000");
         }
-        let hv: f64 =
-            cell(hi).parse().map_err(|_| anyhow!("{path} row {line}: {hname} \"{}\" is not a number", cell(hi)))?;
+        let hv: f64 = cell(hi)
+            .parse()
+            .map_err(|_| anyhow!("{path} data row {line} (1-based): {hname} \"{}\" is not a number", cell(hi)))?;
+        if !(hv.is_finite() && hv > 0.0 && hv * to_mm <= 1e4) {
+            bail!("{path} data row {line} (1-based): {hname} {hv} is not a specimen height (positive, at most 10 m)");
+        }
         g.push(gv as u32);
         h.push(hv * to_mm);
     }
@@ -150,9 +165,10 @@ fn height_unit_mm(name: &str) -> Result<f64> {
     })
 }
 
-fn read_xlsx(path: &str, sheet: Option<&str>) -> Result<Vec<Vec<String>>> {
-    use calamine::{open_workbook_auto, Data, Reader};
-    let mut wb = open_workbook_auto(path).with_context(|| format!("opening workbook {path}"))?;
+fn read_xlsx(path: &str, bytes: Vec<u8>, sheet: Option<&str>) -> Result<Vec<Vec<String>>> {
+    use calamine::{open_workbook_auto_from_rs, Data, Reader};
+    let mut wb =
+        open_workbook_auto_from_rs(std::io::Cursor::new(bytes)).with_context(|| format!("opening workbook {path}"))?;
     let name = match sheet {
         Some(s) => s.to_string(),
         None => wb.sheet_names().first().cloned().ok_or_else(|| anyhow!("{path}: the workbook has no sheets"))?,
@@ -227,6 +243,9 @@ pub fn run(args: Args) -> Result<()> {
     let a = &args.analysis;
     let (curve, r) = analyse(a)?;
     crate::out::check_finite(&r).with_context(|| a.log.clone())?;
+    if args.plot.as_deref() == Some("-") {
+        bail!("--plot -: stdout holds the report; give a file name, or `aggpack plot compaction -o -` for the chart alone");
+    }
     if let Some(p) = &args.plot {
         write_plot(p, &a.log, &curve, &r)?;
     }
@@ -293,20 +312,20 @@ pub fn run_plot(a: PlotArgs) -> Result<()> {
 /// Draws %Gmm against log10 N with the slope fit, Nini/Ndes and the locking point.
 pub fn write_plot(output: &str, title: &str, curve: &CompactionCurve, r: &CompactionReport) -> Result<()> {
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    let lower = output.to_ascii_lowercase();
     let size = (1000, 650);
-    if lower.ends_with(".svg") {
-        let root = SVGBackend::new(output, size).into_drawing_area();
-        draw(&root, title, curve, r)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e}"))?;
-    } else if lower.ends_with(".png") {
-        let root = BitMapBackend::new(output, size).into_drawing_area();
-        draw(&root, title, curve, r)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e}"))?;
-    } else {
-        bail!("output {output}: use a .svg or .png file name");
-    }
-    Ok(())
+    crate::files::write_chart(
+        std::path::Path::new(output),
+        |buf| {
+            let root = SVGBackend::with_string(buf, size).into_drawing_area();
+            draw(&root, title, curve, r)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+        |path| {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw(&root, title, curve, r)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+    )
 }
 
 fn draw<DB: DrawingBackend>(

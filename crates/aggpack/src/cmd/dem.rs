@@ -46,9 +46,83 @@ struct RunArgs {
     /// Output directory (overrides `[output] dir`).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// No progress bar.
+    /// No progress on stderr (a bar on a terminal, else a line every few seconds).
     #[arg(long)]
     quiet: bool,
+    /// The most spheres `[particles.generate] count` may ask for (memory and time grow with them).
+    #[arg(long, default_value_t = DEFAULT_MAX_SPHERES)]
+    max_spheres: usize,
+}
+
+/// The default of `--max-spheres`.
+pub const DEFAULT_MAX_SPHERES: usize = 2_000_000;
+
+/// Jamming limit of random sequential addition of equal spheres in 3D, phi = 0.38278 (Torquato, Uche &
+/// Stillinger 2006, Phys. Rev. E 74, 061308, Table I): a generated count above it can never be placed.
+const RSA_JAMMING_FRACTION: f64 = 0.38278;
+
+/// The most cells of the placement grid of `[particles.generate]` (edge = one sphere diameter).
+const MAX_GRID_CELLS: f64 = 1e8;
+
+/// Refuses a `[particles.generate]` section that cannot be run before anything is allocated: a count
+/// above `max`, more spheres than random sequential addition can place in the box, or a placement grid
+/// too fine for memory (a tiny radius in a large box).
+fn check_generate(file: &SceneFile, max: usize) -> Result<()> {
+    let Some(g) = &file.particles.generate else {
+        return Ok(());
+    };
+    if g.count > max {
+        bail!(
+            "[particles.generate] count = {}: more spheres than the limit of {max} (memory and run time grow \
+             with them); --max-spheres raises it",
+            g.count
+        );
+    }
+    let r = g.radius_m;
+    if !(r.is_finite() && r > 0.0) {
+        return Ok(()); // the scene builder names the radius
+    }
+    let mut volume = 1.0;
+    let mut cells = 1.0;
+    for c in 0..3 {
+        let span = g.box_max_m[c] - g.box_min_m[c];
+        if !(span.is_finite() && span > 2.0 * r) {
+            return Ok(()); // the scene builder names the box
+        }
+        volume *= span;
+        cells *= ((span - 2.0 * r) / (2.0 * r)).floor() + 1.0;
+    }
+    let phi = g.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) / volume;
+    if phi > RSA_JAMMING_FRACTION {
+        bail!(
+            "[particles.generate] count = {}: the spheres would fill {phi:.3} of the box, more than random \
+             sequential addition can place ({RSA_JAMMING_FRACTION}); give a larger box or fewer spheres",
+            g.count
+        );
+    }
+    if !(cells <= MAX_GRID_CELLS) {
+        bail!(
+            "[particles.generate] radius_m = {r:e}: the placement grid of this box would have {cells:.3e} cells \
+             (more than {MAX_GRID_CELLS:e}); give a larger radius or a smaller box"
+        );
+    }
+    Ok(())
+}
+
+/// Whether `dir` holds files a run writes (frames, checkpoint, the final cloud named `final_cloud`).
+fn earlier_output(dir: &std::path::Path, final_cloud: Option<&std::path::Path>) -> Option<PathBuf> {
+    if let Some(f) = final_cloud {
+        if dir.join(f).exists() {
+            return Some(dir.join(f));
+        }
+    }
+    let entries = std::fs::read_dir(dir).ok()?;
+    entries.flatten().map(|e| e.path()).find(|p| {
+        let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        name == "checkpoint.bin"
+            || ["particles_", "walls_"].iter().any(|pre| name.starts_with(pre))
+                && (name.ends_with(".vtk") || name.ends_with(".csv"))
+    })
 }
 
 /// Energies at the end of the run.
@@ -129,6 +203,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         (None, Some(d)) => file.base_dir.join(d),
         (None, None) => PathBuf::from("."),
     };
+    check_generate(&file, a.max_spheres).with_context(|| a.scene.display().to_string())?;
     let mut scene = file.build()?;
     if let Some(ck) = &a.resume {
         scene.restore_checkpoint(ck).with_context(|| format!("resuming from {}", ck.display()))?;
@@ -136,6 +211,18 @@ fn run_scene(a: RunArgs) -> Result<()> {
     let o = file.output.clone();
     let writes = o.vtk_every > 0 || o.csv_every > 0 || o.checkpoint_every > 0 || o.final_cloud.is_some();
     if writes {
+        // Policy: a run does not mix its files with an earlier run's; --resume continues one (its frames
+        // and checkpoint are replaced as the run passes them), --force replaces one.
+        if a.resume.is_none() && !crate::files::force() {
+            if let Some(f) = earlier_output(&out_dir, o.final_cloud.as_deref()) {
+                bail!(
+                    "the output directory {} holds the output of an earlier run ({}); give --force to replace \
+                     it, --out DIR for another directory, or --resume to continue it",
+                    out_dir.display(),
+                    f.display()
+                );
+            }
+        }
         std::fs::create_dir_all(&out_dir)
             .with_context(|| format!("creating the output directory {}", out_dir.display()))?;
         eprintln!("dem run: output files go to {}", out_dir.display());
@@ -143,16 +230,8 @@ fn run_scene(a: RunArgs) -> Result<()> {
     let n = scene.spheres().len();
     let start_step = scene.step_count();
     let todo = steps.saturating_sub(start_step);
-    let bar = if a.quiet || a.json {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::new(todo);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}  {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
+    let mut bar = crate::progress::Progress::new("dem run", "steps", a.quiet);
+    bar.phase("step", todo);
     let extent = {
         let sp = scene.spheres();
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
@@ -168,6 +247,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
     let mut stop = None;
     let chunk = 100u64;
     let mut done = 0u64;
+    let (mut written, mut checkpointed) = (0usize, false);
     while done < todo {
         let k = chunk.min(todo - done);
         for _ in 0..k {
@@ -180,28 +260,35 @@ fn run_scene(a: RunArgs) -> Result<()> {
             }
             if o.vtk_every > 0 && s % o.vtk_every == 0 {
                 write_vtk_particles(&out_dir.join(format!("particles_{s:09}.vtk")), scene.spheres())?;
+                written += 1;
                 if !scene.walls().is_empty() {
                     write_vtk_walls(&out_dir.join(format!("walls_{s:09}.vtk")), scene.walls(), extent)?;
+                    written += 1;
                 }
             }
             if o.csv_every > 0 && s % o.csv_every == 0 {
                 write_csv(&out_dir.join(format!("particles_{s:09}.csv")), scene.spheres())?;
+                written += 1;
             }
             if o.checkpoint_every > 0 && s % o.checkpoint_every == 0 {
                 scene.write_checkpoint(&out_dir.join("checkpoint.bin"))?;
+                checkpointed = true;
             }
         }
-        bar.set_position(done);
-        bar.set_message(format!("KE {:.3e} J", scene.last_report().kinetic_j));
+        bar.set(done, Some(format!("kinetic energy {:.3e} J", scene.last_report().kinetic_j)));
         if stop.is_some() {
             break;
         }
     }
     let wall_s = t0.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    bar.finish();
+    if written > 0 || checkpointed {
+        let ck = if checkpointed { " and checkpoint.bin" } else { "" };
+        eprintln!("dem run: wrote {written} frame files{ck} to {}", out_dir.display());
+    }
     if let Some(f) = &o.final_cloud {
         write_cloud(&out_dir.join(f), scene.spheres())?;
-        eprintln!("wrote {}", out_dir.join(f).display());
+        crate::files::announce(&out_dir.join(f));
     }
     let e = scene.energy();
     let z = scene.contact_counts();

@@ -21,6 +21,9 @@ use voronoi_cvt::cvt::{power_newton, random_moves, PowerNewtonParams, RandomMove
 use voronoi_cvt::fill::{check_particle, containment_violation, fill_cell, rotate};
 use voronoi_cvt::{tessellate_power, Cell, TessellationParams};
 
+/// The finest particle mesh `--mesh-level` accepts (level 6: 40962 vertices a particle).
+const MAX_MESH_LEVEL: u32 = 6;
+
 /// How the cells get their volumes.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Method {
@@ -39,7 +42,7 @@ pub struct Args {
     /// A cylinder cx,cy,r,z0,z1 (approximated by an inscribed prism of --sides sides).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "bounds")]
     pub cylinder: Option<Vec<f64>>,
-    /// Number of prism sides for --cylinder.
+    /// Number of prism sides for --cylinder (3 to 4096).
     #[arg(long, default_value_t = 32)]
     pub sides: usize,
     /// Number of cells (particles).
@@ -89,7 +92,7 @@ pub struct Args {
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output VTK file of the particles.
+    /// Output VTK file of the particles (`-`: stdout; an existing file needs --force).
     #[arg(short = 'o', long, default_value = "pack.vtk")]
     pub output: PathBuf,
     /// Also write the cells as VTK polygons.
@@ -98,6 +101,10 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The most cells (`-n` or rows of `--volumes`) the command accepts; each cell holds a tessellated
+    /// polyhedron and a particle mesh of --mesh-level, so memory and time grow with it.
+    #[arg(long, default_value_t = 100_000)]
+    pub max_cells: usize,
 }
 
 /// The document of `aggpack pack --json` (docs/json/pack.md).
@@ -132,30 +139,37 @@ pub struct PackReport {
     pub output_file: String,
 }
 
-fn read_volumes(path: &PathBuf) -> Result<Vec<f64>> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("opening {}", path.display()))?;
-    let headers = rdr.headers()?.clone();
+/// The largest cell volume read from `--volumes` (they are rescaled to the domain; this keeps their sum finite).
+const MAX_VOLUME: f64 = 1e300;
+
+fn read_volumes(path: &PathBuf, max_cells: usize) -> Result<Vec<f64>> {
+    let bytes = crate::files::read_bytes(path)?;
+    let name = crate::files::name(path);
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
+    let headers = rdr.headers().with_context(|| format!("{name}: reading the header"))?.clone();
     let col = headers
         .iter()
         .position(|h| h.eq_ignore_ascii_case("volume"))
-        .with_context(|| format!("{}: no column `volume`", path.display()))?;
+        .with_context(|| format!("{name}: no column `volume`"))?;
     let mut v = Vec::new();
     for (row, rec) in rdr.records().enumerate() {
-        let rec = rec?;
+        let rec = rec.with_context(|| format!("{name}: data row {} (1-based)", row + 1))?;
         let text = rec.get(col).unwrap_or("");
-        let x: f64 = text
-            .parse()
-            .with_context(|| format!("{}: row {}, column volume: `{text}` is not a number", path.display(), row + 1))?;
+        let x: f64 = text.parse().with_context(|| {
+            format!("{name}: data row {} (1-based), column volume: `{text}` is not a number", row + 1)
+        })?;
+        if !(x.is_finite() && x > 0.0 && x <= MAX_VOLUME) {
+            bail!("{name}: data row {} (1-based), column volume: {x} is not a volume in (0, {MAX_VOLUME:e}]", row + 1);
+        }
         v.push(x);
+        if v.len() > max_cells {
+            bail!("{name}: more than {max_cells} volumes; --max-cells raises the limit");
+        }
     }
     Ok(v)
 }
 
-fn write_cells_vtk(cells: &[Cell], path: &PathBuf) -> Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+fn write_cells_vtk(cells: &[Cell], w: &mut dyn Write) -> Result<()> {
     let nv: usize = cells.iter().map(|c| c.vertices.len()).sum();
     let nf: usize = cells.iter().map(|c| c.faces.len()).sum();
     let nidx: usize = cells.iter().flat_map(|c| c.faces.iter().map(|f| c.face_vertices(f).len() + 1)).sum();
@@ -193,15 +207,33 @@ pub fn run(args: Args) -> Result<()> {
     if args.cells == 0 {
         bail!("-n must be at least 1");
     }
+    if args.volumes.is_none() && args.cells > args.max_cells {
+        bail!(
+            "-n {}: more cells than the limit {} (each needs a tessellated cell and a particle mesh); \
+             --max-cells raises it",
+            args.cells,
+            args.max_cells
+        );
+    }
+    if args.mesh_level > MAX_MESH_LEVEL {
+        bail!("--mesh-level {}: at most {MAX_MESH_LEVEL} (level L has 10 * 4^L + 2 vertices)", args.mesh_level);
+    }
     if args.orientation_trials == 0 {
         bail!("--orientation-trials must be at least 1 (one orientation is the dissertation's), got 0");
     }
     if args.realisations == 0 {
         bail!("--realisations must be at least 1, got 0");
     }
+    crate::files::check_output(&args.output).context("-o")?;
+    if let Some(p) = &args.cells_vtk {
+        crate::files::check_output(p).context("--cells-vtk")?;
+    }
+    if crate::files::is_std(&args.output) && args.json {
+        bail!("-o - writes the particles to stdout, where --json writes the summary: give -o FILE with --json");
+    }
     let target = match &args.volumes {
         Some(p) => {
-            let v = read_volumes(p)?;
+            let v = read_volumes(p, args.max_cells)?;
             TargetVolumes::from_volumes(&v, domain.volume()).with_context(|| format!("{}", p.display()))?
         }
         None => TargetVolumes::normal(args.cells, args.cv, 0.1, domain.volume()).context("--cv")?,
@@ -267,10 +299,9 @@ pub fn run(args: Args) -> Result<()> {
             [p.center[0] + p.scale * r[0], p.center[1] + p.scale * r[1], p.center[2] + p.scale * r[2]]
         }));
     }
-    let file = std::fs::File::create(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
-    shape_gen::export::write_vtk(&meshes, std::io::BufWriter::new(file))?;
+    crate::files::write_with(&args.output, |w| Ok(shape_gen::export::write_vtk(&meshes, w)?))?;
     if let Some(p) = &args.cells_vtk {
-        write_cells_vtk(&cells, p).with_context(|| format!("writing {}", p.display()))?;
+        crate::files::write_with(p, |w| write_cells_vtk(&cells, w))?;
     }
     let s = PackReport {
         cells: n,
@@ -287,15 +318,15 @@ pub fn run(args: Args) -> Result<()> {
         particle_vertices: nverts,
         output_file: args.output.display().to_string(),
     };
+    crate::out::check_finite(&s).context("the pack summary")?;
     if args.json {
         crate::out::json(&s)?;
     } else {
-        outln!(
+        let text = format!(
             "{} cells by {} (target CV {:.3}): distribution error {:.2e} after {} iterations in {:.2} s",
             s.cells, s.method, s.target_cv, s.distribution_error, s.cvt_iterations, s.cvt_time_s
-        );
-        outln!(
-            "particles ({} vertices each, shape-gen D2 {} D3 {} D8 {}): solid fraction {:.4} of target {:.4}, \
+        ) + &format!(
+            "\nparticles ({} vertices each, shape-gen D2 {} D3 {} D8 {}): solid fraction {:.4} of target {:.4}, \
              {} cells capped by their shape; worst vertex beyond its cell wall by {:.1e} (rounding)",
             s.particle_vertices,
             args.d2,
@@ -305,8 +336,12 @@ pub fn run(args: Args) -> Result<()> {
             phi,
             s.capped_cells,
             s.worst_containment_violation.max(0.0)
-        );
-        outln!("wrote {}", s.output_file);
+        ) + "\n";
+        if crate::files::is_std(&args.output) {
+            eprint!("{text}"); // stdout holds the particles
+        } else {
+            out!("{text}");
+        }
     }
     Ok(())
 }

@@ -370,7 +370,7 @@ pub fn report_text(r: &PackingReport) -> String {
 
 /// Runs `aggpack packing`.
 pub fn run(args: Args) -> Result<()> {
-    let text = std::fs::read_to_string(&args.file).with_context(|| format!("reading {}", args.file))?;
+    let text = crate::files::read_text(std::path::Path::new(&args.file))?;
     let input = parse(&text, &args.file)?;
     let r = analyse(&input).with_context(|| args.file.clone())?;
     if args.json {

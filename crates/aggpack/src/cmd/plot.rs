@@ -42,7 +42,7 @@ pub struct GradationArgs {
     /// Worksheet of a workbook (default: the first).
     #[arg(long)]
     pub sheet: Option<String>,
-    /// Output file; `.svg` or `.png`.
+    /// Output file, `.svg` or `.png` (`-`: SVG on stdout; an existing file needs --force).
     #[arg(short, long)]
     pub output: String,
     /// Further gradations to overlay (e.g. the stockpiles of a blend).
@@ -113,7 +113,7 @@ pub struct Marks<'a> {
     pub restricted_zone: Option<&'a NmasControlPoints>,
 }
 
-/// Writes the chart to `.svg` or `.png` (chosen by the extension).
+/// Writes the chart to `.svg` or `.png` (chosen by the extension; `-`: SVG on stdout).
 pub fn write_chart(
     output: &str,
     title: &str,
@@ -124,20 +124,20 @@ pub fn write_chart(
 ) -> Result<()> {
     // A second registration (in tests running in one process) is harmless.
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    let lower = output.to_ascii_lowercase();
     let size = (1100, 700);
-    if lower.ends_with(".svg") {
-        let root = SVGBackend::new(output, size).into_drawing_area();
-        draw(&root, title, g, overlays, report, marks)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
-    } else if lower.ends_with(".png") {
-        let root = BitMapBackend::new(output, size).into_drawing_area();
-        draw(&root, title, g, overlays, report, marks)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
-    } else {
-        bail!("output {output:?}: unknown format; use a .svg or .png file name");
-    }
-    Ok(())
+    crate::files::write_chart(
+        std::path::Path::new(output),
+        |buf| {
+            let root = SVGBackend::with_string(buf, size).into_drawing_area();
+            draw(&root, title, g, overlays, report, marks)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+        |path| {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw(&root, title, g, overlays, report, marks)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+    )
 }
 
 fn draw<DB: DrawingBackend>(

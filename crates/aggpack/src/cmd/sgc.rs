@@ -2,9 +2,26 @@
 //! [--resume FILE]`: one virtual gyratory compaction, checkpointed and resumable.
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
 use sgc_sim::compactor::{GyrationRecord, Observer, SgcReport};
 use sgc_sim::SgcSpec;
+
+/// The default of `--max-particles`.
+pub const DEFAULT_MAX_PARTICLES: usize = 1_000_000;
+
+/// Refuses a spec asking for more particles than `max` before anything is allocated.
+pub fn check_size(spec: &SgcSpec, max: usize) -> anyhow::Result<()> {
+    let n = match &spec.specimen {
+        sgc_sim::spec::SpecimenSpec::Binary { particles, .. } => *particles,
+        sgc_sim::spec::SpecimenSpec::Gradation { particles, .. } => *particles,
+    };
+    if n > max {
+        anyhow::bail!(
+            "specimen.particles = {n}: more than the limit of {max} particles (memory and run time grow with \
+             them); --max-particles raises it"
+        );
+    }
+    Ok(())
+}
 
 /// Options of `aggpack sgc`.
 #[derive(clap::Args)]
@@ -29,9 +46,12 @@ struct RunArgs {
     /// Worker threads (overrides the spec; results do not depend on it).
     #[arg(long)]
     threads: Option<usize>,
-    /// No progress bar.
+    /// No progress on stderr (a bar on a terminal, else a line every few seconds).
     #[arg(long)]
     quiet: bool,
+    /// The most particles a spec may ask for (memory and time grow with them); raise it for larger runs.
+    #[arg(long, default_value_t = DEFAULT_MAX_PARTICLES)]
+    max_particles: usize,
     /// Write a checkpoint every K gyrations (overrides `output.checkpoint_every`; 0: none).
     #[arg(long, value_name = "K")]
     checkpoint_every: Option<u32>,
@@ -43,27 +63,20 @@ struct RunArgs {
     resume: Option<std::path::PathBuf>,
 }
 
+/// The observer of a run: progress on stderr ([`crate::progress`]).
 struct Bar {
-    bar: Option<ProgressBar>,
+    progress: crate::progress::Progress,
 }
 
 impl Observer for Bar {
     fn phase(&mut self, name: &str, expected: u64) {
-        if let Some(b) = &self.bar {
-            b.set_length(expected.max(1));
-            b.set_position(0);
-            b.set_message(name.to_string());
-        }
+        self.progress.phase(name, expected);
     }
     fn progress(&mut self, steps: u64) {
-        if let Some(b) = &self.bar {
-            b.set_position(steps);
-        }
+        self.progress.set(steps, None);
     }
     fn gyration(&mut self, r: &GyrationRecord) {
-        if let Some(b) = &self.bar {
-            b.set_message(format!("gyration {} h = {:.3} mm", r.gyration, r.height_mm));
-        }
+        self.progress.set_message(format!("gyration {} h = {:.3} mm", r.gyration, r.height_mm));
     }
 }
 
@@ -105,26 +118,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         spec.output.checkpoint_file = Some(f.display().to_string());
     }
     spec.validate()?;
-    let bar = if a.quiet || a.json {
-        None
-    } else {
-        let b = ProgressBar::new(1);
-        b.set_style(
-            ProgressStyle::with_template("{msg:32} [{bar:40}] {pos}/{len} steps {elapsed}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        Some(b)
-    };
-    let mut obs = Bar { bar };
+    check_size(&spec, a.max_particles)?;
+    let mut obs = Bar { progress: crate::progress::Progress::new("sgc run", "steps", a.quiet) };
     let report = match &a.resume {
         Some(f) => {
             sgc_sim::compactor::resume(&spec, f, &mut obs).with_context(|| format!("resuming from {}", f.display()))?
         }
         None => sgc_sim::run(&spec, &mut obs)?,
     };
-    if let Some(b) = &obs.bar {
-        b.finish_and_clear();
-    }
+    obs.progress.finish();
+    crate::out::check_finite(&report).with_context(|| a.spec.display().to_string())?;
     if a.json {
         crate::out::json(&summary(&report))?;
         return Ok(());
@@ -135,6 +138,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     outln!("loaded height {:.3} mm", report.loaded_height_mm);
     outln!("{:>4} {:>10} {:>8} {:>10} {:>10}", "N", "h (mm)", "%Gmm", "servo err", "I");
+    outln!(
+        "     (N gyration, h specimen height, servo err mean relative ram-force error (F - F_t)/F_t over the \
+         gyration, I inertial number theta omega d_c sqrt(rho/P) the gyration imposes)"
+    );
     for g in &report.gyrations {
         outln!(
             "{:>4} {:>10.4} {:>8.3} {:>10.2e} {:>10.2e}",

@@ -10,7 +10,7 @@
 use anyhow::{Context, Result};
 use shape_gen::classes::{form_designation, roundness_class, sphericity_class, RoundnessScheme};
 use shape_gen::export::{layout_grid, write_obj, write_stl, write_vtk};
-use shape_gen::inverse::{fit, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES};
+use shape_gen::inverse::{fit_observed, max_fit_evaluations, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES};
 use shape_gen::{DecayReading, Generator, ShapeDescriptors, Spectrum};
 use std::fmt::Write as _;
 
@@ -80,7 +80,7 @@ struct GenerateArgs {
     /// Print JSON (per particle: flatness, elongation, roundness, sphericity, regularity, ...).
     #[arg(long)]
     json: bool,
-    /// Write the particles as OBJ (laid out on a grid).
+    /// Write the particles as OBJ (laid out on a grid; `-`: stdout).
     #[arg(long)]
     obj: Option<std::path::PathBuf>,
     /// Write the particles as ASCII STL.
@@ -89,6 +89,9 @@ struct GenerateArgs {
     /// Write the particles as legacy VTK polydata (ParaView).
     #[arg(long)]
     vtk: Option<std::path::PathBuf>,
+    /// The most particles `-n` may ask for (memory grows with them).
+    #[arg(long, default_value_t = 100_000)]
+    max_particles: usize,
     #[command(flatten)]
     spectrum: SpectrumArgs,
 }
@@ -125,6 +128,12 @@ struct FitArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// No progress on stderr (a bar on a terminal, else a line every few seconds).
+    #[arg(long)]
+    quiet: bool,
+    /// The most particles --particles or --validation may ask for.
+    #[arg(long, default_value_t = 100_000)]
+    max_particles: usize,
     #[command(flatten)]
     spectrum: SpectrumArgs,
 }
@@ -141,29 +150,48 @@ fn generate(a: GenerateArgs) -> Result<()> {
     if a.n == 0 {
         anyhow::bail!("-n must be at least 1 (got 0)");
     }
+    if a.n > a.max_particles {
+        anyhow::bail!(
+            "-n {}: more particles than the limit of {} (each holds a 2562-vertex mesh); \
+             --max-particles raises it",
+            a.n,
+            a.max_particles
+        );
+    }
+    let outputs = [(&a.obj, "--obj"), (&a.stl, "--stl"), (&a.vtk, "--vtk")];
+    let to_stdout = outputs.iter().filter(|(p, _)| p.as_deref().is_some_and(crate::files::is_std)).count();
+    if to_stdout > 1 || (to_stdout == 1 && a.json) {
+        anyhow::bail!("only one of --obj, --stl, --vtk and --json can write to stdout (-)");
+    }
+    for (p, flag) in outputs {
+        if let Some(p) = p {
+            crate::files::check_output(p).context(flag)?;
+        }
+    }
     let spectrum = a.spectrum.spectrum(a.d2, a.d3, a.d8);
     let g = Generator::spherical_harmonic(&spectrum, 4).context("building the particle generator")?;
     let pop = g.population_with_descriptors(a.seed, a.n).context("generating particles")?;
     let meshes: Vec<_> = pop.iter().map(|(p, _)| p.mesh.clone()).collect();
     let descs: Vec<ShapeDescriptors> = pop.iter().map(|(_, d)| *d).collect();
     let laid = layout_grid(&meshes, 3.0 * descs.iter().map(|d| d.circumscribed_radius).fold(1.0, f64::max));
-    let write = |path: &Option<std::path::PathBuf>,
-                 f: &dyn Fn(std::io::BufWriter<std::fs::File>) -> shape_gen::error::Result<()>|
-     -> Result<()> {
-        if let Some(p) = path {
-            let file = std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?;
-            f(std::io::BufWriter::new(file)).with_context(|| format!("writing {}", p.display()))?;
+    let write = |path: &Option<std::path::PathBuf>, f: &dyn Fn(&mut dyn std::io::Write) -> Result<()>| -> Result<()> {
+        match path {
+            Some(p) => crate::files::write_with(p, f),
+            None => Ok(()),
         }
-        Ok(())
     };
-    write(&a.obj, &|w| write_obj(&laid, w))?;
-    write(&a.stl, &|w| write_stl(&laid, w))?;
-    write(&a.vtk, &|w| write_vtk(&laid, w))?;
+    write(&a.obj, &|w| Ok(write_obj(&laid, w)?))?;
+    write(&a.stl, &|w| Ok(write_stl(&laid, w)?))?;
+    write(&a.vtk, &|w| Ok(write_vtk(&laid, w)?))?;
     if a.json {
         crate::out::json(&population_json(&spectrum, a.seed, g.sphere().vertices.len(), &descs)?)?;
     } else {
         crate::out::check_finite(&descs).context("particle descriptors")?;
-        out!("{}", descriptor_table(&spectrum, &descs));
+        if to_stdout > 0 {
+            eprint!("{}", descriptor_table(&spectrum, &descs)); // stdout holds the meshes
+        } else {
+            out!("{}", descriptor_table(&spectrum, &descs));
+        }
     }
     Ok(())
 }
@@ -240,7 +268,18 @@ fn run_fit(a: FitArgs) -> Result<()> {
         template: a.spectrum.spectrum(0.0, 0.0, 0.0),
         ..FitParams::default()
     };
-    let r = fit(&targets, &params).context("fitting the spectrum")?;
+    for (n, flag) in [(a.particles, "--particles"), (a.validation, "--validation")] {
+        if n > a.max_particles {
+            anyhow::bail!("{flag} {n}: more particles than the limit of {}; --max-particles raises it", a.max_particles);
+        }
+    }
+    let mut bar = crate::progress::Progress::new("shapes fit", "evaluations", a.quiet);
+    bar.phase("fit", max_fit_evaluations(&params) as u64);
+    let r = fit_observed(&targets, &params, &mut |k, best| {
+        bar.set(k as u64, Some(format!("best squared error {best:.3e}")));
+    })
+    .context("fitting the spectrum")?;
+    bar.finish();
     crate::out::check_finite(&r).context("the fitted spectrum")?;
     if a.json {
         crate::out::json(&r)?;

@@ -30,6 +30,9 @@ enum Action {
         /// Threads of each case (default: the case's spec); results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// The most particles a case may ask for (as `sgc run --max-particles`).
+        #[arg(long, default_value_t = super::sgc::DEFAULT_MAX_PARTICLES)]
+        max_particles: usize,
     },
     /// Gather the shards into one JSON array (every case exactly once).
     Merge {
@@ -48,7 +51,7 @@ fn out_dir(manifest: &std::path::Path, out: Option<std::path::PathBuf>) -> std::
 /// Runs `aggpack sweep`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.action {
-        Action::Run { manifest, shard, out, threads } => {
+        Action::Run { manifest, shard, out, threads, max_particles } => {
             let m = Manifest::load(&manifest)?;
             let shard = Shard::detect(shard.as_deref(), |k| std::env::var(k).ok())?;
             let dir = out_dir(&manifest, out);
@@ -60,6 +63,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 shard.source,
                 m.cases.len()
             );
+            for case in m.cases.iter().filter(|c| !shape_study::spec::CaseSpec::is_shape_case(&c.spec)) {
+                let spec = SgcSpec::from_value(case.spec.clone(), &case.id)?;
+                super::sgc::check_size(&spec, max_particles)
+                    .with_context(|| format!("{}: case {} ({})", manifest.display(), case.index + 1, case.id))?;
+            }
             let rep = run_shard(&m, shard, &dir, |case| {
                 if shape_study::spec::CaseSpec::is_shape_case(&case.spec) {
                     let t0 = std::time::Instant::now();
@@ -80,6 +88,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     ..spec
                 };
                 let r = sgc_sim::run(&spec, &mut sgc_sim::Silent)?;
+                crate::out::check_finite(&r).map_err(|e| sgc_sim::SgcError::Data {
+                    what: "the case's report",
+                    detail: format!("case {}: {e}", case.id),
+                })?;
                 eprintln!("  case {} done in {:.1} s", case.id, r.wall_time_s);
                 Ok(super::sgc::summary(&r))
             })

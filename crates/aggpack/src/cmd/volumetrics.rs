@@ -88,7 +88,7 @@ pub fn report(a: &Args) -> Result<VolumetricsReport> {
             if a.gmb.is_some() || a.gmm.is_some() || a.pb.is_some() || a.gsb.is_some() || a.gb.is_some() {
                 bail!("give either a FILE or the --gmb/--gmm/--pb/--gsb/--gb flags, not both");
             }
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {path}"))?;
+            let text = crate::files::read_text(std::path::Path::new(path))?;
             let f: SpecimenFile = toml::from_str(&text).with_context(|| format!("{path}: not a specimen file"))?;
             (
                 VolumetricInput {
@@ -128,7 +128,7 @@ pub fn report(a: &Args) -> Result<VolumetricsReport> {
         Some(n) => {
             let spec = match &a.spec {
                 Some(p) => {
-                    SpecData::from_toml_str(&std::fs::read_to_string(p).with_context(|| format!("reading {p}"))?)
+                    SpecData::from_toml_str(&crate::files::read_text(std::path::Path::new(p)).context("--spec")?)
                         .with_context(|| p.clone())?
                 }
                 None => SpecData::default(),

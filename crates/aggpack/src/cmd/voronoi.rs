@@ -20,7 +20,7 @@ pub struct Args {
     /// A cylinder cx,cy,r,z0,z1 (approximated by an inscribed prism of --sides sides).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "bounds")]
     pub cylinder: Option<Vec<f64>>,
-    /// Number of prism sides for --cylinder.
+    /// Number of prism sides for --cylinder (3 to 4096).
     #[arg(long, default_value_t = 32)]
     pub sides: usize,
     /// Print JSON instead of a table.
@@ -94,8 +94,14 @@ fn domain_flag(args: &Args) -> &'static str {
     }
 }
 
+/// The most prism sides `--sides` accepts (each side is a bounding plane of every cell).
+pub const MAX_SIDES: usize = 4096;
+
 /// Builds the domain from `--box` or `--cylinder`.
 pub fn domain_from(bounds: &Option<Vec<f64>>, cylinder: &Option<Vec<f64>>, sides: usize) -> Result<Domain> {
+    if cylinder.is_some() && !(3..=MAX_SIDES).contains(&sides) {
+        bail!("--sides {sides}: the prism of --cylinder needs 3 to {MAX_SIDES} sides");
+    }
     match (bounds, cylinder) {
         (Some(b), None) if b.len() != 6 => bail!("--box needs 6 numbers x0,y0,z0,x1,y1,z1, got {}", b.len()),
         (None, Some(c)) if c.len() != 5 => bail!("--cylinder needs 5 numbers cx,cy,r,z0,z1, got {}", c.len()),
@@ -107,29 +113,28 @@ pub fn domain_from(bounds: &Option<Vec<f64>>, cylinder: &Option<Vec<f64>>, sides
 
 /// Reads seeds from a CSV with columns `x,y,z` (any order, other columns ignored).
 pub fn read_seeds(path: &PathBuf) -> Result<Vec<[f64; 3]>> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("opening {}", path.display()))?;
-    let headers = rdr.headers().with_context(|| format!("{}: reading the header", path.display()))?.clone();
-    let col = |name: &str| -> Result<usize> {
+    let bytes = crate::files::read_bytes(path)?;
+    let name = crate::files::name(path);
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
+    let headers = rdr.headers().with_context(|| format!("{name}: reading the header"))?.clone();
+    let col = |col: &str| -> Result<usize> {
         headers
             .iter()
-            .position(|h| h.eq_ignore_ascii_case(name))
-            .with_context(|| format!("{}: no column `{name}` (the header must name x,y,z)", path.display()))
+            .position(|h| h.eq_ignore_ascii_case(col))
+            .with_context(|| format!("{name}: no column `{col}` (the header must name x,y,z)"))
     };
     let (ix, iy, iz) = (col("x")?, col("y")?, col("z")?);
     let mut seeds = Vec::new();
     for (row, rec) in rdr.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: row {}", path.display(), row + 1))?;
+        let rec = rec.with_context(|| format!("{name}: data row {} (1-based)", row + 1))?;
         let mut p = [0.0; 3];
-        for (k, (i, name)) in [(ix, "x"), (iy, "y"), (iz, "z")].into_iter().enumerate() {
+        for (k, (i, column)) in [(ix, "x"), (iy, "y"), (iz, "z")].into_iter().enumerate() {
             let text = rec.get(i).unwrap_or("");
             let v: f64 = text.parse().with_context(|| {
-                format!("{}: row {}, column {name}: `{text}` is not a number", path.display(), row + 1)
+                format!("{name}: data row {} (1-based), column {column}: `{text}` is not a number", row + 1)
             })?;
             if !v.is_finite() {
-                bail!("{}: row {}, column {name}: {v} is not finite", path.display(), row + 1);
+                bail!("{name}: data row {} (1-based), column {column}: {v} is not finite", row + 1);
             }
             p[k] = v;
         }

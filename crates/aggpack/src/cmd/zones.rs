@@ -242,6 +242,9 @@ fn text(r: &ZonesReport) -> String {
 
 /// Runs `aggpack zones`.
 pub fn run(a: Args) -> Result<()> {
+    if a.plot.as_deref() == Some("-") {
+        bail!("--plot -: stdout holds the report; give a file name, or `aggpack plot zones -o -` for the chart alone");
+    }
     let (r, b, t) = report(&a.pair)?;
     if let Some(p) = &a.plot {
         write_plot(p, &b, &t, a.pair.mff)?;
@@ -250,9 +253,6 @@ pub fn run(a: Args) -> Result<()> {
         crate::out::json(&r)?;
     } else {
         out!("{}", text(&r));
-        if let Some(p) = &a.plot {
-            outln!("  chart written to {p}");
-        }
     }
     Ok(())
 }
@@ -267,20 +267,20 @@ pub fn run_plot(a: PlotArgs) -> Result<()> {
 /// against the mass of fine fraction, with the CDT, DFT(1), DFT(2) boundaries and zone names.
 pub fn write_plot(output: &str, b: &BinaryBlend, t: &Thresholds, mff: Option<f64>) -> Result<()> {
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    let lower = output.to_ascii_lowercase();
     let size = (1000, 650);
-    if lower.ends_with(".svg") {
-        let root = SVGBackend::new(output, size).into_drawing_area();
-        draw(&root, b, t, mff)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
-    } else if lower.ends_with(".png") {
-        let root = BitMapBackend::new(output, size).into_drawing_area();
-        draw(&root, b, t, mff)?;
-        root.present().map_err(|e| anyhow!("writing {output}: {e:?}"))?;
-    } else {
-        bail!("--plot/--output must end in .svg or .png, got {output}");
-    }
-    Ok(())
+    crate::files::write_chart(
+        std::path::Path::new(output),
+        |buf| {
+            let root = SVGBackend::with_string(buf, size).into_drawing_area();
+            draw(&root, b, t, mff)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+        |path| {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw(&root, b, t, mff)?;
+            root.present().map_err(|e| anyhow!("drawing: {e:?}"))
+        },
+    )
 }
 
 fn draw<DB: DrawingBackend>(
