@@ -111,7 +111,10 @@ impl Checker {
         if v.is_finite() {
             Ok(())
         } else {
-            Err(Found::NonFinite { path: if self.path.is_empty() { "value".into() } else { self.path.clone() }, value: v })
+            Err(Found::NonFinite {
+                path: if self.path.is_empty() { "value".into() } else { self.path.clone() },
+                value: v,
+            })
         }
     }
     fn element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Found> {
@@ -328,7 +331,8 @@ mod tests {
 
     #[test]
     fn names_the_key_of_a_non_finite_number() {
-        let cells = vec![Cell { volume: 1.0, centroid: [0.0; 3] }, Cell { volume: 2.0, centroid: [0.0, f64::NAN, 0.0] }];
+        let cells =
+            vec![Cell { volume: 1.0, centroid: [0.0; 3] }, Cell { volume: 2.0, centroid: [0.0, f64::NAN, 0.0] }];
         let e = check_finite(&serde_json::json!({ "n": 2 })).and(check_finite(&cells)).unwrap_err().to_string();
         assert!(e.contains("`[1].centroid[1]` is NaN"), "{e}");
         let e = check_finite(&std::collections::BTreeMap::from([("gap", f64::INFINITY)])).unwrap_err().to_string();

@@ -70,11 +70,6 @@ impl Progress {
         }
     }
 
-    /// Whether anything is shown.
-    pub fn shown(&self) -> bool {
-        self.bar.is_some() || self.lines
-    }
-
     /// Starts a phase of `total` units (0: not known in advance).
     pub fn phase(&mut self, name: &str, total: u64) {
         if !self.phase.is_empty() {
@@ -94,7 +89,9 @@ impl Progress {
             let rate = self.rate_so_far();
             let estimate = match (total, rate) {
                 (0, _) => String::new(),
-                (t, Some(r)) => format!(": {t} {}, about {} at {r:.3e} {}/s so far", self.unit, duration(t as f64 / r), self.unit),
+                (t, Some(r)) => {
+                    format!(": {t} {}, about {} at {r:.3e} {}/s so far", self.unit, duration(t as f64 / r), self.unit)
+                }
                 (t, None) => format!(": {t} {}", self.unit),
             };
             eprintln!("{}: phase {name}{estimate}", self.command);

@@ -211,7 +211,7 @@ fn plot_gradation_restricted_zone_polygon() {
     }
     assert!(svg.contains("Superpave restricted zone (NMAS 9.5 mm"));
     // Without the flag there is no zone.
-    let o = output(&["plot", "gradation", f, "-o", svg_path.to_str().unwrap()]);
+    let o = output(&["plot", "gradation", f, "-o", svg_path.to_str().unwrap(), "--force"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(!std::fs::read_to_string(&svg_path).unwrap().contains("<polygon"));
     std::fs::remove_dir_all(&dir).ok();

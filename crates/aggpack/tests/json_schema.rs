@@ -83,11 +83,11 @@ fn check(what: &str, v: &Value, doc: &BTreeSet<String>) {
     let (keys, empty) = printed(v);
     let wild: Vec<&str> = doc.iter().filter_map(|k| k.strip_suffix(".*")).collect();
     let under_wild = |k: &str| wild.iter().any(|w| k.starts_with(&format!("{w}.")) || k.starts_with(&format!("{w}[]")));
-    let undocumented: Vec<&String> = keys.iter().filter(|k| !doc.contains(*k) && !under_wild(k)).collect();
+    let undocumented: Vec<&String> =
+        keys.iter().filter(|k| !doc.contains(*k) && !under_wild(k) && !wild.contains(&k.as_str())).collect();
     assert!(undocumented.is_empty(), "{what}: printed but not in the page: {undocumented:?}");
-    let parent_empty = |k: &str| {
-        empty.iter().any(|e| k.starts_with(&format!("{e}.")) || k.starts_with(&format!("{e}[]")))
-    };
+    let parent_empty =
+        |k: &str| empty.iter().any(|e| k.starts_with(&format!("{e}.")) || k.starts_with(&format!("{e}[]")));
     let missing: Vec<&String> =
         doc.iter().filter(|k| !k.ends_with(".*") && !keys.contains(*k) && !parent_empty(k)).collect();
     assert!(missing.is_empty(), "{what}: in the page but not printed: {missing:?}");
@@ -136,9 +136,26 @@ const BAILEY: &str = "fixtures/examples/bailey_block1_luw.toml";
 
 #[test]
 fn gradation_blend_and_demo() {
-    page("gradation.md", &[&["gradation", GRADATION, "--json"], &["gradation", "fixtures/examples/vavrik_filler.toml", "--json"]]);
-    page("blend.md", &[&["blend", "--bailey", BAILEY, "--json"], &["blend", "fixtures/examples/blend_block1_luw.toml", "--json"]]);
+    page(
+        "gradation.md",
+        &[&["gradation", GRADATION, "--json"], &["gradation", "fixtures/examples/vavrik_filler.toml", "--json"]],
+    );
+    page(
+        "blend.md",
+        &[&["blend", "--bailey", BAILEY, "--json"], &["blend", "fixtures/examples/blend_block1_luw.toml", "--json"]],
+    );
     page("demo.md", &[&["demo", "--json"]]);
+    // The sections of the demo and the report of a blend against the pages their `.*` keys name.
+    let demo = json_of(&["demo", "--json"]);
+    check("demo gradation", &demo["gradation"], &documented("gradation.md", None));
+    check("demo packing", &demo["packing"], &documented("packing.md", None));
+    check("demo zone", &demo["zone"], &documented("zones.md", None));
+    check("demo shapes", &demo["shapes"], &documented("shapes-generate.md", None));
+    let bailey: BTreeSet<String> =
+        documented("blend.md", None).iter().filter_map(|k| k.strip_prefix("bailey.")).map(String::from).collect();
+    check("demo blend.bailey", &demo["blend"]["bailey"], &bailey);
+    let blend = json_of(&["blend", "--bailey", BAILEY, "--json"]);
+    check("blend report", &blend["report"], &documented("gradation.md", None));
 }
 
 #[test]
@@ -147,16 +164,42 @@ fn volumetrics_compaction_packing_zones() {
         "volumetrics.md",
         &[
             &["volumetrics", "fixtures/examples/specimen_example.toml", "--json"],
-            &["volumetrics", "--gmb", "2.442", "--gmm", "2.535", "--pb", "5.3", "--gsb", "2.703", "--gb", "1.030", "--json"],
+            &[
+                "volumetrics",
+                "--gmb",
+                "2.442",
+                "--gmm",
+                "2.535",
+                "--pb",
+                "5.3",
+                "--gsb",
+                "2.703",
+                "--gb",
+                "1.030",
+                "--json",
+            ],
         ],
     );
     page(
         "compaction.md",
-        &[&["compaction", "fixtures/examples/sgc_log_example.csv", "--gmm", "2.5", "--final-gmb", "2.428", "--mass", "4700", "--json"]],
+        &[&[
+            "compaction",
+            "fixtures/examples/sgc_log_example.csv",
+            "--gmm",
+            "2.5",
+            "--final-gmb",
+            "2.428",
+            "--mass",
+            "4700",
+            "--json",
+        ]],
     );
     page(
         "packing.md",
-        &[&["packing", "fixtures/examples/packing_block1_luw.toml", "--json"], &["packing", "fixtures/examples/packing_sieves_example.toml", "--json"]],
+        &[
+            &["packing", "fixtures/examples/packing_block1_luw.toml", "--json"],
+            &["packing", "fixtures/examples/packing_sieves_example.toml", "--json"],
+        ],
     );
     let pair = ["zones", "--coarse-void-ratio", "0.69", "--fine-void-ratio", "0.42"];
     page(
@@ -165,7 +208,12 @@ fn volumetrics_compaction_packing_zones() {
             &[&pair[..], &["--size-ratio", "0.1435", "--json"]].concat(),
             &[
                 &pair[..],
-                &["--coarse-stockpile", "fixtures/examples/vavrik_ca_medium.toml", "--fine-stockpile", "fixtures/examples/vavrik_fa_medium.toml"],
+                &[
+                    "--coarse-stockpile",
+                    "fixtures/examples/vavrik_ca_medium.toml",
+                    "--fine-stockpile",
+                    "fixtures/examples/vavrik_fa_medium.toml",
+                ],
                 &["--k", "0.3", "--mff", "40", "--json"],
             ]
             .concat(),
@@ -178,11 +226,41 @@ fn voronoi_pack_shapes() {
     page("voronoi.md", &[&["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--box", "0,0,0,1,1,1", "--json"]]);
     let dir = common::temp_dir("json-schema-pack");
     let out = dir.join("p.vtk").display().to_string();
-    page("pack.md", &[&["pack", "--box", "0,0,0,1,1,1", "-n", "8", "--optimise", "0", "--mesh-level", "2", "--force", "-o", &out, "--json"]]);
+    page(
+        "pack.md",
+        &[&[
+            "pack",
+            "--box",
+            "0,0,0,1,1,1",
+            "-n",
+            "8",
+            "--optimise",
+            "0",
+            "--mesh-level",
+            "2",
+            "--force",
+            "-o",
+            &out,
+            "--json",
+        ]],
+    );
     page("shapes-generate.md", &[&["shapes", "generate", "-n", "3", "--d2", "0.1", "--json"]]);
     page(
         "shapes-fit.md",
-        &[&["shapes", "fit", "--flatness", "0.7", "--particles", "4", "--validation", "6", "--mesh-level", "2", "--json", "--quiet"]],
+        &[&[
+            "shapes",
+            "fit",
+            "--flatness",
+            "0.7",
+            "--particles",
+            "4",
+            "--validation",
+            "6",
+            "--mesh-level",
+            "2",
+            "--json",
+            "--quiet",
+        ]],
     );
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -191,7 +269,20 @@ fn voronoi_pack_shapes() {
 fn dem_sgc_sweep() {
     let dir = common::temp_dir("json-schema-runs");
     let out = dir.join("dem").display().to_string();
-    page("dem-run.md", &[&["dem", "run", "fixtures/examples/dem/small_generated_cylinder.toml", "--steps", "50", "--quiet", "--out", &out, "--json"]]);
+    page(
+        "dem-run.md",
+        &[&[
+            "dem",
+            "run",
+            "fixtures/examples/dem/small_generated_cylinder.toml",
+            "--steps",
+            "50",
+            "--quiet",
+            "--out",
+            &out,
+            "--json",
+        ]],
+    );
     page("sgc-run.md", &[&["sgc", "run", "fixtures/examples/sgc/tiny.toml", "--quiet", "--json"]]);
     // A one-case sweep of the tiny spec.
     let spec = std::fs::read_to_string(common::fixture("fixtures/examples/sgc/tiny.toml")).unwrap();
@@ -205,6 +296,7 @@ fn dem_sgc_sweep() {
     check("sweep run", &run, &documented("sweep.md", Some("sweep run")));
     let merged = json_of(&["sweep", "merge", &m]);
     check("sweep merge", &merged, &documented("sweep.md", Some("sweep merge")));
+    check("sweep merge result", &merged[0]["result"], &documented("sgc-run.md", None));
     // The seed keeps its 64 bits: a string of the case's seed.
     let seed = merged[0]["seed"].as_str().expect("seed as a string");
     assert_eq!(seed, sgc_sim::sweep::case_seed(9007199254740993, merged[0]["id"].as_str().unwrap()).to_string());

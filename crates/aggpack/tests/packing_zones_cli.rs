@@ -86,7 +86,10 @@ fn bad_input_is_a_clear_error() {
             &["zones", "--coarse-void-ratio", "0.6", "--fine-void-ratio", "0.5", "--size-ratio", "0.999"],
             "CDT is undefined",
         ),
-        (&["zones", "--coarse-void-ratio", "0.6", "--fine-void-ratio", "0.5", "--size-ratio", "1.5"], "size_ratio"),
+        (
+            &["zones", "--coarse-void-ratio", "0.6", "--fine-void-ratio", "0.5", "--size-ratio", "1.5"],
+            "--size-ratio 1.5",
+        ),
         (
             &["zones", "--coarse-void-ratio", "NaN", "--fine-void-ratio", "0.5", "--size-ratio", "0.2"],
             "coarse_void_ratio",

@@ -41,19 +41,57 @@ fn refused(o: &Output, needles: &[&str]) {
 fn a_full_stdout_is_an_error_not_a_panic() {
     let dir = common::temp_dir("unix-full");
     let dem_out = dir.display().to_string();
+    let pack_out = dir.join("p.vtk").display().to_string();
     let cases: Vec<Vec<&str>> = vec![
         vec!["gradation", GRADATION],
         vec!["gradation", GRADATION, "--json"],
         vec!["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml"],
         vec!["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--csv"],
         vec!["volumetrics", "fixtures/examples/specimen_example.toml"],
-        vec!["compaction", "fixtures/examples/sgc_log_example.csv", "--gmm", "2.5", "--final-gmb", "2.428", "--mass", "4700"],
+        vec![
+            "compaction",
+            "fixtures/examples/sgc_log_example.csv",
+            "--gmm",
+            "2.5",
+            "--final-gmb",
+            "2.428",
+            "--mass",
+            "4700",
+        ],
         vec!["packing", "fixtures/examples/packing_block1_luw.toml"],
         vec!["zones", "--coarse-void-ratio", "0.69", "--fine-void-ratio", "0.42", "--size-ratio", "0.1435"],
         vec!["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--box", "0,0,0,1,1,1"],
         vec!["shapes", "generate", "-n", "2"],
         vec!["dem", "run", DEM_SCENE, "--steps", "10", "--force", "--out", &dem_out],
         vec!["sgc", "run", TINY_SGC, "--json", "--quiet"],
+        vec!["demo"],
+        vec![
+            "pack",
+            "--box",
+            "0,0,0,1,1,1",
+            "-n",
+            "4",
+            "--optimise",
+            "0",
+            "--mesh-level",
+            "1",
+            "--force",
+            "-o",
+            &pack_out,
+        ],
+        vec![
+            "shapes",
+            "fit",
+            "--flatness",
+            "0.7",
+            "--particles",
+            "2",
+            "--validation",
+            "2",
+            "--mesh-level",
+            "1",
+            "--quiet",
+        ],
         vec!["plot", "gradation", GRADATION, "-o", "-"],
     ];
     for args in cases {
@@ -70,7 +108,8 @@ fn a_full_stdout_is_an_error_not_a_panic() {
 #[test]
 fn sizes_beyond_the_limits_are_refused_before_allocating() {
     let dir = common::temp_dir("unix-sizes");
-    let scene = std::fs::read_to_string(common::fixture(DEM_SCENE)).unwrap().replace("count = 200", "count = 1000000000");
+    let scene =
+        std::fs::read_to_string(common::fixture(DEM_SCENE)).unwrap().replace("count = 200", "count = 1000000000");
     let p = dir.join("huge.toml");
     std::fs::write(&p, scene).unwrap();
     let o = aggpack().args(["dem", "run"]).arg(&p).arg("--quiet").output().unwrap();
@@ -79,17 +118,30 @@ fn sizes_beyond_the_limits_are_refused_before_allocating() {
     let o = aggpack().args(["dem", "run"]).arg(&p).args(["--max-spheres", "2000000000"]).output().unwrap();
     refused(&o, &["random sequential addition"]);
 
-    let spec = std::fs::read_to_string(common::fixture(TINY_SGC)).unwrap().replace("particles = 120", "particles = 10000000000000");
+    let spec = std::fs::read_to_string(common::fixture(TINY_SGC))
+        .unwrap()
+        .replace("particles = 120", "particles = 10000000000000");
     let p = dir.join("huge-sgc.toml");
     std::fs::write(&p, spec).unwrap();
     let o = aggpack().args(["sgc", "run"]).arg(&p).output().unwrap();
     refused(&o, &["specimen.particles = 10000000000000", "--max-particles"]);
 
-    let o = aggpack().args(["pack", "--box", "0,0,0,1,1,1", "-n", "1000000000000", "-o"]).arg(dir.join("p.vtk")).output().unwrap();
+    let o = aggpack()
+        .args(["pack", "--box", "0,0,0,1,1,1", "-n", "1000000000000", "-o"])
+        .arg(dir.join("p.vtk"))
+        .output()
+        .unwrap();
     refused(&o, &["-n 1000000000000", "--max-cells"]);
     assert!(!dir.join("p.vtk").exists());
     let o = aggpack()
-        .args(["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--cylinder", "0.5,0.5,0.5,0,1", "--sides", "100000000000"])
+        .args([
+            "voronoi",
+            "fixtures/voronoi/random_50_cube.seeds.csv",
+            "--cylinder",
+            "0.5,0.5,0.5,0,1",
+            "--sides",
+            "100000000000",
+        ])
         .output()
         .unwrap();
     refused(&o, &["--sides 100000000000"]);
@@ -100,26 +152,46 @@ fn sizes_beyond_the_limits_are_refused_before_allocating() {
 
 #[test]
 fn inputs_that_make_a_result_non_finite_are_refused() {
-    let o = aggpack().args(["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--box", "0,0,0,1e308,1e308,1e308"]).output().unwrap();
+    let o = aggpack()
+        .args(["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--box", "0,0,0,1e308,1e308,1e308"])
+        .output()
+        .unwrap();
     refused(&o, &["--box"]);
     let o = aggpack().args(["gradation", GRADATION, "--rdpi-mdl-nmas", "1e308"]).output().unwrap();
     refused(&o, &["--rdpi-mdl-nmas"]);
     let o = aggpack()
-        .args(["zones", "--coarse-void-ratio", "0.69", "--fine-void-ratio", "0.42", "--size-ratio", "0.1435", "--k", "1e308"])
+        .args([
+            "zones",
+            "--coarse-void-ratio",
+            "0.69",
+            "--fine-void-ratio",
+            "0.42",
+            "--size-ratio",
+            "0.1435",
+            "--k",
+            "1e308",
+        ])
         .output()
         .unwrap();
     refused(&o, &["--k"]);
     let dir = common::temp_dir("unix-nonfinite");
     let v = dir.join("volumes.csv");
     std::fs::write(&v, "volume\n1e308\n1e308\n1\n").unwrap();
-    let o = aggpack().args(["pack", "--box", "0,0,0,1,1,1", "--volumes"]).arg(&v).arg("-o").arg(dir.join("p.vtk")).output().unwrap();
+    let o = aggpack()
+        .args(["pack", "--box", "0,0,0,1,1,1", "--volumes"])
+        .arg(&v)
+        .arg("-o")
+        .arg(dir.join("p.vtk"))
+        .output()
+        .unwrap();
     refused(&o, &["volume"]);
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_dash_reads_stdin_and_the_format_comes_from_the_content() {
-    let blend = aggpack().args(["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--csv"]).output().unwrap();
+    let blend =
+        aggpack().args(["blend", "--bailey", "fixtures/examples/bailey_block1_luw.toml", "--csv"]).output().unwrap();
     assert!(blend.status.success(), "{}", text(&blend.stderr));
     let from_file = run(&["gradation", GRADATION, "--json"]);
     assert_eq!(from_file.0, 0, "{}", from_file.2);
@@ -154,7 +226,9 @@ fn a_dash_reads_stdin_and_the_format_comes_from_the_content() {
 fn output_files_are_kept_without_force_and_announced() {
     let dir = common::temp_dir("unix-outputs");
     let chart = dir.join("chart.svg");
-    let plot = |extra: &[&str]| aggpack().args(["plot", "gradation", GRADATION, "-o"]).arg(&chart).args(extra).output().unwrap();
+    let plot = |extra: &[&str]| {
+        aggpack().args(["plot", "gradation", GRADATION, "-o"]).arg(&chart).args(extra).output().unwrap()
+    };
     let first = plot(&[]);
     assert!(first.status.success(), "{}", text(&first.stderr));
     assert!(text(&first.stderr).contains(&format!("wrote {}", chart.display())), "{}", text(&first.stderr));
@@ -166,7 +240,13 @@ fn output_files_are_kept_without_force_and_announced() {
     assert!(forced.status.success(), "{}", text(&forced.stderr));
     assert_eq!(std::fs::read(&chart).unwrap(), before);
     // `-o -` writes the chart to stdout and creates no file named `-`.
-    let o = aggpack().args(["plot", "gradation", GRADATION, "-o", "-"]).current_dir(&dir).output().unwrap();
+    let o = aggpack()
+        .args(["plot", "gradation"])
+        .arg(common::fixture(GRADATION))
+        .args(["-o", "-"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(text(&o.stdout).starts_with("<svg"), "{}", &text(&o.stdout)[..60.min(o.stdout.len())]);
     assert!(!dir.join("-").exists());
@@ -177,7 +257,12 @@ fn output_files_are_kept_without_force_and_announced() {
     // dem run says where its output goes, and does not mix its files with an earlier run's.
     let out = dir.join("dem-out");
     let dem = |extra: &[&str]| {
-        aggpack().args(["dem", "run", DEM_SCENE, "--steps", "20", "--quiet", "--out"]).arg(&out).args(extra).output().unwrap()
+        aggpack()
+            .args(["dem", "run", DEM_SCENE, "--steps", "20", "--quiet", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
     };
     let o = dem(&[]);
     assert!(o.status.success(), "{}", text(&o.stderr));

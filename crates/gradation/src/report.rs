@@ -1,5 +1,5 @@
 //! The gradation report printed by `aggpack gradation` (text and JSON; the JSON schema is
-//! documented in `docs/gradation-json-schema.md`).
+//! documented in `docs/json/gradation.md`).
 
 use crate::bailey::{self, ControlSieveOptions, ControlSieves};
 use crate::curve::Gradation;

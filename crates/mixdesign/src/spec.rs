@@ -238,7 +238,6 @@ pub fn check(spec: &SpecData, v: &Volumetrics, ctx: &SpecContext) -> Result<Spec
     Ok(SpecReport { spec_name: spec.name.clone(), gyration_levels: (t.nini, t.ndes, t.nmax), checks, pass })
 }
 
-
 /// `(Nini, Ndes, Nmax)` as the object `{ "nini", "ndes", "nmax" }` in JSON.
 mod levels {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};

@@ -547,6 +547,7 @@ impl ContinuousModel {
 
 /// Mixture type by the Bailey rule of section 2.2.3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Grading {
     /// Coarse-graded (CUW >= 90 % of the coarse LUW): the coarse CPS is the main CPS.
     Coarse,

@@ -57,7 +57,7 @@ pub struct DescriptorStats {
 }
 
 /// Writes five values in [`DESCRIPTOR_NAMES`] order as an object keyed by the names.
-fn by_name<T: Serialize, S: serde::Serializer>(v: &[T; 5], s: S) -> Result<S::Ok, S::Error> {
+fn by_name<T: Serialize, S: serde::Serializer>(v: &[T; 5], s: S) -> std::result::Result<S::Ok, S::Error> {
     use serde::ser::SerializeMap;
     let mut m = s.serialize_map(Some(5))?;
     for (k, x) in DESCRIPTOR_NAMES.iter().zip(v) {

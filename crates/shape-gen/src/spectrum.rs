@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 /// Which reading of the printed Eq 5.8 decay is used (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DecayReading {
     /// D_k = D3 (k/3)^a, D_k = D8 (k/8)^b (Packing2D, jkpierce; default).
     #[default]

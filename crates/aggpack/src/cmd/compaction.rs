@@ -22,7 +22,7 @@ const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
 /// The log and the analysis options (shared by `compaction` and `plot compaction`).
 #[derive(clap::Args, Debug)]
 pub struct AnalysisArgs {
-    /// Height log: CSV (`gyration,height_mm`) or `.xlsx`.
+    /// Height log: CSV (`gyration,height_mm`; `height_in`, `height_cm`, `height_m` are converted) or a workbook; `-` reads stdin.
     pub log: String,
     /// Maximum specific gravity of the mix (T 209).
     #[arg(long)]

@@ -337,12 +337,17 @@ fn run_scene(a: RunArgs) -> Result<()> {
         );
         outln!(
             "energy: kinetic {:.3e} J, elastic {:.3e} J, dissipated {:.3e} J; mean coordination {z_all:.3}",
-            e.kinetic_j, e.elastic_j, e.dissipated_j
+            e.kinetic_j,
+            e.elastic_j,
+            e.dissipated_j
         );
         if let Some(x) = analysis {
             outln!(
                 "box: packing fraction {:.4} (+-{:.4}), coordination {:.3} over {} spheres",
-                x.packing_fraction, x.packing_fraction_error, x.coordination_number, x.spheres_in_box
+                x.packing_fraction,
+                x.packing_fraction_error,
+                x.coordination_number,
+                x.spheres_in_box
             );
         }
     }

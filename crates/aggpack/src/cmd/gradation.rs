@@ -1,6 +1,6 @@
 //! `aggpack gradation FILE [--sheet NAME] [--json]`: the gradation report (sieve table with passing, MDL and
 //! control points, NMAS, Bailey sieves and ratios, RRSB fit, RDPI). JSON schema:
-//! `docs/gradation-json-schema.md`.
+//! `docs/json/gradation.md`.
 
 use anyhow::{bail, Context, Result};
 use gradation::io::{self, GradationFile};
@@ -227,7 +227,10 @@ fn read_any(
         return Err(parse(format!("--sheet \"{s}\" given, but this is not a workbook (.xlsx, .xls, .ods)")));
     }
     let s = String::from_utf8(bytes).map_err(|e| {
-        parse(format!("not a text file (invalid UTF-8 at byte {}); give --format xlsx for a workbook", e.utf8_error().valid_up_to()))
+        parse(format!(
+            "not a text file (invalid UTF-8 at byte {}); give --format xlsx for a workbook",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     match format {
         FormatArg::Csv => io::from_csv_str(&s, &ps),

@@ -4,7 +4,7 @@
 //! gradation's NMAS (`--restricted-zone`, a shaded band), and optional stockpile overlays.
 
 use super::gradation::{read_gradation_file, read_gradation_sheet, AnalysisArgs};
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use gradation::report::GradationReport;
 use gradation::superpave::{ControlPointTable, NmasControlPoints};
 use gradation::Gradation;

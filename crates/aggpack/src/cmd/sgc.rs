@@ -134,7 +134,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     outln!(
         "{}: {} particles ({:.1} % fines by mass), mould {} mm, S = {}, dt = {:.3e} s",
-        report.name, report.particles, report.fine_mass_percent, report.mould_diameter_mm, report.speedup, report.dt_s
+        report.name,
+        report.particles,
+        report.fine_mass_percent,
+        report.mould_diameter_mm,
+        report.speedup,
+        report.dt_s
     );
     outln!("loaded height {:.3} mm", report.loaded_height_mm);
     outln!("{:>4} {:>10} {:>8} {:>10} {:>10}", "N", "h (mm)", "%Gmm", "servo err", "I");
@@ -145,7 +150,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for g in &report.gyrations {
         outln!(
             "{:>4} {:>10.4} {:>8.3} {:>10.2e} {:>10.2e}",
-            g.gyration, g.height_mm, g.pct_gmm, g.servo_mean_error, g.inertial_number_gyration
+            g.gyration,
+            g.height_mm,
+            g.pct_gmm,
+            g.servo_mean_error,
+            g.inertial_number_gyration
         );
     }
     let m = &report.measures;
@@ -161,20 +170,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(p) = &report.force_pdf {
         outln!(
             "contact forces: {} contacts, mean {:.4e} N, Eq 5.15 fit P1 {:.4} P2 {:.4} P3 {:.4} P4 {:.4} (R^2 {:.3})",
-            p.contacts, p.mean_force_n, p.fit.p1, p.fit.p2, p.fit.p3, p.fit.p4, p.fit.r_squared
+            p.contacts,
+            p.mean_force_n,
+            p.fit.p1,
+            p.fit.p2,
+            p.fit.p3,
+            p.fit.p4,
+            p.fit.r_squared
         );
         // R^2 < 0 means the fit is worse than the histogram's mean: its parameters mean nothing.
         if p.fit.r_squared.is_nan() || p.fit.r_squared < 0.5 {
             outln!(
                 "  warning: the Eq 5.15 fit explains little of the force histogram (R^2 {:.3} from {} contacts); \
                  its parameters are not a measurement",
-                p.fit.r_squared, p.contacts
+                p.fit.r_squared,
+                p.contacts
             );
         }
     }
     outln!(
         "wall time {:.2} s ({:.2e} particle-steps/s while gyrating)",
-        report.wall_time_s, report.particle_steps_per_s
+        report.wall_time_s,
+        report.particle_steps_per_s
     );
     Ok(())
 }

@@ -10,7 +10,9 @@
 use anyhow::{Context, Result};
 use shape_gen::classes::{form_designation, roundness_class, sphericity_class, RoundnessScheme};
 use shape_gen::export::{layout_grid, write_obj, write_stl, write_vtk};
-use shape_gen::inverse::{fit_observed, max_fit_evaluations, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES};
+use shape_gen::inverse::{
+    fit_observed, max_fit_evaluations, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES,
+};
 use shape_gen::{DecayReading, Generator, ShapeDescriptors, Spectrum};
 use std::fmt::Write as _;
 
@@ -270,7 +272,10 @@ fn run_fit(a: FitArgs) -> Result<()> {
     };
     for (n, flag) in [(a.particles, "--particles"), (a.validation, "--validation")] {
         if n > a.max_particles {
-            anyhow::bail!("{flag} {n}: more particles than the limit of {}; --max-particles raises it", a.max_particles);
+            anyhow::bail!(
+                "{flag} {n}: more particles than the limit of {}; --max-particles raises it",
+                a.max_particles
+            );
         }
     }
     let mut bar = crate::progress::Progress::new("shapes fit", "evaluations", a.quiet);
@@ -287,7 +292,10 @@ fn run_fit(a: FitArgs) -> Result<()> {
     }
     outln!(
         "fitted spectrum: D2 = {:.4}, D3 = {:.4}, D8 = {:.4} ({} evaluations)",
-        r.spectrum.d2, r.spectrum.d3, r.spectrum.d8, r.evaluations
+        r.spectrum.d2,
+        r.spectrum.d3,
+        r.spectrum.d8,
+        r.evaluations
     );
     outln!("{:<11} {:>8} {:>9} {:>8} {:>9}", "descriptor", "target", "achieved", "sd", "residual");
     for k in 0..5 {

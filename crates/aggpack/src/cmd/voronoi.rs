@@ -61,7 +61,10 @@ pub fn report(args: &Args) -> Result<VoronoiReport> {
     let domain = domain_from(&args.bounds, &args.cylinder, args.sides)?;
     let dv = domain.volume();
     if !(dv.is_finite() && dv > 0.0) {
-        bail!("{}: the domain volume is {dv}: give coordinates whose extents multiply to a finite volume", domain_flag(args));
+        bail!(
+            "{}: the domain volume is {dv}: give coordinates whose extents multiply to a finite volume",
+            domain_flag(args)
+        );
     }
     let seeds = read_seeds(&args.seeds)?;
     let cells: Vec<Cell> = tessellate(&domain, &seeds, &TessellationParams::default())
