@@ -127,6 +127,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => sgc_sim::run(&spec, &mut obs)?,
     };
     obs.progress.finish();
+    // The checkpoint and the snapshots are the run's own files, replaced as the run passes them.
+    if spec.output.checkpoint_every > 0 {
+        eprintln!("sgc run: wrote the checkpoint {}", spec.output.checkpoint_path(&spec.name).display());
+    }
+    if spec.output.vtk_every > 0 {
+        let dir = spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into());
+        eprintln!("sgc run: wrote VTK snapshots every {} gyrations to {dir}", spec.output.vtk_every);
+    }
     crate::out::check_finite(&report).with_context(|| a.spec.display().to_string())?;
     if a.json {
         crate::out::json(&summary(&report))?;
