@@ -100,7 +100,7 @@ fn check_generate(file: &SceneFile, max: usize) -> Result<()> {
             g.count
         );
     }
-    if !(cells <= MAX_GRID_CELLS) {
+    if cells.is_nan() || cells > MAX_GRID_CELLS {
         bail!(
             "[particles.generate] radius_m = {r:e}: the placement grid of this box would have {cells:.3e} cells \
              (more than {MAX_GRID_CELLS:e}); give a larger radius or a smaller box"

@@ -142,7 +142,7 @@ pub struct PackReport {
 /// The largest cell volume read from `--volumes` (they are rescaled to the domain; this keeps their sum finite).
 const MAX_VOLUME: f64 = 1e300;
 
-fn read_volumes(path: &PathBuf, max_cells: usize) -> Result<Vec<f64>> {
+fn read_volumes(path: &std::path::Path, max_cells: usize) -> Result<Vec<f64>> {
     let bytes = crate::files::read_bytes(path)?;
     let name = crate::files::name(path);
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());

@@ -115,7 +115,7 @@ pub fn domain_from(bounds: &Option<Vec<f64>>, cylinder: &Option<Vec<f64>>, sides
 }
 
 /// Reads seeds from a CSV with columns `x,y,z` (any order, other columns ignored).
-pub fn read_seeds(path: &PathBuf) -> Result<Vec<[f64; 3]>> {
+pub fn read_seeds(path: &std::path::Path) -> Result<Vec<[f64; 3]>> {
     let bytes = crate::files::read_bytes(path)?;
     let name = crate::files::name(path);
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
