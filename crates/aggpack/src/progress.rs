@@ -1,7 +1,8 @@
 //! Progress of long runs on stderr: a bar when stderr is a terminal, else one line every few seconds
 //! (`phase, done/total unit, rate, estimated time left`), so a run logged to a file or piped shows it
-//! too. `--quiet` turns both off; the environment variable `AGGPACK_PROGRESS_S` sets the seconds between
-//! two lines (default 5).
+//! too. The time left is the run's once its last phase has started (or when it has one phase only),
+//! else the current phase's. `--quiet` turns both off; the environment variable `AGGPACK_PROGRESS_S`
+//! sets the seconds between two lines (default 5).
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
@@ -39,6 +40,8 @@ pub struct Progress {
     earlier: (u64, f64),
     /// Seconds between two lines.
     every: Duration,
+    /// The run's last phase (`None`: the run has one phase); once it runs, the time left is the run's.
+    last_phase: Option<&'static str>,
 }
 
 impl Progress {
@@ -67,6 +70,28 @@ impl Progress {
             last_line: now,
             earlier: (0, 0.0),
             every: Duration::from_secs_f64(line_every_s()),
+            last_phase: None,
+        }
+    }
+
+    /// Names the run's last phase (for a run of several): the estimate of a line in it is the time left
+    /// in the run.
+    pub fn with_last_phase(mut self, name: &'static str) -> Self {
+        self.last_phase = Some(name);
+        self
+    }
+
+    /// Whether the current phase is the run's last (so its time left is the run's).
+    fn in_last_phase(&self) -> bool {
+        self.last_phase.is_none_or(|l| l == self.phase)
+    }
+
+    /// Prints a line on stderr above the bar, or as it is without one (nothing when quiet).
+    pub fn println(&self, line: &str) {
+        match &self.bar {
+            Some(b) => b.println(line),
+            None if self.lines => eprintln!("{line}"),
+            None => {}
         }
     }
 
@@ -85,17 +110,20 @@ impl Progress {
             b.set_length(total.max(1));
             b.set_position(0);
         }
-        if self.lines {
-            let rate = self.rate_so_far();
-            let estimate = match (total, rate) {
-                (0, _) => String::new(),
-                (t, Some(r)) => {
-                    format!(": {t} {}, about {} at {r:.3e} {}/s so far", self.unit, duration(t as f64 / r), self.unit)
-                }
-                (t, None) => format!(": {t} {}", self.unit),
-            };
-            eprintln!("{}: phase {name}{estimate}", self.command);
-        }
+        let rate = self.rate_so_far();
+        let what = if self.in_last_phase() { "the rest of the run" } else { "this phase" };
+        let estimate = match (total, rate) {
+            (0, _) => String::new(),
+            (t, Some(r)) => format!(
+                ": {t} {}, about {} for {what} at the {r:.3e} {}/s so far",
+                self.unit,
+                duration(t as f64 / r),
+                self.unit
+            ),
+            (t, None) => format!(": {t} {}", self.unit),
+        };
+        // On a terminal too: the estimate is worth keeping above the bar.
+        self.println(&format!("{}: phase {name}{estimate}", self.command));
     }
 
     /// The rate of the earlier phases (units per second), when there were any.
@@ -127,7 +155,7 @@ impl Progress {
         self.message = message;
     }
 
-    /// The progress line: phase, count, rate, time left in the phase.
+    /// The progress line: phase, count, rate, time left (in the run during its last phase, else in the phase).
     fn line(&self) -> String {
         let t = self.phase_start.elapsed().as_secs_f64();
         let rate = if t > 0.0 { self.pos as f64 / t } else { 0.0 };
@@ -140,7 +168,8 @@ impl Progress {
         }
         s.push_str(&format!(", {rate:.3e} {}/s", self.unit));
         if self.total > self.pos && rate > 0.0 {
-            s.push_str(&format!(", about {} left in this phase", duration((self.total - self.pos) as f64 / rate)));
+            let what = if self.in_last_phase() { "in the run" } else { "in this phase" };
+            s.push_str(&format!(", about {} left {what}", duration((self.total - self.pos) as f64 / rate)));
         }
         if !self.message.is_empty() {
             s.push_str(&format!(", {}", self.message));

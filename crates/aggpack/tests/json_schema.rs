@@ -288,7 +288,9 @@ fn dem_sgc_sweep() {
     let spec = std::fs::read_to_string(common::fixture("fixtures/examples/sgc/tiny.toml")).unwrap();
     std::fs::write(dir.join("tiny.toml"), spec).unwrap();
     let manifest = dir.join("one.toml");
-    std::fs::write(&manifest, "name = \"one\"\nbase_seed = 9007199254740993\nspec = \"tiny.toml\"\n\n[grid]\n\"specimen.size_ratio\" = [0.5]\n").unwrap();
+    let text = "name = \"one\"\nbase_seed = 9007199254740993\nspec = \"tiny.toml\"\n\n[grid]\n\
+                \"specimen.size_ratio\" = [0.5]\n";
+    std::fs::write(&manifest, text).unwrap();
     let m = manifest.display().to_string();
     let o = aggpack().args(["sweep", "run", &m]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

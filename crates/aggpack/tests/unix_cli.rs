@@ -220,6 +220,22 @@ fn a_dash_reads_stdin_and_the_format_comes_from_the_content() {
     let log = std::fs::read(common::fixture("fixtures/examples/sgc_log_example.csv")).unwrap();
     let o = with_stdin(&["compaction", "-", "--gmm", "2.5", "--final-gmb", "2.428", "--mass", "4700", "--json"], &log);
     assert!(o.status.success(), "{}", text(&o.stderr));
+    // An SGC spec and a DEM scene from stdin run as from their files.
+    let spec = std::fs::read(common::fixture(TINY_SGC)).unwrap();
+    let o = with_stdin(&["sgc", "run", "-", "--json", "--quiet"], &spec);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (_, from_file, _) = run(&["sgc", "run", TINY_SGC, "--json", "--quiet"]);
+    let (a, b): (serde_json::Value, serde_json::Value) =
+        (serde_json::from_slice(&o.stdout).unwrap(), serde_json::from_str(&from_file).unwrap());
+    assert_eq!(a["height_mm"], b["height_mm"]);
+    let dir = common::temp_dir("unix-stdin-dem");
+    let scene = std::fs::read(common::fixture(DEM_SCENE)).unwrap();
+    let out = dir.display().to_string();
+    let o = with_stdin(&["dem", "run", "-", "--steps", "10", "--quiet", "--json", "--out", &out], &scene);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["scene"], "stdin");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -359,6 +375,7 @@ fn progress_lines_go_to_stderr_when_it_is_not_a_terminal() {
     let err = text(&o.stderr);
     assert!(err.contains("dem run: step 100/300 steps (33.3 %)"), "{err}");
     assert!(err.contains("steps/s"), "{err}");
+    assert!(err.contains("left in the run"), "a run of one phase estimates the run: {err}");
     let o = aggpack()
         .args(["dem", "run", DEM_SCENE, "--steps", "300", "--quiet", "--force", "--out"])
         .arg(&dir)
@@ -370,6 +387,8 @@ fn progress_lines_go_to_stderr_when_it_is_not_a_terminal() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let err = text(&o.stderr);
     assert!(err.contains("sgc run: phase gyrate"), "{err}");
+    assert!(err.contains("for the rest of the run at the"), "the gyrations' estimate: {err}");
+    assert!(err.contains("settle, load, then"), "{err}");
     assert!(err.contains("sgc run: settle"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -22,7 +22,8 @@ const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans-subset.ttf");
 /// The log and the analysis options (shared by `compaction` and `plot compaction`).
 #[derive(clap::Args, Debug)]
 pub struct AnalysisArgs {
-    /// Height log: CSV (`gyration,height_mm`; `height_in`, `height_cm`, `height_m` are converted) or a workbook; `-` reads stdin.
+    /// Height log: CSV (`gyration,height_mm`; `height_in`, `height_cm`, `height_m` are converted) or a
+    /// workbook; `-` reads stdin.
     pub log: String,
     /// Maximum specific gravity of the mix (T 209).
     #[arg(long)]
@@ -244,7 +245,10 @@ pub fn run(args: Args) -> Result<()> {
     let (curve, r) = analyse(a)?;
     crate::out::check_finite(&r).with_context(|| a.log.clone())?;
     if args.plot.as_deref() == Some("-") {
-        bail!("--plot -: stdout holds the report; give a file name, or `aggpack plot compaction -o -` for the chart alone");
+        bail!(
+            "--plot -: stdout holds the report; give a file name, or `aggpack plot compaction -o -` for the \
+             chart alone"
+        );
     }
     if let Some(p) = &args.plot {
         write_plot(p, &a.log, &curve, &r)?;

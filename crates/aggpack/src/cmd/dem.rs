@@ -1,4 +1,5 @@
-//! `aggpack dem run SCENE.toml`: run a dem-core scene file (examples in `fixtures/examples/dem/`).
+//! `aggpack dem run SCENE.toml`: run a dem-core scene file (examples in `fixtures/examples/dem/`; `-` reads
+//! it from stdin, its relative paths then from the working directory).
 //!
 //! Writes VTK (`particles_STEP.vtk`, `walls_STEP.vtk`), CSV (`particles_STEP.csv`) and checkpoints
 //! (`checkpoint.bin`, atomic) at the intervals of `[output]`, the final `x y z r` file, and a summary
@@ -29,7 +30,7 @@ enum DemCommand {
 
 #[derive(Parser, Debug)]
 struct RunArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML; `-`: stdin).
     scene: PathBuf,
     /// Print the summary as JSON.
     #[arg(long)]
@@ -193,7 +194,11 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn run_scene(a: RunArgs) -> Result<()> {
-    let mut file = SceneFile::load(&a.scene)?;
+    let mut file = if crate::files::is_std(&a.scene) {
+        SceneFile::parse(&crate::files::read_text(&a.scene)?, std::path::Path::new("stdin"))?
+    } else {
+        SceneFile::load(&a.scene)?
+    };
     if let Some(t) = a.threads {
         file.simulation.threads = Some(t);
     }
@@ -203,7 +208,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         (None, Some(d)) => file.base_dir.join(d),
         (None, None) => PathBuf::from("."),
     };
-    check_generate(&file, a.max_spheres).with_context(|| a.scene.display().to_string())?;
+    check_generate(&file, a.max_spheres).with_context(|| crate::files::name(&a.scene))?;
     let mut scene = file.build()?;
     if let Some(ck) = &a.resume {
         scene.restore_checkpoint(ck).with_context(|| format!("resuming from {}", ck.display()))?;
@@ -304,7 +309,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         dissipated_j: e.dissipated_j,
     };
     let summary = DemReport {
-        scene: a.scene.display().to_string(),
+        scene: crate::files::name(&a.scene),
         law: scene.law_name().to_string(),
         spheres: n,
         threads: scene.threads(),
@@ -323,7 +328,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         stopped: stop.map(|s| s.to_string()),
         output_dir: if writes { Some(out_dir.display().to_string()) } else { None },
     };
-    crate::out::check_finite(&summary).with_context(|| a.scene.display().to_string())?;
+    crate::out::check_finite(&summary).with_context(|| crate::files::name(&a.scene))?;
     if a.json {
         crate::out::json(&summary)?;
     } else {

@@ -1,5 +1,6 @@
 //! `aggpack sgc run SPEC.toml [--json] [--threads N] [--quiet] [--checkpoint-every K] [--checkpoint-file F]
-//! [--resume FILE]`: one virtual gyratory compaction, checkpointed and resumable.
+//! [--resume FILE]`: one virtual gyratory compaction, checkpointed and resumable (`-` reads the spec from
+//! stdin).
 
 use anyhow::Context;
 use sgc_sim::compactor::{GyrationRecord, Observer, SgcReport};
@@ -38,7 +39,7 @@ enum Action {
 
 #[derive(clap::Args)]
 struct RunArgs {
-    /// The SPEC.toml.
+    /// The SPEC.toml (`-`: stdin).
     spec: std::path::PathBuf,
     /// Print a JSON summary (gyrations, height_mm, pct_gmm, wall_time_s, speedup, ...).
     #[arg(long)]
@@ -55,7 +56,8 @@ struct RunArgs {
     /// Write a checkpoint every K gyrations (overrides `output.checkpoint_every`; 0: none).
     #[arg(long, value_name = "K")]
     checkpoint_every: Option<u32>,
-    /// The checkpoint file (overrides `output.checkpoint_file`; default `<name>.sgc-checkpoint`).
+    /// The checkpoint file (overrides `output.checkpoint_file`; default `<name>.sgc-checkpoint`). It is the
+    /// run's own file: replaced at each checkpoint without `--force`.
     #[arg(long, value_name = "FILE")]
     checkpoint_file: Option<std::path::PathBuf>,
     /// Continue from this checkpoint (written with the same SPEC; `gyration.gyrations` may be larger).
@@ -107,7 +109,11 @@ pub fn summary(r: &SgcReport) -> serde_json::Value {
 /// Runs `aggpack sgc`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let Action::Run(a) = args.action;
-    let mut spec = SgcSpec::load(&a.spec).with_context(|| format!("reading {}", a.spec.display()))?;
+    let mut spec = if crate::files::is_std(&a.spec) {
+        SgcSpec::parse(&crate::files::read_text(&a.spec)?, "stdin")?
+    } else {
+        SgcSpec::load(&a.spec).with_context(|| format!("reading {}", a.spec.display()))?
+    };
     if let Some(t) = a.threads {
         spec.threads = t;
     }
@@ -119,7 +125,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     spec.validate()?;
     check_size(&spec, a.max_particles)?;
-    let mut obs = Bar { progress: crate::progress::Progress::new("sgc run", "steps", a.quiet) };
+    let progress = crate::progress::Progress::new("sgc run", "steps", a.quiet).with_last_phase("gyrate");
+    // The time step comes from the scene build: the estimate of the run's time follows the preparation.
+    progress.println(&format!(
+        "sgc run: {}: settle, load, then {} gyrations (their time is estimated when they start)",
+        spec.name, spec.gyration.gyrations
+    ));
+    let mut obs = Bar { progress };
     let report = match &a.resume {
         Some(f) => {
             sgc_sim::compactor::resume(&spec, f, &mut obs).with_context(|| format!("resuming from {}", f.display()))?
@@ -127,15 +139,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => sgc_sim::run(&spec, &mut obs)?,
     };
     obs.progress.finish();
-    // The checkpoint and the snapshots are the run's own files, replaced as the run passes them.
-    if spec.output.checkpoint_every > 0 {
-        eprintln!("sgc run: wrote the checkpoint {}", spec.output.checkpoint_path(&spec.name).display());
+    // The checkpoint and the snapshots are the run's own files, replaced as the run passes them; they are
+    // written at the gyrations that are multiples of their interval.
+    let n = spec.gyration.gyrations;
+    let every = spec.output.checkpoint_every;
+    if every > 0 && n >= every {
+        let last = n / every * every;
+        eprintln!(
+            "sgc run: wrote {} (the checkpoint at gyration {last})",
+            spec.output.checkpoint_path(&spec.name).display()
+        );
     }
-    if spec.output.vtk_every > 0 {
+    let every = spec.output.vtk_every;
+    if every > 0 && n >= every {
         let dir = spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into());
-        eprintln!("sgc run: wrote VTK snapshots every {} gyrations to {dir}", spec.output.vtk_every);
+        eprintln!("sgc run: wrote VTK snapshots every {every} gyrations to {dir}");
     }
-    crate::out::check_finite(&report).with_context(|| a.spec.display().to_string())?;
+    crate::out::check_finite(&report).with_context(|| crate::files::name(&a.spec))?;
     if a.json {
         crate::out::json(&summary(&report))?;
         return Ok(());
