@@ -151,6 +151,7 @@ fn gradation_blend_and_demo() {
     check("demo packing", &demo["packing"], &documented("packing.md", None));
     check("demo zone", &demo["zone"], &documented("zones.md", None));
     check("demo shapes", &demo["shapes"], &documented("shapes-generate.md", None));
+    check("demo compaction_simulation", &demo["compaction_simulation"], &documented("sgc-run.md", None));
     let bailey: BTreeSet<String> =
         documented("blend.md", None).iter().filter_map(|k| k.strip_prefix("bailey.")).map(String::from).collect();
     check("demo blend.bailey", &demo["blend"]["bailey"], &bailey);

@@ -45,6 +45,7 @@ pub fn demo() -> Result<(Vec<String>, serde_json::Value)> {
     let (packing_text, packing) = super::packing::demo_section()?;
     let (shapes_text, shapes) = super::shapes::demo_section()?;
     let (voronoi_text, voronoi) = super::voronoi::demo_section()?;
+    let (sgc_text, sgc) = super::sgc::demo_section()?;
     let blend = serde_json::json!({
         "method": b.method,
         "proportions": crate::out::value(&super::blend::NamedShares(&b.proportions))?,
@@ -58,8 +59,9 @@ pub fn demo() -> Result<(Vec<String>, serde_json::Value)> {
         "zone": packing["zone"],
         "shapes": shapes,
         "voronoi": voronoi,
+        "compaction_simulation": sgc,
     });
-    Ok((vec![text, compaction_text, packing_text, shapes_text, voronoi_text], json))
+    Ok((vec![text, compaction_text, packing_text, shapes_text, voronoi_text, sgc_text], json))
 }
 
 /// Runs the demo.

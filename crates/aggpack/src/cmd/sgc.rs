@@ -232,9 +232,10 @@ const DEMO_GYRATIONS: u32 = 12;
 /// The main job's last section: a small virtual compaction of the demo blend's coarse skeleton (its particles
 /// above the 2.36 mm PCS as Hertz spheres, `DEMO_PARTICLES` of them, `DEMO_GYRATIONS` gyrations at 600 kPa and
 /// 1.16 degrees, speed-up 100), so a newcomer sees the chain from gradation to compaction curve in seconds.
+/// Its JSON is the run's summary ([`summary`], docs/json/sgc-run.md).
 /// The mould is as wide as the specimen is high at a solid fraction of 0.55, and at least 3.2 largest
 /// particles.
-pub fn demo_section() -> anyhow::Result<String> {
+pub fn demo_section() -> anyhow::Result<(String, serde_json::Value)> {
     let blend = super::demo::demo_blend()?;
     let g = &blend.gradation;
     let specimen = sgc_sim::spec::SpecimenSpec::Gradation {
@@ -276,5 +277,6 @@ pub fn demo_section() -> anyhow::Result<String> {
          (R^2 {r2:.3}); {} steps in {:.1} s",
         r.steps, r.wall_time_s
     ));
-    Ok(s)
+    crate::out::check_finite(&r).context("the demo compaction")?;
+    Ok((s, summary(&r)))
 }
