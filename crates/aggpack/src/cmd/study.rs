@@ -158,7 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     std::fs::write(&p, &text).with_context(|| format!("writing {}", p.display()))?;
                     eprintln!("study {}: {n} cases written to {}", s.name, p.display());
                 }
-                None => print!("{text}"),
+                None => crate::out::text(&text)?,
             }
         }
         Action::Case { manifest, id, threads } => {
@@ -171,7 +171,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 )
             })?;
             let v = run_case(case, threads, &mut Progress)?;
-            println!("{}", serde_json::to_string_pretty(&v)?);
+            crate::out::json(&v)?;
         }
         Action::Analyse { manifest, out, json, partial, plots, format } => {
             if !matches!(format.as_str(), "svg" | "png") {
@@ -185,9 +185,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
             if json {
-                println!("{}", serde_json::to_string_pretty(&a)?);
+                crate::out::text(&format!("{}\n", serde_json::to_string_pretty(&a)?))?;
             } else {
-                print!("{}", a.to_text());
+                crate::out::text(&a.to_text())?;
             }
         }
     }
