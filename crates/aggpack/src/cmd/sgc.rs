@@ -11,14 +11,19 @@ pub const DEFAULT_MAX_PARTICLES: usize = 1_000_000;
 
 /// Refuses a spec asking for more particles than `max` before anything is allocated.
 pub fn check_size(spec: &SgcSpec, max: usize) -> anyhow::Result<()> {
-    let n = match &spec.specimen {
-        sgc_sim::spec::SpecimenSpec::Binary { particles, .. } => *particles,
-        sgc_sim::spec::SpecimenSpec::Gradation { particles, .. } => *particles,
+    use sgc_sim::spec::SpecimenSpec;
+    let (n, field) = match &spec.specimen {
+        SpecimenSpec::Binary { particles, .. } | SpecimenSpec::Gradation { particles, .. } => {
+            (*particles, format!("specimen.particles = {particles}"))
+        }
+        SpecimenSpec::Sizes { diameters_mm, .. } => {
+            (diameters_mm.len(), format!("specimen.diameters_mm holds {}", diameters_mm.len()))
+        }
     };
     if n > max {
         anyhow::bail!(
-            "specimen.particles = {n}: more than the limit of {max} particles (memory and run time grow with \
-             them); --max-particles raises it"
+            "{field}: more than the limit of {max} particles (memory and run time grow with them); \
+             --max-particles raises it"
         );
     }
     Ok(())
