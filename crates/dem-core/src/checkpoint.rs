@@ -7,8 +7,12 @@
 //! run that wrote it (test `checkpoint_restart_is_bitwise`). Files are written atomically (temporary file,
 //! fsync, rename), so a killed run loses at most one checkpoint interval.
 //!
-//! Format: little-endian; magic `AGPKDEM3` (3: the storage holds the spacer block, `scene::SPACER_MIN_SPHERES`), the law's type name, sizes, then the arrays as raw `f64`/`u32`
-//! bits. It is an internal format, tied to this version of dem-core.
+//! Format: little-endian; magic `AGPKDEM4`, the law's type name, sizes, then the arrays as raw `f64`/`u32`
+//! bits, then a 16-byte trailer: the length of everything before it and its FNV-1a 64-bit hash ([`seal`]). A
+//! truncated, extended or altered file is refused before any field is read: the length catches a cut, and the
+//! hash any change of one byte (FNV-1a's steps are bijections of its state, so two inputs that differ in one
+//! byte never collide) and almost every larger one. It is an internal format, tied to this version of dem-core
+//! (3: the storage holds the spacer block, `scene::SPACER_MIN_SPHERES`; 4: the trailer).
 
 use std::path::Path;
 
@@ -18,7 +22,53 @@ use crate::math::V3;
 use crate::scene::Scene;
 use crate::walls::WallShape;
 
-const MAGIC: &[u8; 8] = b"AGPKDEM3";
+const MAGIC: &[u8; 8] = b"AGPKDEM4";
+
+/// Bytes of the trailer: body length and FNV-1a hash, each a little-endian `u64`.
+pub const TRAILER_BYTES: usize = 16;
+
+/// FNV-1a, 64 bit.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// `body` with its trailer appended: the body's length and FNV-1a hash, as the checkpoint files carry them
+/// (dem-core's and sgc-sim's).
+pub fn seal(mut body: Vec<u8>) -> Vec<u8> {
+    let (len, hash) = (body.len() as u64, fnv1a64(&body));
+    body.extend_from_slice(&len.to_le_bytes());
+    body.extend_from_slice(&hash.to_le_bytes());
+    body
+}
+
+/// The body of a sealed file ([`seal`]), or why it is damaged: too short for its trailer, a length that is not
+/// the file's (truncated or extended), or a hash that is not the body's (altered).
+pub fn unseal(bytes: &[u8]) -> Result<&[u8], String> {
+    let Some(body_len) = bytes.len().checked_sub(TRAILER_BYTES) else {
+        return Err(format!("damaged: {} bytes, shorter than its {TRAILER_BYTES}-byte trailer", bytes.len()));
+    };
+    let (body, trailer) = bytes.split_at(body_len);
+    let word = |k: usize| {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(&trailer[8 * k..8 * k + 8]);
+        u64::from_le_bytes(w)
+    };
+    if word(0) != body_len as u64 {
+        return Err(format!(
+            "damaged: truncated or extended (the trailer records {} bytes before it, the file has {body_len})",
+            word(0)
+        ));
+    }
+    if word(1) != fnv1a64(body) {
+        return Err("damaged: the checksum does not match the contents (a changed byte)".into());
+    }
+    Ok(body)
+}
 
 struct W(Vec<u8>);
 impl W {
@@ -188,7 +238,7 @@ impl<L: ContactLaw> Scene<L> {
             l.damping_j,
             l.friction_j,
         ]);
-        w.0
+        seal(w.0)
     }
 
     /// Writes a checkpoint atomically.
@@ -212,6 +262,8 @@ impl<L: ContactLaw> Scene<L> {
         if bytes.get(..8) != Some(MAGIC.as_slice()) {
             return Err(r.err("not a dem-core checkpoint"));
         }
+        let bytes = unseal(bytes).map_err(|m| r.err(&m))?;
+        r.b = bytes;
         r.at = 8;
         let nlen = r.len(None, "law name")?;
         let name = bytes.get(r.at..r.at + nlen).ok_or_else(|| r.err("truncated"))?;
@@ -293,6 +345,8 @@ impl<L: ContactLaw> Scene<L> {
         let start = r.u32s("neighbour starts")?;
         let partner = r.u32s("neighbour partners")?;
         if start.len() != n + 1
+            || start.first() != Some(&0)
+            || start.windows(2).any(|w| w[0] > w[1])
             || start.last().copied() != Some(partner.len() as u32)
             || partner.iter().any(|&j| j as usize >= n)
         {
@@ -313,7 +367,11 @@ impl<L: ContactLaw> Scene<L> {
         let wc = r.u32s("wall candidates")?;
         let wall_hist: Vec<L::History> = r.hist("wall histories")?;
         let wall_f = r.v3s(Some(wc.len()), "wall contact forces")?;
-        if (nw > 0 && (wcs.len() != n + 1 || wcs.last().copied() != Some(wc.len() as u32)))
+        if (nw > 0
+            && (wcs.len() != n + 1
+                || wcs.first() != Some(&0)
+                || wcs.windows(2).any(|w| w[0] > w[1])
+                || wcs.last().copied() != Some(wc.len() as u32)))
             || wall_hist.len() != wc.len()
             || wc.iter().any(|&w| w as usize >= nw)
         {

@@ -152,6 +152,40 @@ fn checkpoint_across_spatial_sorts_resumes_bitwise() {
     assert_eq!(straight.contact_counts(), resumed.contact_counts());
 }
 
+/// A checkpoint cut short, extended or with any one byte changed is refused, naming the file and the damage,
+/// and the scene is left as it was.
+#[test]
+fn a_damaged_checkpoint_is_refused() {
+    let mut first = scene(1);
+    first.run(50);
+    let good = first.checkpoint_bytes();
+    let path = std::path::Path::new("run.checkpoint");
+    let mut target = scene(1);
+    let before = fingerprint(&target);
+    let refuse = |target: &mut Scene<HertzMindlin>, bytes: &[u8], what: &str, expect: &str| {
+        let e = target.restore_checkpoint_bytes(bytes, path).expect_err(what).to_string();
+        assert!(e.contains("run.checkpoint") && e.contains(expect), "{what}: {e}");
+    };
+    for cut in [0, 7, 8, 20, good.len() / 2, good.len() - 16, good.len() - 1] {
+        let expect = if cut < 8 { "not a dem-core checkpoint" } else { "damaged" };
+        refuse(&mut target, &good[..cut], &format!("cut to {cut}"), expect);
+    }
+    let mut longer = good.clone();
+    longer.push(0);
+    refuse(&mut target, &longer, "one byte more", "damaged");
+    // Some 2000 bytes spread over the file after the magic, and each trailer byte, one bit each (the bit cycles
+    // with the position).
+    let stride = (good.len() / 2000).max(1);
+    for at in (8..good.len()).step_by(stride).chain(good.len() - 16..good.len()) {
+        let mut b = good.clone();
+        b[at] ^= 1 << (at % 8);
+        refuse(&mut target, &b, &format!("byte {at}"), "damaged");
+    }
+    assert_eq!(fingerprint(&target), before, "a refused checkpoint changed the scene");
+    target.restore_checkpoint_bytes(&good, path).unwrap();
+    assert_eq!(fingerprint(&target), fingerprint(&first));
+}
+
 /// Every public output is in the user's order although the engine stores the spheres sorted in space.
 #[test]
 fn outputs_are_in_user_order_after_spatial_sorts() {

@@ -719,8 +719,9 @@ pub struct Gyrator<L: CompactorLaw> {
     gyrate_started: Instant,
 }
 
-/// Format 2 (session 3): the servo's overshoot accumulator and creep follower added after the nine floats.
-const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC2";
+/// Format 2: the servo's overshoot accumulator and creep follower added after the nine floats; format 3: the
+/// length and checksum trailer (`dem_core::checkpoint::seal`).
+const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC3";
 
 /// Reads a checkpoint's little-endian words.
 struct Reader<'a> {
@@ -923,10 +924,11 @@ impl<L: CompactorLaw> Gyrator<L> {
         self.dt
     }
 
-    /// The checkpoint: format `AGPKSGC2`, the spec key (the spec without threads, gyration count, name and
+    /// The checkpoint: format `AGPKSGC3`, the spec key (the spec without threads, gyration count, name and
     /// output files, as JSON), the compactor state as raw `f64` bits (loaded height, step counters, servo
     /// accumulators, per-gyration records, wall times), then the `dem-core` checkpoint
-    /// (`Scene::checkpoint_bytes`). Little-endian; tied to this version.
+    /// (`Scene::checkpoint_bytes`), then the length and checksum of all that (`dem_core::checkpoint::seal`: a
+    /// truncated or altered file is refused). Little-endian; tied to this version.
     pub fn checkpoint_bytes(&self) -> Vec<u8> {
         let mut w = Vec::with_capacity(1 << 16);
         let u = |w: &mut Vec<u8>, v: u64| w.extend_from_slice(&v.to_le_bytes());
@@ -957,7 +959,7 @@ impl<L: CompactorLaw> Gyrator<L> {
         let dem = self.scene.checkpoint_bytes();
         u(&mut w, dem.len() as u64);
         w.extend_from_slice(&dem);
-        w
+        dem_core::checkpoint::seal(w)
     }
 
     /// Writes [`Gyrator::checkpoint_bytes`] atomically (temporary file, fsync, rename).
@@ -979,14 +981,17 @@ impl<L: CompactorLaw> Gyrator<L> {
         spec.validate()?;
         let t0 = Instant::now();
         let bad = |m: String| SgcError::Data { what: "checkpoint", detail: format!("{}: {m}", path.display()) };
-        let mut r = Reader { b: bytes, at: 0 };
-        let magic = r.take(8).map_err(&bad)?;
-        if magic == b"AGPKSGC1".as_slice() {
-            return Err(bad("an sgc-sim format-1 checkpoint (before the creep-following servo): rerun".into()));
+        let magic = bytes.get(..8).unwrap_or(bytes);
+        if magic == b"AGPKSGC1".as_slice() || magic == b"AGPKSGC2".as_slice() {
+            return Err(bad(
+                "an sgc-sim checkpoint of an earlier format (made by another sgc-sim release): rerun".into()
+            ));
         }
         if magic != CKPT_MAGIC.as_slice() {
             return Err(bad("not an sgc-sim checkpoint".into()));
         }
+        let bytes = dem_core::checkpoint::unseal(bytes).map_err(bad)?;
+        let mut r = Reader { b: bytes, at: 8 };
         let key_len = r.u64().map_err(&bad)? as usize;
         let key = r.take(key_len).map_err(&bad)?;
         if key != spec_key(spec).as_bytes() {
@@ -1007,7 +1012,7 @@ impl<L: CompactorLaw> Gyrator<L> {
         for x in n.iter_mut() {
             *x = r.u64().map_err(&bad)?;
         }
-        if n[4] > bytes.len() as u64 {
+        if n[4] > (bytes.len() / (8 * GyrationRecord::WORDS)) as u64 {
             return Err(bad("damaged record count".into()));
         }
         let mut records = Vec::with_capacity(n[4] as usize);
