@@ -14,6 +14,8 @@ mod convergence_dem;
 mod convergence_packing;
 mod convergence_sgc;
 mod fixtures;
+mod fuzz;
+mod kill_test;
 mod peer_trajectories;
 mod sgc;
 mod sgc_force_pdf;
@@ -52,6 +54,10 @@ enum Command {
     ShapeMap(shapes::ShapeMapArgs),
     /// Rerun LIGGGHTS on the small trajectory scenes and write fixtures/peers/liggghts (needs liggghts).
     PeerTrajectories(peer_trajectories::PeerTrajectoryArgs),
+    /// Run the fuzzer on each parser target for a given time: executions, outcomes and crashes per target.
+    Fuzz(fuzz::FuzzArgs),
+    /// The kill tests with 20 SIGKILLs of an SGC run (the test suite runs 3): resumed bits, sweep shards.
+    KillTest(kill_test::KillTestArgs),
     // -- further tasks: one line per module --
 }
 
@@ -69,5 +75,7 @@ fn main() -> Result<()> {
         Command::SgcCnProbe(a) => sgc::cn_probe(a),
         Command::ShapeMap(a) => shapes::shape_map(a),
         Command::PeerTrajectories(a) => peer_trajectories::run(a),
+        Command::Fuzz(a) => fuzz::run(a),
+        Command::KillTest(a) => kill_test::run(a),
     }
 }

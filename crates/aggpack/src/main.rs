@@ -9,14 +9,8 @@
 //! Each subcommand lives in its own module under `cmd/` with an `Args` struct and a
 //! `run(args) -> anyhow::Result<()>`; this file only dispatches.
 
+use aggpack::cmd;
 use clap::{Parser, Subcommand};
-
-#[macro_use]
-mod out;
-
-mod cmd;
-mod files;
-mod progress;
 
 /// aggpack: aggregate packing, gradation design and gyratory-compaction simulation for asphalt mixtures.
 #[derive(Parser)]
@@ -80,7 +74,7 @@ fn reset_sigpipe() {}
 fn main() {
     reset_sigpipe();
     let cli = parse_cli(std::env::args_os());
-    files::set_force(cli.force);
+    aggpack::files::set_force(cli.force);
     let result = match cli.command {
         None => cmd::demo::run(cmd::demo::Args::default()),
         Some(Command::Demo(a)) => cmd::demo::run(a),

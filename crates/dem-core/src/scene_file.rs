@@ -409,40 +409,88 @@ impl SceneFile {
     }
 }
 
-/// Random sequential addition of `count` equal spheres, fully inside the box, without overlap.
-fn generate(g: &GenerateSection) -> Result<Vec<[f64; 4]>, String> {
-    if !(g.radius_m.is_finite() && g.radius_m > 0.0) {
-        return Err(format!("radius_m = {} must be > 0", g.radius_m));
+/// Spheres a `[particles.generate]` section may ask for. The scene's state takes some hundreds of bytes per
+/// sphere (positions, velocities, forces, contacts), so this is a few gigabytes; a larger scene is out of the
+/// reach of the generator, and the count is refused before anything is allocated.
+pub const MAX_GENERATED_SPHERES: usize = 10_000_000;
+
+/// Tries in a row that find no room, after which random sequential addition gives up: near its jamming limit
+/// (about 38 % of the volume for equal spheres) the chance of a free spot falls to nothing, and a box asked
+/// for more spheres than it holds would otherwise be tried `1000 * count` times.
+pub const GENERATE_MISSES_IN_A_ROW: u64 = 1_000_000;
+
+impl GenerateSection {
+    /// Refuses, before anything is allocated, a count above [`MAX_GENERATED_SPHERES`], a radius that is not a
+    /// positive number, a box that cannot hold one sphere, is more than 10^15 diameters across, or whose
+    /// volume is less than the spheres' (they could not fit whatever the arrangement).
+    pub fn check(&self) -> Result<(), String> {
+        if self.count > MAX_GENERATED_SPHERES {
+            return Err(format!(
+                "count = {} is more than the {MAX_GENERATED_SPHERES} spheres the generator makes",
+                self.count
+            ));
+        }
+        let r = self.radius_m;
+        if !(r.is_finite() && r > 0.0) {
+            return Err(format!("radius_m = {r} must be > 0"));
+        }
+        let span: Vec<f64> = (0..3).map(|c| self.box_max_m[c] - self.box_min_m[c]).collect();
+        if span.iter().any(|d| !(d.is_finite() && *d > 2.0 * r)) {
+            return Err(format!(
+                "box {:?}..{:?} cannot hold a sphere of radius_m = {r}",
+                self.box_min_m, self.box_max_m
+            ));
+        }
+        if span.iter().any(|d| d / (2.0 * r) > 1e15) {
+            return Err(format!(
+                "box {:?}..{:?} is more than 10^15 sphere diameters across (radius_m = {r})",
+                self.box_min_m, self.box_max_m
+            ));
+        }
+        let spheres_m3 = self.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        let box_m3 = span[0] * span[1] * span[2];
+        if spheres_m3 > box_m3 {
+            return Err(format!(
+                "count = {} spheres of radius_m = {r} ({spheres_m3:e} m3) are more than the box's {box_m3:e} m3: \
+                 the box is too full",
+                self.count
+            ));
+        }
+        Ok(())
     }
+}
+
+/// Random sequential addition of `count` equal spheres, fully inside the box, without overlap. The spheres
+/// are binned in a sparse grid of cells one diameter wide (a hash map: a few spheres in a large box take
+/// little memory); each candidate is checked against the spheres of its 27 neighbouring cells.
+fn generate(g: &GenerateSection) -> Result<Vec<[f64; 4]>, String> {
+    g.check()?;
     let r = g.radius_m;
     let lo: Vec<f64> = (0..3).map(|c| g.box_min_m[c] + r).collect();
     let hi: Vec<f64> = (0..3).map(|c| g.box_max_m[c] - r).collect();
-    if (0..3).any(|c| !(lo[c].is_finite() && hi[c].is_finite() && hi[c] > lo[c])) {
-        return Err(format!("box {:?}..{:?} cannot hold a sphere of radius {r}", g.box_min_m, g.box_max_m));
-    }
     let mut rng = rand_pcg::Pcg64::seed_from_u64(g.seed);
     let edge = 2.0 * r;
-    let dims: Vec<usize> = (0..3).map(|c| ((hi[c] - lo[c]) / edge) as usize + 1).collect();
-    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
-    let mut out: Vec<[f64; 4]> = Vec::with_capacity(g.count);
+    let mut grid: std::collections::HashMap<[u64; 3], Vec<u32>> = std::collections::HashMap::new();
+    let mut out: Vec<[f64; 4]> = Vec::with_capacity(g.count.min(1 << 16));
     let max_tries = 1000 * g.count as u64 + 1000;
-    let mut tries = 0u64;
+    let (mut tries, mut misses) = (0u64, 0u64);
     while out.len() < g.count {
         tries += 1;
-        if tries > max_tries {
+        if tries > max_tries || misses >= GENERATE_MISSES_IN_A_ROW {
             return Err(format!(
-                "placed only {} of {} spheres in {max_tries} tries: the box is too full",
+                "placed only {} of {} spheres in {} tries ({misses} in a row without room): the box is too full",
                 out.len(),
-                g.count
+                g.count,
+                tries - 1
             ));
         }
         let p: Vec<f64> = (0..3).map(|c| lo[c] + rng.random::<f64>() * (hi[c] - lo[c])).collect();
-        let cell: Vec<usize> = (0..3).map(|c| (((p[c] - lo[c]) / edge) as usize).min(dims[c] - 1)).collect();
+        let cell: Vec<u64> = (0..3).map(|c| ((p[c] - lo[c]) / edge) as u64).collect();
         let mut ok = true;
-        'o: for z in cell[2].saturating_sub(1)..=(cell[2] + 1).min(dims[2] - 1) {
-            for y in cell[1].saturating_sub(1)..=(cell[1] + 1).min(dims[1] - 1) {
-                for x in cell[0].saturating_sub(1)..=(cell[0] + 1).min(dims[0] - 1) {
-                    for &k in &grid[(z * dims[1] + y) * dims[0] + x] {
+        'o: for z in cell[2].saturating_sub(1)..=cell[2].saturating_add(1) {
+            for y in cell[1].saturating_sub(1)..=cell[1].saturating_add(1) {
+                for x in cell[0].saturating_sub(1)..=cell[0].saturating_add(1) {
+                    for &k in grid.get(&[x, y, z]).into_iter().flatten() {
                         let q = out[k as usize];
                         let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
                         if d2 < 4.0 * r * r {
@@ -454,8 +502,11 @@ fn generate(g: &GenerateSection) -> Result<Vec<[f64; 4]>, String> {
             }
         }
         if ok {
-            grid[(cell[2] * dims[1] + cell[1]) * dims[0] + cell[0]].push(out.len() as u32);
+            grid.entry([cell[0], cell[1], cell[2]]).or_default().push(out.len() as u32);
             out.push([p[0], p[1], p[2], r]);
+            misses = 0;
+        } else {
+            misses += 1;
         }
     }
     Ok(out)
@@ -553,5 +604,13 @@ impl AnyScene {
     /// Restores a checkpoint.
     pub fn restore_checkpoint(&mut self, path: &Path) -> Result<(), DemError> {
         each!(self, s => s.restore_checkpoint(path))
+    }
+    /// The checkpoint as bytes (see [`Scene::checkpoint_bytes`]).
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        each!(self, s => s.checkpoint_bytes())
+    }
+    /// Restores a checkpoint given as bytes; `path` only names the source in errors.
+    pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
+        each!(self, s => s.restore_checkpoint_bytes(bytes, path))
     }
 }

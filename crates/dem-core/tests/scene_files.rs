@@ -126,6 +126,13 @@ fn bad_scene_files_are_refused_clearly() {
         (GOOD.replace("hertz_mindlin", "hertz_mindlim"), "hertz_mindlim"),
         (GOOD.replace("material = 0", "material = 3"), "material 3"),
         (GOOD.replace("count = 5", "count = 5000"), "too full"),
+        // Refused before anything is allocated (a thousand million spheres would take some 300 GB).
+        (GOOD.replace("count = 5", "count = 1000000000"), "count = 1000000000 is more than the 10000000"),
+        (GOOD.replace("count = 5", "count = 18446744073709551615"), "count = 18446744073709551615"),
+        (GOOD.replace("radius_m = 0.001", "radius_m = 1e-300"), "10^15 sphere diameters"),
+        // Fits by volume (half the box) but not by random sequential addition, which jams near 38 %: it gives
+        // up after a million tries in a row without room rather than after 1000 per sphere.
+        (GOOD.replace("count = 5", "count = 119"), "in a row without room"),
         (GOOD.replace("radius_m = 0.001", "radius_m = -0.001"), "radius_m = -0.001"),
         (GOOD.replace("steps = 10", "steps = \"ten\""), "steps"),
         (GOOD.replace("[contact]", "[contact]\nkt_over_kn = 0.3"), "kt_over_kn"),
@@ -166,6 +173,18 @@ fn bad_scene_files_are_refused_clearly() {
         assert!(e.contains(needle), "expected {needle:?} in error: {e}");
         assert!(e.len() < 2000);
     }
+}
+
+/// A few spheres far apart in a box half a million diameters across: the generator's grid is sparse, so this takes
+/// the memory of the spheres, not of the box.
+#[test]
+fn few_small_spheres_in_a_large_box_build() {
+    let text = GOOD
+        .replace("radius_m = 0.001", "radius_m = 1e-6")
+        .replace("dt_s = 1e-6", "dt_s = 1e-10")
+        .replace("box_max_m = [0.01, 0.01, 0.01]", "box_max_m = [1.0, 1.0, 1.0]");
+    let f = SceneFile::parse(&text, Path::new("sparse.toml")).unwrap();
+    assert_eq!(f.build().unwrap().spheres().len(), 5);
 }
 
 #[test]

@@ -404,6 +404,18 @@ impl OutputSpec {
     }
 }
 
+/// Refuses a particle count below 2 or above the most spheres a scene is generated with
+/// ([`dem_core::scene_file::MAX_GENERATED_SPHERES`]), before anything is allocated.
+fn particle_count(particles: usize) -> Result<(), SgcError> {
+    if (2..=dem_core::scene_file::MAX_GENERATED_SPHERES).contains(&particles) {
+        return Ok(());
+    }
+    Err(SgcError::Param { field: "specimen.particles", value: particles as f64, expected: PARTICLES_EXPECTED })
+}
+
+/// The range of [`particle_count`], as its error states it (test `particle_limit_is_stated`).
+const PARTICLES_EXPECTED: &str = "2 ..= 10000000";
+
 fn positive(field: &'static str, v: f64) -> Result<(), SgcError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -495,13 +507,7 @@ impl SgcSpec {
         }
         match &self.specimen {
             SpecimenSpec::Binary { particles, coarse_diameter_mm, size_ratio, fine_mass_percent } => {
-                if *particles < 2 {
-                    return Err(SgcError::Param {
-                        field: "specimen.particles",
-                        value: *particles as f64,
-                        expected: ">= 2",
-                    });
-                }
+                particle_count(*particles)?;
                 positive("specimen.coarse_diameter_mm", *coarse_diameter_mm)?;
                 if !(size_ratio.is_finite() && *size_ratio >= 0.01 && *size_ratio <= 1.0) {
                     return Err(SgcError::Param {
@@ -526,13 +532,7 @@ impl SgcSpec {
                 }
             }
             SpecimenSpec::Gradation { particles, cutoff_mm, coarse_threshold_mm, .. } => {
-                if *particles < 2 {
-                    return Err(SgcError::Param {
-                        field: "specimen.particles",
-                        value: *particles as f64,
-                        expected: ">= 2",
-                    });
-                }
+                particle_count(*particles)?;
                 positive("specimen.cutoff_mm", *cutoff_mm)?;
                 positive("specimen.coarse_threshold_mm", *coarse_threshold_mm)?;
             }
@@ -718,6 +718,25 @@ fine_mass_percent = 0.0
         ] {
             let e = SgcSpec::parse(&format!("{base}{extra}"), "t").unwrap_err().to_string();
             assert!(e.contains(field), "{extra}: {e}");
+        }
+    }
+
+    /// A particle count above the generator's limit is refused by `validate`, naming the field and the range
+    /// (which is the dem-core constant's), before anything is allocated; the limit itself is accepted.
+    #[test]
+    fn particle_limit_is_stated() {
+        let max = dem_core::scene_file::MAX_GENERATED_SPHERES;
+        assert_eq!(PARTICLES_EXPECTED, format!("2 ..= {max}"));
+        let spec = |n: usize| {
+            format!(
+                "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = {n}\n\
+                 coarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n"
+            )
+        };
+        assert!(SgcSpec::parse(&spec(max), "t").is_ok());
+        for n in [1, max + 1, 10_000_000_000_000] {
+            let e = SgcSpec::parse(&spec(n), "t").unwrap_err().to_string();
+            assert!(e.contains("specimen.particles") && e.contains(PARTICLES_EXPECTED), "{n}: {e}");
         }
     }
 }

@@ -430,7 +430,9 @@ pub fn run_shard(
                 good.push('\n');
             }
         }
-        std::fs::write(&file, good).map_err(io(&file))?;
+        // Atomically (temporary file, fsync, rename): a shard killed during the rewrite keeps its file.
+        dem_core::io::write_atomic(&file, good.as_bytes())
+            .map_err(|e| SgcError::Data { what: "shard file", detail: e.to_string() })?;
     }
     let mut out = std::fs::OpenOptions::new().create(true).append(true).open(&file).map_err(io(&file))?;
     let mut report = ShardReport { ran: Vec::new(), skipped: Vec::new(), file: file.display().to_string() };
@@ -449,7 +451,8 @@ pub fn run_shard(
         };
         let text =
             serde_json::to_string(&line).map_err(|e| SgcError::Data { what: "case result", detail: e.to_string() })?;
-        writeln!(out, "{text}").map_err(io(&file))?;
+        // One write of the whole line: a kill leaves the line whole or torn at its end, never split by another.
+        out.write_all(format!("{text}\n").as_bytes()).map_err(io(&file))?;
         out.flush().map_err(io(&file))?;
         report.ran.push(case.id.clone());
     }

@@ -97,6 +97,12 @@ pub fn read_log(path: &str, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)>
     let p = std::path::Path::new(path);
     let path = &crate::files::name(p);
     let bytes = crate::files::read_bytes(p)?;
+    log_from_bytes(path, bytes, sheet)
+}
+
+/// Parses a height log held in memory: (gyrations, heights in mm). `path` names the log in errors; a workbook
+/// is known by the extension of `path` or by its content.
+pub fn log_from_bytes(path: &str, bytes: Vec<u8>, sheet: Option<&str>) -> Result<(Vec<u32>, Vec<f64>)> {
     let lower = path.to_ascii_lowercase();
     let workbook = [".xlsx", ".xlsm", ".xls", ".ods"].iter().any(|e| lower.ends_with(e))
         || bytes.starts_with(b"PK\x03\x04")
