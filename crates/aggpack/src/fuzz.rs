@@ -49,19 +49,38 @@ pub fn target(name: &str) -> Option<Target> {
     TARGETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
-/// The first line of `message` with the values it quotes masked: a quoted value becomes `".."`, and a word that
-/// is not a plain word of letters (a number, a value echoed from the input) becomes `~`; at most 120
-/// characters. Errors that differ only in the values they quote are then one outcome.
+/// The first line of `message` with the values it quotes masked: a value in double quotes (Rust's `{:?}`,
+/// escapes included) or in backticks becomes `".."`, and a word that is not a plain word of letters (a number,
+/// a value echoed from the input) becomes `~`; at most 120 characters. Errors that differ only in the values
+/// they quote are then one outcome.
 pub fn mask(message: &str) -> String {
     let line = message.lines().next().unwrap_or("");
     let mut unquoted = String::new();
-    for (k, part) in line.split('"').enumerate() {
-        unquoted.push_str(if k % 2 == 0 { part } else { "\"..\"" });
+    // The quote open (`"` or a backtick) and whether the last character was a backslash inside it.
+    let (mut open, mut escaped): (Option<char>, bool) = (None, false);
+    for c in line.chars() {
+        match open {
+            Some(q) => {
+                if escaped {
+                    escaped = false;
+                } else if c == '\\' && q == '"' {
+                    escaped = true;
+                } else if c == q {
+                    open = None;
+                    unquoted.push_str("\"..\"");
+                }
+            }
+            None if c == '"' || c == '`' => open = Some(c),
+            None => unquoted.push(c),
+        }
+    }
+    if open.is_some() {
+        unquoted.push_str("\"..\"");
     }
     let plain = |w: &str| w.len() <= 24 && w.chars().all(|c| c.is_ascii_alphabetic() || "_-%/".contains(c));
     let mut out = String::new();
     for word in unquoted.split_whitespace() {
-        let core = word.trim_matches(|c: char| ",.:;()[]'`\"".contains(c));
+        let core = word.trim_matches(|c: char| ",.:;()[]'\"".contains(c));
         if !out.is_empty() {
             out.push(' ');
         }

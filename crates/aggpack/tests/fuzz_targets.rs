@@ -524,6 +524,12 @@ fn outcomes_mask_the_values_of_the_input() {
         mask("row 12: sieve 12.5x mm, \"abc\" is not a number")
     );
     assert_ne!(mask("percent_passing 120 is over 100 %"), mask("percent_passing -3 is negative"));
+    // Debug-quoted input with escaped quotes, and backticks, are masked whole.
+    assert_eq!(
+        mask("line 3: expected 4 numbers, found 2: \"1 \\\" 2 x\""),
+        "line ~: expected ~ numbers, found ~: \"..\""
+    );
+    assert_eq!(mask("unknown field `abc 9`, expected `name`"), "unknown field \"..\", expected \"..\"");
 }
 
 /// The budget of a target: `AGGPACK_FUZZ_SECONDS`, else `AGGPACK_FUZZ_EXECUTIONS`, else `executions`.

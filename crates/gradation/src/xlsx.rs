@@ -17,8 +17,78 @@
 use crate::curve::Gradation;
 use crate::error::GradationError;
 use crate::io::GradationFile;
-use calamine::{open_workbook_auto, open_workbook_auto_from_rs, Data, Range, Reader, Sheets};
+use calamine::{open_workbook_auto, open_workbook_auto_from_rs, Cell, Data, Range, Reader, Sheets, XlsxError};
 use std::path::Path;
+
+/// Cells a worksheet's used extent may span (rows times columns, the empty cells between included), and
+/// cells it may list, for it to be read. calamine holds a sheet as a dense grid of 32-byte cells, so a sheet
+/// with one cell in `A1` and one in `XFD1048576` (both legal) would take 550 GB; this limit keeps the grid
+/// under 128 MiB and is checked before the grid is allocated.
+pub const MAX_SHEET_CELLS: u64 = 1 << 22;
+
+/// The used cells of a streamed worksheet, refused once their extent or count passes [`MAX_SHEET_CELLS`].
+#[derive(Default)]
+struct Extent {
+    cells: Vec<Cell<Data>>,
+    /// First and last row and column so far.
+    rows: Option<(u32, u32)>,
+    cols: Option<(u32, u32)>,
+}
+
+impl Extent {
+    fn push(&mut self, (r, c): (u32, u32), value: Data) -> Result<(), String> {
+        if matches!(value, Data::Empty) {
+            return Ok(());
+        }
+        let widen = |span: Option<(u32, u32)>, v: u32| span.map_or((v, v), |(a, b)| (a.min(v), b.max(v)));
+        let (rows, cols) = (widen(self.rows, r), widen(self.cols, c));
+        let extent = (u64::from(rows.1 - rows.0) + 1) * (u64::from(cols.1 - cols.0) + 1);
+        if extent > MAX_SHEET_CELLS || self.cells.len() as u64 >= MAX_SHEET_CELLS {
+            return Err(format!(
+                "the sheet's cells span rows {}..={} and columns {}..={} (counting from 1), more than the \
+                 {MAX_SHEET_CELLS} cells a sheet may span or list",
+                rows.0 + 1,
+                rows.1 + 1,
+                cols.0 + 1,
+                cols.1 + 1
+            ));
+        }
+        (self.rows, self.cols) = (Some(rows), Some(cols));
+        self.cells.push(Cell::new((r, c), value));
+        Ok(())
+    }
+}
+
+/// The used cells of worksheet `name` as calamine's dense [`Range`], refused (with the extent in the message)
+/// before the range is allocated when they span more than [`MAX_SHEET_CELLS`]. `.xlsx` and `.xlsb` sheets are
+/// streamed cell by cell for the check; `.xls` sheets are bounded by their format (65536 rows of 256 columns)
+/// and `.ods` sheets are read by calamine as they are.
+pub fn worksheet_cells<RS: std::io::Read + std::io::Seek>(
+    wb: &mut Sheets<RS>,
+    name: &str,
+) -> Result<Range<Data>, String> {
+    let mut ext = Extent::default();
+    match wb {
+        Sheets::Xlsx(x) => {
+            let mut r = match x.worksheet_cells_reader(name) {
+                Ok(r) => r,
+                Err(XlsxError::NotAWorksheet(_)) => return Ok(Range::empty()),
+                Err(e) => return Err(e.to_string()),
+            };
+            while let Some(c) = r.next_cell().map_err(|e| e.to_string())? {
+                ext.push(c.get_position(), Data::from(c.get_value().clone()))?;
+            }
+        }
+        Sheets::Xlsb(x) => {
+            let mut r = x.worksheet_cells_reader(name).map_err(|e| e.to_string())?;
+            while let Some(c) = r.next_cell().map_err(|e| e.to_string())? {
+                ext.push(c.get_position(), Data::from(c.get_value().clone()))?;
+            }
+        }
+        other => return other.worksheet_range(name).map_err(|e| e.to_string()),
+    }
+    Ok(Range::from_sparse(ext.cells))
+}
 
 /// Reads the gradation on `sheet` (default: the first sheet) of the workbook at `path`.
 pub fn from_xlsx_path(path: &Path, sheet: Option<&str>) -> Result<GradationFile, GradationError> {
@@ -53,9 +123,8 @@ fn from_workbook<RS: std::io::Read + std::io::Seek>(
             message: "the workbook has no worksheets".into(),
         })?,
     };
-    let range = wb
-        .worksheet_range(&name)
-        .map_err(|e| GradationError::Parse { context: format!("{context} [{name}]"), message: e.to_string() })?;
+    let range = worksheet_cells(&mut wb, &name)
+        .map_err(|message| GradationError::Parse { context: format!("{context} [{name}]"), message })?;
     from_range(&range, &format!("{context} [{name}]"), &name)
 }
 
@@ -160,6 +229,19 @@ mod tests {
         assert!(e.contains("no header row"), "{e}");
         let e = from_xlsx_path(Path::new("/nonexistent/g.xlsx"), None).unwrap_err().to_string();
         assert!(e.contains("/nonexistent/g.xlsx"), "{e}");
+    }
+
+    /// A sheet with a cell in `XFD1048576` besides the gradation spans 17 thousand million cells: it is
+    /// refused, naming its extent and the limit, before calamine allocates the grid; so is a column of eight
+    /// letters (past `XFD`), whose number calamine computes with wrapping arithmetic.
+    #[test]
+    fn a_sheet_spanning_too_many_cells_is_refused() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/fuzz/regressions/gradation_xlsx");
+        let e = from_xlsx_path(&dir.join("far-cell.xlsx"), None).unwrap_err().to_string();
+        let limit = MAX_SHEET_CELLS.to_string();
+        assert!(e.contains("rows 1..=1048576") && e.contains("columns 1..=16384") && e.contains(&limit), "{e}");
+        let e = from_xlsx_path(&dir.join("eight-letter-column.xlsx"), None).unwrap_err().to_string();
+        assert!(e.contains("rows 1..=13") && e.contains(&limit), "{e}");
     }
 
     /// Cells built in memory: an empty cell, numbers as text, a note-only row, a passing > 100.

@@ -180,7 +180,8 @@ fn read_xlsx(path: &str, bytes: Vec<u8>, sheet: Option<&str>) -> Result<Vec<Vec<
         Some(s) => s.to_string(),
         None => wb.sheet_names().first().cloned().ok_or_else(|| anyhow!("{path}: the workbook has no sheets"))?,
     };
-    let range = wb.worksheet_range(&name).with_context(|| format!("{path}: worksheet \"{name}\""))?;
+    let range =
+        gradation::xlsx::worksheet_cells(&mut wb, &name).map_err(|e| anyhow!("{path}: worksheet \"{name}\": {e}"))?;
     Ok(range
         .rows()
         .map(|r| {
