@@ -51,10 +51,10 @@ fn fits(more: usize) -> bool {
     if !REFUSED.swap(true, Ordering::Relaxed) {
         let mut buf = [0u8; 256];
         let mut w = &mut buf[..];
-        let _ = write!(
+        let _ = writeln!(
             w,
             "fuzz: an allocation of {more} bytes would take the heap from {live} past the limit of {limit} bytes \
-             (AGGPACK_FUZZ_MEMORY_MB); the input being run is in current-<target>\n"
+             (AGGPACK_FUZZ_MEMORY_MB); the input being run is in current-<target>"
         );
         let left = w.len();
         let _ = std::io::stderr().write_all(&buf[..buf.len() - left]);
