@@ -256,7 +256,9 @@ impl<L: ContactLaw> Scene<L> {
     /// Restores from bytes (see [`Scene::restore_checkpoint`]); `path` only names the source in errors.
     pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
         let mut r = R { b: bytes, at: 0, path };
-        if bytes.get(..7) == Some(&MAGIC[..7]) && bytes.get(..8) != Some(MAGIC.as_slice()) {
+        // Another version: the magic's first seven bytes, then another digit (a file cut inside the magic is not
+        // a checkpoint at all).
+        if bytes.get(..8).is_some_and(|m| m[..7] == MAGIC[..7] && m != MAGIC.as_slice()) {
             return Err(r.err("a dem-core checkpoint of another format version (made by another dem-core release)"));
         }
         if bytes.get(..8) != Some(MAGIC.as_slice()) {
