@@ -175,6 +175,18 @@ fn bad_scene_files_are_refused_clearly() {
     }
 }
 
+/// A cylinder 1e307 m from the spheres: the overlap overflows to infinity, and the scene is refused with the
+/// non-finite initial forces (not a panic in the contact law).
+#[test]
+fn a_wall_so_far_that_the_overlap_overflows_is_refused() {
+    let text = GOOD.to_string()
+        + "[[walls]]\ntype = \"cylinder\"\nbase_m = [0.0, 1e307, 0.0]\naxis = [0.0, 0.0, 1.0]\n\
+           radius_m = 0.01\nlength_m = 0.05\nmaterial = 0\n";
+    let f = SceneFile::parse(&text, Path::new("far.toml")).unwrap();
+    let e = f.build().err().expect("a cylinder 1e307 m away is refused").to_string();
+    assert!(e.contains("not finite"), "{e}");
+}
+
 /// A few spheres far apart in a box half a million diameters across: the generator's grid is sparse, so this takes
 /// the memory of the spheres, not of the box.
 #[test]

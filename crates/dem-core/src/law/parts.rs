@@ -432,8 +432,13 @@ impl TangentialPart for MindlinFriction {
     ) -> (V3, f64, f64) {
         let kt = 8.0 * self.g_eff.get(g.pair) * n.scale;
         let ratio = self.sqrt_kt_over_sn.get(g.pair);
-        // The ratio assumes the Hertz normal part (k_n = 4/3 Y* sqrt(R* d)), as in every shipped law.
-        debug_assert!(n.kn == 0.0 || ((ratio * ratio * 1.5 * n.kn) / kt - 1.0).abs() < 1e-9);
+        // The ratio assumes the Hertz normal part (k_n = 4/3 Y* sqrt(R* d)), as in every shipped law. An overlap
+        // so large that the stiffnesses overflow (a wall 1e307 m away) gives a non-finite force instead, which the
+        // step reports as a non-finite state.
+        debug_assert!({
+            let q = (ratio * ratio * 1.5 * n.kn) / kt;
+            n.kn == 0.0 || !q.is_finite() || (q - 1.0).abs() < 1e-9
+        });
         history_spring(g, kt, d.gamma_t_given_ratio(g, n, kt, ratio), self.mu.get(g.pair), fn_total, s, dt_s)
     }
     #[inline(always)]
