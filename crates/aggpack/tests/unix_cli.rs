@@ -124,7 +124,14 @@ fn sizes_beyond_the_limits_are_refused_before_allocating() {
     let p = dir.join("huge-sgc.toml");
     std::fs::write(&p, spec).unwrap();
     let o = aggpack().args(["sgc", "run"]).arg(&p).output().unwrap();
-    refused(&o, &["specimen.particles = 10000000000000", "--max-particles"]);
+    // Beyond what the specimen generator takes at all: the spec itself is refused, with the range.
+    refused(&o, &["specimen.particles = 10000000000000", "2 ..= 10000000"]);
+    // Within the generator's range but above the CLI's default limit, which the flag raises.
+    let spec =
+        std::fs::read_to_string(common::fixture(TINY_SGC)).unwrap().replace("particles = 120", "particles = 5000000");
+    std::fs::write(&p, spec).unwrap();
+    let o = aggpack().args(["sgc", "run"]).arg(&p).output().unwrap();
+    refused(&o, &["specimen.particles = 5000000", "--max-particles"]);
 
     let o = aggpack()
         .args(["pack", "--box", "0,0,0,1,1,1", "-n", "1000000000000", "-o"])
