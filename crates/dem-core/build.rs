@@ -1,13 +1,12 @@
 //! Chooses the width of the contact lanes (`law::lanes::LANES`): sets `cfg(dem_lanes4)` for four lanes.
 //!
-//! Four lanes where the build targets AVX2 or AVX-512 (one 256-bit register per value), two otherwise, and two
-//! also on a CPU whose floating-point units are 128 bits wide and split every 256-bit instruction in two
-//! (AMD Zen and Zen+: family 17h models below 30h, and Hygon's family 18h). On such a CPU four lanes cost more
-//! than two (session 12, docs/PERFORMANCE.md: 194 against 162 ns per particle-step at N = 1000, one thread).
-//! That CPU is recognised when the build targets it by name (`-C target-cpu=znver1`) or targets the host
-//! (`-C target-cpu=native`, as `.cargo/config.toml` does) and the host is one. `AGGPACK_DEM_LANES=2` or `=4`
-//! at build time overrides the choice (4 only where the build targets AVX2 or AVX-512). The lane width changes
-//! no result: every lane computes the same operations as one contact at a time.
+//! Four lanes where the build targets AVX2 or AVX-512 (one 256-bit register per value), two otherwise, and two also on
+//! a CPU whose floating-point units are 128 bits wide and split every 256-bit instruction in two (AMD Zen and Zen+:
+//! family 17h models below 30h, and Hygon's family 18h). On such a CPU four lanes cost more than two
+//! (docs/PERFORMANCE.md, "Contact lanes"). That CPU is recognised when the build targets it by name (`-C
+//! target-cpu=znver1`) or targets the host (`-C target-cpu=native`, as `.cargo/config.toml` does) and the host is one.
+//! `AGGPACK_DEM_LANES=2` or `=4` at build time overrides the choice (4 only where the build targets AVX2 or AVX-512).
+//! The lane width changes no result: every lane computes the same operations as one contact at a time.
 use std::env;
 
 fn main() {

@@ -338,7 +338,8 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                     };
                     {
                         eprintln!(
-                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z {:.3}  load {:.2}  rtt {}",
+                            "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z \
+                                {:.3}  load {:.2}  rtt {}",
                             dense_s, run.particle_steps_per_s, settle_s, cpu, run.packing_fraction,
                             run.coordination_number, load, rtt_text(rtt)
                         );
@@ -380,7 +381,8 @@ pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |");
+        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | \
+            wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
@@ -432,7 +434,8 @@ pub fn report(runs: &[Run]) -> String {
         );
         let _ = writeln!(
             s,
-            "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up vs 1 | host ceiling: independent 1-thread runs vs 1 | dem-core's share of the ceiling |"
+            "\n| N | workers | dem-core psps | / liggghts | / lammps | / yade | dem-core speed-up vs 1 | host \
+                ceiling: independent 1-thread runs vs 1 | dem-core's share of the ceiling |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
         for &(n, t) in &keys {
@@ -530,7 +533,7 @@ mod tests {
     #[test]
     fn median_of_even_and_odd_counts() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        // The probe on this machine: a finite positive time where two cores can spin, none on one core.
+        // The probe on the host that runs the test: a finite positive time where two cores can spin, none on one core.
         match (std::thread::available_parallelism().map_or(1, |n| n.get()), core_round_trip_ns()) {
             (1, r) => assert_eq!(r, None),
             (_, Some(ns)) => assert!(ns.is_finite() && ns > 0.0 && ns < 5e5, "{ns} ns"),

@@ -6,7 +6,7 @@
 //! "h(N) must not change by more than 0.1 mm when S is halved"), the compaction h(1) - h(N_max) (so the error
 //! can be read against how much the specimen actually moved), the imposed inertial number and the wall time.
 //! The default speed-up of `SgcSpec` is the largest S whose error against the reference, and that of every
-//! slower run, is under 0.1 mm (issue 7).
+//! slower run, is under 0.1 mm.
 //!
 //! The default specimen compacts: 1000 monodisperse 2 mm spheres (Table 3.1's material and its 0 % fines
 //! case; `--fine-mass-percent` makes it binary with size ratio 0.5) in a 20 mm mould, about 24 mm high once
@@ -36,7 +36,11 @@ pub struct SgcConvergenceArgs {
     #[arg(long, default_value_t = 25)]
     gyrations: u32,
     /// Speed-ups, fastest first; the last is the reference.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![6400.0, 3200.0, 1600.0, 800.0, 400.0, 200.0, 100.0, 50.0, 25.0, 12.5])]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_values_t = vec![6400.0, 3200.0, 1600.0, 800.0, 400.0, 200.0, 100.0, 50.0, 25.0, 12.5]
+    )]
     speedups: Vec<f64>,
     /// Worker threads per run (results do not depend on it).
     #[arg(long, default_value_t = 1)]
@@ -134,7 +138,8 @@ pub fn run(a: SgcConvergenceArgs) -> Result<()> {
         let i = r.gyrations.first().map_or(f64::NAN, |g| g.inertial_number_gyration);
         let servo = r.gyrations.iter().map(|g| g.servo_max_abs_error).fold(0.0, f64::max);
         println!(
-            "{s:>6} {err:>14.4} {half:>14.4} {last:>14.4} {compaction:>12.4} {i:>10.2e} {servo:>10.4} {:>10.1} {:>10.1}",
+            "{s:>6} {err:>14.4} {half:>14.4} {last:>14.4} {compaction:>12.4} {i:>10.2e} {servo:>10.4} {:>10.1} \
+                {:>10.1}",
             r.wall_time_s, r.phase_times.gyrate_s
         );
         rows.push((*s, err, half, last, compaction, i, servo, r.wall_time_s, r.phase_times.gyrate_s));

@@ -11,7 +11,7 @@
 //! reading the gap to section 3.3.2 (docs/REPRODUCTION.md, "What moves CN_c at the CDT"), never the default.
 //!
 //! **Scale.** The dissertation ran 12,000-50,000 spheres in a 150 mm mould for 25 gyrations; this
-//! 2-core machine runs hundreds to a few thousand spheres for a few gyrations. The studies therefore
+//! 2-core host runs hundreds to a few thousand spheres for a few gyrations. The studies therefore
 //! fix the *fine* diameter (1 mm) and scale the coarse one (`d_c = d_f / sr`), so that the time step
 //! (set by the fines) is the same for every size ratio; choose the speed-up `S` per size ratio so that
 //! the coarse particles' inertial number `I = theta omega S d_c sqrt(rho / P)` is the same
@@ -160,7 +160,9 @@ pub(crate) fn base(
     min_mould_diameters: f64,
 ) -> Result<SgcSpec> {
     let text = format!(
-        "name = \"{name}\"\nseed = {SEED}\nthreads = {threads}\n[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = {particles}\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n[gyration]\nspeedup = {speedup}\ngyrations = {gyrations}\n"
+        "name = \"{name}\"\nseed = {SEED}\nthreads = {threads}\n[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \
+            \"binary\"\nparticles = {particles}\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = \
+                0.0\n[gyration]\nspeedup = {speedup}\ngyrations = {gyrations}\n"
     );
     let mut s = SgcSpec::parse(&text, name)?;
     s.specimen = specimen;
@@ -503,7 +505,8 @@ fn run_case(
     )?;
     if let (Some(a), Some(b)) = (r.measures.cn_c, cn_check) {
         if (a - b).abs() > 0.05 {
-            eprintln!("  note: CN_c from the snapshot {b:.3} differs from the report's {a:.3} (snapshot taken at the last gyration's end)");
+            eprintln!("  note: CN_c from the snapshot {b:.3} differs from the report's {a:.3} (snapshot taken at the \
+                last gyration's end)");
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -648,7 +651,8 @@ pub fn binary(a: BinaryArgs) -> Result<()> {
                         size_ratio: sr,
                         mff_pct: m,
                         reason: format!(
-                            "left out for CPU time: {:.0} fines per coarse particle, {:.0} coarse and {:.0} fine particles",
+                            "left out for CPU time: {:.0} fines per coarse particle, {:.0} coarse and {:.0} fine \
+                                particles",
                             nf / nc,
                             nc,
                             nf
@@ -1340,7 +1344,8 @@ pub fn cn_probe(a: ProbeArgs) -> Result<()> {
                 wall_time_s: t0.elapsed().as_secs_f64(),
             };
             println!(
-                "  seed {seed} N {n} gyr {st:>2}: h {:.2} mm phi {:.3} CN_c {:.2} (ov>1% {:.2}, >2% {:.2}, F>0.5 mean {:.2}, all coarse {:.2}) Z {:.2} Nc_z {} fine share zone/low/up {:.3}/{:.3}/{:.3} {:.1} s",
+                "  seed {seed} N {n} gyr {st:>2}: h {:.2} mm phi {:.3} CN_c {:.2} (ov>1% {:.2}, >2% {:.2}, F>0.5 mean \
+                    {:.2}, all coarse {:.2}) Z {:.2} Nc_z {} fine share zone/low/up {:.3}/{:.3}/{:.3} {:.1} s",
                 row.height_mm,
                 row.zone_solid_fraction,
                 row.cn_c,
@@ -1456,7 +1461,8 @@ fn print_probe_summary(file: &ProbeFile) {
         let col = |f: &dyn Fn(&ProbeRow) -> f64| mean_se(&rows.iter().map(|r| f(r)).collect::<Vec<_>>()).0;
         let (m, se) = mean_se(&rows.iter().map(|r| r.cn_c).collect::<Vec<_>>());
         println!(
-            "{:<22} {:>5} {:>3} {:>2} {:>6.3} {:>5.2} ({:.2}) {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>5.2} {:>6.1}",
+            "{:<22} {:>5} {:>3} {:>2} {:>6.3} {:>5.2} ({:.2}) {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} \
+                {:>6.2} {:>5.2} {:>6.1}",
             label,
             sr,
             gyr,

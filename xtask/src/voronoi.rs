@@ -228,7 +228,8 @@ pub fn fixtures(args: FixtureArgs) -> Result<()> {
             DomainShape::Prism { center_xy, radius, sides } => {
                 let _ = writeln!(
                     meta,
-                    "domain = \"prism\"\ncenter_xy = {center_xy:?}\nradius = {radius:?}\nz0 = {:?}\nz1 = {:?}\nsides = {sides}",
+                    "domain = \"prism\"\ncenter_xy = {center_xy:?}\nradius = {radius:?}\nz0 = {:?}\nz1 = {:?}\nsides \
+                        = {sides}",
                     lo[2], hi[2]
                 );
             }

@@ -107,8 +107,10 @@ fn bad_input_is_a_clear_error() {
     for (text, needle) in [
         ("coarse_packing_density = 0.5\nrrsb = { size_mm = 4.0, n = 1.0 }", "fine_packing_density"),
         ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = -4.0, n = 1.0 }", "size_mm"),
-        ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }\nlab_vma_pct = 150", "lab_vma_pct"),
-        ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nsieves_mm = [12.5, 9.5]\npercent_passing = [100, 120]", "percent"),
+        ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }\nlab_vma_pct = \
+            150", "lab_vma_pct"),
+        ("coarse_packing_density = 0.5\nfine_packing_density = 0.7\nsieves_mm = [12.5, 9.5]\npercent_passing = [100, \
+            120]", "percent"),
         ("coarse_packing_density = \"x\"\nfine_packing_density = 0.7", "coarse_packing_density"),
     ] {
         let p = dir.join("bad.toml");

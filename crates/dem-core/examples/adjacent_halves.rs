@@ -1,5 +1,5 @@
 //! What two threads pay when each streams through its own half of the same arrays (a development measurement,
-//! not a benchmark of dem-core; docs/PERFORMANCE.md, session 13).
+//! not a benchmark of dem-core; docs/PERFORMANCE.md, "Two threads at the cut").
 //!
 //! `cargo run --release -p dem-core --example adjacent_halves -- [passes]`
 //!
@@ -12,12 +12,9 @@
 //! every pass, as the crew's members do with their blocks of the scene's arrays. Between the two halves of each
 //! array lies a gap of G bytes that neither thread touches. With G = 0 the first thread's hardware prefetchers run
 //! on past the end of its half into the lines the other thread is writing, and those lines then cross between
-//! the cores. Measured on a Zen 3 host with the two vCPUs far apart (400 ns round trip), array by array: 27-28 us
-//! per pass with G = 0, 8-10 us with one cache line between the halves, 4.0-4.9 us with 4 KiB; one thread doing
-//! both halves 9.1-9.2 us (docs/PERFORMANCE.md, session 13, also for block by block). Printed: ns per pass for
-//! each gap and order, and for one thread doing both halves. The scene applies this since session 14: a spacer
-//! block between the two summation groups (`dem_core::scene::SPACER_MIN_SPHERES`) and a free tail after every
-//! array a step writes.
+//! the cores (figures: docs/PERFORMANCE.md, "Two threads at the cut"). Printed: ns per pass for each gap and
+//! order, and for one thread doing both halves. The scene applies this: a spacer block between the two summation
+//! groups (`dem_core::scene::SPACER_MIN_SPHERES`) and a free tail after every array a step writes.
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 

@@ -1,8 +1,9 @@
 //! Development timing of the shared settle scene (not a benchmark; the criterion benches live in `benches/`).
 //! `cargo run --release -p dem-core --example settle -- /work/shared/peers/scenes/cloud_1000.txt 10000 40000 1`
 //! `HALVES=1` splits the bed at x = L/2 into two halves behind walls of their own (same N, almost nothing shared
-//! at the cut between two threads: docs/PERFORMANCE.md, session 10); `HALVES=blocks` puts the split on a block
-//! boundary (the 128 k spheres of smallest x nearest N/2 on the left), so that nothing at all is shared (session 11).
+//! at the cut between two threads); `HALVES=blocks` puts the split on a block boundary (the 128 k spheres of
+//! smallest x nearest N/2 on the left), so that nothing at all is shared (docs/PERFORMANCE.md, "dem-core against
+//! LIGGGHTS, LAMMPS and YADE").
 //! `CKPT=FILE` starts the dense segment from a checkpoint (written there when absent); `PCTL=1` times every dense
 //! step alone and prints percentiles, the tail (what steps slower than twice the median add) and the rebuild steps.
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, Wall};
@@ -37,7 +38,7 @@ fn main() {
     };
     let x_left = order[..k_left].iter().map(|&i| cloud[i][0]).fold(f64::NEG_INFINITY, f64::max);
     let x_right = order[k_left..].iter().map(|&i| cloud[i][0]).fold(f64::INFINITY, f64::min);
-    // The right half moves by 5 r_max along x (`HALVES=1`, session 10's bed), or (`blocks`) so that 5 r_max
+    // The right half moves by 5 r_max along x (`HALVES=1`), or (`blocks`) so that 5 r_max
     // separate the two halves' nearest centres; the two inner walls stand between them.
     let (shift, x_wall) = match (halves, by_blocks) {
         (false, _) => (0.0, 0.0),
@@ -146,7 +147,8 @@ fn main() {
     }
     println!("state fingerprint {h:016x}");
     println!(
-        "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} wall contacts {} rebuilds {}  ns/particle-step {:.1}  Z {:.3}",
+        "dense : {:.3} s  {:.3e} psps  ke {:.3e}  contacts {} wall contacts {} rebuilds {}  ns/particle-step {:.1}  Z \
+            {:.3}",
         t2,
         n * s2 as f64 / t2,
         r2.kinetic_j,
@@ -165,7 +167,8 @@ fn main() {
         let slow: Vec<f64> = per_step.iter().copied().filter(|&t| t > 2.0 * med).collect();
         let excess: f64 = slow.iter().map(|t| t - med).sum();
         println!(
-            "tail: p90 {:.1} p99 {:.1} p99.9 {:.1}; {} steps slower than 2 x the median add {:.1} % to the median's time",
+            "tail: p90 {:.1} p99 {:.1} p99.9 {:.1}; {} steps slower than 2 x the median add {:.1} % to the median's \
+                time",
             q(0.9),
             q(0.99),
             q(0.999),

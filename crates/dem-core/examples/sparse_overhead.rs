@@ -1,13 +1,12 @@
 //! The per-step cost that does not depend on contacts: a sparse lattice of N spheres (default 1024) 10 mm apart,
 //! radius 1 mm, no gravity, no walls, so no contact ever forms (a development measurement, not a benchmark;
-//! docs/PERFORMANCE.md, session 14).
+//! docs/PERFORMANCE.md, "The per-step cost without contacts").
 //!
 //! `cargo run --release -p dem-core --example sparse_overhead -- THREADS [N]`
 //!
 //! Prints the best of 10 runs of 5000 steps, in microseconds per step, then the 10th and 50th percentiles of
-//! 50,000 steps timed one at a time. On the Zen 3 host of session 14, N = 1024:
-//! 19.5-24.0 us on one thread, 11.7-21.4 us on two. So 2-11 us per step that two threads do not divide: the stage
-//! hand-offs, the leader's serial reductions and the kick-drift and gather's per-sphere work.
+//! 50,000 steps timed one at a time. What two threads do not divide is the stage hand-offs, the leader's serial
+//! reductions and the kick-drift and gather's per-sphere work (figures in the section above).
 use dem_core::{law::HertzMindlin, Material, SceneBuilder, SphereSpec};
 use std::time::Instant;
 fn main() {

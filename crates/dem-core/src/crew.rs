@@ -13,7 +13,7 @@
 //!
 //! Why by hand: a DEM step has three short parallel stages (2-50 us each on the benchmark scenes). Rayon's
 //! fork-join puts a worker to sleep after about 30 us without work and wakes it through the kernel, which
-//! costs 10-40 us on this machine, a whole stage; work stealing also moves blocks between cores from stage to
+//! costs 10-40 us on a shared 2-vCPU host, a whole stage; work stealing also moves blocks between cores from stage to
 //! stage, so each stage starts with the other core's cache lines. The crew keeps rayon's threads (its helpers
 //! are `in_place_scope` jobs on the scene's pool) but keeps them awake and on fixed blocks while a run lasts, which
 //! is the one thing a general work-stealing pool cannot promise. No result depends on it: every block is
@@ -341,12 +341,12 @@ fn crew_led_on<'a>(pool: &rayon::ThreadPool, split: &[usize]) -> Option<&'a Crew
 /// Member t's blocks `split[t]..split[t + 1]`, ascending.
 ///
 /// Every member in ascending order: the member below the cut reaches it at the end of a stage, the member above
-/// it at the start, never both at once. While both ran their blocks at the cut at the same time (the member
-/// above the cut in descending order, until session 13), the hardware prefetchers of the core below, running on
-/// past the end of its range, took lines that the other core was writing just then. Where the two vCPUs sat far
-/// apart (a 400 ns round trip), ascending order took a two-thread step at N = 1000 from 72.8-73.5 to 69.4-69.5 ns
-/// per particle-step (docs/PERFORMANCE.md, session 13; the `adjacent_halves` example shows the effect alone).
-/// Since session 14 the scene also keeps a spacer block between the members' ranges (`scene::SPACER_MIN_SPHERES`).
+/// it at the start, never both at once. When both run their blocks at the cut at the same time (the member above
+/// the cut in descending order), the hardware prefetchers of the core below, running on past the end of its
+/// range, take lines that the other core is writing just then; where the two vCPUs sit far apart that costs a
+/// two-thread step a few per cent (docs/PERFORMANCE.md, "Two threads at the cut"; the `adjacent_halves` example
+/// shows the effect alone). The scene also keeps a spacer block between the members' ranges
+/// (`scene::SPACER_MIN_SPHERES`).
 fn member_blocks(split: &[usize], t: usize) -> impl DoubleEndedIterator<Item = usize> + Clone {
     split[t]..split[t + 1]
 }

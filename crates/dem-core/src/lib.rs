@@ -58,24 +58,23 @@
 //! overload, which a smaller dt would not cure.
 //!
 //! ## The pair kernel
-//! Per block of owners: a branch-free pass lists the touching slots (four slots per step of the loop where the
-//! build targets AVX2 or AVX-512, from a 32-byte `[x, y, z, r]` record per sphere; `touch_scan`), then the
-//! contacts are evaluated two or four at a time in SIMD lanes ([`mod@law::lanes`]: `wide::f64x4` where the
-//! build targets AVX2 or AVX-512, `f64x2` otherwise; in a baseline x86-64 build the AVX2 form of the kernel is
-//! chosen at run time and gives the same bits as the SSE2 one), and
-//! their forces are summed lane by lane in slot order. The lane laws equal the scalar laws bit for bit
-//! (tested), so wall contacts and contact listings, which use the scalar form, agree with the kernel exactly.
-//! On one thread and on a crew of two the kernel also sums each partner's side, per summation group (each
-//! group's blocks ascending); otherwise the gather sums it from the slots in the same order, so
-//! 1 and N threads give the same bits. On two threads each group prefetches, at the start of each stage, the
-//! cache lines it shares with the other thread (the measured cost of two threads at 1,000 spheres is mostly
-//! those lines, and where the host places the two vCPUs: docs/PERFORMANCE.md, sessions 8-11). On a crew of two the kernel and the gather are one two-part stage: each
-//! thread gathers the blocks that depend on its own kernel alone right after it and waits for the other thread
-//! only before its blocks at the cut, so a step has two hand-offs between the threads instead of three. A thread
-//! that has finished its own blocks of a stage (of the two-part stage: its gather blocks, once both kernels are
-//! done) takes the blocks the other has not reached, from the end of the other's order, so a vCPU that the host
-//! slows down hands work over instead of holding the other up; which thread runs a block changes no result.
-//! [`Scene::crew_times`] tells how long each thread waited for the others (the load balance of a run).
+//! Per block of owners: a branch-free pass lists the touching slots (four slots per step of the loop where the build
+//! targets AVX2 or AVX-512, from a 32-byte `[x, y, z, r]` record per sphere; `touch_scan`), then the contacts are
+//! evaluated two or four at a time in SIMD lanes ([`mod@law::lanes`]: `wide::f64x4` where the build targets AVX2 or
+//! AVX-512, `f64x2` otherwise; in a baseline x86-64 build the AVX2 form of the kernel is chosen at run time and gives
+//! the same bits as the SSE2 one), and their forces are summed lane by lane in slot order. The lane laws equal the
+//! scalar laws bit for bit (tested), so wall contacts and contact listings, which use the scalar form, agree with the
+//! kernel exactly. On one thread and on a crew of two the kernel also sums each partner's side, per summation group
+//! (each group's blocks ascending); otherwise the gather sums it from the slots in the same order, so 1 and N threads
+//! give the same bits. On two threads each group prefetches, at the start of each stage, the cache lines it shares with
+//! the other thread (the measured cost of two threads at 1,000 spheres is mostly those lines, and where the host places
+//! the two vCPUs: docs/PERFORMANCE.md, "dem-core against LIGGGHTS, LAMMPS and YADE"). On a crew of two the kernel and
+//! the gather are one two-part stage: each thread gathers the blocks that depend on its own kernel alone right after it
+//! and waits for the other thread only before its blocks at the cut, so a step has two hand-offs between the threads
+//! instead of three. A thread that has finished its own blocks of a stage (of the two-part stage: its gather blocks,
+//! once both kernels are done) takes the blocks the other has not reached, from the end of the other's order, so a vCPU
+//! that the host slows down hands work over instead of holding the other up; which thread runs a block changes no
+//! result. [`Scene::crew_times`] tells how long each thread waited for the others (the load balance of a run).
 //!
 //! ## Hand-written parts and why
 //! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
@@ -139,3 +138,8 @@ pub use scene::{
 };
 pub use scene_file::{AnyScene, SceneFile};
 pub use walls::{Wall, WallLoad, WallMotion, WallRadius, WallShape};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

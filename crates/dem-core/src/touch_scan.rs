@@ -5,19 +5,18 @@
 //! evaluation and no longer do ("stale": their force and history must be reset) to another, and the slot's
 //! `active` flag is set to the new state. Both lists hold `[slot, owner]` in slot order.
 //!
-//! **Why by hand.** This test runs on every slot of the Verlet list at every step (about 4 slots per sphere on
-//! the settle scene, two of them touching) and was a quarter of the pair kernel's samples, about 30
-//! instructions per slot. Where the build targets AVX-512 or AVX2 (`.cargo/config.toml` builds for the host
-//! CPU) it runs on four slots at once, across owners: each sphere's position and radius are one 32-byte record
-//! (`[x, y, z, r]`), so a sphere is one vector load; the four records' differences are squared, transposed
-//! and summed, compared in one packed compare, and the lists are written with compress instructions (AVX-512)
-//! or a permutation from a 16-entry table (AVX2), with no branch on the unpredictable touch. On an AVX2-only
-//! CPU (Zen 2) the AVX2 form took the one-thread step from 109.7 to 104.1 ns per particle-step at N = 1000 and
-//! from 114.2 to 105.6 at 5000 (docs/PERFORMANCE.md, session 8). Masked gathers of the separate position and radius arrays, eight slots
-//! per owner, were tried first and were no faster than the scalar loop (gathers cost about a load per lane).
-//! No crate offers compress stores behind a portable type (`wide` has none). The scalar form is the same test,
-//! branch-free as well; both give the same lists and flags (the same IEEE operations in the same order, and
-//! a compare has no rounding), which the tests check.
+//! **Why by hand.** This test runs on every slot of the Verlet list at every step (about 4 slots per sphere on the
+//! settle scene, two of them touching) and was a quarter of the pair kernel's samples, about 30 instructions per slot.
+//! Where the build targets AVX-512 or AVX2 (`.cargo/config.toml` builds for the host CPU) it runs on four slots at
+//! once, across owners: each sphere's position and radius are one 32-byte record (`[x, y, z, r]`), so a sphere is one
+//! vector load; the four records' differences are squared, transposed and summed, compared in one packed compare, and
+//! the lists are written with compress instructions (AVX-512) or a permutation from a 16-entry table (AVX2), with no
+//! branch on the unpredictable touch; on an AVX2-only CPU it shortens the one-thread step by about a tenth
+//! (docs/PERFORMANCE.md, "The touch pass"). Masked gathers of the separate position and radius arrays, eight slots per
+//! owner, were tried first and were no faster than the scalar loop (gathers cost about a load per lane). No crate
+//! offers compress stores behind a portable type (`wide` has none). The scalar form is the same test, branch-free as
+//! well; both give the same lists and flags (the same IEEE operations in the same order, and a compare has no
+//! rounding), which the tests check.
 
 /// Entries a list may be written past its end by one vector store (the lists need this much room beyond the
 /// slot count).

@@ -21,7 +21,7 @@
 //!
 //! With friction the two codes' tangential springs differ slightly (YADE also turns the shear force with the
 //! spin of the contact; dem-core projects it into the new tangent plane, as LIGGGHTS does): over this impact
-//! the positions differ by about 1e-4 of 1 mm (docs/PERFORMANCE.md, session 15). That case is not a fixture.
+//! the positions differ by about 1e-4 of 1 mm. That case is not a fixture.
 use dem_core::law::{FrictionlessHertz, FrictionlessLinear};
 use dem_core::ContactLaw;
 use dem_core::{Material, SceneBuilder, SphereSpec, Wall, WallRadius};

@@ -34,8 +34,16 @@
 //! let ca = Gradation::new(vec![12.5, 9.5, 4.75, 2.36, 1.18, 0.6], vec![100.0, 97.0, 30.0, 16.0, 2.0, 1.0]).unwrap();
 //! let fa = Gradation::new(vec![4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075], vec![97.0, 82.5, 65.0, 45.0, 16.0, 1.9, 0.2])
 //!     .unwrap();
-//! # let fa = Gradation::new([vec![12.5, 9.5], fa.sieves_mm().to_vec()].concat(), [vec![100.0, 100.0], fa.percent_passing().to_vec()].concat()).unwrap();
-//! # let ca = Gradation::new([ca.sieves_mm().to_vec(), vec![0.3]].concat(), [ca.percent_passing().to_vec(), vec![0.0]].concat()).unwrap();
+//! # let fa = Gradation::new(
+//! #     [vec![12.5, 9.5], fa.sieves_mm().to_vec()].concat(),
+//! #     [vec![100.0, 100.0], fa.percent_passing().to_vec()].concat(),
+//! # )
+//! # .unwrap();
+//! # let ca = Gradation::new(
+//! #     [ca.sieves_mm().to_vec(), vec![0.3]].concat(),
+//! #     [ca.percent_passing().to_vec(), vec![0.0]].concat(),
+//! # )
+//! # .unwrap();
 //! let mix = blend(&[(&ca, 66.0), (&fa, 34.0)]).unwrap();
 //! assert_eq!(nmas_mm(&mix, 10.0).unwrap(), 9.5);
 //! let fit = rrsb::fit(&mix, &rrsb::RrsbOptions::default()).unwrap();
@@ -63,3 +71,8 @@ pub use error::GradationError;
 pub use particles::{particle_counts, FractionCount};
 pub use representative::{representative_size_mm, RepresentativeSizeMethod};
 pub use superpave::{max_size_mm, mdl_percent_passing, nmas_mm, MdlAnchor};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

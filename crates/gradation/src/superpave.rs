@@ -439,7 +439,8 @@ mod tests {
             "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, minimum = 32, max = 67 } ]\n";
         let e = ControlPointTable::from_toml_str(bad_key, "cp.toml").unwrap_err().to_string();
         assert!(e.contains("minimum"), "{e}");
-        let twice = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, min = 32, max = 67 }, { sieve_mm = 2.36, min = 40, max = 45 } ]\n";
+        let twice = "source = \"mine\"\n[[nmas]]\nnmas_mm = 9.5\npoints = [ { sieve_mm = 2.36, min = 32, max = 67 }, \
+            { sieve_mm = 2.36, min = 40, max = 45 } ]\n";
         let e = ControlPointTable::from_toml_str(twice, "cp.toml").unwrap_err().to_string();
         assert!(e.contains("2.36") && e.contains("more than one"), "{e}");
         let near = twice.replace("{ sieve_mm = 2.36, min = 40", "{ sieve_mm = 2.38, min = 40");

@@ -669,7 +669,8 @@ impl CompactionCurve {
         if let Some(c) = self.correction_factor {
             if !(0.9..=1.1).contains(&c) {
                 warnings.push(format!(
-                    "T 312 correction factor {c:.4} is far from 1: check the specimen mass, the final Gmb and the mould diameter"
+                    "T 312 correction factor {c:.4} is far from 1: check the specimen mass, the final Gmb and the \
+                        mould diameter"
                 ));
             }
         }

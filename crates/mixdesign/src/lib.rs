@@ -60,3 +60,8 @@ pub use compaction::{
     AreaRule, CompactionCurve, CompactionParams, CompactionReport, LockingPointRule, LockingPoints, SpecimenProperties,
 };
 pub use error::MixDesignError;
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

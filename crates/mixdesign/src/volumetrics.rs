@@ -5,8 +5,8 @@
 //! by total mix mass; `pba_pct` is by aggregate mass; VMA, VFA and Va are by volume of the compacted mix.
 //! Specific gravities are relative to water at the test temperature (so the water density never enters).
 //!
-//! Refused with a [`MixDesignError`]: non-finite values, gravities outside [1, 5] (binder [0.8, 1.5]),
-//! percentages outside their ranges, Gmb >= Gmm, a Gsb that makes VMA <= 0. Physically suspicious but computable results (negative
+//! Refused with a [`MixDesignError`]: non-finite values, gravities outside [1, 5] (binder [0.8, 1.5]), percentages
+//! outside their ranges, Gmb >= Gmm, a Gsb that makes VMA <= 0. Physically suspicious but computable results (negative
 //! absorption, Gse < Gsb, VMA <= Va) are returned with a warning.
 
 use crate::error::{in_range, MixDesignError};

@@ -4,7 +4,8 @@
 //!
 //! * Virtual packing density of class i dominant (classes coarse to fine, y solid fractions,
 //!   beta the residual packing density of each class alone):
-//!   `gamma_i = beta_i / (1 - sum_{j<i} [1 - beta_i + b_ij beta_i (1 - 1/beta_j)] y_j - sum_{j>i} [1 - a_ij beta_i/beta_j] y_j)`,
+//!   `gamma_i = beta_i / (1 - sum_{j<i} [1 - beta_i + b_ij beta_i (1 - 1/beta_j)] y_j
+//!   - sum_{j>i} [1 - a_ij beta_i/beta_j] y_j)`,
 //!   `gamma = min_i gamma_i`, with the loosening effect `a_ij = sqrt(1 - (1 - d_j/d_i)^1.02)`
 //!   (finer j) and the wall effect `b_ij = 1 - (1 - d_i/d_j)^1.50` (coarser j).
 //! * Actual packing density Phi: the root of `K = sum_i (y_i/beta_i) / (1/Phi - 1/gamma_i)` on

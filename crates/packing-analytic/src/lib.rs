@@ -76,3 +76,8 @@ pub use discrete::{
     LinearSums, MixtureOptions, UnmixedVolume, V0Reading,
 };
 pub use error::PackingError;
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

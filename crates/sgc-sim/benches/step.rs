@@ -1,10 +1,10 @@
 //! The compactor's step against a plain `dem-core` step of the same scene (`cargo bench -p sgc-sim --bench step`).
 //!
-//! Issue 7 asks the compactor's step to run at the DEM engine's rate within 20 % at equal N ("the compactor adds
-//! walls, not cost"). Both benchmarks start from one loaded specimen: 1000 monodisperse 2 mm spheres (the
-//! dem-core settle benchmark's particles), Table 3.1's linear spring with Coulomb friction, a 20 mm mould, the
-//! ram seated at 600 kPa, 2000 steps into the tilt at S = 50, one thread. It is prepared once and cached as a
-//! compactor checkpoint under `CARGO_TARGET_TMPDIR`.
+//! The compactor's step should run at the DEM engine's rate within 20 % at equal N ("the compactor adds walls, not
+//! cost"). Both benchmarks start from one loaded specimen: 1000 monodisperse 2 mm spheres (the dem-core settle
+//! benchmark's particles), Table 3.1's linear spring with Coulomb friction, a 20 mm mould, the ram seated at 600 kPa,
+//! 2000 steps into the tilt at S = 50, one thread. It is prepared once and cached as a compactor checkpoint under
+//! `CARGO_TARGET_TMPDIR`.
 //! * `sgc_step/compactor_1000`: [`Gyrator::step`]: mould kinematics (axis, base, no-spin angular velocity), ram
 //!   servo, one dem-core step with the moving cylinder and plate.
 //! * `sgc_step/dem_core_1000`: `Scene::step` on the same restored state with the walls held still: the same

@@ -599,7 +599,8 @@ fn settle<L: CompactorLaw>(
         if k >= max_settle_steps {
             return Err(SgcError::Simulation {
                 time_s: scene.time_s(),
-                reason: format!("the cloud did not come to rest within preparation.max_settle_s = {} s (kinetic energy {:e} J, criterion {:e} J)", spec.preparation.max_settle_s, rep.kinetic_j, ke_rest),
+                reason: format!("the cloud did not come to rest within preparation.max_settle_s = {} s (kinetic \
+                    energy {:e} J, criterion {:e} J)", spec.preparation.max_settle_s, rep.kinetic_j, ke_rest),
             });
         }
     }
@@ -712,15 +713,15 @@ pub struct Gyrator<L: CompactorLaw> {
     follower: CreepFollower,
     count: u64,
     times: PhaseTimes,
-    /// Gyration and total wall time before this session (resumed runs), s.
+    /// Gyration and total wall time of the run before it was resumed from a checkpoint, s.
     gyrate_before_s: f64,
     wall_before_s: f64,
     started: Instant,
     gyrate_started: Instant,
 }
 
-/// Format 2: the servo's overshoot accumulator and creep follower added after the nine floats; format 3: the
-/// length and checksum trailer (`dem_core::checkpoint::seal`).
+/// Format 3: the servo's overshoot accumulator and creep follower follow the nine floats, and a length and
+/// checksum trailer (`dem_core::checkpoint::seal`) closes the file.
 const CKPT_MAGIC: &[u8; 8] = b"AGPKSGC3";
 
 /// Reads a checkpoint's little-endian words.
@@ -1275,10 +1276,10 @@ gyrations = 2
         }
     }
 
-    /// The servo in the first gyration: 200 monodisperse 2 mm spheres in a 14 mm mould at the default S = 800
-    /// collapse as the tilt comes in faster than the plate's cap `0.1 h theta omega` (with the session-2 servo,
-    /// proportional only, alpha 0.5: mean error -2.1 % in gyration 1, max 8 %). With the creep feed-forward the
-    /// mean force of every gyration, the first included, is within 1 % and never 5 % above the target.
+    /// The servo in the first gyration: 200 monodisperse 2 mm spheres in a 14 mm mould at the default S = 800 collapse
+    /// as the tilt comes in faster than the plate's cap `0.1 h theta omega` (with a proportional servo alone, alpha
+    /// 0.5: mean error -2.1 % in gyration 1, max 8 %). With the creep feed-forward the mean force of every gyration,
+    /// the first included, is within 1 % and never 5 % above the target.
     #[test]
     fn servo_holds_the_first_gyration_of_a_collapsing_specimen() {
         let spec = SgcSpec::parse(
@@ -1388,7 +1389,7 @@ members = [[-0.4, -0.4, 0.0, 0.45], [0.4, -0.4, 0.0, 0.45], [-0.4, 0.4, 0.0, 0.4
         spec.output.force_pdf = false;
         // The Burgers specimen creeps (Kelvin element, tau_k / S = 4 ms against T_gyr = 20 ms): with the
         // proportional servo alone the plate, capped at 0.1 h theta omega, could not follow in the first gyration
-        // (session 2: mean -1.24 %, max 3.8 %); the creep feed-forward holds it at the default cap.
+        // (mean -1.24 %, max 3.8 %); the creep feed-forward holds it at the default cap.
         let g = Gyrator::<BurgersLaw>::prepare(&spec, &mut Silent).unwrap();
         let scaled = spec.material.burgers_params_at(200.0);
         assert_eq!(g.scene().law().normal.constants_per_r(), scaled.normal_per_r());

@@ -56,3 +56,8 @@ pub mod vtk;
 pub use compactor::{resume, run, GyrationRecord, Observer, SgcReport, Silent};
 pub use error::SgcError;
 pub use spec::SgcSpec;
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

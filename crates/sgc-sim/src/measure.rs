@@ -487,7 +487,13 @@ mod tests {
 
     proptest! {
         #[test]
-        fn zone_volumes_add_up(x in -1.5..1.5f64, y in -1.5..1.5f64, zc in -0.5..1.5f64, r in 0.01..0.9f64, split in 0.05..0.95f64) {
+        fn zone_volumes_add_up(
+            x in -1.5..1.5f64,
+            y in -1.5..1.5f64,
+            zc in -0.5..1.5f64,
+            r in 0.01..0.9f64,
+            split in 0.05..0.95f64,
+        ) {
             let whole = zone(1.0, 0.0, 1.0);
             let lo = zone(1.0, 0.0, split);
             let hi = zone(1.0, split, 1.0);

@@ -343,12 +343,12 @@ pub struct GyrationSpec {
     pub gyrations: u32,
 }
 
-/// The default speed-up: the largest S whose h(N) differs from the slowest run (S = 12.5) by less than 0.1 mm over
-/// 25 gyrations, with every slower S too, on `cargo xtask convergence sgc` (1000 spheres of 2 mm, Table 3.1
-/// material, 20 mm mould, 24 mm high). Session-3 servo: S = 800 gives 0.022 mm, S = 1600 0.098 mm (0.002 mm inside
-/// the rule, far inside the chaotic floor of 0.030 mm, and its ram misses the servo target by up to 10 % in a
-/// gyration), so S = 800 stays. Imposed inertial number at S = 800: 6.7e-3 for 2 mm particles
-/// (docs/PERFORMANCE.md, `## sgc-sim`).
+/// The default speed-up: the largest S whose h(N) differs from the slowest run (S = 12.5) by less than 0.1 mm over 25
+/// gyrations, with every slower S too, on `cargo xtask convergence sgc` (1000 spheres of 2 mm, Table 3.1 material,
+/// 20 mm mould, 24 mm high). S = 1600 passes that rule by a margin far inside the chaotic floor (the difference of the
+/// reference from itself when S changes by 1e-6) and its ram misses the servo target by up to 10 % in a gyration, so
+/// the default is S = 800. The imposed inertial number grows with the particle size: specs of larger aggregates state
+/// their own S (figures: docs/PERFORMANCE.md, "The speed-up against error").
 pub const DEFAULT_SPEEDUP: f64 = 800.0;
 
 /// [`DEFAULT_SPEEDUP`], the speed-up of a SPEC.toml that does not give one.
@@ -673,7 +673,14 @@ mod tests {
 diameter_mm = 20.0
 [material]
 contact = "burgers"
-burgers = { e_agg_pa = 55e9, nu_agg = 0.3, nu_mastic = 0.5, e_m_pa = 2e7, eta_m_pa_s = 1e9, e_k_pa = 2e7, eta_k_pa_s = 1e7 }
+[material.burgers]
+e_agg_pa = 55e9
+nu_agg = 0.3
+nu_mastic = 0.5
+e_m_pa = 2e7
+eta_m_pa_s = 1e9
+e_k_pa = 2e7
+eta_k_pa_s = 1e7
 [specimen]
 kind = "binary"
 particles = 100
@@ -690,7 +697,8 @@ fine_mass_percent = 0.0
 
     #[test]
     fn the_wall_radius_convention_is_read() {
-        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
+        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = \
+            2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
         assert_eq!(SgcSpec::parse(base, "t").unwrap().material.wall_radius, dem_core::WallRadius::HalfSpace);
         let yade = format!("{base}[material]\nwall_radius = \"equal_sphere\"\n");
         assert_eq!(SgcSpec::parse(&yade, "t").unwrap().material.wall_radius, dem_core::WallRadius::EqualSphere);
@@ -702,10 +710,12 @@ fine_mass_percent = 0.0
     /// Kinematics and servo values are refused by `validate`, by the spec's field names, before anything runs.
     #[test]
     fn kinematics_and_seating_gain_are_refused_by_validate() {
-        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = 2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
+        let base = "[mould]\ndiameter_mm = 20.0\n[specimen]\nkind = \"binary\"\nparticles = 100\ncoarse_diameter_mm = \
+            2.0\nsize_ratio = 0.5\nfine_mass_percent = 0.0\n";
         assert!(SgcSpec::parse(base, "t").is_ok());
         // Every listed [gyration] key is one the spec reads.
-        let all = "[gyration]\ninternal_angle_deg = 1.16\ngyrations_per_minute = 30.0\nspeedup = 800.0\ntilt_ramp_gyrations = 0.25\ngyrations = 3\n";
+        let all = "[gyration]\ninternal_angle_deg = 1.16\ngyrations_per_minute = 30.0\nspeedup = \
+            800.0\ntilt_ramp_gyrations = 0.25\ngyrations = 3\n";
         assert!(GYRATION_KEYS.iter().all(|k| all.contains(k)));
         assert_eq!(SgcSpec::parse(&format!("{base}{all}"), "t").unwrap().gyration.gyrations, 3);
         for (extra, field) in [

@@ -568,13 +568,12 @@ fn ray_crosses(x: [f64; 3], t: &[[f64; 3]; 3]) -> bool {
 /// its candidate faces.
 const LOCAL_BALL: f64 = 0.3;
 
-/// The exact distance restricted to the faces that can be nearest anywhere in a ball B(x0, rho):
-/// for x in the ball, d(x) <= d(x0) + rho, and a face whose bounding-sphere lower bound at x0
-/// exceeds d(x0) + 2 rho is farther than that from every x in the ball, so leaving it out changes
-/// no distance (the result is the same number as [`SurfaceDistance::distance`]). A query outside
-/// the ball rebuilds the set around the query point with twice the miss distance as radius; when the last queries all fell in the inner
-/// quarter of the ball (a converging simplex), the ball shrinks to twice their spread, so the
-/// late evaluations of a minimiser scan a few dozen faces instead of thousands.
+/// The exact distance restricted to the faces that can be nearest anywhere in a ball B(x0, rho): for x in the ball,
+/// d(x) <= d(x0) + rho, and a face whose bounding-sphere lower bound at x0 exceeds d(x0) + 2 rho is farther than that
+/// from every x in the ball, so leaving it out changes no distance (the result is the same number as
+/// [`SurfaceDistance::distance`]). A query outside the ball rebuilds the set around the query point with twice the miss
+/// distance as radius; when the last queries all fell in the inner quarter of the ball (a converging simplex), the ball
+/// shrinks to twice their spread, so the late evaluations of a minimiser scan a few dozen faces instead of thousands.
 struct LocalDistance {
     centre: [f64; 3],
     rho: f64,

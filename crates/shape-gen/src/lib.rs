@@ -79,3 +79,8 @@ pub use descriptors::{descriptors, ShapeDescriptors};
 pub use error::ShapeError;
 pub use particle::{Generator, Particle};
 pub use spectrum::{DecayReading, Spectrum};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -546,7 +546,13 @@ mod tests {
     proptest! {
         /// CDT <= DFT(1) <= DFT(2) <= 100 wherever the CDT is defined, and MFF rises with k.
         #[test]
-        fn thresholds_ordered(ec in 0.2f64..1.4, ef in 0.2f64..1.4, sr in 0.001f64..0.999, gc in 2.0f64..3.2, gf in 2.0f64..3.2) {
+        fn thresholds_ordered(
+            ec in 0.2f64..1.4,
+            ef in 0.2f64..1.4,
+            sr in 0.001f64..0.999,
+            gc in 2.0f64..3.2,
+            gf in 2.0f64..3.2,
+        ) {
             let b = BinaryBlend::new(ec, ef, sr).unwrap().with_specific_gravities(gc, gf).unwrap();
             match b.thresholds() {
                 Ok(t) => {
@@ -572,3 +578,8 @@ mod tests {
         assert!(BinaryBlend::new(1.46, 0.6, 0.1).unwrap().coarse_cn() > 0.0);
     }
 }
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -22,3 +22,8 @@ pub use error::MaterialError;
 pub use materials::{AggregateStockpile, Binder, MineralFiller, SieveReading};
 pub use sieves::{Sieve, SieveSeries, STANDARD_SIEVES};
 pub use units::{Percent, SieveMm, WaterDensity};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

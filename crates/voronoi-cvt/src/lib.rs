@@ -74,3 +74,8 @@ pub use tessellate::{
     tessellate, tessellate_power, tessellate_with, Cell, CellOutput, CellSummary, ClippedCell, Diagram, Face, Neighbor,
     Power, TessellationParams, Voronoi,
 };
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

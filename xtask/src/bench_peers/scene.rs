@@ -223,7 +223,8 @@ impl SettleScene {
     /// The cloud as a LAMMPS/LIGGGHTS data file (`atom_style granular`/`sphere`: id type diameter density x y z).
     pub fn to_lammps_data(&self) -> String {
         let mut s = format!(
-            "aggpack settle scene N={}\n\n{} atoms\n1 atom types\n\n0.0 {:.9e} xlo xhi\n0.0 {:.9e} ylo yhi\n0.0 {:.9e} zlo zhi\n\nAtoms\n\n",
+            "aggpack settle scene N={}\n\n{} atoms\n1 atom types\n\n0.0 {:.9e} xlo xhi\n0.0 {:.9e} ylo yhi\n0.0 \
+                {:.9e} zlo zhi\n\nAtoms\n\n",
             self.n, self.n, self.box_side_m, self.box_side_m, self.box_height_m
         );
         for (i, p) in self.centres_m.iter().enumerate() {
@@ -347,7 +348,8 @@ mod tests {
         assert!(format!("{err:#}").contains("line 1"));
         assert!(parse_xyzr("1 2 x 4\n").is_err());
         assert!(parse_xyzr("1 2 NaN 4\n").is_err());
-        let dump = "ITEM: TIMESTEP\n0\nITEM: ATOMS x y z radius\n1 1 1 1\nITEM: TIMESTEP\n5\nITEM: ATOMS x y z radius\n2 2 2 1\n";
+        let dump = "ITEM: TIMESTEP\n0\nITEM: ATOMS x y z radius\n1 1 1 1\nITEM: TIMESTEP\n5\nITEM: ATOMS x y z \
+            radius\n2 2 2 1\n";
         assert_eq!(parse_xyzr(dump).unwrap(), vec![[2.0, 2.0, 2.0, 1.0]]);
     }
 }

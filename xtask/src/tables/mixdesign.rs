@@ -75,7 +75,8 @@ fn t_2_5() -> Result<Vec<Cell>> {
     let fit = ols(&["estimated_VMA"], std::slice::from_ref(&est), &lab)?;
     let reg = read_published_csv("table_2_5_regression.csv")?;
     let desc = read_published_csv("table_2_5_descriptive.csv")?;
-    let why = "printed statistics are of another set of estimates (Table 2.5's est. VMA mean 17.3 vs Table 2.4's 15.80; notes-ch2 s5)";
+    let why = "printed statistics are of another set of estimates (Table 2.5's est. VMA mean 17.3 vs Table 2.4's \
+        15.80; notes-ch2 s5)";
     let mut c = vec![
         Cell::gap(
             "intercept",
@@ -158,7 +159,8 @@ fn t_2_9() -> Result<Vec<Cell>> {
     let fit = ols(&["DF", "CN"], &[df, cn], &y)?;
     let an = &read_published_csv("table_2_9_anova.csv")?[0];
     let pa = read_published_csv("table_2_9_parameters.csv")?;
-    let why = "printed statistics inconsistent with themselves (MS and F imply SSE 1.34-1.41 and R^2 0.82, not 0.62; notes-ch2 s5)";
+    let why = "printed statistics inconsistent with themselves (MS and F imply SSE 1.34-1.41 and R^2 0.82, not 0.62; \
+        notes-ch2 s5)";
     let mut c = Vec::new();
     for (name, j) in [("Intercept", 0), ("DF_disruption_factor", 1), ("CN_coordination_number", 2)] {
         let r = by_key(&pa, "variable", name)?;
@@ -590,7 +592,8 @@ fn t_5_5() -> Result<Vec<Cell>> {
             })
             .ok_or_else(|| anyhow!("CS {term}"))?;
         let f = mixdesign::models::table_5_6_compaction_slope;
-        // Recover the coefficient from the model function (intercept at R = Reg = 0 is outside (0, 1]: use differences).
+        // Recover the coefficient from the model function (intercept at R = Reg = 0 is outside (0, 1]: use
+        // differences).
         let val = match term {
             "intercept" => 2.0 * f(0.5, 0.0)? - f(1.0, 0.0)?,
             "roundness" => (f(1.0, 0.0)? - f(0.5, 0.0)?) / 0.5,

@@ -1,4 +1,4 @@
-//! The dissertation's DEM tables of chapter 3 and 5 (sgc-sim, issue 7), compared from the committed
+//! The dissertation's DEM tables of chapter 3 and 5 (sgc-sim), compared from the committed
 //! study results, never by running the DEM here:
 //!
 //! * **3.3**: contact probabilities of coarse and fine particles at CDT, DFT(k=1), DFT(k=2) per size
@@ -16,7 +16,7 @@
 //!
 //! The sampled fine fractions are the published thresholds (Table 3.2, section 3.5); they decide
 //! *where* a case was run, never a computed value. Cells of cases not run (too many fines per
-//! coarse particle for this machine) are GAP with ours = NaN and the count they would need.
+//! coarse particle for a 2-core host) are GAP with ours = NaN and the count they would need.
 
 use super::{Cell, TableSpec};
 use crate::fixtures::read_published_csv;

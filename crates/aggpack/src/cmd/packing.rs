@@ -445,7 +445,8 @@ mod tests {
                 .unwrap();
         assert!(format!("{:#}", analyse(&i).unwrap_err()).contains("coarse_packing_density"));
         let i = parse(
-            "coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 }\n[options]\nv0 = \"x\"",
+            "coarse_packing_density = 0.5\nfine_packing_density = 0.7\nrrsb = { size_mm = 4.0, n = 1.0 \
+                }\n[options]\nv0 = \"x\"",
             "x",
         )
         .unwrap();

@@ -1,19 +1,15 @@
 //! Contact laws evaluated on [`LANES`] contacts at once (structure of arrays in fixed-size lanes).
 //!
-//! **Why.** A single contact is a chain of square roots and divisions (|d|, 1/|d|, sqrt(R* d) of the Hertz
-//! stiffness, sqrt(k m*) of the damping, |shear| of the Coulomb cap); on one contact the core waits on that
-//! chain. On contacts in lanes the same instructions work on independent chains (packed `sqrtpd` / `divpd`),
-//! which is where the pair kernel's time went (profile in docs/PERFORMANCE.md). The width follows the vector
-//! registers the build may use: four lanes where it targets AVX2 or AVX-512 (`.cargo/config.toml` builds for
-//! the host CPU; a four-lane value is one 256-bit register), two otherwise (on SSE2 a four-lane value takes two
-//! of the 16 registers, and four and eight lanes spill: 97 / 103 / 129 CPU-ns per particle-step for 2 / 4 / 8
-//! lanes at N = 5000). The host build with four AVX-512 lanes against a build with two: 75.9 vs 88.0 ns per
-//! particle-step at N = 1000 and 85.5 vs 99.8 at 5000, one thread (Xeon, docs/PERFORMANCE.md, session 4); on
-//! an AVX2-only CPU (AMD EPYC, Zen 2) four lanes against two: 109.7 vs 115.7 at 1000, 114.2 vs 121.4 at 5000
-//! (session 8). On a CPU whose floating-point units are 128 bits wide (AMD Zen and Zen+), every 256-bit
-//! instruction is two, and two lanes are the faster (session 12: 162 against 194 ns at N = 1000); on Zen 3 four
-//! lanes are again the faster (95 against 100, session 13). The build script (`build.rs`) picks the
-//! width and sets `cfg(dem_lanes4)` for four, and `AGGPACK_DEM_LANES=2` or `=4` at build time overrides it.
+//! **Why.** A single contact is a chain of square roots and divisions (|d|, 1/|d|, sqrt(R* d) of the Hertz stiffness,
+//! sqrt(k m*) of the damping, |shear| of the Coulomb cap); on one contact the core waits on that chain. On contacts in
+//! lanes the same instructions work on independent chains (packed `sqrtpd` / `divpd`), which is where the pair kernel's
+//! time went (profile in docs/PERFORMANCE.md). The width follows the vector registers the build may use: four lanes
+//! where it targets AVX2 or AVX-512 (`.cargo/config.toml` builds for the host CPU; a four-lane value is one 256-bit
+//! register), two otherwise (on SSE2 a four-lane value takes two of the 16 registers, and four and eight lanes spill).
+//! Four lanes are 5-16 % faster than two where the floating-point units are 256 bits wide; on a CPU whose units are 128
+//! bits wide (AMD Zen and Zen+) every 256-bit instruction is two, and two lanes are the faster (figures by CPU:
+//! docs/PERFORMANCE.md, "Contact lanes"). The build script (`build.rs`) picks the width and sets `cfg(dem_lanes4)` for
+//! four, and `AGGPACK_DEM_LANES=2` or `=4` at build time overrides it.
 //!
 //! **Bitwise the same as one contact at a time.** Every lane function below performs, per lane, exactly the
 //! operations of the scalar part in the same order (IEEE square root and division are correctly rounded, and
