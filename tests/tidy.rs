@@ -121,7 +121,13 @@ fn time_at(b: &[u8], i: usize) -> Option<usize> {
         return None;
     }
     let d = |k: usize| b.get(k).is_some_and(|c| c.is_ascii_digit());
-    let h = if d(i) && d(i + 1) { 2 } else if d(i) { 1 } else { return None };
+    let h = if d(i) && d(i + 1) {
+        2
+    } else if d(i) {
+        1
+    } else {
+        return None;
+    };
     if b.get(i + h) != Some(&b':') || !d(i + h + 1) || !d(i + h + 2) || d(i + h + 3) {
         return None;
     }

@@ -340,8 +340,14 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                         eprintln!(
                             "  {tag:<22} dense {:>8.3} s  {:.3e} psps  settle {:>7.2} s  cpu {:>7.2} s  phi {:.4}  Z \
                                 {:.3}  load {:.2}  rtt {}",
-                            dense_s, run.particle_steps_per_s, settle_s, cpu, run.packing_fraction,
-                            run.coordination_number, load, rtt_text(rtt)
+                            dense_s,
+                            run.particle_steps_per_s,
+                            settle_s,
+                            cpu,
+                            run.packing_fraction,
+                            run.coordination_number,
+                            load,
+                            rtt_text(rtt)
                         );
                     }
                     runs.push(run);
@@ -380,9 +386,11 @@ fn rtt_text(r: Option<[f64; 2]>) -> String {
 pub fn report(runs: &[Run]) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
-    let _ =
-        writeln!(s, "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | \
-            wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |");
+    let _ = writeln!(
+        s,
+        "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | \
+            wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(

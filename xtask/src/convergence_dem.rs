@@ -305,8 +305,11 @@ pub fn report(s: &Study) -> String {
         s.benchmark_dt_s,
         s.load1
     );
-    let _ = writeln!(o, "\n| dt / dt_b | dt (s) | steps | wall (s) | rebound err | e err vs 0.5 | peak force err | \
-        contact time err | stop |");
+    let _ = writeln!(
+        o,
+        "\n| dt / dt_b | dt (s) | steps | wall (s) | rebound err | e err vs 0.5 | peak force err | \
+        contact time err | stop |"
+    );
     let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
     for r in &s.impact {
         let _ = writeln!(

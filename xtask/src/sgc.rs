@@ -505,8 +505,10 @@ fn run_case(
     )?;
     if let (Some(a), Some(b)) = (r.measures.cn_c, cn_check) {
         if (a - b).abs() > 0.05 {
-            eprintln!("  note: CN_c from the snapshot {b:.3} differs from the report's {a:.3} (snapshot taken at the \
-                last gyration's end)");
+            eprintln!(
+                "  note: CN_c from the snapshot {b:.3} differs from the report's {a:.3} (snapshot taken at the \
+                last gyration's end)"
+            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -883,8 +885,8 @@ pub fn multisize(a: MultisizeArgs) -> Result<()> {
     );
     file.notes = format!(
         "Table 3.4 stockpiles blended by mass; sizes >= {} mm simulated (Eq 3.14 counts, corrected), coarse >= {} mm \
-         (PCS); {} particles, S = {}, {} gyrations, seed {SEED}, Table 3.1 material; mould at least {} largest diameters; \
-         overlap limit {} of the smaller radius; {} thread(s), release build.",
+         (PCS); {} particles, S = {}, {} gyrations, seed {SEED}, Table 3.1 material; mould at least {} largest \
+         diameters; overlap limit {} of the smaller radius; {} thread(s), release build.",
         a.cutoff_mm,
         a.coarse_threshold_mm,
         a.particles,

@@ -384,8 +384,8 @@ pub fn run(a: ForcePdfArgs) -> Result<()> {
             wall_time_s: res.wall_time_s,
         };
         println!(
-            "class {class} (F {:.2}/{:.2} E {:.2}/{:.2} S {:.2}/{:.2}, {:.1} spheres, vol err {:+.3}, dev {:.3}): {} contacts, \
-             P {:.4} {:.3} {:.3} {:.4}, R2 {:.3}, phi {:.3}, wall {:.0} s",
+            "class {class} (F {:.2}/{:.2} E {:.2}/{:.2} S {:.2}/{:.2}, {:.1} spheres, vol err {:+.3}, dev {:.3}): \
+             {} contacts, P {:.4} {:.3} {:.3} {:.4}, R2 {:.3}, phi {:.3}, wall {:.0} s",
             achieved[0],
             target[0],
             achieved[1],

@@ -48,7 +48,8 @@ pub fn shape_map(a: ShapeMapArgs) -> Result<()> {
     let t0 = Instant::now();
     let mut csv = String::from(
         "d2,d3,d8,n,flatness,elongation,roundness,sphericity,regularity,\
-         sd_flatness,sd_elongation,sd_roundness,sd_sphericity,sd_regularity\n");
+         sd_flatness,sd_elongation,sd_roundness,sd_sphericity,sd_regularity\n",
+    );
     let mut rows = Vec::new();
     for &d2 in &D2S {
         for &d3 in &D3S {
@@ -143,7 +144,12 @@ pub fn shape_map(a: ShapeMapArgs) -> Result<()> {
                     println!(
                         "  {name:<32} {order:<12?} N={:>3}: vol {:+.4} mean dev {:.4} max dev {:.4} inertia {:.4} \
                             cover {:.3} {ms:.1} ms",
-                        q.spheres, q.volume_error, q.mean_surface_deviation, q.max_surface_deviation, q.inertia_error, c.coverage
+                        q.spheres,
+                        q.volume_error,
+                        q.mean_surface_deviation,
+                        q.max_surface_deviation,
+                        q.inertia_error,
+                        c.coverage
                     );
                 }
             }
@@ -196,8 +202,12 @@ fn sweep_svg(rows: &[MapRow]) -> String {
             );
         }
     }
-    let _ = writeln!(s, "<text x='40' y='250' fill='{}'>D2 sweep</text><text x='120' y='250' fill='{}'>D3 \
-        sweep</text><text x='200' y='250' fill='{}'>D8 sweep</text>", colors[0], colors[1], colors[2]);
+    let _ = writeln!(
+        s,
+        "<text x='40' y='250' fill='{}'>D2 sweep</text><text x='120' y='250' fill='{}'>D3 \
+        sweep</text><text x='200' y='250' fill='{}'>D8 sweep</text>",
+        colors[0], colors[1], colors[2]
+    );
     s.push_str("</svg>\n");
     s
 }

@@ -56,8 +56,12 @@ fn sgc_run_checkpoints_and_resumes() {
 fn sgc_run_refuses_a_bad_spec_naming_the_field() {
     let dir = common::temp_dir("sgc-cli");
     let p = dir.join("bad.toml");
-    std::fs::write(&p, "[mould]\ndiameter_mm = 9.0\n[specimen]\nkind = \"binary\"\nparticles = 10\ncoarse_diameter_mm \
-        = 2.0\nsize_ratio = 0.001\nfine_mass_percent = 30.0\n").unwrap();
+    std::fs::write(
+        &p,
+        "[mould]\ndiameter_mm = 9.0\n[specimen]\nkind = \"binary\"\nparticles = 10\ncoarse_diameter_mm \
+        = 2.0\nsize_ratio = 0.001\nfine_mass_percent = 30.0\n",
+    )
+    .unwrap();
     let out = aggpack().args(["sgc", "run"]).arg(&p).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("specimen.size_ratio"));

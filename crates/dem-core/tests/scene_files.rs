@@ -138,10 +138,18 @@ fn bad_scene_files_are_refused_clearly() {
         (GOOD.replace("[contact]", "[contact]\nkt_over_kn = 0.3"), "kt_over_kn"),
         (GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\""), "kt_over_kn is required"),
         (GOOD.replace("law = \"hertz_mindlin\"", "law = \"burgers\""), "contact.burgers"),
-        (GOOD.to_string() + "[[walls]]\ntype = \"plane\"\npoint_m = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, \
-            0.0]\n", "walls[0].normal"),
-        (GOOD.to_string() + "[[walls]]\ntype = \"cylinder\"\nbase_m = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, \
-            1.0]\nradius_m = 0.0005\nlength_m = 1.0\n", "cylinder radius"),
+        (
+            GOOD.to_string()
+                + "[[walls]]\ntype = \"plane\"\npoint_m = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, \
+            0.0]\n",
+            "walls[0].normal",
+        ),
+        (
+            GOOD.to_string()
+                + "[[walls]]\ntype = \"cylinder\"\nbase_m = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, \
+            1.0]\nradius_m = 0.0005\nlength_m = 1.0\n",
+            "cylinder radius",
+        ),
         (GOOD.to_string() + "[[walls]]\ntype = \"cone\"\n", "cone"),
         (GOOD.replace("[particles]", "[particles]\ncloud = \"nope.txt\""), "exactly one"),
         (GOOD.replace("seed = 1", "seed = 1\nextra = 2"), "extra"),
@@ -152,14 +160,17 @@ fn bad_scene_files_are_refused_clearly() {
         // A safety fraction above 1 would pass steps beyond the critical estimate (allow_unsafe_dt does that).
         (GOOD.replace("[simulation]", "[simulation]\ndt_safety = 1e6"), "dt_safety = 1000000"),
         (GOOD.replace("[simulation]", "[simulation]\noverlap_limit = 50.0"), "overlap_limit = 50"),
-        (
-            GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\"\nkt_over_kn = 100.0"),
-            "kt_over_kn = 100",
-        ),
+        (GOOD.replace("law = \"hertz_mindlin\"", "law = \"linear_coulomb\"\nkt_over_kn = 100.0"), "kt_over_kn = 100"),
         (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 2]\nfriction_coefficient = 0.3\n", "pairs[0].materials[1] = 2"),
         (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nrestitution = 0.0\n", "pairs[0].restitution = 0"),
-        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = -0.1\n", "pairs[0].friction_coefficient = -0.1"),
-        (GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = nan\n", "pairs[0].friction_coefficient = NaN"),
+        (
+            GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = -0.1\n",
+            "pairs[0].friction_coefficient = -0.1",
+        ),
+        (
+            GOOD.to_string() + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = nan\n",
+            "pairs[0].friction_coefficient = NaN",
+        ),
         (
             GOOD.to_string()
                 + "[[pairs]]\nmaterials = [0, 0]\nfriction_coefficient = 0.3\n[[pairs]]\nmaterials = [0, \
@@ -204,8 +215,13 @@ fn few_small_spheres_in_a_large_box_build() {
 
 #[test]
 fn missing_cloud_file_names_the_path() {
-    let text = GOOD.replace("[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, \
-        0.0]\nbox_max_m = [0.01, 0.01, 0.01]\nseed = 1\n", "").replace("[particles]", "[particles]\ncloud = \"does_not_exist.txt\"");
+    let text = GOOD
+        .replace(
+            "[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, \
+        0.0]\nbox_max_m = [0.01, 0.01, 0.01]\nseed = 1\n",
+            "",
+        )
+        .replace("[particles]", "[particles]\ncloud = \"does_not_exist.txt\"");
     let e = err_of(&text);
     assert!(e.contains("does_not_exist.txt"), "{e}");
 }

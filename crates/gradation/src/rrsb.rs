@@ -285,6 +285,7 @@ mod selection_tests {
         assert_eq!(dropped.n_points, 8);
         assert!((dropped.d_r_mm - 3.0).abs() < 1e-8 && (only.d_r_mm - dropped.d_r_mm).abs() < 1e-12);
         assert!((all.d_r_mm - 3.0).abs() > 1e-4, "the 12.5 mm point must move the fit");
-        assert!(fit(&g, &RrsbOptions { sieves: SieveSelection::Only(vec![50.0, 0.01]), ..Default::default() }).is_err());
+        let two_points = RrsbOptions { sieves: SieveSelection::Only(vec![50.0, 0.01]), ..Default::default() };
+        assert!(fit(&g, &two_points).is_err());
     }
 }

@@ -77,8 +77,10 @@ pub enum MixDesignError {
         last: u32,
     },
     /// The curve never reaches a density level (CEI needs 92 %Gmm, TDI needs 98 %Gmm).
-    #[error("{what} is undefined: the curve never reaches {target_pct_gmm} %Gmm (highest {max_pct_gmm:.3} %Gmm at \
-        gyration {at_gyration})")]
+    #[error(
+        "{what} is undefined: the curve never reaches {target_pct_gmm} %Gmm (highest {max_pct_gmm:.3} %Gmm at \
+        gyration {at_gyration})"
+    )]
     NeverReaches {
         /// The index that needs the level.
         what: &'static str,

@@ -599,8 +599,11 @@ fn settle<L: CompactorLaw>(
         if k >= max_settle_steps {
             return Err(SgcError::Simulation {
                 time_s: scene.time_s(),
-                reason: format!("the cloud did not come to rest within preparation.max_settle_s = {} s (kinetic \
-                    energy {:e} J, criterion {:e} J)", spec.preparation.max_settle_s, rep.kinetic_j, ke_rest),
+                reason: format!(
+                    "the cloud did not come to rest within preparation.max_settle_s = {} s (kinetic \
+                    energy {:e} J, criterion {:e} J)",
+                    spec.preparation.max_settle_s, rep.kinetic_j, ke_rest
+                ),
             });
         }
     }

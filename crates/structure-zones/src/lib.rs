@@ -74,8 +74,9 @@ pub enum ZonesError {
     },
     /// The CDT numerator `e_c - SRF(sr)` is negative: the size ratio is too large for the model.
     #[error(
-        "the CDT is undefined at size ratio {size_ratio}: SRF = {srf:.4} exceeds the coarse void ratio {coarse_void_ratio} \
-         (e_c - SRF < 0); the model of chapter 3 holds for small size ratios (sr < 0.25 per its DEM check)"
+        "the CDT is undefined at size ratio {size_ratio}: SRF = {srf:.4} exceeds the coarse void ratio \
+         {coarse_void_ratio} (e_c - SRF < 0); the model of chapter 3 holds for small size ratios (sr < 0.25 per its \
+         DEM check)"
     )]
     CdtNumeratorNegative {
         /// The size ratio D_f / D_c.

@@ -446,8 +446,11 @@ pub fn demo_section() -> Result<(String, serde_json::Value)> {
         }
     );
     if c.extrapolated {
-        let _ = writeln!(s, "  note: outside the range the models were fitted on (Table 4.8): an extrapolation; 0..1 \
-            is the dissertation's 15-mixture range");
+        let _ = writeln!(
+            s,
+            "  note: outside the range the models were fitted on (Table 4.8): an extrapolation; 0..1 \
+            is the dissertation's 15-mixture range"
+        );
     }
     let json = serde_json::json!({ "gradation_params": crate::out::value(&g)?, "prediction": crate::out::value(&c)? });
     Ok((s, json))

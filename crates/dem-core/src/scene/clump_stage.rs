@@ -1,19 +1,13 @@
 //! The clump stage: rigid-body integration of clumps from their members' forces (the second half-step).
 
-use super::Partial;
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
+use super::{Partial, Scene};
+use crate::clump::Clumps;
+use crate::law::ContactLaw;
 use crate::math::{
     add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
     sub, V3,
 };
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use crate::particles::Spheres;
 
 /// World angular velocity from angular momentum: omega = R I_b^-1 R^T L.
 pub(super) fn body_omega(q: crate::math::Quat, principal: V3, l: V3) -> V3 {

@@ -2,19 +2,9 @@
 //! wall contact candidates.
 
 use super::{storage::TAIL_BYTES, team::run_blocks, Scene, BLOCK, SPACER_SLOTS};
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use crate::law::ContactLaw;
+use crate::math::{add, dot, scale, sub};
+use crate::neighbor::BuildInput;
 
 impl<L: ContactLaw> Scene<L> {
     /// A neighbour pair whose centres coincide (storage order), if any.

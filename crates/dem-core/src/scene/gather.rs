@@ -7,19 +7,8 @@ use super::{
     interaction::pair_block_avx2, interaction::prefetch_rows, interaction::use_avx2, interaction::PairCtx,
     team::run_blocks, Scene, Shared, BLOCK,
 };
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use crate::law::ContactLaw;
+use crate::math::{add, axpy, dot, sub, V3};
 
 impl<L: ContactLaw> Scene<L> {
     /// Pair kernel, force gather with walls and gravity, final kick (when `kick`), clump stage.
@@ -173,11 +162,9 @@ impl<L: ContactLaw> Scene<L> {
         let alpha = self.cundall;
         let spm = &self.spheres;
         let pos = &spm.pos;
-        let radius = &spm.radius;
         let mass = &spm.mass_kg;
         let inv_m = &spm.inv_mass;
         let inv_i = &spm.inv_inertia;
-        let material = &spm.material;
         let pair_f = &self.pair_f;
         let pair_t = &self.pair_t;
         let own_ft = &self.own_ft;

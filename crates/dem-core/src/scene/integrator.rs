@@ -1,28 +1,16 @@
 //! Stage NewtonIntegrator, first half: kick and drift of the free spheres, wall motion, clump motion.
 
 use super::{
-    block_span, clump_stage::body_omega, finite_nb, interaction::opens_group, interaction::prefetch_rows,
-    team::run_blocks, Partial, Scene, Shared,
+    block_span, finite_nb, interaction::opens_group, interaction::prefetch_rows, team::run_blocks, Partial, Scene,
+    Shared,
 };
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use crate::law::ContactLaw;
+use crate::math::{dot, sub};
 
 impl<L: ContactLaw> Scene<L> {
     /// Kick, drift, wall motion, clump motion; fills `partials` with displacement and finiteness.
     pub(super) fn first_half(&mut self) {
         let dt = self.dt_s;
-        let h = 0.5 * dt;
         let n = self.spheres.len();
         if self.kick3.0.len() != 3 * n {
             self.refresh_kick3();

@@ -1,19 +1,12 @@
 //! Stage InteractionLoop: the pair kernel over the half list, block by block, contacts evaluated in SIMD lanes.
 
-use super::{block_span, storage::pad_tail, team::run_blocks, Partial, Shared};
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
+use super::{block_span, storage::pad_tail, Partial, Shared};
 use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
+use crate::law::ContactLaw;
+use crate::math::{scale, V3};
+use crate::neighbor::NeighborList;
+use crate::particles::Spheres;
 use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
 
 /// What the pair kernel of one block reads and writes (see [`pair_block`]).
 pub(super) struct PairCtx<'a, L: ContactLaw> {

@@ -29,21 +29,13 @@
 //! rayon parallel loops over single blocks, and so does a scene with more threads than the process has cores
 //! (a spinning crew would then take the cores its own members wait for).
 
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
+use crate::clump::Clumps;
+use crate::law::{ContactLaw, CriticalDt};
 use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
-
-use self::storage::TAIL_BYTES;
+use crate::math::V3;
+use crate::neighbor::NeighborList;
+use crate::particles::Spheres;
+use crate::walls::{Wall, WallLoad, WallShape};
 
 mod builder;
 mod clump_stage;

@@ -1,19 +1,9 @@
 //! What a step reports: the step report, the stop detectors and their report, the energy ledger.
 
 use super::Scene;
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use crate::law::{ContactGeom, ContactLaw};
+use crate::math::{dot, scale, sub};
+use crate::walls::{sphere_wall, WallLoad};
 
 /// Why a run stopped.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,7 +50,7 @@ pub struct StopReport {
 }
 
 impl std::fmt::Display for StopReport {
-    pub(super) fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.reason {
             StopReason::NonFinite => write!(f, "non-finite state at sphere {} in step {}", self.particle, self.step)?,
             StopReason::ExcessiveOverlap { i, j, wall, overlap_m, ratio } => write!(

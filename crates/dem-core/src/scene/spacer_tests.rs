@@ -1,5 +1,6 @@
 //! The spacer block ([`super::SPACER_MIN_SPHERES`]): invisible in every output, in no list and no block anyone
 //! runs, and without effect on the results (the same bits as a scene built without it).
+use super::storage::TAIL_BYTES;
 use super::*;
 use crate::law::HertzMindlin;
 use crate::walls::Wall;

@@ -1,20 +1,9 @@
 //! Storage and ordering: the spatial sort, the spacer block between the summation groups and the free tails
 //! after the arrays a step writes ([`SPACER_MIN_SPHERES`]), and the derived per-sphere and per-slot arrays.
 
-use super::{team::balanced_ranges, Scene, BLOCK, SPACER_MIN_SPHERES};
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use super::{team::balanced_ranges, Scene, BLOCK};
+use crate::law::ContactLaw;
+use crate::math::V3;
 
 /// Bytes kept free after the end of every array a step writes (reserved capacity that nothing touches), so
 /// that the next allocation, whose first entries the other thread of a crew of two writes, does not start where

@@ -1,20 +1,9 @@
 //! The thread team: the block ranges of the threads, balanced by the pair kernel's work, and how a stage's
 //! blocks are run (alone, on the crew, or as rayon loops).
 
-use super::{block_span, interaction::pair_block, Scene, BLOCK};
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
-use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
-use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
-use crate::law::{ContactGeom, ContactLaw, CriticalDt};
-use crate::material::Material;
-use crate::math::{
-    add, axpy, cross, dot, quat_from_rotation_vector, quat_mul, quat_normalize, quat_rotate, quat_rotate_inv, scale,
-    sub, V3,
-};
-use crate::neighbor::{BuildInput, NeighborList};
-use crate::particles::{Spheres, FREE};
-use crate::touch_scan;
-use crate::walls::{sphere_wall, Wall, WallLoad, WallRadius, WallShape};
+use super::{block_span, Scene, BLOCK};
+use crate::law::ContactLaw;
+use crate::math::{dot, sub};
 
 /// Runs `f(b)` for every block `b` of `split[0]..split[last]`: without a pool, in ascending order; on the crew
 /// this thread leads, thread `t` takes range `split[t]..split[t + 1]`, in ascending order (so that the two
@@ -82,7 +71,7 @@ impl ThreadTeam {
 }
 
 impl std::fmt::Debug for ThreadTeam {
-    pub(super) fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "ThreadTeam({} threads)", self.0.as_ref().map_or(1, |p| p.current_num_threads()))
     }
 }
