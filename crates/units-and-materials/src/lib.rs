@@ -12,6 +12,7 @@
 //!
 //! SI inside, US customary only at the edges. Everything here is plain data and pure
 //! functions: no numerical method lives in this crate, so there is nothing to converge.
+#![warn(missing_docs)]
 
 pub mod error;
 pub mod materials;
