@@ -35,7 +35,7 @@ pub(super) struct WallCtx<'a, L: ContactLaw> {
 /// Sphere `k` must belong to block `b`, and block `b` be processed by one caller at a time (its candidates and
 /// wall partials are touched only here).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)] // Index loops mirror the slot layout.
 pub(super) unsafe fn wall_contacts<L: ContactLaw, const TALLY: bool>(
     c: &WallCtx<'_, L>,
     b: usize,
