@@ -29,6 +29,7 @@ const LIBRARY_CRATES: &[&str] = &[
     "shape-gen",
     "dem-core",
     "sgc-sim",
+    "shape-study",
 ];
 
 fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
