@@ -41,3 +41,8 @@ pub mod spec;
 pub mod templates;
 
 pub use error::StudyError;
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
