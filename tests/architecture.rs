@@ -18,6 +18,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("dem-core", &[]),
     ("sgc-sim", &["units-and-materials", "dem-core", "gradation", "mixdesign"]),
     ("shape-study", &["shape-gen", "sgc-sim", "mixdesign", "gradation"]),
+    ("vtk-xml", &[]),
+    ("peer-io", &["dem-core", "sgc-sim"]),
 ];
 
 /// The top: they may use any library crate, and no crate may use them.
@@ -54,7 +56,7 @@ fn every_library_crate_uses_only_the_layers_below_it() {
     let (edges, names) = graph();
     let allowed: BTreeMap<&str, BTreeSet<&str>> =
         ALLOWED.iter().map(|(c, a)| (*c, a.iter().copied().collect())).collect();
-    // The workspace is what the rules talk about: the nine library crates and the three at the top.
+    // The workspace is what the rules talk about: the library crates and the three at the top.
     assert_eq!(names.len(), ALLOWED.len() + TOP.len(), "crates without a rule here: {names:?}");
     for (name, deps) in &edges {
         if TOP.contains(&name.as_str()) {

@@ -16,6 +16,7 @@ mod convergence_sgc;
 mod fixtures;
 mod fuzz;
 mod kill_test;
+mod peer_export;
 mod peer_trajectories;
 mod sgc;
 mod sgc_force_pdf;
@@ -58,6 +59,8 @@ enum Command {
     Fuzz(fuzz::FuzzArgs),
     /// The kill tests with 20 SIGKILLs of an SGC run (the test suite runs 3): resumed bits, sweep shards.
     KillTest(kill_test::KillTestArgs),
+    /// Scenes exported to LIGGGHTS and LAMMPS, run under mpirun, read back, beside dem-core (needs the peers).
+    PeerExport(peer_export::PeerExportArgs),
     // -- further tasks: one line per module --
 }
 
@@ -77,5 +80,6 @@ fn main() -> Result<()> {
         Command::PeerTrajectories(a) => peer_trajectories::run(a),
         Command::Fuzz(a) => fuzz::run(a),
         Command::KillTest(a) => kill_test::run(a),
+        Command::PeerExport(a) => peer_export::run(a),
     }
 }

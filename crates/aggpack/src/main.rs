@@ -56,6 +56,10 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// The chapter-5 shape study: `study expand STUDY.toml`, then `sweep run`, then `study analyse`.
     Study(cmd::study::Args),
+    /// A DEM scene as a LIGGGHTS or LAMMPS deck for MPI runs: `export liggghts|lammps SCENE.toml -o DIR`.
+    Export(cmd::export::Args),
+    /// A LIGGGHTS or LAMMPS run read back into aggpack's measurements: `import ATOMS.dump [--pairs PAIRS.dump]`.
+    Import(cmd::import::Args),
 }
 
 /// Restores the default SIGPIPE action, so `aggpack ... | head` ends quietly like any Unix
@@ -92,6 +96,8 @@ fn main() {
         Some(Command::Sgc(a)) => cmd::sgc::run(a),
         Some(Command::Sweep(a)) => cmd::sweep::run(a),
         Some(Command::Study(a)) => cmd::study::run(a),
+        Some(Command::Export(a)) => cmd::export::run(a),
+        Some(Command::Import(a)) => cmd::import::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {}", error_chain(&e));

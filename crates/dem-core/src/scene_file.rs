@@ -35,6 +35,11 @@
 //! cloud = "cloud_1000.txt"   # x y z r in metres, relative to this file; or [particles.generate]
 //! material = 0
 //!
+//! [clumps]                   # optional: rigid clumps of overlapping spheres (with or without [particles])
+//! templates = "templates.txt" # `template x y z r` per member sphere, in the template's own frame (m)
+//! bodies = "bodies.txt"      # `template x y z qw qx qy qz` per clump: where the template's origin goes (m)
+//! material = 0               #   and its orientation (a quaternion, normalised on reading)
+//!
 //! [[walls]]
 //! type = "plane"             # or "cylinder" with base_m, axis, radius_m, length_m
 //! point_m = [0.0, 0.0, 0.0]
@@ -51,6 +56,13 @@
 //! box_min_m = [0.006, 0.006, 0.006]
 //! box_max_m = [0.012, 0.012, 0.014]
 //! ```
+//!
+//! ## Clump files
+//! One line per member sphere in the templates file and one per clump in the bodies file, numbers separated by
+//! spaces, tabs or commas; `#` starts a comment. A template is numbered by its first column (0, 1, ... as the user
+//! likes, gaps allowed); a body names one. A member's world centre is `x_body + q (x_member)`, its radius the
+//! template's: the clump is the template moved rigidly, and dem-core computes its mass and inertia from the union
+//! of its members ([`crate::Clumps`]). Example: `fixtures/examples/dem/clumps_in_a_box.toml`.
 
 use std::path::{Path, PathBuf};
 
@@ -132,7 +144,7 @@ pub struct GenerateSection {
 }
 
 /// `[particles]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticlesSection {
     /// Cloud file (`x y z r`), relative to the scene file.
@@ -144,6 +156,107 @@ pub struct ParticlesSection {
     /// Material index.
     #[serde(default)]
     pub material: u16,
+}
+
+/// `[clumps]`: rigid clumps from a templates file and a bodies file (see the module docs).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpsSection {
+    /// Templates file (`template x y z r` per member), relative to the scene file.
+    pub templates: PathBuf,
+    /// Bodies file (`template x y z qw qx qy qz` per clump), relative to the scene file.
+    pub bodies: PathBuf,
+    /// Material index of every clump.
+    #[serde(default)]
+    pub material: u16,
+}
+
+/// Most member spheres a template may have.
+pub const MAX_TEMPLATE_MEMBERS: usize = 10_000;
+
+/// Parses a templates file: `template x y z r` per line, members of a template in file order.
+pub fn parse_clump_templates(
+    text: &str,
+    path: &Path,
+) -> Result<std::collections::BTreeMap<u32, Vec<(V3, f64)>>, DemError> {
+    let mut out: std::collections::BTreeMap<u32, Vec<(V3, f64)>> = Default::default();
+    for (n, v) in numbers(text, path, 5, "template x y z r")? {
+        let bad = |m: String| DemError::SceneFile { path: path.to_path_buf(), message: format!("line {n}: {m}") };
+        let t = whole(v[0]).ok_or_else(|| bad(format!("template = {} is not a whole number >= 0", v[0])))?;
+        if !(v[4].is_finite() && v[4] > 0.0) {
+            return Err(bad(format!("r = {} must be > 0", v[4])));
+        }
+        let members = out.entry(t).or_default();
+        if members.len() >= MAX_TEMPLATE_MEMBERS {
+            return Err(bad(format!("template {t} has more than {MAX_TEMPLATE_MEMBERS} members")));
+        }
+        members.push(([v[1], v[2], v[3]], v[4]));
+    }
+    if out.is_empty() {
+        return Err(DemError::SceneFile { path: path.to_path_buf(), message: "no template member in the file".into() });
+    }
+    Ok(out)
+}
+
+/// One clump of a bodies file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClumpBody {
+    /// Template number.
+    pub template: u32,
+    /// Where the template's origin goes (m).
+    pub position_m: V3,
+    /// Orientation, a unit quaternion `[w, x, y, z]` (template frame to world).
+    pub orientation: crate::math::Quat,
+}
+
+/// Parses a bodies file: `template x y z qw qx qy qz` per line; quaternions are normalised (a zero one is
+/// refused).
+pub fn parse_clump_bodies(text: &str, path: &Path) -> Result<Vec<ClumpBody>, DemError> {
+    let mut out = Vec::new();
+    for (n, v) in numbers(text, path, 8, "template x y z qw qx qy qz")? {
+        let bad = |m: String| DemError::SceneFile { path: path.to_path_buf(), message: format!("line {n}: {m}") };
+        let template = whole(v[0]).ok_or_else(|| bad(format!("template = {} is not a whole number >= 0", v[0])))?;
+        let q = [v[4], v[5], v[6], v[7]];
+        let qn = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(qn.is_finite() && qn > 1e-12) {
+            return Err(bad(format!("quaternion {q:?} has no direction (norm {qn})")));
+        }
+        out.push(ClumpBody { template, position_m: [v[1], v[2], v[3]], orientation: crate::math::quat_normalize(q) });
+    }
+    if out.is_empty() {
+        return Err(DemError::SceneFile { path: path.to_path_buf(), message: "no body in the file".into() });
+    }
+    Ok(out)
+}
+
+fn whole(x: f64) -> Option<u32> {
+    (x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64).then_some(x as u32)
+}
+
+/// Lines of exactly `k` finite numbers (comments and blank lines skipped), with their line numbers.
+fn numbers(text: &str, path: &Path, k: usize, layout: &str) -> Result<Vec<(usize, Vec<f64>)>, DemError> {
+    let mut out = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim().trim_start_matches('\u{feff}');
+        if line.is_empty() {
+            continue;
+        }
+        let bad = |m: String| DemError::SceneFile { path: path.to_path_buf(), message: format!("line {}: {m}", i + 1) };
+        let words: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == ',').filter(|w| !w.is_empty()).collect();
+        if words.len() != k {
+            return Err(bad(format!("{} numbers, expected {k} ({layout})", words.len())));
+        }
+        let mut v = Vec::with_capacity(k);
+        for (w, name) in words.iter().zip(layout.split(' ')) {
+            let x: f64 = w.parse().map_err(|_| bad(format!("{name} = {w:?} is not a number")))?;
+            if !x.is_finite() {
+                return Err(bad(format!("{name} = {w} is not finite")));
+            }
+            v.push(x);
+        }
+        out.push((i + 1, v));
+    }
+    Ok(out)
 }
 
 /// `[[walls]]`.
@@ -238,8 +351,12 @@ pub struct SceneFile {
     /// `[[pairs]]`: values for pairs of materials in place of the mixing rule.
     #[serde(default)]
     pub pairs: Vec<PairOverride>,
-    /// `[particles]`.
+    /// `[particles]` (may be left out when `[clumps]` gives every particle).
+    #[serde(default)]
     pub particles: ParticlesSection,
+    /// `[clumps]`.
+    #[serde(default)]
+    pub clumps: Option<ClumpsSection>,
     /// `[[walls]]`.
     #[serde(default)]
     pub walls: Vec<WallSection>,
@@ -319,8 +436,20 @@ impl SceneFile {
             (None, Some(g)) => {
                 b.cloud(&generate(g).map_err(|m| self.err(format!("particles.generate: {m}")))?, p.material);
             }
-            _ => return Err(self.err("[particles] needs exactly one of `cloud` or `[particles.generate]`".into())),
+            (None, None) if self.clumps.is_some() => {}
+            _ => {
+                return Err(self.err(
+                    "[particles] needs exactly one of `cloud` or `[particles.generate]` (or leave it out and give \
+                     [clumps])"
+                        .into(),
+                ))
+            }
         };
+        if let Some(c) = &self.clumps {
+            for spec in self.clump_specs(c)? {
+                b.clump(spec);
+            }
+        }
         for w in &self.walls {
             let wall =
                 match *w {
@@ -347,6 +476,38 @@ impl SceneFile {
             b.wall(wall);
         }
         Ok(b)
+    }
+
+    /// The clumps of `[clumps]`: every body's template moved to its place (members in world coordinates).
+    pub fn clump_specs(&self, c: &ClumpsSection) -> Result<Vec<crate::scene::ClumpSpec>, DemError> {
+        let read = |p: &PathBuf| {
+            let path = self.base_dir.join(p);
+            std::fs::read_to_string(&path).map(|t| (t, path.clone())).map_err(|e| DemError::io(&path, e))
+        };
+        let (tt, tp) = read(&c.templates)?;
+        let templates = parse_clump_templates(&tt, &tp)?;
+        let (bt, bp) = read(&c.bodies)?;
+        let bodies = parse_clump_bodies(&bt, &bp)?;
+        let mut out = Vec::with_capacity(bodies.len());
+        for (k, b) in bodies.iter().enumerate() {
+            let members = templates.get(&b.template).ok_or_else(|| {
+                DemError::SceneFile {
+                    path: bp.clone(),
+                    message: format!(
+                        "body {k} names template {}, which {} does not define (it has {:?})",
+                        b.template,
+                        tp.display(),
+                        templates.keys().collect::<Vec<_>>()
+                    ),
+                }
+            })?;
+            let members = members
+                .iter()
+                .map(|&(x, r)| (crate::math::add(b.position_m, crate::math::quat_rotate(b.orientation, x)), r))
+                .collect();
+            out.push(crate::scene::ClumpSpec { members, vel_m_s: [0.0; 3], material: c.material });
+        }
+        Ok(out)
     }
 
     /// Builds the scene with the law named in `[contact]`.

@@ -225,3 +225,67 @@ fn missing_cloud_file_names_the_path() {
     let e = err_of(&text);
     assert!(e.contains("does_not_exist.txt"), "{e}");
 }
+
+#[test]
+fn clumps_come_from_their_two_files() {
+    let f = SceneFile::load(&examples().join("clumps_in_a_box.toml")).unwrap();
+    let mut s = f.build().unwrap();
+    // 27 bodies alternating template 0 (two members) and 1 (three members): 14 dimers, 13 trimers.
+    assert_eq!(s.spheres().len(), 14 * 2 + 13 * 3);
+    // Body 0 is template 0 at (1.5, 1.5, 2) mm unturned: its members sit at x = 1.5 -+ 0.4 mm.
+    let sp = s.spheres();
+    for want in [[0.0011, 0.0015, 0.002], [0.0019, 0.0015, 0.002]] {
+        let hit = sp.pos.iter().zip(&sp.radius).any(|(p, &r)| {
+            (0..3).all(|c| (p[c] - want[c]).abs() < 1e-12) && r == 0.0006
+        });
+        assert!(hit, "no member at {want:?}");
+    }
+    // Body 1 (template 1 turned by its quaternion): every member keeps its distance from the body's origin.
+    let q = dem_core::math::quat_normalize([0.939373, 0.258077, 0.165709, 0.153349]);
+    for (x, r) in [([0.0, 0.0, 0.0], 0.0006), ([0.0006, 0.0002, 0.0], 0.00045), ([-0.0002, 0.0006, 0.0], 0.0004)] {
+        let w = dem_core::math::add([0.0045, 0.0015, 0.002], dem_core::math::quat_rotate(q, x));
+        let hit = sp.pos.iter().zip(&sp.radius).any(|(p, &rr)| (0..3).all(|c| (p[c] - w[c]).abs() < 1e-12) && rr == r);
+        assert!(hit, "no member at {w:?}");
+    }
+    assert!(s.run(200).stop.is_none());
+}
+
+#[test]
+fn bad_clump_files_name_the_line_and_value() {
+    use dem_core::scene_file::{parse_clump_bodies, parse_clump_templates};
+    let p = Path::new("t.txt");
+    let e = parse_clump_templates("0 0 0 0 0.001\n0 1e-3 0 0\n", p).unwrap_err().to_string();
+    assert!(e.contains("line 2") && e.contains("4 numbers, expected 5"), "{e}");
+    let e = parse_clump_templates("0 0 0 0 -0.001\n", p).unwrap_err().to_string();
+    assert!(e.contains("line 1") && e.contains("r = -0.001"), "{e}");
+    let e = parse_clump_templates("1.5 0 0 0 0.001\n", p).unwrap_err().to_string();
+    assert!(e.contains("template = 1.5"), "{e}");
+    let e = parse_clump_templates("# only a comment\n", p).unwrap_err().to_string();
+    assert!(e.contains("no template member"), "{e}");
+    let e = parse_clump_bodies("0 0 0 0 1 0 0 0\n0 0 0 x 1 0 0 0\n", p).unwrap_err().to_string();
+    assert!(e.contains("line 2") && e.contains("z = \"x\""), "{e}");
+    let e = parse_clump_bodies("0 0 0 0 0 0 0 0\n", p).unwrap_err().to_string();
+    assert!(e.contains("quaternion") && e.contains("no direction"), "{e}");
+    // A quaternion is normalised on reading.
+    let b = parse_clump_bodies("3, 1e-3, 0, 0, 2, 0, 0, 0 # a comment\n", p).unwrap();
+    assert_eq!(b[0].template, 3);
+    assert_eq!(b[0].orientation, [1.0, 0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn a_body_naming_a_missing_template_is_refused() {
+    let dir = std::env::temp_dir().join(format!("dem-clump-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("t.txt"), "0 0 0 0 0.001\n").unwrap();
+    std::fs::write(dir.join("b.txt"), "0 0.005 0.005 0.005 1 0 0 0\n7 0.005 0.005 0.008 1 0 0 0\n").unwrap();
+    let gen = "[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, 0.0]\nbox_max_m = [0.01, 0.01, 0.01]\nseed = 1\n";
+    let text = GOOD.replace(gen, "").replace("[particles]\nmaterial = 0\n", "")
+        + "[clumps]\ntemplates = \"t.txt\"\nbodies = \"b.txt\"\n";
+    let f = SceneFile::parse(&text, &dir.join("s.toml")).unwrap();
+    let e = f.build().map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("body 1 names template 7") && e.contains("t.txt"), "{e}");
+    // Without [clumps] the scene has no particle at all.
+    let e = err_of(&GOOD.replace(gen, ""));
+    assert!(e.contains("exactly one of `cloud`"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
