@@ -108,7 +108,8 @@ fn run_peer(file: &SceneFile, peer: Peer, a: &PeerExportArgs, dir: &Path) -> Res
     let wall = t0.elapsed().as_secs_f64();
     if !out.status.success() {
         let log = std::fs::read_to_string(dir.join("log.txt")).unwrap_or_default();
-        let tail: String = log.lines().rev().take(15).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("\n");
+        let tail: String =
+            log.lines().rev().take(15).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("\n");
         bail!("{bin} failed ({}) in {}:\n{tail}\n{}", out.status, dir.display(), String::from_utf8_lossy(&out.stderr));
     }
     let ap = dir.join(peer_io::export::ATOMS_DUMP);
@@ -162,10 +163,19 @@ pub fn run(a: PeerExportArgs) -> Result<()> {
     println!("| scene | code | ranks | wall s | spheres | contacts | 2C/N | box packing fraction | box Z |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
-        let (pf, z) = r.report.box_analysis.map_or((f64::NAN, f64::NAN), |b| (b.packing_fraction, b.coordination_number));
+        let (pf, z) =
+            r.report.box_analysis.map_or((f64::NAN, f64::NAN), |b| (b.packing_fraction, b.coordination_number));
         println!(
             "| {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.4} | {:.3} |",
-            r.scene, r.code, r.ranks, r.wall_s, r.report.spheres, r.report.contacts, r.report.coordination_number_all, pf, z
+            r.scene,
+            r.code,
+            r.ranks,
+            r.wall_s,
+            r.report.spheres,
+            r.report.contacts,
+            r.report.coordination_number_all,
+            pf,
+            z
         );
     }
     Ok(())

@@ -8,4 +8,5 @@ mod out;
 pub mod cmd;
 pub mod files;
 pub mod fuzz;
+pub mod paraview;
 mod progress;

@@ -1,5 +1,5 @@
-//! ParaView output of the CLI: dem-core spheres and walls, shape-gen meshes and Voronoi cells handed to the one
-//! binary VTK XML writer (`vtk-xml`), and `.pvd` series that make numbered snapshots one time series.
+//! ParaView output of the CLI: dem-core spheres and walls handed to the binary VTK XML writer (`vtk-xml`), and
+//! `.pvd` series that make numbered snapshots one time series.
 
 use anyhow::{Context, Result};
 use dem_core::math::{add, cross, norm, scale, V3};
@@ -7,17 +7,41 @@ use dem_core::{Spheres, Wall, WallShape};
 use std::path::{Path, PathBuf};
 use vtk_xml::{write_vtp, write_vtu, Cells, Field, Pvd, Topology, Values};
 
-/// Spheres as an unstructured grid of vertices with radius, velocity, angular velocity, force and material.
+/// Spheres as an unstructured grid of vertices with radius, velocity, angular velocity, force, material and body
+/// ([`body_ids`]).
 pub fn write_spheres(path: &Path, sp: &Spheres) -> Result<u64> {
     let material: Vec<i32> = sp.material.iter().map(|&m| m as i32).collect();
+    let body = body_ids(sp);
     let fields = [
         Field::scalar("radius_m", &sp.radius),
         Field::vector("velocity_m_s", &sp.vel),
         Field::vector("angular_velocity_rad_s", &sp.omega),
         Field::vector("force_n", &sp.force),
         Field { name: "material", components: 1, values: Values::I32(&material) },
+        Field { name: "body", components: 1, values: Values::I64(&body) },
     ];
     write_vtu(path, &sp.pos, Topology::Vertices, &fields, &[]).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The body of each sphere: a clump member its clump's index, a free sphere its own number after the clumps
+/// (the free spheres counted in order), so that spheres of one body share one id and every body has one.
+pub fn body_ids(sp: &Spheres) -> Vec<i64> {
+    if sp.body.is_empty() {
+        return (0..sp.len() as i64).collect();
+    }
+    let clumps = sp.body.iter().filter(|&&b| b != dem_core::particles::FREE).map(|&b| b as i64 + 1).max().unwrap_or(0);
+    let mut next = clumps;
+    sp.body
+        .iter()
+        .map(|&b| {
+            if b == dem_core::particles::FREE {
+                next += 1;
+                next - 1
+            } else {
+                b as i64
+            }
+        })
+        .collect()
 }
 
 /// Polygons of the walls: a plane as a square of half-side `extent_m` about its point, a cylinder as a tube of
@@ -71,23 +95,6 @@ pub fn write_walls(path: &Path, walls: &[Wall], extent_m: f64) -> Result<u64> {
     write_vtp(path, &pts, Topology::Polygons(cells), &[], &cd).with_context(|| format!("writing {}", path.display()))
 }
 
-/// Triangle meshes (shape-gen particles) as polydata with a `particle_id` per triangle.
-pub fn write_meshes(path: &Path, meshes: &[shape_gen::mesh::TriMesh]) -> Result<u64> {
-    let (mut pts, mut conn, mut off, mut id) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for (i, m) in meshes.iter().enumerate() {
-        let b = pts.len() as i64;
-        pts.extend(m.vertices.iter().copied());
-        for f in &m.faces {
-            conn.extend(f.iter().map(|&k| b + k as i64));
-            off.push(conn.len() as i64);
-            id.push(i as i32);
-        }
-    }
-    let cells = Cells { connectivity: &conn, offsets: &off };
-    let cd = [Field { name: "particle_id", components: 1, values: Values::I32(&id) }];
-    write_vtp(path, &pts, Topology::Polygons(cells), &[], &cd).with_context(|| format!("writing {}", path.display()))
-}
-
 /// A `.pvd` series rewritten after every snapshot, so that a running job can be watched.
 pub struct Series {
     path: PathBuf,
@@ -107,26 +114,18 @@ impl Series {
     }
 }
 
-/// Voronoi cells as polydata: every face a polygon, with the `cell_id` (the cell's seed) per face.
-pub fn write_cells(path: &Path, cells: &[voronoi_cvt::Cell]) -> Result<u64> {
-    let (mut pts, mut conn, mut off, mut id) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for c in cells {
-        let b = pts.len() as i64;
-        pts.extend(c.vertices.iter().copied());
-        for f in &c.faces {
-            conn.extend(c.face_vertices(f).iter().map(|&k| b + k as i64));
-            off.push(conn.len() as i64);
-            id.push(c.seed as i64);
-        }
-    }
-    let cells = Cells { connectivity: &conn, offsets: &off };
-    let cd = [Field { name: "cell_id", components: 1, values: Values::I64(&id) }];
-    write_vtp(path, &pts, Topology::Polygons(cells), &[], &cd).with_context(|| format!("writing {}", path.display()))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clump_members_share_their_clump_id_and_free_spheres_follow() {
+        use dem_core::particles::FREE;
+        let sp = Spheres { pos: vec![[0.0; 3]; 5], body: vec![0, 0, FREE, 1, FREE], ..Spheres::default() };
+        assert_eq!(body_ids(&sp), vec![0, 0, 2, 1, 3]);
+        let free = Spheres { pos: vec![[0.0; 3]; 3], ..Spheres::default() };
+        assert_eq!(body_ids(&free), vec![0, 1, 2]);
+    }
 
     #[test]
     fn walls_come_back_as_their_polygons() {

@@ -47,7 +47,7 @@
 //!
 //! [output]                   # optional
 //! dir = "out"
-//! vtk_every = 0
+//! vtk_every = 0              # ParaView files (binary VTK XML .vtu/.vtp and a .pvd series) every N steps
 //! csv_every = 0
 //! checkpoint_every = 0
 //! final_cloud = "final.txt"
@@ -314,7 +314,7 @@ pub struct OutputSection {
     /// Output directory, relative to the scene file.
     #[serde(default)]
     pub dir: Option<PathBuf>,
-    /// VTK interval in steps (0: none).
+    /// ParaView interval in steps (0: none): `particles_STEP.vtu`, `walls_STEP.vtp` and the series `dem.pvd`.
     #[serde(default)]
     pub vtk_every: u64,
     /// CSV interval in steps (0: none).
@@ -490,16 +490,14 @@ impl SceneFile {
         let bodies = parse_clump_bodies(&bt, &bp)?;
         let mut out = Vec::with_capacity(bodies.len());
         for (k, b) in bodies.iter().enumerate() {
-            let members = templates.get(&b.template).ok_or_else(|| {
-                DemError::SceneFile {
-                    path: bp.clone(),
-                    message: format!(
-                        "body {k} names template {}, which {} does not define (it has {:?})",
-                        b.template,
-                        tp.display(),
-                        templates.keys().collect::<Vec<_>>()
-                    ),
-                }
+            let members = templates.get(&b.template).ok_or_else(|| DemError::SceneFile {
+                path: bp.clone(),
+                message: format!(
+                    "body {k} names template {}, which {} does not define (it has {:?})",
+                    b.template,
+                    tp.display(),
+                    templates.keys().collect::<Vec<_>>()
+                ),
             })?;
             let members = members
                 .iter()

@@ -235,9 +235,8 @@ fn clumps_come_from_their_two_files() {
     // Body 0 is template 0 at (1.5, 1.5, 2) mm unturned: its members sit at x = 1.5 -+ 0.4 mm.
     let sp = s.spheres();
     for want in [[0.0011, 0.0015, 0.002], [0.0019, 0.0015, 0.002]] {
-        let hit = sp.pos.iter().zip(&sp.radius).any(|(p, &r)| {
-            (0..3).all(|c| (p[c] - want[c]).abs() < 1e-12) && r == 0.0006
-        });
+        let hit =
+            sp.pos.iter().zip(&sp.radius).any(|(p, &r)| (0..3).all(|c| (p[c] - want[c]).abs() < 1e-12) && r == 0.0006);
         assert!(hit, "no member at {want:?}");
     }
     // Body 1 (template 1 turned by its quaternion): every member keeps its distance from the body's origin.
@@ -278,7 +277,8 @@ fn a_body_naming_a_missing_template_is_refused() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("t.txt"), "0 0 0 0 0.001\n").unwrap();
     std::fs::write(dir.join("b.txt"), "0 0.005 0.005 0.005 1 0 0 0\n7 0.005 0.005 0.008 1 0 0 0\n").unwrap();
-    let gen = "[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, 0.0]\nbox_max_m = [0.01, 0.01, 0.01]\nseed = 1\n";
+    let gen = "[particles.generate]\ncount = 5\nradius_m = 0.001\nbox_min_m = [0.0, 0.0, 0.0]\n\
+               box_max_m = [0.01, 0.01, 0.01]\nseed = 1\n";
     let text = GOOD.replace(gen, "").replace("[particles]\nmaterial = 0\n", "")
         + "[clumps]\ntemplates = \"t.txt\"\nbodies = \"b.txt\"\n";
     let f = SceneFile::parse(&text, &dir.join("s.toml")).unwrap();

@@ -87,8 +87,8 @@ impl<'a> Lines<'a> {
 
 /// Reads and parses a dump file.
 pub fn read_dump(path: &Path) -> Result<Vec<Frame>, PeerError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| PeerError::Io { path: path.display().to_string(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| PeerError::Io { path: path.display().to_string(), source })?;
     parse_dump(&text, &path.display().to_string())
 }
 
@@ -117,7 +117,9 @@ pub fn parse_dump(text: &str, path: &str) -> Result<Vec<Frame>, PeerError> {
         let kind = match l {
             "ITEM: NUMBER OF ATOMS" => FrameKind::Atoms,
             "ITEM: NUMBER OF ENTRIES" => FrameKind::Entries,
-            other => return Err(ls.err(n, format!("expected \"ITEM: NUMBER OF ATOMS\" or \"ENTRIES\", found {other:?}"))),
+            other => {
+                return Err(ls.err(n, format!("expected \"ITEM: NUMBER OF ATOMS\" or \"ENTRIES\", found {other:?}")))
+            }
         };
         let rows = ls.count("the number of rows")?;
         if rows > MAX_ROWS {
@@ -127,9 +129,10 @@ pub fn parse_dump(text: &str, path: &str) -> Result<Vec<Frame>, PeerError> {
         let mut box_m = [[0.0; 2]; 3];
         for (c, b) in box_m.iter_mut().enumerate() {
             let (n, l) = ls.next("a box bound line")?;
-            let v: Vec<f64> = l.split_whitespace().map(str::parse).collect::<Result<_, _>>().map_err(|_| {
-                ls.err(n, format!("box bound of axis {} is not numbers: {l:?}", ["x", "y", "z"][c]))
-            })?;
+            let v: Vec<f64> =
+                l.split_whitespace().map(str::parse).collect::<Result<_, _>>().map_err(|_| {
+                    ls.err(n, format!("box bound of axis {} is not numbers: {l:?}", ["x", "y", "z"][c]))
+                })?;
             if v.len() < 2 {
                 return Err(ls.err(n, format!("box bound needs lo and hi, found {l:?}")));
             }
@@ -149,9 +152,12 @@ pub fn parse_dump(text: &str, path: &str) -> Result<Vec<Frame>, PeerError> {
             let (n, l) = ls.next(&format!("row {} of {rows} of the frame at step {timestep} (line {first})", r + 1))?;
             let before = values.len();
             for (k, w) in l.split_whitespace().enumerate() {
-                let x: f64 = w
-                    .parse()
-                    .map_err(|_| ls.err(n, format!("column {} ({}) = {w:?} is not a number", k + 1, columns.get(k).map_or("?", |s| s)))) ?;
+                let x: f64 = w.parse().map_err(|_| {
+                    ls.err(
+                        n,
+                        format!("column {} ({}) = {w:?} is not a number", k + 1, columns.get(k).map_or("?", |s| s)),
+                    )
+                })?;
                 values.push(x);
             }
             if values.len() - before != nc {
@@ -298,4 +304,45 @@ pub fn pair_contacts(f: &Frame, path: &str) -> Result<Vec<PairContact>, PeerErro
         }
     }
     Ok(out)
+}
+
+/// A sphere list as YADE's `yade.export.text` / `textExt(format="x_y_z_r")` writes it (and as aggpack's cloud
+/// files hold it): one sphere per line, `x y z r` in metres and any further columns ignored (textExt's
+/// attributes), `#` lines comments. The spheres get ids 1, 2, ... in file order and step 0. A line with fewer
+/// than four numbers, a word that is not a number or a radius not > 0 is refused naming its line.
+pub fn parse_xyzr(text: &str, path: &str) -> Result<Atoms, PeerError> {
+    let err = |line: usize, message: String| PeerError::Dump { path: path.to_string(), line, message };
+    let mut out = Atoms { timestep: 0, id: vec![], type_id: vec![], pos_m: vec![], radius_m: vec![], force_n: None };
+    for (i, raw) in text.lines().enumerate() {
+        let l = raw.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let mut v = [0.0f64; 4];
+        let mut words = l.split_whitespace();
+        for (k, name) in ["x", "y", "z", "r"].iter().enumerate() {
+            let w = words.next().ok_or_else(|| err(i + 1, format!("{k} numbers, expected x y z r: {l:?}")))?;
+            v[k] = w.parse().map_err(|_| err(i + 1, format!("{name} = {w:?} is not a number")))?;
+            if !v[k].is_finite() {
+                return Err(err(i + 1, format!("{name} = {w} is not finite")));
+            }
+        }
+        if v[3] <= 0.0 {
+            return Err(err(i + 1, format!("r = {} must be > 0", v[3])));
+        }
+        out.id.push(out.id.len() as u64 + 1);
+        out.type_id.push(1);
+        out.pos_m.push([v[0], v[1], v[2]]);
+        out.radius_m.push(v[3]);
+    }
+    if out.id.is_empty() {
+        return Err(err(text.lines().count().max(1), "no sphere in the file".into()));
+    }
+    Ok(out)
+}
+
+/// Whether `text` is a LIGGGHTS/LAMMPS dump (its first line that is not blank is `ITEM: TIMESTEP`) rather than
+/// an `x y z r` sphere list.
+pub fn is_peer_dump(text: &str) -> bool {
+    text.lines().map(str::trim).find(|l| !l.is_empty()).is_some_and(|l| l == "ITEM: TIMESTEP")
 }

@@ -96,7 +96,8 @@ pub fn export_scene(file: &SceneFile, scene: &AnyScene, opts: &ExportOptions) ->
         Deck { peer: opts.peer, input: String::new(), data: String::new(), extra: vec![], notes: vec![] }
             .run_command(2)
     );
-    let _ = writeln!(head, "# Dumps every {} steps: {ATOMS_DUMP} (atoms), {PAIRS_DUMP} (pair contacts).", opts.dump_every);
+    let _ =
+        writeln!(head, "# Dumps every {} steps: {ATOMS_DUMP} (atoms), {PAIRS_DUMP} (pair contacts).", opts.dump_every);
     for n in &notes {
         let _ = writeln!(head, "# Note: {n}");
     }
@@ -107,7 +108,9 @@ fn common_notes(file: &SceneFile) -> Vec<String> {
     let s = &file.simulation;
     let mut notes = Vec::new();
     if s.dt_safety.is_some() || s.allow_unsafe_dt {
-        notes.push("simulation.dt_safety / allow_unsafe_dt are dem-core's checks of dt; the peer runs dt as given".into());
+        notes.push(
+            "simulation.dt_safety / allow_unsafe_dt are dem-core's checks of dt; the peer runs dt as given".into(),
+        );
     }
     if s.overlap_limit.is_some() {
         notes.push("simulation.overlap_limit is dem-core's stop on excessive overlap; the peer has none".into());

@@ -32,8 +32,10 @@ fn coeffs(m: &PeerModel, a: usize, b: usize) -> String {
         Law::Linear { .. } => {
             let l = m.linear_pair(a, b).or_else(|| m.linear_pair(0, 0)).expect("sphere type 0");
             // mass_velocity: eta_n = damp m*; the tangential dashpot is xgammat eta_n = gamma_t.
-            let (damp, xg) =
-                (l.gamma_n_n_s_m / l.m_eff_kg, if l.gamma_n_n_s_m > 0.0 { l.gamma_t_n_s_m / l.gamma_n_n_s_m } else { 0.0 });
+            let (damp, xg) = (
+                l.gamma_n_n_s_m / l.m_eff_kg,
+                if l.gamma_n_n_s_m > 0.0 { l.gamma_t_n_s_m / l.gamma_n_n_s_m } else { 0.0 },
+            );
             format!(
                 "hooke {} {} tangential linear_history {} {} {} damping mass_velocity",
                 num(l.kn_n_m),
@@ -183,11 +185,8 @@ pub(crate) fn deck(
     );
     let _ = writeln!(s, "dump_modify     atoms sort id format line \"{}\"", atoms_format());
     let _ = writeln!(s, "dump            pairs all local {every} {PAIRS_DUMP} c_pid[1] c_pid[2] c_pf[*]");
-    let _ = writeln!(s, "dump_modify     pairs format line \"%d %d {}\"", vec!["%.17g"; 7].join(" "));
-    let _ = writeln!(
-        s,
-        "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no"
-    );
+    let _ = writeln!(s, "dump_modify     pairs format line \"%.0f %.0f {}\"", vec!["%.17g"; 7].join(" "));
+    let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
     let _ = writeln!(s, "run             {}", m.steps);
     Ok((s, Vec::new()))
 }

@@ -57,7 +57,9 @@ impl Peer {
         match s {
             "liggghts" => Ok(Peer::Liggghts),
             "lammps" => Ok(Peer::Lammps),
-            other => Err(PeerError::Input { what: "peer".into(), message: format!("{other:?} is not liggghts or lammps") }),
+            other => {
+                Err(PeerError::Input { what: "peer".into(), message: format!("{other:?} is not liggghts or lammps") })
+            }
         }
     }
 }

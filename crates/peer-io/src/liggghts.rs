@@ -35,12 +35,14 @@ fn pair_table(name: &str, prop: &str, n: usize, f: impl Fn(usize, usize) -> f64)
     s
 }
 
-/// The model words of `pair_style gran` and `fix wall/gran`.
-fn model_words(law: Law) -> &'static str {
+/// The model words of `pair_style gran` and `fix wall/gran`, and the model keywords, which `pair_style gran`
+/// takes after the models and `fix wall/gran` only after the wall's geometry (before it, LIGGGHTS 3.8 refuses
+/// `primitive` and `mesh` as unknown arguments).
+fn model_words(law: Law) -> (&'static str, &'static str) {
     match law {
-        Law::Hertz { rolling: false, .. } => "model hertz tangential history",
-        Law::Hertz { rolling: true, .. } => "model hertz tangential history rolling_friction cdt",
-        Law::Linear { .. } => "model hooke/stiffness tangential history absolute_damping on",
+        Law::Hertz { rolling: false, .. } => ("model hertz tangential history", ""),
+        Law::Hertz { rolling: true, .. } => ("model hertz tangential history rolling_friction cdt", ""),
+        Law::Linear { .. } => ("model hooke/stiffness tangential history", " absolute_damping on"),
     }
 }
 
@@ -126,8 +128,8 @@ pub(crate) fn deck(
              the peer and cannot be halved per type pair",
         ));
     }
-    let words = model_words(m.law);
-    let _ = writeln!(s, "\npair_style      gran {words}\npair_coeff      * *\ntimestep        {}\n", num(m.dt_s));
+    let (words, keys) = model_words(m.law);
+    let _ = writeln!(s, "\npair_style      gran {words}{keys}\npair_coeff      * *\ntimestep        {}\n", num(m.dt_s));
     // Walls.
     let mut extra = Vec::new();
     let half = (0..3).map(|c| m.box_hi_m[c] - m.box_lo_m[c]).fold(0.0, f64::max);
@@ -140,7 +142,7 @@ pub(crate) fn deck(
                 Some(c) if still => {
                     let _ = writeln!(
                         s,
-                        "fix wall{k} all wall/gran {words} primitive type {t} {}plane {}",
+                        "fix wall{k} all wall/gran {words} primitive type {t} {}plane {}{keys}",
                         ["x", "y", "z"][c],
                         num(point_m[c])
                     );
@@ -157,7 +159,7 @@ pub(crate) fn deck(
                     let name = format!("wall{k}.stl");
                     extra.push((name.clone(), plane_stl(&format!("wall{k}"), point_m, normal, half)));
                     let _ = writeln!(s, "fix mesh{k} all mesh/surface file {name} type {t}");
-                    let _ = writeln!(s, "fix wall{k} all wall/gran {words} mesh n_meshes 1 meshes mesh{k}");
+                    let _ = writeln!(s, "fix wall{k} all wall/gran {words} mesh n_meshes 1 meshes mesh{k}{keys}");
                     let v = mo.velocity_m_s;
                     if !is_zero(v) {
                         let _ = writeln!(
@@ -222,6 +224,7 @@ pub(crate) fn deck(
                 if v[c] != 0.0 {
                     let _ = write!(s, " shear {dim} {}", num(v[c]));
                 }
+                s.push_str(keys);
                 s.push('\n');
                 notes.push(format!("walls[{k}] is an infinite primitive cylinder (dem-core's has length_m)"));
             }
@@ -248,11 +251,7 @@ pub(crate) fn deck(
     let _ = writeln!(s, "dump_modify atoms sort id format \"{}\"", atoms_format());
     let cols: Vec<String> = (1..=12).map(|i| format!("c_pairs[{i}]")).collect();
     let _ = writeln!(s, "dump pairs all local {every} {PAIRS_DUMP} {}", cols.join(" "));
-    let _ = writeln!(
-        s,
-        "dump_modify pairs format \"{}\"",
-        vec!["%.17g"; 12].join(" ")
-    );
+    let _ = writeln!(s, "dump_modify pairs format \"{}\"", vec!["%.17g"; 12].join(" "));
     let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
     let _ = writeln!(s, "run             {}", m.steps);
     Ok((s, extra))

@@ -223,7 +223,10 @@ impl PeerModel {
             wall_radius_factor: sim.wall_radius.factor(),
             box_lo_m,
             box_hi_m,
-            source: file.path.file_name().map_or_else(|| file.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            source: file
+                .path
+                .file_name()
+                .map_or_else(|| file.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
         })
     }
 
@@ -238,13 +241,7 @@ impl PeerModel {
 
     /// The pair value of a property for two atom types (the override of their materials or the mean).
     pub fn pair(&self, prop: PairProperty, a: usize, b: usize) -> f64 {
-        pair_value(
-            &self.materials,
-            &self.pairs,
-            prop,
-            self.types[a].material as usize,
-            self.types[b].material as usize,
-        )
+        pair_value(&self.materials, &self.pairs, prop, self.types[a].material as usize, self.types[b].material as usize)
     }
 
     /// Friction of a type pair as the law uses it (0 for frictionless laws).
@@ -268,7 +265,9 @@ impl PeerModel {
         let Law::Linear { kt_over_kn, .. } = self.law else { return None };
         let (ta, tb) = (self.types[a], self.types[b]);
         let mass = |t: &AtomType| {
-            t.radius_m.map(|r| self.materials[t.material as usize].density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+            t.radius_m.map(|r| {
+                self.materials[t.material as usize].density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+            })
         };
         let (r_eff, m_eff) = match (ta.radius_m, tb.radius_m) {
             (Some(ra), Some(rb)) => {

@@ -71,7 +71,10 @@ pub fn analyse(atoms: &Atoms, pairs: Option<&[PairContact]>, opts: &ImportOption
                 let idx = |id: u64| {
                     atoms.index_of(id).ok_or_else(|| PeerError::Input {
                         what: "pair dump".into(),
-                        message: format!("contact names atom {id}, which the atoms frame at step {} lacks", atoms.timestep),
+                        message: format!(
+                            "contact names atom {id}, which the atoms frame at step {} lacks",
+                            atoms.timestep
+                        ),
                     })
                 };
                 let (i, j) = (idx(c.id_i)?, idx(c.id_j)?);

@@ -191,6 +191,8 @@ fn moving_planes_become_meshes_and_regions() {
     assert!(l.input.contains(&format!("rotate origin 0e0 0e0 2e-2 axis 0e0 1e0 0e0 period {period:e}")), "{}", l.input);
     let m = export_scene(&f, &s, &ExportOptions { peer: Peer::Lammps, dump_every: 5 }).unwrap();
     assert!(m.input.contains("variable        w0dz equal 1e-2*time"));
-    assert!(m.input.contains("region          w0 plane 0e0 0e0 0e0 0e0 0e0 1e0 side in move v_w0dx v_w0dy v_w0dz units box"));
+    assert!(m
+        .input
+        .contains("region          w0 plane 0e0 0e0 0e0 0e0 0e0 1e0 side in move v_w0dx v_w0dy v_w0dz units box"));
     assert!(m.input.contains("rotate v_w1th 0e0 0e0 2e-2 0e0 1e0 0e0 units box"));
 }

@@ -18,7 +18,8 @@ struct Cloud {
 }
 
 fn cloud() -> Cloud {
-    let v = |k: f64| (0..N).map(|i| [(i as f64 * k).sin() * 1e-2, (i as f64 * k).cos() * 1e-2, i as f64 * 1e-7]).collect();
+    let v =
+        |k: f64| (0..N).map(|i| [(i as f64 * k).sin() * 1e-2, (i as f64 * k).cos() * 1e-2, i as f64 * 1e-7]).collect();
     Cloud {
         pos: v(0.37),
         radius: (0..N).map(|i| 3e-4 * (1.0 + (i % 13) as f64 / 7.0)).collect(),

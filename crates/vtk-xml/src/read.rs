@@ -112,9 +112,9 @@ pub fn read_bytes(bytes: &[u8], path: &Path) -> Result<Piece, VtkError> {
                 let components: usize = get("NumberOfComponents")?
                     .parse()
                     .map_err(|_| bad(format!("NumberOfComponents is not a number: <{tag}>")))?;
-                let size = data
-                    .get(offset..offset + 8)
-                    .ok_or_else(|| bad(format!("array {} at offset {offset} is past the end", get("Name").unwrap_or("?"))))?;
+                let size = data.get(offset..offset + 8).ok_or_else(|| {
+                    bad(format!("array {} at offset {offset} is past the end", get("Name").unwrap_or("?")))
+                })?;
                 let len = u64::from_le_bytes(size.try_into().unwrap()) as usize;
                 let start = offset + 8;
                 let body = data.get(start..start.saturating_add(len)).ok_or_else(|| {

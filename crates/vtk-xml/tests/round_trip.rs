@@ -34,7 +34,10 @@ fn particles_come_back_bit_for_bit() {
     let fb = back.array("PointData", "force_n").unwrap();
     assert_eq!(fb.components, 3);
     assert_eq!(fb.f64s().unwrap(), f.as_flattened());
-    assert_eq!(back.array("PointData", "clump_id").unwrap().i64s().unwrap(), id.iter().map(|&i| i as i64).collect::<Vec<_>>());
+    assert_eq!(
+        back.array("PointData", "clump_id").unwrap().i64s().unwrap(),
+        id.iter().map(|&i| i as i64).collect::<Vec<_>>()
+    );
     // Every point is one vertex cell.
     let conn = back.array("Cells", "connectivity").unwrap().i64s().unwrap();
     let off = back.array("Cells", "offsets").unwrap().i64s().unwrap();
@@ -72,8 +75,14 @@ fn polygons_and_lines_come_back() {
     let lc = [0, 1, 1, 2];
     let lo = [2, 4];
     let fl = [3.5, 0.25];
-    write_vtp(&l, &pts[..3], Topology::Lines(Cells { connectivity: &lc, offsets: &lo }), &[], &[Field::scalar("force_n", &fl)])
-        .unwrap();
+    write_vtp(
+        &l,
+        &pts[..3],
+        Topology::Lines(Cells { connectivity: &lc, offsets: &lo }),
+        &[],
+        &[Field::scalar("force_n", &fl)],
+    )
+    .unwrap();
     let back = read(&l).unwrap();
     assert_eq!(back.array("Lines", "connectivity").unwrap().i64s().unwrap(), lc.to_vec());
     assert_eq!(back.array("CellData", "force_n").unwrap().f64s().unwrap(), fl.to_vec());

@@ -1,7 +1,8 @@
 //! `aggpack dem run SCENE.toml`: run a dem-core scene file (examples in `fixtures/examples/dem/`; `-` reads
 //! it from stdin, its relative paths then from the working directory).
 //!
-//! Writes VTK (`particles_STEP.vtk`, `walls_STEP.vtk`), CSV (`particles_STEP.csv`) and checkpoints
+//! Writes ParaView files (binary VTK XML: `particles_STEP.vtu`, `walls_STEP.vtp`, and the time series `dem.pvd`
+//! that ParaView opens as one), CSV (`particles_STEP.csv`) and checkpoints
 //! (`checkpoint.bin`, atomic) at the intervals of `[output]`, the final `x y z r` file, and a summary
 //! (`--json`: steps, wall time, particle-steps per second, energies, packing fraction and mean coordination
 //! number in the `[analysis]` box). A run stopped by the engine's detectors exits with status 1 and its report.
@@ -12,7 +13,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use dem_core::analysis::analyse_box;
-use dem_core::io::{write_cloud, write_csv, write_vtk_particles, write_vtk_walls};
+use dem_core::io::{write_cloud, write_csv};
 use dem_core::SceneFile;
 
 /// `aggpack dem ...`
@@ -248,6 +249,7 @@ fn run_scene(a: RunArgs) -> Result<()> {
         }
         (0..3).map(|c| hi[c] - lo[c]).fold(0.0, f64::max).max(1e-3)
     };
+    let mut series = crate::paraview::Series::new(out_dir.join("dem.pvd"));
     let t0 = Instant::now();
     let mut stop = None;
     let chunk = 100u64;
@@ -264,10 +266,15 @@ fn run_scene(a: RunArgs) -> Result<()> {
                 break;
             }
             if o.vtk_every > 0 && s % o.vtk_every == 0 {
-                write_vtk_particles(&out_dir.join(format!("particles_{s:09}.vtk")), scene.spheres())?;
+                let t = s as f64 * file.simulation.dt_s;
+                let p = out_dir.join(format!("particles_{s:09}.vtu"));
+                crate::paraview::write_spheres(&p, scene.spheres())?;
+                series.push(t, 0, &p)?;
                 written += 1;
                 if !scene.walls().is_empty() {
-                    write_vtk_walls(&out_dir.join(format!("walls_{s:09}.vtk")), scene.walls(), extent)?;
+                    let w = out_dir.join(format!("walls_{s:09}.vtp"));
+                    crate::paraview::write_walls(&w, scene.walls(), extent)?;
+                    series.push(t, 1, &w)?;
                     written += 1;
                 }
             }

@@ -61,9 +61,21 @@ pub fn run(a: Args) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("wrote {} ({} spheres, {} walls) for {}", a.out.display(), scene.spheres().len(), scene.walls().len(), peer.name());
+        println!(
+            "wrote {} ({} spheres, {} walls) for {}",
+            a.out.display(),
+            scene.spheres().len(),
+            scene.walls().len(),
+            peer.name()
+        );
         println!("run there: {run}");
-        println!("then: aggpack import {}/{} --pairs {}/{}", a.out.display(), peer_io::export::ATOMS_DUMP, a.out.display(), peer_io::export::PAIRS_DUMP);
+        println!(
+            "then: aggpack import {}/{} --pairs {}/{}",
+            a.out.display(),
+            peer_io::export::ATOMS_DUMP,
+            a.out.display(),
+            peer_io::export::PAIRS_DUMP
+        );
         for n in &deck.notes {
             println!("note: {n}");
         }

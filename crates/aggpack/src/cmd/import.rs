@@ -1,4 +1,5 @@
-//! `aggpack import ATOMS.dump [--pairs PAIRS.dump]`: a LIGGGHTS or LAMMPS run read back into aggpack's
+//! `aggpack import ATOMS.dump [--pairs PAIRS.dump]`: a LIGGGHTS or LAMMPS run (or a YADE `export.text` sphere
+//! list) read back into aggpack's
 //! measurements (`peer-io`): contacts and coordination, packing fraction and coordination in a box (the
 //! `[analysis]` box of `--scene`, or `--box-min-m`/`--box-max-m`), and in a cylindrical zone the solid fraction,
 //! CN_c (Eq 3.12, with `--coarse-min-radius-m`) and the contact probabilities; with a pair dump the force PDF
@@ -15,7 +16,8 @@ use sgc_sim::measure::CentralZone;
 /// `aggpack import ...`
 #[derive(Parser, Debug)]
 pub struct Args {
-    /// The atoms dump (`dump custom` with id, type, x, y, z, radius columns).
+    /// The atoms dump (`dump custom` with id, type, x, y, z, radius columns), or an `x y z r` sphere list (YADE's
+    /// `export.text`).
     atoms: PathBuf,
     /// The pair-contact dump of the same run (`dump local` of an exported deck).
     #[arg(long)]
@@ -60,7 +62,8 @@ fn v3(flag: &str, v: &[f64]) -> Result<[f64; 3]> {
 }
 
 fn options(a: &Args) -> Result<ImportOptions> {
-    let mut o = ImportOptions { rdf_rel_tol: a.rdf_rel_tol, coarse_min_radius_m: a.coarse_min_radius_m, ..Default::default() };
+    let mut o =
+        ImportOptions { rdf_rel_tol: a.rdf_rel_tol, coarse_min_radius_m: a.coarse_min_radius_m, ..Default::default() };
     if let Some(s) = &a.scene {
         let f = dem_core::SceneFile::load(s)?;
         if let Some(b) = f.analysis {
@@ -99,29 +102,44 @@ fn options(a: &Args) -> Result<ImportOptions> {
 pub fn run(a: Args) -> Result<()> {
     let opts = options(&a)?;
     let apath = a.atoms.display().to_string();
-    let frames = peer_io::read_dump(&a.atoms)?;
-    let pair_frames = match &a.pairs {
-        Some(p) => Some(peer_io::read_dump(p)?),
-        None => None,
-    };
-    let chosen: Vec<_> = if a.all_frames { frames.iter().collect() } else { frames.last().into_iter().collect() };
+    let text = std::fs::read_to_string(&a.atoms).with_context(|| format!("reading {apath}"))?;
     let mut reports = Vec::new();
-    for f in chosen {
-        if f.kind != FrameKind::Atoms {
-            bail!("{apath}: the frame at step {} (line {}) lists pair entries; pass the atoms dump first", f.timestep, f.line);
+    if !peer_io::dump::is_peer_dump(&text) {
+        // A YADE text export (x y z r): one configuration, contacts by overlap.
+        if a.pairs.is_some() {
+            bail!("{apath}: an x y z r sphere list (YADE text export) has no pair dump; leave out --pairs");
         }
-        let atoms = Atoms::from_frame(f, &apath)?;
-        let pairs = match &pair_frames {
+        let atoms = peer_io::dump::parse_xyzr(&text, &apath)?;
+        reports.push(analyse(&atoms, None, &opts)?);
+    } else {
+        let frames = peer_io::parse_dump(&text, &apath)?;
+        let pair_frames = match &a.pairs {
+            Some(p) => Some(peer_io::read_dump(p)?),
             None => None,
-            Some(pf) => {
-                let ppath = a.pairs.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
-                let m = pf.iter().find(|g| g.timestep == f.timestep).with_context(|| {
-                    format!("{ppath}: no frame at step {} (the atoms dump's)", f.timestep)
-                })?;
-                Some(pair_contacts(m, &ppath)?)
-            }
         };
-        reports.push(analyse(&atoms, pairs.as_deref(), &opts)?);
+        let chosen: Vec<_> = if a.all_frames { frames.iter().collect() } else { frames.last().into_iter().collect() };
+        for f in chosen {
+            if f.kind != FrameKind::Atoms {
+                bail!(
+                    "{apath}: the frame at step {} (line {}) lists pair entries; pass the atoms dump first",
+                    f.timestep,
+                    f.line
+                );
+            }
+            let atoms = Atoms::from_frame(f, &apath)?;
+            let pairs = match &pair_frames {
+                None => None,
+                Some(pf) => {
+                    let ppath = a.pairs.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+                    let m = pf
+                        .iter()
+                        .find(|g| g.timestep == f.timestep)
+                        .with_context(|| format!("{ppath}: no frame at step {} (the atoms dump's)", f.timestep))?;
+                    Some(pair_contacts(m, &ppath)?)
+                }
+            };
+            reports.push(analyse(&atoms, pairs.as_deref(), &opts)?);
+        }
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&reports)?);
