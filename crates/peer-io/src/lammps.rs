@@ -185,7 +185,7 @@ pub(crate) fn deck(
     );
     let _ = writeln!(s, "dump_modify     atoms sort id format line \"{}\"", atoms_format());
     let _ = writeln!(s, "dump            pairs all local {every} {PAIRS_DUMP} c_pid[1] c_pid[2] c_pf[*]");
-    let _ = writeln!(s, "dump_modify     pairs format line \"%.0f %.0f {}\"", vec!["%.17g"; 7].join(" "));
+    let _ = writeln!(s, "dump_modify     pairs format line \"%.0f %.0f {}\"", ["%.17g"; 7].join(" "));
     let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
     let _ = writeln!(s, "run             {}", m.steps);
     Ok((s, Vec::new()))

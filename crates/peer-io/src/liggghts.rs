@@ -251,7 +251,7 @@ pub(crate) fn deck(
     let _ = writeln!(s, "dump_modify atoms sort id format \"{}\"", atoms_format());
     let cols: Vec<String> = (1..=12).map(|i| format!("c_pairs[{i}]")).collect();
     let _ = writeln!(s, "dump pairs all local {every} {PAIRS_DUMP} {}", cols.join(" "));
-    let _ = writeln!(s, "dump_modify pairs format \"{}\"", vec!["%.17g"; 12].join(" "));
+    let _ = writeln!(s, "dump_modify pairs format \"{}\"", ["%.17g"; 12].join(" "));
     let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
     let _ = writeln!(s, "run             {}", m.steps);
     Ok((s, extra))
