@@ -8,7 +8,10 @@ fn tmp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("vtk-xml-{}-{name}", std::process::id()))
 }
 
-fn cloud(n: usize) -> (Vec<[f64; 3]>, Vec<f64>, Vec<[f64; 3]>, Vec<i32>) {
+/// Centres, radii, forces and clump ids of a test cloud.
+type Cloud = (Vec<[f64; 3]>, Vec<f64>, Vec<[f64; 3]>, Vec<i32>);
+
+fn cloud(n: usize) -> Cloud {
     let pts: Vec<[f64; 3]> = (0..n).map(|i| [i as f64 * 1e-3, -(i as f64).sqrt(), 1.0 / (i as f64 + 3.0)]).collect();
     let r: Vec<f64> = (0..n).map(|i| 1e-4 * (1.0 + (i % 7) as f64 / 3.0)).collect();
     let f: Vec<[f64; 3]> = (0..n).map(|i| [(i as f64).sin(), f64::MIN_POSITIVE, -1e300 * i as f64]).collect();
