@@ -22,8 +22,9 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("peer-io", &["dem-core", "sgc-sim"]),
 ];
 
-/// The top: they may use any library crate, and no crate may use them.
-const TOP: &[&str] = &["aggpack", "xtask", "aggpack-integration-tests"];
+/// The top: they may use any library crate, and no crate may use them (the CLI, the Python package, xtask, these
+/// tests).
+const TOP: &[&str] = &["aggpack", "aggpack-py", "xtask", "aggpack-integration-tests"];
 
 fn graph() -> (BTreeMap<String, BTreeSet<String>>, BTreeSet<String>) {
     let manifests: Vec<Manifest> = workspace_manifests().unwrap_or_else(|e| panic!("reading the manifests: {e}"));
@@ -56,7 +57,7 @@ fn every_library_crate_uses_only_the_layers_below_it() {
     let (edges, names) = graph();
     let allowed: BTreeMap<&str, BTreeSet<&str>> =
         ALLOWED.iter().map(|(c, a)| (*c, a.iter().copied().collect())).collect();
-    // The workspace is what the rules talk about: the library crates and the three at the top.
+    // The workspace is what the rules talk about: the library crates and the four at the top.
     assert_eq!(names.len(), ALLOWED.len() + TOP.len(), "crates without a rule here: {names:?}");
     for (name, deps) in &edges {
         if TOP.contains(&name.as_str()) {
@@ -99,5 +100,17 @@ fn the_rules_hold_through_every_path() {
     // No cycles: no crate reaches itself.
     for c in edges.keys() {
         assert!(!reach(&edges, c).contains(c), "{c} is on a dependency cycle");
+    }
+}
+
+#[test]
+fn the_python_package_is_a_thin_layer() {
+    // Its dependencies are the binding tools and the library crates: no numerical crate of its own.
+    let path = aggpack_integration_tests::workspace_root().join("crates").join("aggpack-py").join("Cargo.toml");
+    let m = aggpack_integration_tests::read_manifest(&path).unwrap_or_else(|e| panic!("{e}"));
+    let (_, names) = graph();
+    let tools = ["pyo3", "numpy", "pythonize", "serde", "serde_json", "toml"];
+    for d in &m.dependencies {
+        assert!(tools.contains(&d.as_str()) || names.contains(d), "aggpack-py depends on {d}, not a binding tool");
     }
 }

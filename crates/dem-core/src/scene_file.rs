@@ -307,6 +307,35 @@ pub enum WallSection {
     },
 }
 
+impl WallSection {
+    /// The wall this section describes (the pivot defaults to the point or the base).
+    pub fn wall(&self) -> Wall {
+        match *self {
+            WallSection::Plane { point_m, normal, material, velocity_m_s, angular_velocity_rad_s, pivot_m } => {
+                Wall::plane(point_m, normal).with_material(material).with_motion(WallMotion {
+                    velocity_m_s,
+                    angular_velocity_rad_s,
+                    pivot_m: pivot_m.unwrap_or(point_m),
+                })
+            }
+            WallSection::Cylinder {
+                base_m,
+                axis,
+                radius_m,
+                length_m,
+                material,
+                velocity_m_s,
+                angular_velocity_rad_s,
+                pivot_m,
+            } => Wall::cylinder(base_m, axis, radius_m, length_m).with_material(material).with_motion(WallMotion {
+                velocity_m_s,
+                angular_velocity_rad_s,
+                pivot_m: pivot_m.unwrap_or(base_m),
+            }),
+        }
+    }
+}
+
 /// `[output]`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -394,8 +423,39 @@ impl SceneFile {
         DemError::SceneFile { path: self.path.clone(), message }
     }
 
-    /// The builder this file describes (particles loaded or generated; not yet validated).
+    /// The builder this file describes (particles loaded or generated, clumps placed; not yet validated).
     pub fn builder(&self) -> Result<SceneBuilder, DemError> {
+        let mut b = self.settings_builder()?;
+        let p = &self.particles;
+        match (&p.cloud, &p.generate) {
+            (Some(c), None) => {
+                let path = self.base_dir.join(c);
+                let cloud = crate::io::read_cloud(&path)?;
+                b.cloud(&cloud, p.material);
+            }
+            (None, Some(g)) => {
+                b.cloud(&generate(g).map_err(|m| self.err(format!("particles.generate: {m}")))?, p.material);
+            }
+            (None, None) if self.clumps.is_some() => {}
+            _ => {
+                return Err(self.err(
+                    "[particles] needs exactly one of `cloud` or `[particles.generate]` (or leave it out and give \
+                     [clumps])"
+                        .into(),
+                ))
+            }
+        };
+        if let Some(c) = &self.clumps {
+            for spec in self.clump_specs(c)? {
+                b.clump(spec);
+            }
+        }
+        Ok(b)
+    }
+
+    /// The builder of everything but `[particles]` and `[clumps]`: materials, `[simulation]`, walls (the analysis box
+    /// checked), for a caller that adds its own spheres and clumps before [`Self::build_from`].
+    pub fn settings_builder(&self) -> Result<SceneBuilder, DemError> {
         let s = &self.simulation;
         let mut b = SceneBuilder::new();
         for m in &self.materials {
@@ -426,54 +486,8 @@ impl SceneFile {
                 }
             }
         }
-        let p = &self.particles;
-        match (&p.cloud, &p.generate) {
-            (Some(c), None) => {
-                let path = self.base_dir.join(c);
-                let cloud = crate::io::read_cloud(&path)?;
-                b.cloud(&cloud, p.material);
-            }
-            (None, Some(g)) => {
-                b.cloud(&generate(g).map_err(|m| self.err(format!("particles.generate: {m}")))?, p.material);
-            }
-            (None, None) if self.clumps.is_some() => {}
-            _ => {
-                return Err(self.err(
-                    "[particles] needs exactly one of `cloud` or `[particles.generate]` (or leave it out and give \
-                     [clumps])"
-                        .into(),
-                ))
-            }
-        };
-        if let Some(c) = &self.clumps {
-            for spec in self.clump_specs(c)? {
-                b.clump(spec);
-            }
-        }
         for w in &self.walls {
-            let wall =
-                match *w {
-                    WallSection::Plane { point_m, normal, material, velocity_m_s, angular_velocity_rad_s, pivot_m } => {
-                        Wall::plane(point_m, normal).with_material(material).with_motion(WallMotion {
-                            velocity_m_s,
-                            angular_velocity_rad_s,
-                            pivot_m: pivot_m.unwrap_or(point_m),
-                        })
-                    }
-                    WallSection::Cylinder {
-                        base_m,
-                        axis,
-                        radius_m,
-                        length_m,
-                        material,
-                        velocity_m_s,
-                        angular_velocity_rad_s,
-                        pivot_m,
-                    } => Wall::cylinder(base_m, axis, radius_m, length_m).with_material(material).with_motion(
-                        WallMotion { velocity_m_s, angular_velocity_rad_s, pivot_m: pivot_m.unwrap_or(base_m) },
-                    ),
-                };
-            b.wall(wall);
+            b.wall(w.wall());
         }
         Ok(b)
     }
@@ -510,7 +524,12 @@ impl SceneFile {
 
     /// Builds the scene with the law named in `[contact]`.
     pub fn build(&self) -> Result<AnyScene, DemError> {
-        let b = self.builder()?;
+        self.build_from(self.builder()?)
+    }
+
+    /// Builds the scene of builder `b` (from [`Self::builder`] or [`Self::settings_builder`]) with the law named
+    /// in `[contact]` and the file's materials and pairs.
+    pub fn build_from(&self, b: SceneBuilder) -> Result<AnyScene, DemError> {
         let m = &self.materials;
         let pr = &self.pairs;
         let c = &self.contact;
@@ -755,6 +774,34 @@ impl AnyScene {
             AnyScene::FrictionlessHertz(_) => "frictionless_hertz",
             AnyScene::Burgers(_) => "burgers",
         }
+    }
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        each!(self, s => s.time_s())
+    }
+    /// Why the run stopped, if it did.
+    pub fn stopped(&self) -> Option<crate::StopReport> {
+        each!(self, s => s.stopped())
+    }
+    /// The clumps, if any (member indices in user order).
+    pub fn clumps(&self) -> Option<&crate::Clumps> {
+        each!(self, s => s.clumps())
+    }
+    /// The sphere-sphere contacts of the last step with their forces, sorted by (i, j) in user order.
+    pub fn contact_forces(&self) -> Vec<crate::ContactForce> {
+        each!(self, s => s.contact_forces())
+    }
+    /// The sphere-wall contacts of the last step with their forces.
+    pub fn wall_contact_forces(&self) -> Vec<crate::WallContactForce> {
+        each!(self, s => s.wall_contact_forces())
+    }
+    /// The checkpoint as bytes.
+    pub fn checkpoint_bytes(&self) -> Vec<u8> {
+        each!(self, s => s.checkpoint_bytes())
+    }
+    /// Restores from bytes; `path` only names the source in errors.
+    pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
+        each!(self, s => s.restore_checkpoint_bytes(bytes, path))
     }
     /// Writes a checkpoint atomically.
     pub fn write_checkpoint(&self, path: &Path) -> Result<(), DemError> {
