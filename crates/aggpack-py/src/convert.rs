@@ -17,7 +17,7 @@ pub fn internal(e: impl std::fmt::Display) -> PyErr {
 
 /// `obj` as a C-contiguous float64 array of `ndim` dimensions (lists, tuples, integer arrays accepted);
 /// the error names `name`, the dtype and the shape.
-fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str, ndim: usize) -> PyResult<(Vec<f64>, Vec<usize>)> {
+pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str, ndim: usize) -> PyResult<(Vec<f64>, Vec<usize>)> {
     let np = obj.py().import("numpy")?;
     let a = np
         .call_method1("asarray", (obj,))
@@ -84,6 +84,29 @@ pub fn indices(obj: &Bound<'_, PyAny>, name: &str, n: usize, limit: usize) -> Py
         .collect()
 }
 
+/// An `N x cols` array of non-negative integers below `limit` (face vertex indices), flattened row by row;
+/// the error names the row and column.
+pub fn indices_2d(obj: &Bound<'_, PyAny>, name: &str, cols: usize, limit: usize) -> PyResult<Vec<usize>> {
+    let (v, shape) = float_array(obj, name, 2)?;
+    if shape[1] != cols {
+        return Err(PyValueError::new_err(format!("{name}: expected shape (N, {cols}), got {shape:?}")));
+    }
+    v.iter()
+        .enumerate()
+        .map(|(k, &x)| {
+            if x >= 0.0 && x.fract() == 0.0 && (x as usize) < limit {
+                Ok(x as usize)
+            } else {
+                Err(PyValueError::new_err(format!(
+                    "{name}[{}, {}] = {x} must be an integer in [0, {limit})",
+                    k / cols,
+                    k % cols
+                )))
+            }
+        })
+        .collect()
+}
+
 /// A float64 numpy array of a vector.
 pub fn array1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyAny> {
     v.into_pyarray(py).into_any()
@@ -103,4 +126,26 @@ pub fn array_n2_i64<'py>(py: Python<'py>, rows: &[[i64; 2]]) -> PyResult<Bound<'
     let arr = a.into_pyarray(py);
     debug_assert_eq!(arr.ndim(), 2);
     Ok(arr.into_any())
+}
+
+/// `defaults` with the keys of `overrides` replaced (the library's serde names); an unknown key or a value of the
+/// wrong type is a `ValueError` naming `what` and the key.
+pub fn with_overrides<T: serde::Serialize + serde::de::DeserializeOwned>(
+    py: Python<'_>,
+    defaults: &T,
+    overrides: Option<&Bound<'_, pyo3::types::PyDict>>,
+    what: &str,
+) -> PyResult<T> {
+    let merged =
+        pythonize::pythonize(py, defaults).map_err(internal)?.cast_into::<pyo3::types::PyDict>().map_err(|e| internal(e.to_string()))?;
+    if let Some(d) = overrides {
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| PyValueError::new_err(format!("{what}: keys must be strings")))?;
+            if !merged.contains(&key)? {
+                return Err(PyValueError::new_err(format!("{what}: unknown key {key:?}")));
+            }
+            merged.set_item(key, v)?;
+        }
+    }
+    pythonize::depythonize(merged.as_any()).map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
 }

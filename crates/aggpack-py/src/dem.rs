@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use dem_core::scene_file::{AnalysisSection, ContactSection, OutputSection, ParticlesSection, SimulationSection};
+use dem_core::math::{quat_normalize, quat_rotate};
 use dem_core::{AnyScene, ClumpSpec, Material, PairOverride, SceneFile, SphereSpec, StepReport};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -28,6 +29,16 @@ fn section<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<
 pub struct Scene {
     scene: Mutex<AnyScene>,
     analysis: Option<AnalysisSection>,
+}
+
+/// A clump's `(member_centres_m (K x 3), member_radii_m (K))` pair; the errors name `what`.
+fn member_arrays(c: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<([f64; 3], f64)>> {
+    let (centres, radii): (Bound<'_, PyAny>, Bound<'_, PyAny>) = c
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("{what}: expected (member_centres_m, member_radii_m)")))?;
+    let centres = rows3(&centres, &format!("{what} member_centres_m"), None)?;
+    let radii = vec_f64_len(&radii, &format!("{what} member_radii_m"), centres.len())?;
+    Ok(centres.into_iter().zip(radii).collect())
 }
 
 /// The last step's summary as a record.
@@ -60,10 +71,15 @@ impl Scene {
     /// A scene of spheres at `positions_m` (N x 3) with `radii_m` (N), each of material
     /// `material_index[i]` (default 0), moving at `velocities_m_s` (N x 3, default at rest), and of clumps:
     /// `clumps` is a list of `(member_centres_m (K x 3), member_radii_m (K))` in world coordinates, all of
-    /// material `clump_material`. The sections are the scene file's (see the class doc).
+    /// material `clump_material`. Clumps can also be given as bodies of templates: `clump_templates` a list of
+    /// `(member_centres_m (K x 3), member_radii_m (K))` in the body frame, `clump_template_index` (C),
+    /// `clump_positions_m` (C x 3, where each body's frame origin goes) and `clump_orientations` (C x 4 unit
+    /// quaternions `w, x, y, z` from the body to the world frame; default the identity). The sections are the
+    /// scene file's (see the class doc).
     #[new]
     #[pyo3(signature = (positions_m, radii_m, *, simulation, contact, materials, material_index=None,
-        velocities_m_s=None, walls=None, pairs=None, analysis=None, clumps=None, clump_material=0))]
+        velocities_m_s=None, walls=None, pairs=None, analysis=None, clumps=None, clump_material=0,
+        clump_templates=None, clump_template_index=None, clump_positions_m=None, clump_orientations=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         positions_m: &Bound<'_, PyAny>,
@@ -78,6 +94,10 @@ impl Scene {
         analysis: Option<&Bound<'_, PyAny>>,
         clumps: Option<&Bound<'_, PyList>>,
         clump_material: u16,
+        clump_templates: Option<&Bound<'_, PyList>>,
+        clump_template_index: Option<&Bound<'_, PyAny>>,
+        clump_positions_m: Option<&Bound<'_, PyAny>>,
+        clump_orientations: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let sim = simulation.copy()?;
         if !sim.contains("steps")? {
@@ -122,17 +142,62 @@ impl Scene {
         }
         if let Some(cl) = clumps {
             for (k, c) in cl.iter().enumerate() {
-                let (centres, radii): (Bound<'_, PyAny>, Bound<'_, PyAny>) = c.extract().map_err(|_| {
-                    PyValueError::new_err(format!("clumps[{k}]: expected (member_centres_m, member_radii_m)"))
-                })?;
-                let centres = rows3(&centres, &format!("clumps[{k}] member_centres_m"), None)?;
-                let radii = vec_f64_len(&radii, &format!("clumps[{k}] member_radii_m"), centres.len())?;
-                b.clump(ClumpSpec {
-                    members: centres.into_iter().zip(radii).collect(),
-                    vel_m_s: [0.0; 3],
-                    material: clump_material,
-                });
+                let members = member_arrays(&c, &format!("clumps[{k}]"))?;
+                b.clump(ClumpSpec { members, vel_m_s: [0.0; 3], material: clump_material });
             }
+        }
+        if let Some(t) = clump_templates {
+            let templates = t
+                .iter()
+                .enumerate()
+                .map(|(k, c)| member_arrays(&c, &format!("clump_templates[{k}]")))
+                .collect::<PyResult<Vec<_>>>()?;
+            let (idx, pos) = match (clump_template_index, clump_positions_m) {
+                (Some(i), Some(p)) => {
+                    let pos = rows3(p, "clump_positions_m", None)?;
+                    (indices(i, "clump_template_index", pos.len(), templates.len())?, pos)
+                }
+                _ => {
+                    return Err(PyValueError::new_err(
+                        "clump_templates needs clump_template_index and clump_positions_m",
+                    ))
+                }
+            };
+            let quats: Vec<[f64; 4]> = match clump_orientations {
+                None => vec![[1.0, 0.0, 0.0, 0.0]; pos.len()],
+                Some(q) => {
+                    let (v, shape) = crate::convert::float_array(q, "clump_orientations", 2)?;
+                    if shape != [pos.len(), 4] {
+                        return Err(PyValueError::new_err(format!(
+                            "clump_orientations: expected shape ({}, 4), got {shape:?}",
+                            pos.len()
+                        )));
+                    }
+                    let mut out = Vec::with_capacity(pos.len());
+                    for (c, q) in v.chunks_exact(4).enumerate() {
+                        let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+                        if !(norm.is_finite() && (norm - 1.0).abs() <= 1e-6) {
+                            return Err(PyValueError::new_err(format!(
+                                "clump_orientations[{c}] = {q:?}: must be a unit quaternion (w, x, y, z), norm {norm}"
+                            )));
+                        }
+                        out.push(quat_normalize([q[0], q[1], q[2], q[3]]));
+                    }
+                    out
+                }
+            };
+            for c in 0..pos.len() {
+                let members = templates[idx[c]]
+                    .iter()
+                    .map(|&(centre, r)| {
+                        let w = quat_rotate(quats[c], centre);
+                        ([pos[c][0] + w[0], pos[c][1] + w[1], pos[c][2] + w[2]], r)
+                    })
+                    .collect();
+                b.clump(ClumpSpec { members, vel_m_s: [0.0; 3], material: clump_material });
+            }
+        } else if clump_template_index.is_some() || clump_positions_m.is_some() || clump_orientations.is_some() {
+            return Err(PyValueError::new_err("clump bodies need clump_templates"));
         }
         Scene::from_file_struct(&file, b)
     }

@@ -20,6 +20,11 @@ mod dem;
 mod gradation_py;
 mod mixdesign_py;
 mod record;
+mod packing_py;
+mod sgc_py;
+mod shapes_py;
+mod voronoi_py;
+mod zones_py;
 
 /// The extension module `aggpack._native` (re-exported by the `aggpack` package and its submodules).
 #[pymodule]
@@ -28,5 +33,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     gradation_py::register(m)?;
     mixdesign_py::register(m)?;
     dem::register(m)?;
+    sgc_py::register(m)?;
+    shapes_py::register(m)?;
+    voronoi_py::register(m)?;
+    packing_py::register(m)?;
+    zones_py::register(m)?;
     Ok(())
 }

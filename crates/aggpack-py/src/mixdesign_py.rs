@@ -1,6 +1,7 @@
 //! `aggpack.mixdesign`: Superpave volumetrics (vectorised over specimens), gyratory compaction-curve analysis
 //! (gyrations and heights or %Gmm as arrays), OLS with ANOVA, Box-Cox and the seeded SOM.
 
+use mixdesign::design_loop::{self, DesignState, DesignTargets, TrialMeasurement, TrialSpecimen};
 use mixdesign::compaction::{CompactionCurve, CompactionParams, SpecimenProperties};
 use mixdesign::stats;
 use mixdesign::volumetrics::{VolumetricInput, Volumetrics};
@@ -8,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{array1, value_error, vec_f64};
+use crate::convert::{array1, value_error, vec_f64, with_overrides};
 use crate::record::Record;
 
 /// Broadcasts the inputs with numpy (`None` stays `None`), returning their common length and the columns.
@@ -141,23 +142,7 @@ fn compaction<'py>(
         (None, Some(p)) => CompactionCurve::from_pct_gmm(gyr, vec_f64(p, "pct_gmm")?).map_err(value_error)?,
         _ => return Err(PyValueError::new_err("give exactly one of heights_mm or pct_gmm")),
     };
-    let p: CompactionParams = match params {
-        None => CompactionParams::default(),
-        Some(d) => {
-            let merged = pythonize::pythonize(py, &CompactionParams::default())
-                .map_err(crate::convert::internal)?
-                .cast_into::<PyDict>()
-                .map_err(|e| crate::convert::internal(e.to_string()))?;
-            for (k, v) in d.iter() {
-                let key: String = k.extract()?;
-                if !merged.contains(&key)? {
-                    return Err(PyValueError::new_err(format!("params: unknown key {key:?}")));
-                }
-                merged.set_item(key, v)?;
-            }
-            pythonize::depythonize(merged.as_any()).map_err(|e| PyValueError::new_err(format!("params: {e}")))?
-        }
-    };
+    let p: CompactionParams = with_overrides(py, &CompactionParams::default(), params, "params")?;
     let report = curve.analyse(&p).map_err(value_error)?;
     let rec = Record::from_serde(py, "CompactionReport", &report)?;
     rec.get().dict(py).set_item("pct_gmm", array1(py, curve.pct_gmm().to_vec()))?;
@@ -229,6 +214,97 @@ fn som<'py>(py: Python<'py>, data: &Bound<'py, PyAny>, params: &Bound<'py, PyDic
     Ok(rec)
 }
 
+/// A record's or dict's fields as a library struct (a record from this module passes back as it came).
+fn from_py<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
+    let plain = crate::record::plain(obj.py(), obj)?;
+    pythonize::depythonize(&plain).map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
+}
+
+/// The design targets of the filler/binder loop (`vma_target_pct` 15, `va_target_pct` 4,
+/// `filler_specific_gravity` 2.800, `water_density_g_cm3` 1, `eq_4_7` "Corrected") with `targets`' keys replaced.
+fn targets(py: Python<'_>, t: Option<&Bound<'_, PyDict>>) -> PyResult<DesignTargets> {
+    with_overrides(py, &DesignTargets::default(), t, "targets")
+}
+
+/// The first filler/binder estimate of the design loop (Eqs 4.3-4.9) from a trial specimen without filler:
+/// `trial` a dict of `gmb`, `gmm`, `pb_pct`, `gsb`, `gb` and optional `total_volume_cm3`, `mass_g`, `vma_pct`,
+/// `pba_pct`; `targets` overrides the design targets. Returns the columns of Table 4.4 (`percent_filler`,
+/// `percent_binder`, masses and volumes).
+#[pyfunction]
+#[pyo3(signature = (trial, targets=None))]
+fn design_first_estimate<'py>(
+    py: Python<'py>,
+    trial: &Bound<'py, PyAny>,
+    targets: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, Record>> {
+    let trial: TrialSpecimen = from_py(trial, "trial")?;
+    let e = design_loop::first_estimate(&trial, &self::targets(py, targets)?).map_err(value_error)?;
+    Record::from_serde(py, "FillerBinderEstimate", &e)
+}
+
+/// Runs the design loop from `start` (`percent_filler`, `percent_binder`: a dict or the first estimate):
+/// `lab(state)` measures each design (`state.percent_filler`, `state.percent_binder`) and returns a dict with
+/// `vma_pct` and `va_pct`; filler moves by the VMA excess, binder by the R 35 rule, until Va and VMA are within
+/// `tol_pct` of the targets or `max_trials` are spent. Returns `trials` (each `design` and `measured`) and
+/// `converged`. An exception raised by `lab` stops the loop and propagates.
+#[pyfunction]
+#[pyo3(signature = (start, lab, *, aggregate_mass_per_cm3, targets=None, tol_pct=0.2, max_trials=10))]
+fn design_loop_run<'py>(
+    py: Python<'py>,
+    start: &Bound<'py, PyAny>,
+    lab: &Bound<'py, PyAny>,
+    aggregate_mass_per_cm3: f64,
+    targets: Option<&Bound<'py, PyDict>>,
+    tol_pct: f64,
+    max_trials: usize,
+) -> PyResult<Bound<'py, Record>> {
+    let start: DesignState = {
+        let d = PyDict::new(py);
+        for k in ["percent_filler", "percent_binder"] {
+            let v = start.get_item(k).or_else(|_| start.getattr(k)).map_err(|_| {
+                PyValueError::new_err(format!("start: needs {k} (a dict or the first estimate)"))
+            })?;
+            d.set_item(k, v)?;
+        }
+        from_py(d.as_any(), "start")?
+    };
+    let t = self::targets(py, targets)?;
+    let mut py_err: Option<PyErr> = None;
+    let res = design_loop::run(start, &t, aggregate_mass_per_cm3, tol_pct, max_trials, |s| {
+        let out = Record::from_serde(py, "DesignState", s)
+            .and_then(|rec| lab.call1((rec,)))
+            .and_then(|m| from_py::<TrialMeasurement>(&m, "lab(state) result"));
+        out.map_err(|e| {
+            let msg = e.to_string();
+            py_err = Some(e);
+            mixdesign::MixDesignError::OutOfRange {
+                field: "lab",
+                value: f64::NAN,
+                range: "a measurement",
+                context: msg,
+            }
+        })
+    });
+    if let Some(e) = py_err {
+        return Err(e);
+    }
+    let r = res.map_err(value_error)?;
+    let d = PyDict::new(py);
+    let trials = r
+        .trials
+        .iter()
+        .map(|(s, m)| {
+            let t = PyDict::new(py);
+            t.set_item("design", Record::from_serde(py, "DesignState", s)?)?;
+            t.set_item("measured", Record::from_serde(py, "TrialMeasurement", m)?)?;
+            Bound::new(py, Record::new("Trial", t))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    d.set_item("trials", PyList::new(py, trials)?)?;
+    d.set_item("converged", r.converged)?;
+    Bound::new(py, Record::new("DesignLoopReport", d))
+}
+
 /// Adds the mix-design functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(volumetrics, m)?)?;
@@ -237,5 +313,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(box_cox, m)?)?;
     m.add_function(wrap_pyfunction!(box_cox_search, m)?)?;
     m.add_function(wrap_pyfunction!(som, m)?)?;
+    m.add_function(wrap_pyfunction!(design_first_estimate, m)?)?;
+    m.add_function(wrap_pyfunction!(design_loop_run, m)?)?;
     Ok(())
 }
