@@ -127,8 +127,7 @@ fn sweep_cases<'py>(py: Python<'py>, manifest: PathBuf) -> PyResult<Bound<'py, R
     let cases = m
         .cases
         .iter()
-        .map(|c| {
-Record::from_serde(py, "SweepCase", c))
+        .map(|c| Record::from_serde(py, "SweepCase", c))
         .collect::<PyResult<Vec<_>>>()?;
     d.set_item("cases", PyList::new(py, cases)?)?;
     Bound::new(py, Record::new("SweepManifest", d))
