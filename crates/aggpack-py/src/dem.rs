@@ -25,7 +25,7 @@ fn section<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<
 /// The keyword sections are those of the TOML scene file (`fixtures/examples/dem/`, `dem_core::scene_file`):
 /// `simulation` (`dt_s`, `gravity_m_s2`, `cundall_damping`, optional `threads`, `skin_m`, `dt_safety`, ...),
 /// `contact` (`law` and its parameters), `materials` (a list of material dicts), `walls`, `pairs`, `analysis`.
-#[pyclass(module = "aggpack", name = "Scene", frozen, skip_from_py_object)]
+#[pyclass(module = "aggpack", name = "Scene", frozen)]
 pub struct Scene {
     scene: Mutex<AnyScene>,
     analysis: Option<AnalysisSection>,

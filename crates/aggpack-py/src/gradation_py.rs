@@ -46,7 +46,7 @@ fn toml_table(d: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Table> {
 
 /// An aggregate gradation: sieve sizes (mm, coarse to fine) with cumulative percent passing, and the
 /// stockpile properties a file may carry (name, bulk specific gravity, unit weights).
-#[pyclass(module = "aggpack", name = "Gradation", frozen, skip_from_py_object)]
+#[pyclass(module = "aggpack", name = "Gradation", frozen)]
 #[derive(Clone)]
 pub struct Gradation {
     pub(crate) file: GradationFile,

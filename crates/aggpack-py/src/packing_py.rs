@@ -118,7 +118,7 @@ fn sieve_classes<'py>(
 /// The continuous linear-mixture model (Eqs 2.14-2.16) on an RRSB distribution (`size_mm`, the 63.2 %
 /// passing size, and spread `n`) with the coarse and fine packing densities split at `split_mm`, and the
 /// options of a packing file's `[options]` (`limit_ratio`, `v0`, `d_min_mm`, `d_max_mm`, `points_per_panel`).
-#[pyclass(module = "aggpack", name = "ContinuousModel", frozen, skip_from_py_object)]
+#[pyclass(module = "aggpack", name = "ContinuousModel", frozen)]
 pub struct ContinuousModel {
     m: LibModel,
 }

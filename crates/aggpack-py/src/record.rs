@@ -7,7 +7,7 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 use serde::Serialize;
 
 /// A result: its fields as attributes (nested results are `Record`s too), `to_dict()` for plain Python values.
-#[pyclass(module = "aggpack", name = "Record", frozen, skip_from_py_object)]
+#[pyclass(module = "aggpack", name = "Record", frozen)]
 pub struct Record {
     kind: String,
     data: Py<PyDict>,

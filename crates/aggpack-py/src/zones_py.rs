@@ -23,7 +23,7 @@ fn parse_zone(z: &str) -> PyResult<Zone> {
 /// of each material alone, size ratio `size_ratio` = D_f / D_c in (0, 1), bulk specific gravities
 /// `gsb_coarse`, `gsb_fine` (equal when not given: then MFF = VFF); `refuse_negative_srf` refuses a size ratio
 /// whose SRF line is below 0 instead of clamping SRF to 0.
-#[pyclass(module = "aggpack", name = "BinaryBlend", frozen, skip_from_py_object)]
+#[pyclass(module = "aggpack", name = "BinaryBlend", frozen)]
 pub struct BinaryBlend {
     b: LibBlend,
 }
