@@ -15,6 +15,14 @@ pub fn internal(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(format!("aggpack internal conversion error: {e}"))
 }
 
+/// A shape as numpy prints it: `(2, 3)`, `(4,)`, `()`.
+pub fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
+
 /// `obj` as a C-contiguous float64 array of `ndim` dimensions (lists, tuples, integer arrays accepted);
 /// the error names `name`, the dtype and the shape.
 pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str, ndim: usize) -> PyResult<(Vec<f64>, Vec<usize>)> {
@@ -27,13 +35,15 @@ pub fn float_array<'py>(obj: &Bound<'py, PyAny>, name: &str, ndim: usize) -> PyR
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if !matches!(kind.as_str(), "f" | "i" | "u" | "b") {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected real numbers (float64), got dtype {} with shape {shape:?}",
-            dtype.str()?
+            "{name}: expected real numbers (float64), got dtype {} with shape {}",
+            dtype.str()?,
+            shape_str(&shape)
         )));
     }
     if shape.len() != ndim {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected a {ndim}-D array, got shape {shape:?} (dtype {})",
+            "{name}: expected a {ndim}-D array, got shape {} (dtype {})",
+            shape_str(&shape),
             dtype.str()?
         )));
     }
@@ -64,7 +74,7 @@ pub fn rows3(obj: &Bound<'_, PyAny>, name: &str, n: Option<usize>) -> PyResult<V
     let (v, shape) = float_array(obj, name, 2)?;
     if shape[1] != 3 || n.is_some_and(|n| shape[0] != n) {
         let rows = n.map(|n| n.to_string()).unwrap_or_else(|| "N".into());
-        return Err(PyValueError::new_err(format!("{name}: expected shape ({rows}, 3), got {shape:?}")));
+        return Err(PyValueError::new_err(format!("{name}: expected shape ({rows}, 3), got {}", shape_str(&shape))));
     }
     Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
@@ -89,7 +99,7 @@ pub fn indices(obj: &Bound<'_, PyAny>, name: &str, n: usize, limit: usize) -> Py
 pub fn indices_2d(obj: &Bound<'_, PyAny>, name: &str, cols: usize, limit: usize) -> PyResult<Vec<usize>> {
     let (v, shape) = float_array(obj, name, 2)?;
     if shape[1] != cols {
-        return Err(PyValueError::new_err(format!("{name}: expected shape (N, {cols}), got {shape:?}")));
+        return Err(PyValueError::new_err(format!("{name}: expected shape (N, {cols}), got {}", shape_str(&shape))));
     }
     v.iter()
         .enumerate()
@@ -136,11 +146,14 @@ pub fn with_overrides<T: serde::Serialize + serde::de::DeserializeOwned>(
     overrides: Option<&Bound<'_, pyo3::types::PyDict>>,
     what: &str,
 ) -> PyResult<T> {
-    let merged =
-        pythonize::pythonize(py, defaults).map_err(internal)?.cast_into::<pyo3::types::PyDict>().map_err(|e| internal(e.to_string()))?;
+    let merged = pythonize::pythonize(py, defaults)
+        .map_err(internal)?
+        .cast_into::<pyo3::types::PyDict>()
+        .map_err(|e| internal(e.to_string()))?;
     if let Some(d) = overrides {
         for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| PyValueError::new_err(format!("{what}: keys must be strings")))?;
+            let key: String =
+                k.extract().map_err(|_| PyValueError::new_err(format!("{what}: keys must be strings")))?;
             if !merged.contains(&key)? {
                 return Err(PyValueError::new_err(format!("{what}: unknown key {key:?}")));
             }

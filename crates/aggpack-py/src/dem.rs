@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use dem_core::scene_file::{AnalysisSection, ContactSection, OutputSection, ParticlesSection, SimulationSection};
 use dem_core::math::{quat_normalize, quat_rotate};
+use dem_core::scene_file::{AnalysisSection, ContactSection, OutputSection, ParticlesSection, SimulationSection};
 use dem_core::{AnyScene, ClumpSpec, Material, PairOverride, SceneFile, SphereSpec, StepReport};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -169,8 +169,9 @@ impl Scene {
                     let (v, shape) = crate::convert::float_array(q, "clump_orientations", 2)?;
                     if shape != [pos.len(), 4] {
                         return Err(PyValueError::new_err(format!(
-                            "clump_orientations: expected shape ({}, 4), got {shape:?}",
-                            pos.len()
+                            "clump_orientations: expected shape ({}, 4), got {}",
+                            pos.len(),
+                            crate::convert::shape_str(&shape)
                         )));
                     }
                     let mut out = Vec::with_capacity(pos.len());
@@ -336,10 +337,7 @@ impl Scene {
         d.set_item("normal", array_n3(py, &c.iter().map(|x| x.normal).collect::<Vec<_>>())?)?;
         d.set_item("overlap_m", array1(py, c.iter().map(|x| x.overlap_m).collect()))?;
         d.set_item("normal_force_n", array_n3(py, &c.iter().map(|x| x.normal_force_n).collect::<Vec<_>>())?)?;
-        d.set_item(
-            "tangential_force_n",
-            array_n3(py, &c.iter().map(|x| x.tangential_force_n).collect::<Vec<_>>())?,
-        )?;
+        d.set_item("tangential_force_n", array_n3(py, &c.iter().map(|x| x.tangential_force_n).collect::<Vec<_>>())?)?;
         d.set_item("contact_point_m", array_n3(py, &c.iter().map(|x| x.contact_point_m).collect::<Vec<_>>())?)?;
         Bound::new(py, Record::new("Contacts", d))
     }
@@ -365,7 +363,11 @@ impl Scene {
         let (lo, hi) = match (box_min_m, box_max_m, &self.analysis) {
             (Some(a), Some(b), _) => (corner(a, "box_min_m")?, corner(b, "box_max_m")?),
             (None, None, Some(a)) => (a.box_min_m, a.box_max_m),
-            _ => return Err(PyValueError::new_err("analyse: give box_min_m and box_max_m (the scene has no analysis box)")),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "analyse: give box_min_m and box_max_m (the scene has no analysis box)",
+                ))
+            }
         };
         if (0..3).any(|c| !(lo[c].is_finite() && hi[c].is_finite() && hi[c] > lo[c])) {
             return Err(PyValueError::new_err(format!(

@@ -30,7 +30,8 @@ fn read_any(path: &Path, sheet: Option<&str>) -> Result<GradationFile, Gradation
             message: format!("sheet \"{s}\" given, but this is not a workbook (.xlsx, .xls, .ods)"),
         });
     }
-    let s = std::fs::read_to_string(path).map_err(|e| GradationError::Parse { context: ps.clone(), message: e.to_string() })?;
+    let s = std::fs::read_to_string(path)
+        .map_err(|e| GradationError::Parse { context: ps.clone(), message: e.to_string() })?;
     io::from_str_by_name(&s, &ps)
 }
 
@@ -111,7 +112,13 @@ impl Gradation {
         let g = LibGradation::new(vec_f64(sieves_mm, "sieves_mm")?, vec_f64(percent_passing, "percent_passing")?)
             .map_err(value_error)?;
         Ok(Gradation {
-            file: GradationFile { name, gradation: g, bulk_specific_gravity, loose_unit_weight_kg_m3, rodded_unit_weight_kg_m3 },
+            file: GradationFile {
+                name,
+                gradation: g,
+                bulk_specific_gravity,
+                loose_unit_weight_kg_m3,
+                rodded_unit_weight_kg_m3,
+            },
         })
     }
 
@@ -237,11 +244,12 @@ impl Gradation {
             Some(n) => n,
             None => superpave::nmas_mm(self.g(), superpave::SUPERPAVE_NMAS_THRESHOLD_PCT).map_err(value_error)?,
         };
-        let pts = table
-            .for_nmas(nmas)
-            .ok_or_else(|| PyValueError::new_err(format!("nmas_mm = {nmas}: no control points for this NMAS in {}", table.source)))?;
+        let pts = table.for_nmas(nmas).ok_or_else(|| {
+            PyValueError::new_err(format!("nmas_mm = {nmas}: no control points for this NMAS in {}", table.source))
+        })?;
         let checks = superpave::check_control_points(self.g(), pts);
-        let items = checks.iter().map(|c| Record::from_serde(py, "ControlPointCheck", c)).collect::<PyResult<Vec<_>>>()?;
+        let items =
+            checks.iter().map(|c| Record::from_serde(py, "ControlPointCheck", c)).collect::<PyResult<Vec<_>>>()?;
         PyList::new(py, items)
     }
 
@@ -252,7 +260,11 @@ impl Gradation {
         let cs = bailey::control_sieves(nmas, ControlSieveOptions { quarter_inch_mm, ..Default::default() })
             .map_err(value_error)?;
         let r = bailey::ratios(self.g(), &cs).map_err(value_error)?;
-        merge(py, "Bailey", &[Record::from_serde(py, "ControlSieves", &cs)?, Record::from_serde(py, "BaileyRatios", &r)?])
+        merge(
+            py,
+            "Bailey",
+            &[Record::from_serde(py, "ControlSieves", &cs)?, Record::from_serde(py, "BaileyRatios", &r)?],
+        )
     }
 
     /// RRSB fit (`d_r_mm`, `n`, `rms_residual`, `n_points`, `iterations`) on the `basis` ("passing", Eq 2.16, or
@@ -339,13 +351,20 @@ impl Gradation {
 /// Percent passing of the 0.45-power maximum density line at `size_mm` (a number or an array) for a line
 /// reaching 100 % at `anchor_mm`.
 #[pyfunction]
-fn mdl_percent_passing<'py>(py: Python<'py>, size_mm: &Bound<'py, PyAny>, anchor_mm: f64) -> PyResult<Bound<'py, PyAny>> {
+fn mdl_percent_passing<'py>(
+    py: Python<'py>,
+    size_mm: &Bound<'py, PyAny>,
+    anchor_mm: f64,
+) -> PyResult<Bound<'py, PyAny>> {
     if let Ok(x) = size_mm.extract::<f64>() {
         return Ok(superpave::mdl_percent_passing(x, anchor_mm).map_err(value_error)?.into_pyobject(py)?.into_any());
     }
     let v = vec_f64(size_mm, "size_mm")?;
-    let out =
-        v.iter().map(|&x| superpave::mdl_percent_passing(x, anchor_mm)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
+    let out = v
+        .iter()
+        .map(|&x| superpave::mdl_percent_passing(x, anchor_mm))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(value_error)?;
     Ok(array1(py, out))
 }
 
@@ -355,9 +374,9 @@ fn mdl_percent_passing<'py>(py: Python<'py>, size_mm: &Bound<'py, PyAny>, anchor
 fn blend(components: &Bound<'_, PyList>) -> PyResult<Gradation> {
     let mut parts: Vec<(String, Gradation, f64)> = Vec::new();
     for (i, c) in components.iter().enumerate() {
-        let (g, pct): (Bound<'_, Gradation>, f64) = c.extract().map_err(|_| {
-            PyValueError::new_err(format!("components[{i}]: expected a (Gradation, mass_pct) pair"))
-        })?;
+        let (g, pct): (Bound<'_, Gradation>, f64) = c
+            .extract()
+            .map_err(|_| PyValueError::new_err(format!("components[{i}]: expected a (Gradation, mass_pct) pair")))?;
         let g = g.get().clone();
         let name = g.file.name.clone().unwrap_or_else(|| format!("stockpile {}", i + 1));
         parts.push((name, g, pct));

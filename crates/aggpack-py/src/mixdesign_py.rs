@@ -1,8 +1,8 @@
 //! `aggpack.mixdesign`: Superpave volumetrics (vectorised over specimens), gyratory compaction-curve analysis
 //! (gyrations and heights or %Gmm as arrays), OLS with ANOVA, Box-Cox and the seeded SOM.
 
-use mixdesign::design_loop::{self, DesignState, DesignTargets, TrialMeasurement, TrialSpecimen};
 use mixdesign::compaction::{CompactionCurve, CompactionParams, SpecimenProperties};
+use mixdesign::design_loop::{self, DesignState, DesignTargets, TrialMeasurement, TrialSpecimen};
 use mixdesign::stats;
 use mixdesign::volumetrics::{VolumetricInput, Volumetrics};
 use pyo3::exceptions::PyValueError;
@@ -53,7 +53,14 @@ fn volumetrics<'py>(
 ) -> PyResult<Bound<'py, Record>> {
     let (scalar, cols) = broadcast(
         py,
-        &[("gmb", Some(gmb)), ("gmm", Some(gmm)), ("pb_pct", Some(pb_pct)), ("gsb", Some(gsb)), ("gb", Some(gb)), ("p200_pct", p200_pct)],
+        &[
+            ("gmb", Some(gmb)),
+            ("gmm", Some(gmm)),
+            ("pb_pct", Some(pb_pct)),
+            ("gsb", Some(gsb)),
+            ("gb", Some(gb)),
+            ("p200_pct", p200_pct),
+        ],
     )?;
     let col = |k: usize| cols[k].as_deref().unwrap_or(&[]);
     let n = col(0).len();
@@ -171,7 +178,8 @@ fn box_cox<'py>(py: Python<'py>, y: &Bound<'py, PyAny>, lambda_: f64) -> PyResul
         return Ok(stats::transform::box_cox(x, lambda_).map_err(value_error)?.into_pyobject(py)?.into_any());
     }
     let v = vec_f64(y, "y")?;
-    let out = v.iter().map(|&x| stats::transform::box_cox(x, lambda_)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
+    let out =
+        v.iter().map(|&x| stats::transform::box_cox(x, lambda_)).collect::<Result<Vec<_>, _>>().map_err(value_error)?;
     Ok(array1(py, out))
 }
 
@@ -187,10 +195,7 @@ fn box_cox_search<'py>(
     hi: f64,
     step: f64,
 ) -> PyResult<Bound<'py, Record>> {
-    let cols = columns
-        .iter()
-        .map(|(k, v)| vec_f64(&v, &k.extract::<String>()?))
-        .collect::<PyResult<Vec<_>>>()?;
+    let cols = columns.iter().map(|(k, v)| vec_f64(&v, &k.extract::<String>()?)).collect::<PyResult<Vec<_>>>()?;
     let s = stats::transform::box_cox_search(&cols, &vec_f64(y, "y")?, lo, hi, step).map_err(value_error)?;
     Record::from_serde(py, "BoxCoxSearch", &s)
 }
@@ -202,11 +207,8 @@ fn box_cox_search<'py>(
 fn som<'py>(py: Python<'py>, data: &Bound<'py, PyAny>, params: &Bound<'py, PyDict>) -> PyResult<Bound<'py, Record>> {
     let p: stats::som::SomParams =
         pythonize::depythonize(params.as_any()).map_err(|e| PyValueError::new_err(format!("params: {e}")))?;
-    let rows: Vec<Vec<f64>> = data
-        .try_iter()?
-        .enumerate()
-        .map(|(i, r)| vec_f64(&r?, &format!("data[{i}]")))
-        .collect::<PyResult<_>>()?;
+    let rows: Vec<Vec<f64>> =
+        data.try_iter()?.enumerate().map(|(i, r)| vec_f64(&r?, &format!("data[{i}]"))).collect::<PyResult<_>>()?;
     let m = stats::som::Som::train(&rows, &p).map_err(value_error)?;
     let classes: Vec<usize> = rows.iter().map(|r| m.classify(r)).collect();
     let rec = Record::from_serde(py, "Som", &m)?;
@@ -261,9 +263,10 @@ fn design_loop_run<'py>(
     let start: DesignState = {
         let d = PyDict::new(py);
         for k in ["percent_filler", "percent_binder"] {
-            let v = start.get_item(k).or_else(|_| start.getattr(k)).map_err(|_| {
-                PyValueError::new_err(format!("start: needs {k} (a dict or the first estimate)"))
-            })?;
+            let v = start
+                .get_item(k)
+                .or_else(|_| start.getattr(k))
+                .map_err(|_| PyValueError::new_err(format!("start: needs {k} (a dict or the first estimate)")))?;
             d.set_item(k, v)?;
         }
         from_py(d.as_any(), "start")?

@@ -19,7 +19,13 @@ use crate::convert::{array1, value_error, vec_f64, vec_f64_len};
 use crate::record::Record;
 
 /// Size classes from three arrays of one length (coarse to fine); `normalise` rescales the fractions to sum 1.
-fn mixture(d: &Bound<'_, PyAny>, x: &Bound<'_, PyAny>, rho: &Bound<'_, PyAny>, rho_name: &str, normalise: bool) -> PyResult<Mixture> {
+fn mixture(
+    d: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+    rho: &Bound<'_, PyAny>,
+    rho_name: &str,
+    normalise: bool,
+) -> PyResult<Mixture> {
     let d = vec_f64(d, "diameter_mm")?;
     let x = vec_f64_len(x, "volume_fraction", d.len())?;
     let rho = vec_f64_len(rho, rho_name, d.len())?;
@@ -172,9 +178,14 @@ impl ContinuousModel {
     #[pyo3(signature = (lab_vma_pct, cuw_pct_of_luw=100.0))]
     fn calibrated<'py>(&self, py: Python<'py>, lab_vma_pct: f64, cuw_pct_of_luw: f64) -> PyResult<Bound<'py, Record>> {
         if !(lab_vma_pct.is_finite() && lab_vma_pct > 0.0 && lab_vma_pct < 100.0) {
-            return Err(PyValueError::new_err(format!("lab_vma_pct must be a percentage in (0, 100), got {lab_vma_pct}")));
+            return Err(PyValueError::new_err(format!(
+                "lab_vma_pct must be a percentage in (0, 100), got {lab_vma_pct}"
+            )));
         }
-        let c = self.m.calibrated(lab_vma_pct / 100.0, Grading::from_cuw_pct_of_luw(cuw_pct_of_luw)).map_err(value_error)?;
+        let c = self
+            .m
+            .calibrated(lab_vma_pct / 100.0, Grading::from_cuw_pct_of_luw(cuw_pct_of_luw))
+            .map_err(value_error)?;
         Record::from_serde(py, "CalibratedCps", &c)
     }
 
@@ -213,7 +224,12 @@ impl ContinuousModel {
     /// The Suzuki-Oshima coordination number of the controlling size `cps_mm` (Eqs 2.19-2.24): `neighbours`
     /// "mpsr", "mpsr_at_least_central" or "all"; `mono_porosity` "central", "coarse", "fine" or a number.
     #[pyo3(signature = (cps_mm, neighbours="mpsr", mono_porosity=None))]
-    fn coordination_number(&self, cps_mm: f64, neighbours: &str, mono_porosity: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+    fn coordination_number(
+        &self,
+        cps_mm: f64,
+        neighbours: &str,
+        mono_porosity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
         let neighbours = match neighbours {
             "mpsr" => NeighbourSet::Mpsr,
             "mpsr_at_least_central" => NeighbourSet::MpsrAtLeastCentral,

@@ -83,9 +83,10 @@ fn summary<'py>(py: Python<'py>, r: &SgcReport) -> PyResult<Bound<'py, Record>> 
 
 /// Runs the compactor of `spec` (a dict in the SPEC.toml layout, or the path of one; see
 /// `fixtures/examples/sgc/`) as `aggpack sgc run SPEC --json` does, with the GIL released. `threads` overrides
-/// the spec's (the results do not depend on it); `seed` and `name` override the spec's. `progress`, if given, is called after each gyration with its
-/// record (`gyration`, `height_mm`, `pct_gmm`, ...). Returns the summary: `gyrations`, `height_mm`, `pct_gmm`,
-/// `servo_mean_error` and `inertial_number` per gyration (arrays), `measures`, `force_pdf`, timings, `records`.
+/// the spec's (the results do not depend on it); `seed` and `name` override the spec's. `progress`, if given,
+/// is called after each gyration with its record (`gyration`, `height_mm`, `pct_gmm`, ...). Returns the
+/// summary: `gyrations`, `height_mm`, `pct_gmm`, `servo_mean_error` and `inertial_number` per gyration
+/// (arrays), `measures`, `force_pdf`, timings, `records`.
 #[pyfunction(name = "sgc_run")]
 #[pyo3(signature = (spec, *, threads=None, seed=None, name=None, progress=None))]
 fn run<'py>(
@@ -124,11 +125,7 @@ fn sweep_cases<'py>(py: Python<'py>, manifest: PathBuf) -> PyResult<Bound<'py, R
     let d = PyDict::new(py);
     d.set_item("name", &m.name)?;
     d.set_item("hash", &m.hash)?;
-    let cases = m
-        .cases
-        .iter()
-        .map(|c| Record::from_serde(py, "SweepCase", c))
-        .collect::<PyResult<Vec<_>>>()?;
+    let cases = m.cases.iter().map(|c| Record::from_serde(py, "SweepCase", c)).collect::<PyResult<Vec<_>>>()?;
     d.set_item("cases", PyList::new(py, cases)?)?;
     Bound::new(py, Record::new("SweepManifest", d))
 }

@@ -156,8 +156,10 @@ fn odec<'py>(
 ) -> PyResult<Bound<'py, Record>> {
     let vertices = rows3(vertices, "vertices", None)?;
     let limit = vertices.len();
-    let faces: Vec<[u32; 3]> =
-        indices_2d(faces, "faces", 3, limit)?.chunks_exact(3).map(|c| [c[0] as u32, c[1] as u32, c[2] as u32]).collect();
+    let faces: Vec<[u32; 3]> = indices_2d(faces, "faces", 3, limit)?
+        .chunks_exact(3)
+        .map(|c| [c[0] as u32, c[1] as u32, c[2] as u32])
+        .collect();
     let order = match order {
         "random" => SeedOrder::Random,
         "largest_first" => SeedOrder::LargestFirst,

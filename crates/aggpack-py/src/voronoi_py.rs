@@ -22,7 +22,9 @@ fn domain(bounds: Option<&Bound<'_, PyAny>>, cylinder: Option<&Bound<'_, PyAny>>
             let c = vec_f64_len(c, "cylinder (cx, cy, r, z0, z1)", 5)?;
             Domain::prism([c[0], c[1]], c[2], c[3], c[4], sides).map_err(|e| value_error(format!("cylinder: {e}")))
         }
-        _ => Err(PyValueError::new_err("give the domain as box=(x0, y0, z0, x1, y1, z1) or cylinder=(cx, cy, r, z0, z1)")),
+        _ => Err(PyValueError::new_err(
+            "give the domain as box=(x0, y0, z0, x1, y1, z1) or cylinder=(cx, cy, r, z0, z1)",
+        )),
     }
 }
 
@@ -63,7 +65,8 @@ fn cells<'py>(
 ) -> PyResult<Bound<'py, Record>> {
     let dom = domain(r#box, cylinder, sides)?;
     let seeds = rows3(seeds, "seeds", None)?;
-    let cells: Vec<Cell> = py.detach(|| tessellate(&dom, &seeds, &TessellationParams::default())).map_err(value_error)?;
+    let cells: Vec<Cell> =
+        py.detach(|| tessellate(&dom, &seeds, &TessellationParams::default())).map_err(value_error)?;
     let faces: Vec<usize> = cells.iter().map(|c| c.faces.len()).collect();
     let rec = cells_record(
         py,
@@ -117,9 +120,7 @@ fn cvt<'py>(
             py.detach(|| random_moves(&dom, &seeds, &target, &Wasserstein, &p, &tp))
         }
         other => {
-            return Err(PyValueError::new_err(format!(
-                "method = {other:?}: use \"power_newton\" or \"random_moves\""
-            )))
+            return Err(PyValueError::new_err(format!("method = {other:?}: use \"power_newton\" or \"random_moves\"")))
         }
     }
     .map_err(value_error)?;

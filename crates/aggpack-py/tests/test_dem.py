@@ -49,7 +49,7 @@ def test_arrays_scene_equals_the_scene_file_and_the_cli(cli, tmp_path):
 
 def test_contacts_come_back_as_arrays():
     s = dem.Scene.from_file(CYLINDER)
-    s.run(3000)
+    s.run(30_000)  # the spheres reach the floor and each other after about 12,000 steps
     c = s.contacts()
     m = c.pairs.shape[0]
     assert c.pairs.dtype == np.int64 and c.pairs.shape == (m, 2) and m > 0
@@ -126,22 +126,25 @@ def test_ctrl_c_interrupts_a_run():
 
 def test_a_blow_up_raises_runtime_error_with_the_stop_report():
     pos = np.array([[0.0, 0.0, 0.01], [0.0, 0.0, 0.0125]])
-    sim = dict(dt_s=5e-4, gravity_m_s2=[0.0, 0.0, 0.0], cundall_damping=0.0, allow_unsafe_dt=True)
+    # A step far above the critical one: the spheres overlap by 1.5 radii in the first step.
+    sim = dict(dt_s=2e-4, gravity_m_s2=[0.0, 0.0, 0.0], cundall_damping=0.0, allow_unsafe_dt=True)
     s = dem.Scene(pos, [1e-3, 1e-3], simulation=sim, contact=dict(law="hertz_mindlin"), materials=[MATERIAL],
                   velocities_m_s=[[0.0, 0.0, 5.0], [0.0, 0.0, -5.0]])
-    with pytest.raises(RuntimeError, match=r"DEM run stopped: .*(sphere|step).*(try dt <=|overloaded)"):
+    with pytest.raises(RuntimeError, match=r"DEM run stopped: excessive overlap .* between sphere 0 and sphere 1 in "
+                       r"step 1; try dt <= \d"):
         s.run(1000)
+    assert s.step_count == 1
 
 
 def test_bad_arrays_and_sections_are_named():
     ok = dict(simulation=SIM, contact=CONTACT, materials=[MATERIAL])
-    with pytest.raises(ValueError, match=r"positions_m: expected shape \(N, 3\), got \[2, 2\]"):
+    with pytest.raises(ValueError, match=r"positions_m: expected shape \(N, 3\), got \(2, 2\)"):
         dem.Scene([[0.0, 0.0], [1.0, 1.0]], [1e-3, 1e-3], **ok)
     with pytest.raises(ValueError, match="radii_m: expected 2 values, got 3"):
         dem.Scene([[0, 0, 0.01], [0, 0, 0.02]], [1e-3] * 3, **ok)
     with pytest.raises(ValueError, match=r"positions_m: expected real numbers"):
         dem.Scene(np.array([["a", "b", "c"]]), [1e-3], **ok)
-    with pytest.raises(ValueError, match=r"material_index\[1\] = 3.0 must be an integer in \[0, 1\)"):
+    with pytest.raises(ValueError, match=r"material_index\[1\] = 3 must be an integer in \[0, 1\)"):
         dem.Scene([[0, 0, 0.01], [0, 0, 0.02]], [1e-3, 1e-3], material_index=[0, 3], **ok)
     with pytest.raises(ValueError, match="simulation: missing field `dt_s`"):
         dem.Scene([[0, 0, 0.01]], [1e-3], simulation={"gravity_m_s2": [0, 0, 0], "cundall_damping": 0.0},

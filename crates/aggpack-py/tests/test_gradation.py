@@ -61,8 +61,9 @@ def test_blend_by_mass_equals_the_blend_file(cli):
     fa = gradation.Gradation.from_file(EXAMPLES / "vavrik_fa_medium.toml")
     f = gradation.blend_file(EXAMPLES / "blend_block1_luw.toml")
     out = cli("blend", EXAMPLES / "blend_block1_luw.toml")
-    assert list(f.percent_passing) == out["gradation"]["percent_passing"]
-    assert list(f.sieves_mm) == out["gradation"]["sieves_mm"]
+    assert plain(f.report().to_dict()) == out["report"]
+    by_mass = gradation.blend([(ca, 65.9), (fa, 29.1), (gradation.Gradation.from_file(EXAMPLES / "vavrik_filler.toml"), 5.0)])
+    assert np.array_equal(by_mass.percent_passing, f.percent_passing)
     with pytest.raises(ValueError, match="sum to 100"):
         gradation.blend([(ca, 60.0), (fa, 30.0)])
 
@@ -103,7 +104,7 @@ def test_bad_input_table_raises_value_error_with_the_library_message():
 
 
 def test_array_shape_and_dtype_errors_are_named():
-    with pytest.raises(ValueError, match=r"sieves_mm: expected a 1-D array, got shape \(2, 2\)"):
+    with pytest.raises(ValueError, match=r"sieves_mm: expected a 1-D array, got shape \(2, 2\) \(dtype float64\)"):
         gradation.Gradation([[1.0, 2.0], [3.0, 4.0]], [100.0, 50.0])
     with pytest.raises(ValueError, match="percent_passing: expected real numbers"):
         gradation.Gradation([9.5, 4.75], ["a", "b"])

@@ -64,7 +64,7 @@ def test_compaction_equals_cli_json_to_the_bit(cli):
     assert plain(ours) == theirs
     r2 = mixdesign.compaction(g, heights_mm=h, gmm=2.5, final_gmb=2.428, params={"nini": 7, "locking_point_rule": "two_two"})
     theirs2 = cli("compaction", EXAMPLES / "sgc_log_example.csv", "--gmm", "2.500", "--final-gmb", "2.428",
-                  "--nini", "7", "--lp-rule", "2-2")
+                  "--nini", "7", "--ndes", "100", "--lp-rule", "2-2")
     o2 = r2.to_dict()
     del o2["pct_gmm"]
     assert plain(o2) == theirs2
@@ -75,7 +75,7 @@ def test_compaction_from_pct_gmm_and_its_errors():
     pct = 85.0 + 5.5 * np.log10(g)
     r = mixdesign.compaction(g, pct_gmm=pct)
     assert abs(r.compaction_slope - 5.5) < 1e-9  # the exact semi-log curve (mixdesign's own test: 1e-12)
-    with pytest.raises(ValueError, match="gyrations"):
+    with pytest.raises(ValueError, match="gyration must increase strictly"):
         mixdesign.compaction(g[::-1], pct_gmm=pct)
     with pytest.raises(ValueError, match="gyrations\\[2\\] = 2.5"):
         mixdesign.compaction([1, 2, 2.5], pct_gmm=[80, 81, 82])
@@ -105,7 +105,8 @@ def test_box_cox_and_a_seeded_som():
     with pytest.raises(ValueError):
         mixdesign.box_cox(-1.0, 0.5)
     x = np.arange(20, dtype=float)
-    s = mixdesign.box_cox_search({"x": x}, np.exp(0.1 * x + 1.0), -2.0, 2.0, 0.25)
+    noise = np.random.default_rng(5).normal(0.0, 0.05, x.size)  # an exact fit has no finite profile
+    s = mixdesign.box_cox_search({"x": x}, np.exp(0.1 * x + 1.0 + noise), -2.0, 2.0, 0.25)
     assert -2.0 <= s.best_lambda <= 2.0 and len(s.profile) == 17
     data = np.random.default_rng(3).random((30, 2))
     p = dict(rows=2, cols=2, epochs=20, lr_start=0.5, lr_end=0.05, sigma_start=1.0, sigma_end=0.3, seed=11)

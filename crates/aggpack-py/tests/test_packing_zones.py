@@ -112,7 +112,7 @@ def test_zones_errors_name_the_field():
         zones.BinaryBlend(0.69, 0.42, 1.5)
     with pytest.raises(ValueError, match="give both gsb_coarse and gsb_fine"):
         zones.BinaryBlend(0.69, 0.42, 0.2, gsb_coarse=2.5)
-    with pytest.raises(ValueError, match="zone = 'XP'"):
+    with pytest.raises(ValueError, match='zone = "XP"'):
         zones.BinaryBlend(0.69, 0.42, 0.2).mff_range_pct("XP")
     with pytest.raises(ValueError, match=r"threshold\[1\] = 'dft'"):
         zones.fit_void_ratios([0.2, 0.3], ["cdt", "dft"], [30.0, 28.0], gsb_coarse=1.0, gsb_fine=1.0)

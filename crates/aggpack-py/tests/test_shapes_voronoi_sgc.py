@@ -44,7 +44,7 @@ def test_odec_clump_of_a_particle_is_a_dem_template():
     assert c.centres.shape == (k, 3) and 1 <= k <= 8 and 0.0 < c.coverage <= 1.0
     again = shapes.odec(part.vertices, part.faces, max_spheres=8, seed=4)
     assert np.array_equal(again.centres, c.centres) and np.array_equal(again.radii, c.radii)
-    with pytest.raises(ValueError, match=r"faces\[0, 0\] = 9999.0 must be an integer in \[0, 162\)"):
+    with pytest.raises(ValueError, match=r"faces\[0, 0\] = 9999 must be an integer in \[0, 162\)"):
         shapes.odec(part.vertices, np.full((1, 3), 9999), max_spheres=8)
     with pytest.raises(ValueError, match="order"):
         shapes.odec(part.vertices, part.faces, order="smallest_first")
@@ -131,8 +131,11 @@ def test_sgc_progress_errors_and_bad_specs():
 
     with pytest.raises(KeyError, match="stop here"):
         sgc.run(SGC / "tiny.toml", progress=boom)
+    with open(SGC / "tiny.toml", "rb") as fh:
+        spec = tomllib.load(fh)
+    spec["mould"]["diameter_mm"] = -9.0
     with pytest.raises(ValueError, match="mould"):
-        sgc.run({"name": "x", "seed": 1, "mould": {"diameter_mm": -9.0}})
+        sgc.run(spec)
     with pytest.raises(ValueError, match="spec: expected a dict"):
         sgc.run(3.5)
 
