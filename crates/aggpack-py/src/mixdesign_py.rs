@@ -51,6 +51,20 @@ fn volumetrics<'py>(
     gb: &Bound<'py, PyAny>,
     p200_pct: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, Record>> {
+    // One specimen of plain numbers: no numpy round trip (a tenth of the cost of a call).
+    let num = |x: &Bound<'py, PyAny>| x.extract::<f64>().ok();
+    if let (Some(gmb), Some(gmm), Some(pb_pct), Some(gsb), Some(gb)) =
+        (num(gmb), num(gmm), num(pb_pct), num(gsb), num(gb))
+    {
+        let p200 = match p200_pct {
+            None => Some(None),
+            Some(p) => num(p).map(Some),
+        };
+        if let Some(p200_pct) = p200 {
+            let v = VolumetricInput { gmb, gmm, pb_pct, gsb, gb, p200_pct }.compute().map_err(value_error)?;
+            return Record::from_serde(py, "Volumetrics", &v);
+        }
+    }
     let (scalar, cols) = broadcast(
         py,
         &[
