@@ -795,14 +795,6 @@ impl AnyScene {
     pub fn wall_contact_forces(&self) -> Vec<crate::WallContactForce> {
         each!(self, s => s.wall_contact_forces())
     }
-    /// The checkpoint as bytes.
-    pub fn checkpoint_bytes(&self) -> Vec<u8> {
-        each!(self, s => s.checkpoint_bytes())
-    }
-    /// Restores from bytes; `path` only names the source in errors.
-    pub fn restore_checkpoint_bytes(&mut self, bytes: &[u8], path: &Path) -> Result<(), DemError> {
-        each!(self, s => s.restore_checkpoint_bytes(bytes, path))
-    }
     /// Writes a checkpoint atomically.
     pub fn write_checkpoint(&self, path: &Path) -> Result<(), DemError> {
         each!(self, s => s.write_checkpoint(path))
