@@ -18,6 +18,7 @@ mod fuzz;
 mod kill_test;
 mod peer_export;
 mod peer_trajectories;
+mod screenshots;
 mod sgc;
 mod sgc_force_pdf;
 mod shapes;
@@ -61,6 +62,8 @@ enum Command {
     KillTest(kill_test::KillTestArgs),
     /// Scenes exported to LIGGGHTS and LAMMPS, run under mpirun, read back, beside dem-core (needs the peers).
     PeerExport(peer_export::PeerExportArgs),
+    /// Screenshots of the mix-design page (`aggpack serve`) in docs/screenshots (needs Node.js and Chromium).
+    Screenshots(screenshots::ScreenshotArgs),
     // -- further tasks: one line per module --
 }
 
@@ -81,5 +84,6 @@ fn main() -> Result<()> {
         Command::Fuzz(a) => fuzz::run(a),
         Command::KillTest(a) => kill_test::run(a),
         Command::PeerExport(a) => peer_export::run(a),
+        Command::Screenshots(a) => screenshots::run(a),
     }
 }

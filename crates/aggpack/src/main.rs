@@ -60,6 +60,8 @@ enum Command {
     Export(cmd::export::Args),
     /// A LIGGGHTS or LAMMPS run read back into aggpack's measurements: `import ATOMS.dump [--pairs PAIRS.dump]`.
     Import(cmd::import::Args),
+    /// A local web page for mix design (gradation, blend, zones, volumetrics, compaction): `serve [--port P]`.
+    Serve(cmd::serve::Args),
 }
 
 /// Restores the default SIGPIPE action, so `aggpack ... | head` ends quietly like any Unix
@@ -98,6 +100,7 @@ fn main() {
         Some(Command::Study(a)) => cmd::study::run(a),
         Some(Command::Export(a)) => cmd::export::run(a),
         Some(Command::Import(a)) => cmd::import::run(a),
+        Some(Command::Serve(a)) => cmd::serve::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {}", error_chain(&e));

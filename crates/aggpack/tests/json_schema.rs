@@ -157,6 +157,13 @@ fn gradation_blend_and_demo() {
     check("demo blend.bailey", &demo["blend"]["bailey"], &bailey);
     let blend = json_of(&["blend", "--bailey", BAILEY, "--json"]);
     check("blend report", &blend["report"], &documented("gradation.md", None));
+    check("blend zone", &blend["zone"], &documented("zones.md", None));
+    let compactability: BTreeSet<String> = documented("demo.md", None)
+        .iter()
+        .filter_map(|k| k.strip_prefix("compactability."))
+        .map(String::from)
+        .collect();
+    check("blend compactability", &blend["compactability"], &compactability);
 }
 
 #[test]

@@ -435,9 +435,122 @@ pub fn design_blend(d: &BaileyDesign<'_>) -> Result<BaileyBlend, GradationError>
     })
 }
 
+/// The shipped table of recommended Bailey ratio ranges (`data/bailey_ratio_ranges.toml`).
+pub const RATIO_RANGES_TOML: &str = include_str!("../data/bailey_ratio_ranges.toml");
+
+/// An inclusive range `[min, max]` of a ratio.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RatioRange {
+    /// Lower end.
+    pub min: f64,
+    /// Upper end.
+    pub max: f64,
+}
+
+impl RatioRange {
+    /// Whether `v` lies in the range (ends included).
+    pub fn contains(&self, v: f64) -> bool {
+        v >= self.min && v <= self.max
+    }
+}
+
+/// The recommended ranges of the three Bailey ratios of a coarse-graded dense mixture of one NMAS
+/// (TRB Circular E-C044, Vavrik, Pine and Carpenter 2002; the table is `data/bailey_ratio_ranges.toml`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RecommendedRatios {
+    /// The NMAS of the table row, mm.
+    pub nmas_mm: f64,
+    /// CA ratio.
+    pub ca_ratio: RatioRange,
+    /// FAc ratio.
+    pub fac_ratio: RatioRange,
+    /// FAf ratio.
+    pub faf_ratio: RatioRange,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RangeTable {
+    #[allow(dead_code)] // the provenance line of the file
+    source: String,
+    fac_ratio: [f64; 2],
+    faf_ratio: [f64; 2],
+    nmas: Vec<RangeRow>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RangeRow {
+    nmas_mm: f64,
+    ca_ratio: [f64; 2],
+}
+
+fn range(field: &'static str, r: [f64; 2]) -> Result<RatioRange, GradationError> {
+    if !(r[0].is_finite() && r[1].is_finite() && 0.0 <= r[0] && r[0] <= r[1]) {
+        return Err(GradationError::InvalidParameter { field, value: r[0], range: "finite, >= 0 and <= max" });
+    }
+    Ok(RatioRange { min: r[0], max: r[1] })
+}
+
+/// Parses a table of recommended ratio ranges in the format of `data/bailey_ratio_ranges.toml`
+/// (`context` names the file in errors).
+pub fn ratio_ranges_from_toml_str(s: &str, context: &str) -> Result<Vec<RecommendedRatios>, GradationError> {
+    let t: RangeTable =
+        toml::from_str(s).map_err(|e| GradationError::Parse { context: context.into(), message: e.to_string() })?;
+    let fac = range("fac_ratio", t.fac_ratio)?;
+    let faf = range("faf_ratio", t.faf_ratio)?;
+    t.nmas
+        .iter()
+        .map(|row| {
+            if !(row.nmas_mm.is_finite() && row.nmas_mm > 0.0) {
+                return Err(GradationError::InvalidParameter {
+                    field: "nmas_mm",
+                    value: row.nmas_mm,
+                    range: "finite and > 0",
+                });
+            }
+            Ok(RecommendedRatios {
+                nmas_mm: row.nmas_mm,
+                ca_ratio: range("ca_ratio", row.ca_ratio)?,
+                fac_ratio: fac,
+                faf_ratio: faf,
+            })
+        })
+        .collect()
+}
+
+/// The recommended ratio ranges for a coarse-graded dense mixture of NMAS `nmas_mm` from the shipped
+/// table (E-C044); `None` for an NMAS the table has no row for (within 0.01 mm).
+pub fn recommended_ratios(nmas_mm: f64) -> Option<RecommendedRatios> {
+    // The shipped table is tested (`the_shipped_ratio_ranges_parse`); a parse failure gives `None`.
+    let rows = ratio_ranges_from_toml_str(RATIO_RANGES_TOML, "bailey_ratio_ranges.toml").ok()?;
+    rows.into_iter().find(|r| (r.nmas_mm - nmas_mm).abs() < 0.01)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_shipped_ratio_ranges_parse() {
+        let rows = ratio_ranges_from_toml_str(RATIO_RANGES_TOML, "bailey_ratio_ranges.toml").unwrap();
+        let nmas: Vec<f64> = rows.iter().map(|r| r.nmas_mm).collect();
+        assert_eq!(nmas, [37.5, 25.0, 19.0, 12.5, 9.5, 4.75]);
+        let r = recommended_ratios(9.5).unwrap();
+        assert_eq!((r.ca_ratio.min, r.ca_ratio.max), (0.40, 0.55));
+        assert_eq!((r.fac_ratio.min, r.fac_ratio.max, r.faf_ratio.min, r.faf_ratio.max), (0.35, 0.50, 0.35, 0.50));
+        assert!(r.ca_ratio.contains(0.40) && r.ca_ratio.contains(0.55) && !r.ca_ratio.contains(0.286));
+        assert_eq!(recommended_ratios(6.3), None);
+        // The recommended CA ratio falls with the NMAS.
+        for w in rows.windows(2) {
+            assert!(w[0].ca_ratio.min > w[1].ca_ratio.min, "{:?}", w);
+        }
+        let bad = "source = \"x\"\nfac_ratio = [0.5, 0.35]\nfaf_ratio = [0.35, 0.5]\nnmas = []\n";
+        assert!(matches!(
+            ratio_ranges_from_toml_str(bad, "bad.toml"),
+            Err(GradationError::InvalidParameter { field: "fac_ratio", .. })
+        ));
+    }
 
     #[test]
     fn table_4_7_nmas_12_5() {

@@ -119,6 +119,9 @@ pub struct BaileyReport {
     pub faf_ratio: Option<f64>,
     /// Ratios of the minus-PCS fraction (fine-graded mixtures): `{hcs_mm,.., ca_ratio, ..}`.
     pub fine_graded: Option<FineGradedReport>,
+    /// Recommended ranges of the three ratios for a coarse-graded dense mixture of this NMAS
+    /// (E-C044, [`crate::bailey::recommended_ratios`]); null for an NMAS without a table row.
+    pub recommended_ranges: Option<crate::bailey::RecommendedRatios>,
 }
 
 /// Fine-graded ("new") Bailey ratios.
@@ -334,6 +337,7 @@ impl GradationReport {
                     fac_ratio: fac,
                     faf_ratio: faf,
                     fine_graded,
+                    recommended_ranges: crate::bailey::recommended_ratios(bn),
                 })
             }
         };

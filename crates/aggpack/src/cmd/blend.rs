@@ -49,6 +49,20 @@ pub struct BlendOutput {
     pub bailey: Option<gradation::bailey::BaileyBlend>,
     /// The report of the blended gradation.
     pub report: GradationReport,
+    /// The structure zone of a Bailey blend (`zones::bailey_zones`); null for a mass blend.
+    pub zone: Option<super::zones::ZonesReport>,
+    /// Predicted compactability (Tables 4.10 and 4.13, Eq 4.14 corrected) from the report's RDPI and
+    /// RRSB fit; null when either is undefined.
+    pub compactability: Option<CompactabilityOutput>,
+}
+
+/// Predicted compactability of a gradation: the model inputs and outputs (docs/json/demo.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct CompactabilityOutput {
+    /// RDPI and RRSB parameters of the gradation.
+    pub gradation_params: mixdesign::models::GradationParams,
+    /// The Tables 4.10 and 4.13 models' normalised initial density and compaction slope.
+    pub prediction: mixdesign::models::Compactability,
 }
 
 /// `(name, mass %)` pairs that serialise as `[{ name, mass_pct }]`.
@@ -70,6 +84,8 @@ pub struct Blended {
     pub bailey: Option<gradation::bailey::BaileyBlend>,
     /// The blend.
     pub gradation: Gradation,
+    /// The Bailey design it came from, if any.
+    pub design: Option<io::BaileyDesignFile>,
 }
 
 /// Runs a Bailey design given as TOML text (`context` names it in errors).
@@ -93,6 +109,7 @@ pub fn bailey_from_str(text: &str, context: &str, cuw: Option<f64>, filler: Opti
         proportions: b.stockpile_mass_pct.clone(),
         gradation: b.gradation.clone(),
         bailey: Some(b),
+        design: Some(d),
     })
 }
 
@@ -112,6 +129,25 @@ fn mass_blend(args: &Args) -> Result<Blended> {
         let g = read_gradation_file(file)?;
         comps.push((g.name.unwrap_or_else(|| file.to_string()), g.gradation, pct));
     }
+    mass_blend_of(comps)
+}
+
+/// Parses and runs a mass-blend file given as TOML text (`context` names it in errors); `file = "..."`
+/// references are read relative to `context`'s directory by `load`.
+pub fn mass_from_str(
+    text: &str,
+    context: &str,
+    load: &mut dyn FnMut(&str) -> Result<gradation::io::GradationFile, gradation::GradationError>,
+) -> Result<Blended> {
+    let mut comps: Vec<(String, Gradation, f64)> = Vec::new();
+    for c in io::blend_from_toml_str(text, context, load)? {
+        let name = c.stockpile.name.clone().unwrap_or_else(|| format!("stockpile {}", comps.len() + 1));
+        comps.push((name, c.stockpile.gradation, c.mass_pct));
+    }
+    mass_blend_of(comps)
+}
+
+fn mass_blend_of(comps: Vec<(String, Gradation, f64)>) -> Result<Blended> {
     if comps.is_empty() {
         bail!("nothing to blend: give a blend FILE, --stockpile FILE=PCT, or --bailey FILE");
     }
@@ -122,7 +158,39 @@ fn mass_blend(args: &Args) -> Result<Blended> {
         proportions: comps.iter().map(|c| (c.0.clone(), c.2)).collect(),
         bailey: None,
         gradation: g,
+        design: None,
     })
+}
+
+/// The JSON document of `aggpack blend --json` (docs/json/blend.md) for a blend and its report.
+pub fn blend_output(b: &Blended, report: GradationReport) -> Result<BlendOutput> {
+    let zone = match (&b.design, &b.bailey) {
+        (Some(d), Some(bb)) => Some(super::zones::bailey_zones(d, bb)?.0),
+        _ => None,
+    };
+    let compactability = compactability(&report)?;
+    let out = BlendOutput {
+        method: b.method.clone(),
+        proportions: b.proportions.clone(),
+        bailey: b.bailey.clone(),
+        report,
+        zone,
+        compactability,
+    };
+    crate::out::check_finite(&out)?;
+    Ok(out)
+}
+
+/// Predicted compactability (Tables 4.10 and 4.13) of a reported gradation; `None` without RDPI or RRSB fit.
+pub fn compactability(report: &GradationReport) -> Result<Option<CompactabilityOutput>> {
+    match (report.rdpi, &report.rrsb) {
+        (Some(rdpi), Some(rr)) => {
+            let g = mixdesign::models::GradationParams { rdpi, dr_mm: rr.dr_mm, n: rr.n };
+            let prediction = mixdesign::models::predict_compactability(&g)?;
+            Ok(Some(CompactabilityOutput { gradation_params: g, prediction }))
+        }
+        _ => Ok(None),
+    }
 }
 
 /// Text of a blend: proportions, Bailey volumetrics, then the gradation report.
@@ -162,10 +230,7 @@ pub fn blend(args: &Args) -> Result<Blended> {
 /// The document of `aggpack blend --json` (docs/json/blend.md) for a blend.
 pub fn output(b: &Blended, analysis: &AnalysisArgs) -> Result<BlendOutput> {
     let report = GradationReport::build(&b.gradation, None, &analysis.options()?)?;
-    let out =
-        BlendOutput { method: b.method.clone(), proportions: b.proportions.clone(), bailey: b.bailey.clone(), report };
-    crate::out::check_finite(&out)?;
-    Ok(out)
+    blend_output(b, report)
 }
 
 /// Runs `aggpack blend`.

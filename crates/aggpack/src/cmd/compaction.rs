@@ -114,11 +114,24 @@ pub fn log_from_bytes(path: &str, bytes: Vec<u8>, sheet: Option<&str>) -> Result
             bail!("{path}: --sheet given, but this is not a workbook (.xlsx, .xls, .ods)");
         }
         let text = String::from_utf8(bytes).map_err(|_| anyhow!("{path}: neither a CSV text file nor a workbook"))?;
-        text.lines()
-            .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-            .map(|l| l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect())
-            .collect()
+        csv_rows(&text)
     };
+    log_from_rows(&rows, path)
+}
+
+/// Reads a CSV height log given as text (`context` names it in errors): (gyrations, heights in mm).
+pub fn log_from_csv_str(text: &str, context: &str) -> Result<(Vec<u32>, Vec<f64>)> {
+    log_from_rows(&csv_rows(text), context)
+}
+
+fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|l| l.split(',').map(|c| c.trim().trim_matches('"').to_string()).collect())
+        .collect()
+}
+
+fn log_from_rows(rows: &[Vec<String>], path: &str) -> Result<(Vec<u32>, Vec<f64>)> {
     let header = rows
         .iter()
         .position(|r| {
@@ -231,6 +244,11 @@ fn params(a: &AnalysisArgs) -> Result<CompactionParams> {
 /// Reads, builds and analyses.
 pub fn analyse(a: &AnalysisArgs) -> Result<(CompactionCurve, CompactionReport)> {
     let (g, h) = read_log(&a.log, a.sheet.as_deref())?;
+    analyse_log(g, h, a)
+}
+
+/// Analyses a height log already read (`a.log` names it in errors; the file is not read again).
+pub fn analyse_log(g: Vec<u32>, h: Vec<f64>, a: &AnalysisArgs) -> Result<(CompactionCurve, CompactionReport)> {
     let spec = SpecimenProperties {
         specimen_mass_g: a.mass,
         mould_diameter_mm: a.diameter,
@@ -337,6 +355,18 @@ pub fn write_plot(output: &str, title: &str, curve: &CompactionCurve, r: &Compac
             root.present().map_err(|e| anyhow!("drawing: {e:?}"))
         },
     )
+}
+
+/// The chart of [`write_plot`] as SVG text.
+pub fn plot_svg(title: &str, curve: &CompactionCurve, r: &CompactionReport) -> Result<String> {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1000, 650)).into_drawing_area();
+        draw(&root, title, curve, r)?;
+        root.present().map_err(|e| anyhow!("drawing the compaction chart: {e}"))?;
+    }
+    Ok(out)
 }
 
 fn draw<DB: DrawingBackend>(

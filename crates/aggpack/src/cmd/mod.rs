@@ -10,6 +10,7 @@ pub mod import;
 pub mod pack;
 pub mod packing;
 pub mod plot;
+pub mod serve;
 pub mod sgc;
 pub mod shapes;
 pub mod study;

@@ -402,7 +402,8 @@ pub fn demo_section() -> Result<(String, serde_json::Value)> {
     let mut s =
         String::from("== Packing (linear-mixture model; lab VMA 16.58 % of Table 2.2 for the calibrated CPS) ==\n");
     s.push_str(&report_text(&r));
-    let (zone_text, zone) = super::zones::demo_zone(bailey)?;
+    let design = b.design.as_ref().ok_or_else(|| anyhow!("the demo blend has no Bailey design file"))?;
+    let (zone_text, zone) = super::zones::demo_zone(design, bailey)?;
     s.push_str(&zone_text);
     Ok((s, serde_json::json!({ "packing": crate::out::value(&r)?, "zone": zone })))
 }

@@ -140,6 +140,24 @@ pub fn write_chart(
     )
 }
 
+/// The chart of [`write_chart`] as SVG text.
+pub fn chart_svg(
+    title: &str,
+    g: &Gradation,
+    overlays: &[(String, Gradation)],
+    report: &GradationReport,
+    marks: Marks<'_>,
+) -> Result<String> {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1100, 700)).into_drawing_area();
+        draw(&root, title, g, overlays, report, marks)?;
+        root.present().map_err(|e| anyhow!("drawing the gradation chart: {e:?}"))?;
+    }
+    Ok(out)
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,

@@ -123,23 +123,43 @@ pub fn report(a: &Args) -> Result<VolumetricsReport> {
             )
         }
     };
+    let spec = match (&a.spec, nmas) {
+        (Some(p), Some(_)) => {
+            SpecData::from_toml_str(&crate::files::read_text(std::path::Path::new(p)).context("--spec")?)
+                .with_context(|| p.clone())?
+        }
+        _ => SpecData::default(),
+    };
+    evaluate(&input, nmas.map(|n| (n, esals, nini, nmax)), &spec)
+}
+
+/// The document of `aggpack volumetrics FILE --json` for a specimen file given as text (`context` names it
+/// in errors), checked against the embedded criteria.
+pub fn report_from_toml_str(text: &str, context: &str) -> Result<VolumetricsReport> {
+    let f: SpecimenFile = toml::from_str(text).with_context(|| format!("{context}: not a specimen file"))?;
+    let input =
+        VolumetricInput { gmb: f.gmb, gmm: f.gmm, pb_pct: f.pb_pct, gsb: f.gsb, gb: f.gb, p200_pct: f.p200_pct };
+    let checks = f.nmas_mm.map(|n| (n, f.design_esals_millions, f.pct_gmm_at_nini, f.pct_gmm_at_nmax));
+    evaluate(&input, checks, &SpecData::default())
+}
+
+/// The volumetrics of `input` and, given `(nmas_mm, design ESALs in millions, %Gmm at Nini, %Gmm at
+/// Nmax)`, the checks against `spec` (10 million ESALs when the traffic is not given).
+fn evaluate(
+    input: &VolumetricInput,
+    checks: Option<(f64, Option<f64>, Option<f64>, Option<f64>)>,
+    spec: &SpecData,
+) -> Result<VolumetricsReport> {
     let v = input.compute()?;
-    let spec_report = match nmas {
-        Some(n) => {
-            let spec = match &a.spec {
-                Some(p) => {
-                    SpecData::from_toml_str(&crate::files::read_text(std::path::Path::new(p)).context("--spec")?)
-                        .with_context(|| p.clone())?
-                }
-                None => SpecData::default(),
-            };
+    let spec_report = match checks {
+        Some((n, esals, nini, nmax)) => {
             let ctx = SpecContext {
                 nmas_mm: n,
                 design_esals_millions: esals.unwrap_or(10.0),
                 pct_gmm_at_nini: nini,
                 pct_gmm_at_nmax: nmax,
             };
-            Some(check(&spec, &v, &ctx)?)
+            Some(check(spec, &v, &ctx)?)
         }
         None => None,
     };

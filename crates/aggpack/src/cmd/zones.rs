@@ -283,6 +283,18 @@ pub fn write_plot(output: &str, b: &BinaryBlend, t: &Thresholds, mff: Option<f64
     )
 }
 
+/// The chart of [`write_plot`] as SVG text.
+pub fn plot_svg(b: &BinaryBlend, t: &Thresholds, mff: Option<f64>) -> Result<String> {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (1000, 650)).into_drawing_area();
+        draw(&root, b, t, mff)?;
+        root.present().map_err(|e| anyhow!("drawing the zone chart: {e:?}"))?;
+    }
+    Ok(out)
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     b: &BinaryBlend,
@@ -349,30 +361,78 @@ where
     Ok(())
 }
 
-/// The demo's zone lines: the demo stockpiles (CA medium, FA medium) as a binary pair, void ratios
-/// from the Bailey design's packing densities (e = 1/phi - 1), representative sizes by RRSB, and
-/// the zone of the blend's fine fraction (fine + filler).
-pub fn demo_zone(bailey: &gradation::bailey::BaileyBlend) -> Result<(String, serde_json::Value)> {
-    let ca = gradation::io::from_str_by_name(
-        include_str!("../../../../fixtures/examples/vavrik_ca_medium.toml"),
-        "vavrik_ca_medium.toml",
-    )?;
-    let fa = gradation::io::from_str_by_name(
-        include_str!("../../../../fixtures/examples/vavrik_fa_medium.toml"),
-        "vavrik_fa_medium.toml",
-    )?;
-    let dc = gradation::representative_size_mm(&ca.gradation, &Default::default())?;
-    let df = gradation::representative_size_mm(&fa.gradation, &Default::default())?;
+/// The structure zone of a Bailey design: its coarse and fine groups as a binary pair, void ratios from
+/// the design's packing densities (e = 1/phi - 1), representative sizes by RRSB (section 3.5) of each
+/// group's gradation (its stockpiles blended by their mass in the design), bulk specific gravities of
+/// the groups (mass-weighted harmonic means), and the zone of the blend's fine fraction (fine + filler).
+pub fn bailey_zones(
+    design: &gradation::io::BaileyDesignFile,
+    bailey: &gradation::bailey::BaileyBlend,
+) -> Result<(ZonesReport, BinaryBlend, Thresholds)> {
+    let masses: Vec<f64> = bailey.stockpile_mass_pct.iter().map(|(_, m)| *m).collect();
+    let nc = design.coarse.len();
+    let group = |files: &[(gradation::io::GradationFile, f64)], m: &[f64], what: &str| -> Result<(f64, f64)> {
+        let total: f64 = m.iter().sum();
+        if files.len() != m.len() || !(total > 0.0) {
+            bail!("the {what} group of the Bailey design has no mass in the blend");
+        }
+        let pct: Vec<f64> = m.iter().map(|x| 100.0 * x / total).collect();
+        let parts: Vec<(&gradation::Gradation, f64)> =
+            files.iter().zip(&pct).map(|((f, _), &w)| (&f.gradation, w)).collect();
+        // A group of one stockpile is that stockpile (no blending round-off).
+        let g = match files {
+            [(f, _)] => f.gradation.clone(),
+            _ => gradation::blend(&parts).with_context(|| format!("{what} group of the Bailey design"))?,
+        };
+        let d = gradation::representative_size_mm(&g, &Default::default())
+            .with_context(|| format!("{what} group of the Bailey design: representative size"))?;
+        let mut gw = Vec::new();
+        for ((f, _), &w) in files.iter().zip(&pct) {
+            let gsb = f
+                .bulk_specific_gravity
+                .ok_or_else(|| anyhow!("a {what} stockpile of the Bailey design has no bulk_specific_gravity"))?;
+            gw.push((w, gsb));
+        }
+        let gsb = match gw[..] {
+            [(_, g)] => g,
+            _ => gradation::blend_specific_gravity(&gw)?,
+        };
+        Ok((d, gsb))
+    };
+    let (dc, gc) = group(&design.coarse, &masses[..nc.min(masses.len())], "coarse")?;
+    let (df, gf) =
+        group(&design.fine, &masses[nc.min(masses.len())..(nc + design.fine.len()).min(masses.len())], "fine")?;
     let ec = 1.0 / bailey.coarse_packing_density - 1.0;
     let ef = 1.0 / bailey.fine_packing_density - 1.0;
-    let gc = ca.bulk_specific_gravity.unwrap_or(1.0);
-    let gf = fa.bulk_specific_gravity.unwrap_or(gc);
-    let b = StockpilePair { coarse_representative_mm: dc, fine_representative_mm: df }
-        .blend(ec, ef)?
-        .with_specific_gravities(gc, gf)?;
-    let t = b.thresholds()?;
+    let sr = StockpilePair { coarse_representative_mm: dc, fine_representative_mm: df }.size_ratio()?;
+    let a = PairArgs {
+        coarse_void_ratio: ec,
+        fine_void_ratio: ef,
+        size_ratio: Some(sr),
+        coarse_stockpile: None,
+        fine_stockpile: None,
+        gsb_coarse: Some(gc),
+        gsb_fine: Some(gf),
+        k: None,
+        mff: Some(bailey.fine_pct + bailey.filler_pct),
+    };
+    let (mut r, b, t) = report(&a)?;
+    r.coarse_representative_mm = Some(dc);
+    r.fine_representative_mm = Some(df);
+    Ok((r, b, t))
+}
+
+/// The demo's zone lines and report: the demo stockpiles (CA medium, FA medium) as a binary pair
+/// ([`bailey_zones`]).
+pub fn demo_zone(
+    design: &gradation::io::BaileyDesignFile,
+    bailey: &gradation::bailey::BaileyBlend,
+) -> Result<(String, serde_json::Value)> {
+    let (r, b, t) = bailey_zones(design, bailey)?;
     let mff = bailey.fine_pct + bailey.filler_pct;
     let z = b.zone(mff)?;
+    let (dc, df) = (r.coarse_representative_mm.unwrap_or(f64::NAN), r.fine_representative_mm.unwrap_or(f64::NAN));
+    let (ec, ef) = (r.coarse_void_ratio, r.fine_void_ratio);
     let mut s = String::from("== Structure zone (binary model of ch. 3 on the demo stockpiles) ==\n");
     let _ = writeln!(
         s,
@@ -384,27 +444,6 @@ pub fn demo_zone(bailey: &gradation::bailey::BaileyBlend) -> Result<(String, ser
         "  MFF at CDT {:.1} %, DFT(k=1) {:.1} %, DFT(k=2) {:.1} %; the blend has {mff:.1} % fine: {z}",
         t.mff_cdt_pct, t.mff_dft_k1_pct, t.mff_dft_k2_pct
     );
-    let r = ZonesReport {
-        coarse_void_ratio: ec,
-        fine_void_ratio: ef,
-        size_ratio: b.size_ratio,
-        coarse_representative_mm: Some(dc),
-        fine_representative_mm: Some(df),
-        gsb_coarse: b.gsb_coarse,
-        gsb_fine: b.gsb_fine,
-        cn_c: t.coarse_cn,
-        srf: t.srf,
-        srf_clamped: t.srf_clamped,
-        vff_cdt_pct: t.vff_cdt_pct,
-        mff_cdt_pct: t.mff_cdt_pct,
-        mff_dft_k1_pct: t.mff_dft_k1_pct,
-        mff_dft_k2_pct: t.mff_dft_k2_pct,
-        k: None,
-        mff_dft_k_pct: None,
-        mff_pct: Some(mff),
-        zone: Some(z.abbreviation().to_string()),
-        k_at_mff: b.k_at(mff).ok(),
-    };
     Ok((s, crate::out::value(&r)?))
 }
 
