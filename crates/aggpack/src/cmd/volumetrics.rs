@@ -143,11 +143,14 @@ pub fn report_from_toml_str(text: &str, context: &str) -> Result<VolumetricsRepo
     evaluate(&input, checks, &SpecData::default())
 }
 
-/// The volumetrics of `input` and, given `(nmas_mm, design ESALs in millions, %Gmm at Nini, %Gmm at
-/// Nmax)`, the checks against `spec` (10 million ESALs when the traffic is not given).
+/// What the specification checks need: `(nmas_mm, design ESALs in millions, %Gmm at Nini, %Gmm at Nmax)`.
+type CheckInputs = (f64, Option<f64>, Option<f64>, Option<f64>);
+
+/// The volumetrics of `input` and, given [`CheckInputs`], the checks against `spec` (10 million ESALs when the
+/// traffic is not given).
 fn evaluate(
     input: &VolumetricInput,
-    checks: Option<(f64, Option<f64>, Option<f64>, Option<f64>)>,
+    checks: Option<CheckInputs>,
     spec: &SpecData,
 ) -> Result<VolumetricsReport> {
     let v = input.compute()?;

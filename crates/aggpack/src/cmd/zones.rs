@@ -373,7 +373,7 @@ pub fn bailey_zones(
     let nc = design.coarse.len();
     let group = |files: &[(gradation::io::GradationFile, f64)], m: &[f64], what: &str| -> Result<(f64, f64)> {
         let total: f64 = m.iter().sum();
-        if files.len() != m.len() || !(total > 0.0) {
+        if files.len() != m.len() || total.is_nan() || total <= 0.0 {
             bail!("the {what} group of the Bailey design has no mass in the blend");
         }
         let pct: Vec<f64> = m.iter().map(|x| 100.0 * x / total).collect();
