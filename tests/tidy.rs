@@ -30,6 +30,8 @@ const LIBRARY_CRATES: &[&str] = &[
     "dem-core",
     "sgc-sim",
     "shape-study",
+    "vtk-xml",
+    "peer-io",
 ];
 
 fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -249,10 +249,12 @@ mod levels {
         nmax: u32,
     }
 
+    /// Writes `(nini, ndes, nmax)` as an object with those three keys.
     pub fn serialize<S: Serializer>(l: &(u32, u32, u32), s: S) -> Result<S::Ok, S::Error> {
         Levels { nini: l.0, ndes: l.1, nmax: l.2 }.serialize(s)
     }
 
+    /// Reads the object of [`serialize`] back into `(nini, ndes, nmax)`.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<(u32, u32, u32), D::Error> {
         let l = Levels::deserialize(d)?;
         Ok((l.nini, l.ndes, l.nmax))

@@ -346,6 +346,7 @@ pub struct CaseResult {
 mod seed_string {
     use serde::{Deserialize, Deserializer, Serializer};
 
+    /// Writes the seed as its decimal digits (a JSON number loses digits above 2^53).
     pub fn serialize<S: Serializer>(v: &u64, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(&v.to_string())
     }
@@ -357,6 +358,7 @@ mod seed_string {
         Text(String),
     }
 
+    /// Reads a seed written as a string or as a number.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
         match Either::deserialize(d)? {
             Either::Number(n) => Ok(n),

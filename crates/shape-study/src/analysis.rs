@@ -487,14 +487,23 @@ impl Analysis {
         if let Some(c) = &self.coordination {
             let _ = writeln!(
                 s,
-                "\ncoordination (Figures 5.20-5.21): dCN/d(F E) {:.3}, dCN/dS {:.3}; F, E > 0.75: {:.3} +/- {:.3} (n {}); otherwise {:.3} +/- {:.3} (n {})",
-                c.slope_fe, c.slope_sphericity, c.above_075.0, c.above_075.1, c.above_075.2, c.below_075.0, c.below_075.1, c.below_075.2
+                "\ncoordination (Figures 5.20-5.21): dCN/d(F E) {:.3}, dCN/dS {:.3}; F, E > 0.75: {:.3} +/- {:.3} \
+                 (n {}); otherwise {:.3} +/- {:.3} (n {})",
+                c.slope_fe,
+                c.slope_sphericity,
+                c.above_075.0,
+                c.above_075.1,
+                c.above_075.2,
+                c.below_075.0,
+                c.below_075.1,
+                c.below_075.2
             );
         }
         for d in &self.coordination_distributions {
             let _ = writeln!(
                 s,
-                "\ncoordination distribution (Figure 5.22) {} (S {:.3}): mean {:.3} std {:.3} skewness {:.3} excess kurtosis {:.3}",
+                "\ncoordination distribution (Figure 5.22) {} (S {:.3}): mean {:.3} std {:.3} skewness {:.3} \
+                 excess kurtosis {:.3}",
                 d.id, d.sphericity, d.mean, d.std, d.skewness, d.excess_kurtosis
             );
             let _ = writeln!(

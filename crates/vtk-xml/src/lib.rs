@@ -13,8 +13,8 @@
 //!
 //! Why binary XML: a legacy ASCII file spends 12-25 bytes per number and a `format!` per value; the appended
 //! raw block is 8 bytes per `f64`, written with one copy (`cargo bench -p vtk-xml` writes 1e5 particles both
-//! ways and prints the two sizes). Written by hand: the format is a short XML header and byte blocks, and a VTK crate would
-//! bring an XML and compression tree for what is 300 lines.
+//! ways and prints the two sizes). Written by hand: the format is a short XML header and byte blocks, and a VTK
+//! crate would bring an XML and compression tree for what is 300 lines.
 
 #![warn(missing_docs)]
 

@@ -148,11 +148,7 @@ type CheckInputs = (f64, Option<f64>, Option<f64>, Option<f64>);
 
 /// The volumetrics of `input` and, given [`CheckInputs`], the checks against `spec` (10 million ESALs when the
 /// traffic is not given).
-fn evaluate(
-    input: &VolumetricInput,
-    checks: Option<CheckInputs>,
-    spec: &SpecData,
-) -> Result<VolumetricsReport> {
+fn evaluate(input: &VolumetricInput, checks: Option<CheckInputs>, spec: &SpecData) -> Result<VolumetricsReport> {
     let v = input.compute()?;
     let spec_report = match checks {
         Some((n, esals, nini, nmax)) => {
