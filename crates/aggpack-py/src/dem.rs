@@ -112,6 +112,7 @@ impl Scene {
                 None => Vec::new(),
             },
             particles: ParticlesSection { cloud: None, generate: None, material: 0 },
+            clumps: None,
             walls: match walls {
                 Some(w) => section(w, "walls")?,
                 None => Vec::new(),

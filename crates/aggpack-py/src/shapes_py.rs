@@ -82,9 +82,9 @@ fn generate<'py>(
     let descs: Vec<_> = pop.iter().map(|(_, d)| *d).collect();
     let stats = summarize(&descs);
     let (mean, sd) = (PyDict::new(py), PyDict::new(py));
-    for k in 0..5 {
-        mean.set_item(DESCRIPTOR_NAMES[k], stats.mean[k])?;
-        sd.set_item(DESCRIPTOR_NAMES[k], stats.sd[k])?;
+    for ((name, m), spread) in DESCRIPTOR_NAMES.iter().zip(stats.mean).zip(stats.sd) {
+        mean.set_item(*name, m)?;
+        sd.set_item(*name, spread)?;
     }
     let d = PyDict::new(py);
     d.set_item("spectrum", pythonize::pythonize(py, &s).map_err(internal)?)?;
