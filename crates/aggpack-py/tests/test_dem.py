@@ -42,7 +42,7 @@ def test_arrays_scene_equals_the_scene_file_and_the_cli(cli, tmp_path):
     assert an.coordination_number == out["coordination_number"]
     assert an.spheres_in_box == out["spheres_in_box"]
     e = a.energy()
-    assert e.kinetic_j == out["energies_j"]["kinetic"] and e.elastic_j == out["energies_j"]["elastic"]
+    assert e.kinetic_j == out["energies"]["kinetic_j"] and e.elastic_j == out["energies"]["elastic_j"]
     final = np.loadtxt(tmp_path / "final.txt", comments="#")
     assert np.allclose(final[:, :3], a.positions_m, rtol=0, atol=1e-12 * 0.03)  # the cloud file's printed digits
 

@@ -86,7 +86,7 @@ def test_bailey_design_reproduces_table_2_3_block1_luw():
     d95 = gradation.bailey_design(design, cuw_pct_of_luw=95.0)
     row95 = rows["Block1-5"]
     assert abs(d95.gradation.rrsb().d_r_mm - float(row95["Dm_mm"])) <= 0.05
-    assert d95.to_dict()["gradation"]["gradation"]["percent_passing"] == list(d95.gradation.percent_passing)
+    assert d95.to_dict()["gradation"]["gradation"]["passing_pct"] == list(d95.gradation.percent_passing)
 
 
 def test_bad_input_table_raises_value_error_with_the_library_message():

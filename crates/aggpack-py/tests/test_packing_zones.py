@@ -76,8 +76,10 @@ def test_binary_blend_equals_cli_zones_json_to_the_bit(cli):
     out = cli("zones", "--coarse-void-ratio", 0.69, "--fine-void-ratio", 0.42, "--size-ratio", 0.2,
               "--gsb-coarse", 2.556, "--gsb-fine", 2.612, "--k", 0.3, "--mff", 40)
     t = b.thresholds()
+    # The library's field names, and the CLI's key where docs/json/zones.md names it otherwise.
+    cli_key = {"coarse_cn": "cn_c"}
     for k in ("coarse_cn", "srf", "srf_clamped", "vff_cdt_pct", "mff_cdt_pct", "mff_dft_k1_pct", "mff_dft_k2_pct"):
-        assert getattr(t, k) == out[k], k
+        assert getattr(t, k) == out[cli_key.get(k, k)], k
     assert b.mff_dft_pct(0.3) == out["mff_dft_k_pct"]
     assert b.zone(40.0) == out["zone"]
     assert b.k_at(40.0) == out["k_at_mff"]
