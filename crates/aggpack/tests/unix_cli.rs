@@ -399,3 +399,34 @@ fn progress_lines_go_to_stderr_when_it_is_not_a_terminal() {
     assert!(err.contains("sgc run: settle"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_sweep_manifest_from_stdin_runs_as_from_its_file() {
+    let dir = common::temp_dir("unix-stdin-sweep");
+    let spec = common::fixture(TINY_SGC);
+    let manifest = format!(
+        "name = \"one\"\nbase_seed = 7\nspec = {:?}\n\n[grid]\n\"specimen.size_ratio\" = [0.5]\n",
+        spec.display().to_string()
+    );
+    // Without --out a manifest from stdin has no folder for its results.
+    let o = with_stdin(&["sweep", "run", "-"], manifest.as_bytes());
+    refused(&o, &["stdin", "--out"]);
+    let from_stdin = dir.join("stdin.out").display().to_string();
+    let o = with_stdin(&["sweep", "run", "-", "--out", &from_stdin], manifest.as_bytes());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = with_stdin(&["sweep", "merge", "-", "--out", &from_stdin], manifest.as_bytes());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let a: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The same manifest as a file.
+    let file = dir.join("one.toml");
+    std::fs::write(&file, &manifest).unwrap();
+    let f = file.display().to_string();
+    assert!(aggpack().args(["sweep", "run", &f]).output().unwrap().status.success());
+    let o = aggpack().args(["sweep", "merge", &f]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let b: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(a.as_array().map(Vec::len), Some(1));
+    assert_eq!(a[0]["seed"], b[0]["seed"]);
+    assert_eq!(a[0]["result"]["height_mm"], b[0]["result"]["height_mm"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,4 +1,6 @@
 //! `aggpack sweep run MANIFEST [--shard i/N] [--out DIR]` and `aggpack sweep merge MANIFEST [--out DIR]`.
+//! `-` reads the manifest from stdin: its `spec` path then resolves from the working directory, and `--out` is
+//! required (the default output folder sits beside the manifest file).
 //!
 //! The shard comes from `--shard`, else from the launcher (Slurm array, `srun`, Open MPI, PMI): see
 //! `sgc_sim::sweep`. Each case is an `aggpack sgc` run (its JSON summary is stored per case), or a shape-study case
@@ -19,7 +21,7 @@ pub struct Args {
 enum Action {
     /// Run one shard of the sweep (all of it without a launcher).
     Run {
-        /// The manifest (TOML).
+        /// The manifest (TOML; `-` reads stdin).
         manifest: std::path::PathBuf,
         /// Shard `i/N` (0-based); default: from the launcher's variables, else 0/1.
         #[arg(long)]
@@ -36,7 +38,7 @@ enum Action {
     },
     /// Gather the shards into one JSON array (every case exactly once).
     Merge {
-        /// The manifest (TOML).
+        /// The manifest (TOML; `-` reads stdin).
         manifest: std::path::PathBuf,
         /// Output folder of the shards.
         #[arg(long)]
@@ -44,17 +46,33 @@ enum Action {
     },
 }
 
-fn out_dir(manifest: &std::path::Path, out: Option<std::path::PathBuf>) -> std::path::PathBuf {
-    out.unwrap_or_else(|| manifest.with_extension("out"))
+/// The output folder: `--out`, else `<manifest stem>.out` beside the manifest (a manifest from stdin has none).
+fn out_dir(manifest: &std::path::Path, out: Option<std::path::PathBuf>) -> anyhow::Result<std::path::PathBuf> {
+    match out {
+        Some(dir) => Ok(dir),
+        None if crate::files::is_std(manifest) => {
+            anyhow::bail!("a manifest read from stdin (`-`) has no folder to put its results beside: give --out DIR")
+        }
+        None => Ok(manifest.with_extension("out")),
+    }
+}
+
+/// Reads the manifest file, or stdin for `-` (its relative `spec` path then from the working directory).
+fn load(manifest: &std::path::Path) -> anyhow::Result<Manifest> {
+    if crate::files::is_std(manifest) {
+        let text = crate::files::read_text(manifest)?;
+        return Ok(Manifest::parse(&text, std::path::Path::new("."), "stdin")?);
+    }
+    Ok(Manifest::load(manifest)?)
 }
 
 /// Runs `aggpack sweep`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.action {
         Action::Run { manifest, shard, out, threads, max_particles } => {
-            let m = Manifest::load(&manifest)?;
+            let dir = out_dir(&manifest, out)?;
+            let m = load(&manifest)?;
             let shard = Shard::detect(shard.as_deref(), |k| std::env::var(k).ok())?;
-            let dir = out_dir(&manifest, out);
             eprintln!(
                 "sweep {}: shard {}/{} ({:?}), {} cases in all",
                 m.name,
@@ -65,8 +83,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
             for case in m.cases.iter().filter(|c| !shape_study::spec::CaseSpec::is_shape_case(&c.spec)) {
                 let spec = SgcSpec::from_value(case.spec.clone(), &case.id)?;
-                super::sgc::check_size(&spec, max_particles)
-                    .with_context(|| format!("{}: case {} ({})", manifest.display(), case.index + 1, case.id))?;
+                super::sgc::check_size(&spec, max_particles).with_context(|| {
+                    format!("{}: case {} ({})", crate::files::name(&manifest), case.index + 1, case.id)
+                })?;
             }
             let rep = run_shard(&m, shard, &dir, |case| {
                 if shape_study::spec::CaseSpec::is_shape_case(&case.spec) {
@@ -95,12 +114,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 eprintln!("  case {} done in {:.1} s", case.id, r.wall_time_s);
                 Ok(super::sgc::summary(&r))
             })
-            .with_context(|| format!("sweep {}", manifest.display()))?;
+            .with_context(|| format!("sweep {}", crate::files::name(&manifest)))?;
             crate::out::json_line(&rep)?;
         }
         Action::Merge { manifest, out } => {
-            let m = Manifest::load(&manifest)?;
-            let merged = merge(&m, &out_dir(&manifest, out))?;
+            let dir = out_dir(&manifest, out)?;
+            let merged = merge(&load(&manifest)?, &dir)?;
             crate::out::json(&merged)?;
         }
     }
