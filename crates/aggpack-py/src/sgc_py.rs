@@ -60,6 +60,8 @@ fn summary<'py>(py: Python<'py>, r: &SgcReport) -> PyResult<Bound<'py, Record>> 
     d.set_item("height_mm", col(|g| g.height_mm))?;
     d.set_item("pct_gmm", col(|g| g.pct_gmm))?;
     d.set_item("servo_mean_error", col(|g| g.servo_mean_error))?;
+    d.set_item("ram_force_n", array1(py, r.ram_force_n()))?;
+    d.set_item("target_ram_force_n", r.target_ram_force_n)?;
     d.set_item("inertial_number", col(|g| g.inertial_number_gyration))?;
     d.set_item("wall_time_s", r.wall_time_s)?;
     d.set_item("speedup", r.speedup)?;
@@ -85,8 +87,8 @@ fn summary<'py>(py: Python<'py>, r: &SgcReport) -> PyResult<Bound<'py, Record>> 
 /// `fixtures/examples/sgc/`) as `aggpack sgc run SPEC --json` does, with the GIL released. `threads` overrides
 /// the spec's (the results do not depend on it); `seed` and `name` override the spec's. `progress`, if given,
 /// is called after each gyration with its record (`gyration`, `height_mm`, `pct_gmm`, ...). Returns the
-/// summary: `gyrations`, `height_mm`, `pct_gmm`, `servo_mean_error` and `inertial_number` per gyration
-/// (arrays), `measures`, `force_pdf`, timings, `records`.
+/// summary: `gyrations`, `height_mm`, `pct_gmm`, `servo_mean_error`, `ram_force_n` (N) and `inertial_number`
+/// per gyration (arrays), `target_ram_force_n`, `measures`, `force_pdf`, timings, `records`.
 #[pyfunction(name = "sgc_run")]
 #[pyo3(signature = (spec, *, threads=None, seed=None, name=None, progress=None))]
 fn run<'py>(

@@ -120,6 +120,10 @@ def test_sgc_run_from_a_dict_equals_cli_sgc_run(cli):
     assert r.height_mm.dtype == np.float64 and list(r.height_mm) == out["height_mm"]
     assert [h for _, h in seen] == out["height_mm"]
     assert list(r.pct_gmm) == out["pct_gmm"] and list(r.servo_mean_error) == out["servo_mean_error"]
+    # The ram force per gyration: the CLI's to the bit, and within the servo's 1 % of p A (600 kPa, 9 mm mould).
+    assert list(r.ram_force_n) == out["ram_force_n"] and r.target_ram_force_n == out["target_ram_force_n"]
+    assert abs(r.target_ram_force_n - 600e3 * np.pi * (0.5e-3 * spec["mould"]["diameter_mm"]) ** 2) < 1e-9
+    assert np.all(np.abs(r.ram_force_n / r.target_ram_force_n - 1.0) < 0.01)
     assert plain(r.measures.to_dict()) == plain(out["measures"])
     assert r.particles == out["particles"] and r.steps == out["steps"] and r.dt_s == out["dt_s"]
     assert r.fine_mass_pct == out.get("fine_mass_pct", out.get("fine_mass_percent"))

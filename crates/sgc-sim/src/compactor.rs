@@ -210,6 +210,8 @@ pub struct SgcReport {
     pub gyration_period_s: f64,
     /// Height after loading, before the tilt, mm.
     pub loaded_height_mm: f64,
+    /// The ram force the servo holds, `F_t = p A` (the pressure on the mould's cross-section), N.
+    pub target_ram_force_n: f64,
     /// Per-gyration outputs.
     pub gyrations: Vec<GyrationRecord>,
     /// Final-state measures.
@@ -236,6 +238,11 @@ impl SgcReport {
     /// %Gmm per gyration.
     pub fn pct_gmm(&self) -> Vec<f64> {
         self.gyrations.iter().map(|g| g.pct_gmm).collect()
+    }
+    /// Mean ram force over each gyration, N: `F_t (1 + e)` with `e` the record's `servo_mean_error`, the mean of
+    /// `(F - F_t) / F_t` over the gyration's steps, so this is the mean of the measured force `F` itself.
+    pub fn ram_force_n(&self) -> Vec<f64> {
+        self.gyrations.iter().map(|g| self.target_ram_force_n * (1.0 + g.servo_mean_error)).collect()
     }
     /// The curve for `mixdesign`'s analysis (initial density, slope, locking points, CEI).
     pub fn curve(&self) -> Result<mixdesign::compaction::CompactionCurve, SgcError> {
@@ -1120,6 +1127,7 @@ impl<L: CompactorLaw> Gyrator<L> {
             gyration_steps,
             gyration_period_s: self.gyr.period_s(),
             loaded_height_mm: self.h0 * 1e3,
+            target_ram_force_n: self.servo.target_force_n(),
             gyrations: self.records,
             measures,
             coordination_counts,
@@ -1276,6 +1284,16 @@ gyrations = 2
             assert!(g.servo_mean_error.abs() < 0.01 && g.servo_max_abs_error < 0.05, "{g:?}");
             assert!(g.servo_max_overshoot < 0.05, "{g:?}");
             assert!(g.inertial_number_gyration < 2e-3 && g.kinetic_j.is_finite());
+        }
+        // The target is 600 kPa on the mould's cross-section, and the mean ram force stays within 1 % of it.
+        let area_m2 = std::f64::consts::PI * (0.5e-3 * a.mould_diameter_mm).powi(2);
+        assert!(
+            (a.target_ram_force_n - 600e3 * area_m2).abs() <= 1e-9 * a.target_ram_force_n,
+            "{}",
+            a.target_ram_force_n
+        );
+        for f in a.ram_force_n() {
+            assert!((f / a.target_ram_force_n - 1.0).abs() < 0.01, "{f}");
         }
     }
 

@@ -402,8 +402,8 @@ def sgc_run(
     name: Optional[str] = None,
     progress: Optional[Callable[[Record], Any]] = None,
 ) -> Record:
-    """Per-gyration arrays (``height_mm``, ``pct_gmm``, ...), ``measures``, timings, ``records``. Exported as
-    ``aggpack.sgc.run``."""
+    """Per-gyration arrays (``height_mm``, ``pct_gmm``, ``servo_mean_error``, ``ram_force_n`` in N, ...),
+    ``target_ram_force_n``, ``measures``, timings, ``records``. Exported as ``aggpack.sgc.run``."""
 
 def sweep_cases(manifest: Path) -> Record:
     """``name``, ``hash``, ``cases`` (``index``, ``id``, ``seed``, ``spec``)."""

@@ -101,6 +101,8 @@ pub fn summary(r: &SgcReport) -> serde_json::Value {
         "particles": r.particles,
         "fine_mass_pct": r.fine_mass_percent,
         "servo_mean_error": r.gyrations.iter().map(|g| g.servo_mean_error).collect::<Vec<_>>(),
+        "ram_force_n": r.ram_force_n(),
+        "target_ram_force_n": r.target_ram_force_n,
         "inertial_number": r.gyrations.iter().map(|g| g.inertial_number_gyration).collect::<Vec<_>>(),
         "measures": r.measures,
         "dt_s": r.dt_s,
