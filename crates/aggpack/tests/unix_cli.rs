@@ -13,7 +13,8 @@ const GRADATION: &str = "fixtures/examples/gradation_block1_luw.csv";
 const TINY_SGC: &str = "fixtures/examples/sgc/tiny.toml";
 const DEM_SCENE: &str = "fixtures/examples/dem/small_generated_cylinder.toml";
 
-/// Runs `aggpack ARGS` with `input` on stdin.
+/// Runs `aggpack ARGS` with `input` on stdin. A command that refuses its arguments before reading stdin may
+/// exit before the input is written: the broken pipe is then not an error of the test.
 fn with_stdin(args: &[&str], input: &[u8]) -> Output {
     let mut child = aggpack()
         .args(args)
@@ -22,7 +23,9 @@ fn with_stdin(args: &[&str], input: &[u8]) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run aggpack");
-    child.stdin.take().expect("stdin").write_all(input).expect("write stdin");
+    if let Err(e) = child.stdin.take().expect("stdin").write_all(input) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "write stdin: {e}");
+    }
     child.wait_with_output().expect("aggpack ends")
 }
 
@@ -397,6 +400,11 @@ fn progress_lines_go_to_stderr_when_it_is_not_a_terminal() {
     assert!(err.contains("for the rest of the run at the"), "the gyrations' estimate: {err}");
     assert!(err.contains("settle, load, then"), "{err}");
     assert!(err.contains("sgc run: settle"), "{err}");
+    // The estimate of the run from its plan and the rate of its first steps, before the gyrations start.
+    let plan = err.find("sgc run: dt = ").unwrap_or_else(|| panic!("no estimate of the run: {err}"));
+    assert!(plan < err.find("sgc run: phase gyrate").unwrap(), "{err}");
+    assert!(err[plan..].contains("steps: settle ") && err[plan..].contains("gyrate "), "{err}");
+    assert!(err[plan..].contains("the settle and the gyrations take about"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

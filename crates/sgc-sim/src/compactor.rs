@@ -257,6 +257,9 @@ pub const MIN_STEPS_PER_GYRATION: f64 = 200.0;
 
 /// Progress hooks (the CLI shows a progress bar with them).
 pub trait Observer {
+    /// The run's plan, once its scene is built and before it steps: the time step and each phase with the
+    /// steps it is expected to take (0 when unknown: the load ends when the ram seats). Not called on a resume.
+    fn plan(&mut self, _dt_s: f64, _phases: &[(&'static str, u64)]) {}
     /// A phase starts; `expected_steps` is 0 when unknown.
     fn phase(&mut self, _name: &str, _expected_steps: u64) {}
     /// Steps done in the current phase (called every 1000 steps).
@@ -577,6 +580,16 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
 
 const GRAVITY: f64 = 9.81;
 
+/// The fall time `sqrt(2 h / g)` from the top of the bin, s: the settle runs at least this long.
+fn fall_time_s(su: &Setup) -> f64 {
+    (2.0 * su.bin_h / GRAVITY).sqrt()
+}
+
+/// The steps the settle is expected to take: the fall time in steps.
+fn expected_settle_steps(su: &Setup) -> u64 {
+    (fall_time_s(su) / su.dt) as u64
+}
+
 /// Gravity deposition until at rest (module docs, phase 2).
 fn settle<L: CompactorLaw>(
     scene: &mut Scene<L>,
@@ -589,9 +602,9 @@ fn settle<L: CompactorLaw>(
     let m_mean = rho * su.v_solid / n as f64;
     let d_mean = 2.0 * su.set.radii_m.iter().sum::<f64>() / n as f64;
     let ke_rest = spec.preparation.rest_kinetic_ratio * n as f64 * m_mean * GRAVITY * d_mean;
-    let t_fall = (2.0 * su.bin_h / GRAVITY).sqrt();
+    let t_fall = fall_time_s(su);
     let max_settle_steps = (spec.preparation.max_settle_s / su.dt).ceil() as u64;
-    obs.phase("settle", (t_fall / su.dt) as u64);
+    obs.phase("settle", expected_settle_steps(su));
     let mut k = 0u64;
     loop {
         let rep = scene.run(100);
@@ -778,6 +791,10 @@ impl<L: CompactorLaw> Gyrator<L> {
                 expected: "a speed-up that leaves at least 200 time steps per gyration",
             });
         }
+        let gyrate_steps =
+            (Gyration::new(&spec.gyration.kinematics, [0.0; 3])?.end_of_gyration_s(spec.gyration.gyrations) / su.dt)
+                .ceil() as u64;
+        obs.plan(su.dt, &[("settle", expected_settle_steps(&su)), ("load", 0), ("gyrate", gyrate_steps)]);
         let mut times = PhaseTimes { build_s: t0.elapsed().as_secs_f64(), ..PhaseTimes::default() };
         let t1 = Instant::now();
         settle(&mut scene, &su, spec, obs)?;

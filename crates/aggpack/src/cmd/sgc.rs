@@ -70,16 +70,52 @@ struct RunArgs {
     resume: Option<std::path::PathBuf>,
 }
 
-/// The observer of a run: progress on stderr ([`crate::progress`]).
+/// The observer of a run: progress on stderr ([`crate::progress`]), and the run's estimated time from its plan
+/// and the rate of its first steps.
 struct Bar {
     progress: crate::progress::Progress,
+    /// The time step and the phases' expected steps, until the estimate is printed.
+    plan: Option<(f64, Vec<(&'static str, u64)>)>,
+    /// When the first phase started stepping.
+    started: Option<std::time::Instant>,
+}
+
+impl Bar {
+    /// At the first progress of the run: the expected steps of the phases at the rate of the steps so far.
+    fn estimate(&mut self, steps: u64) {
+        let (Some((dt, phases)), Some(t0)) = (self.plan.take(), self.started) else { return };
+        let s = t0.elapsed().as_secs_f64();
+        if steps == 0 || s <= 0.0 {
+            return;
+        }
+        let rate = steps as f64 / s;
+        let total: u64 = phases.iter().map(|(_, n)| n).sum();
+        let parts: Vec<String> = phases
+            .iter()
+            .map(|(name, n)| if *n > 0 { format!("{name} {n}") } else { format!("{name} until the ram seats") })
+            .collect();
+        self.progress.println(&format!(
+            "sgc run: dt = {dt:.3e} s; steps: {}; at the rate of the first {steps} ({rate:.0} steps/s) the settle \
+             and the gyrations take about {}, plus the load (a loaded specimen steps more slowly: the gyrations' \
+             own estimate follows when they start)",
+            parts.join(", "),
+            crate::progress::duration(total as f64 / rate)
+        ));
+    }
 }
 
 impl Observer for Bar {
+    fn plan(&mut self, dt_s: f64, phases: &[(&'static str, u64)]) {
+        self.plan = Some((dt_s, phases.to_vec()));
+    }
     fn phase(&mut self, name: &str, expected: u64) {
+        if self.started.is_none() {
+            self.started = Some(std::time::Instant::now());
+        }
         self.progress.phase(name, expected);
     }
     fn progress(&mut self, steps: u64) {
+        self.estimate(steps);
         self.progress.set(steps, None);
     }
     fn gyration(&mut self, r: &GyrationRecord) {
@@ -133,12 +169,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     spec.validate()?;
     check_size(&spec, a.max_particles)?;
     let progress = crate::progress::Progress::new("sgc run", "steps", a.quiet).with_last_phase("gyrate");
-    // The time step comes from the scene build: the estimate of the run's time follows the preparation.
+    // The time step comes from the scene build and the rate from the first steps: the estimate of the run's
+    // time follows its first progress.
     progress.println(&format!(
-        "sgc run: {}: settle, load, then {} gyrations (their time is estimated when they start)",
+        "sgc run: {}: settle, load, then {} gyrations (the time is estimated after the first steps)",
         spec.name, spec.gyration.gyrations
     ));
-    let mut obs = Bar { progress };
+    let mut obs = Bar { progress, plan: None, started: None };
     let report = match &a.resume {
         Some(f) => {
             sgc_sim::compactor::resume(&spec, f, &mut obs).with_context(|| format!("resuming from {}", f.display()))?
