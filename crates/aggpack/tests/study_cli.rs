@@ -16,6 +16,28 @@ fn the_reduced_study_expands_into_its_cases() {
     // 20 design points and 3 F&E ratios at 4 shares.
     assert_eq!(text.matches("[[case]]").count(), 32, "{text}");
     assert!(text.contains("study = \"shape\""), "{text}");
+    // -o writes the same manifest, names it on stderr, and keeps it the next time unless --force.
+    let dir = common::temp_dir("study-cli-expand");
+    let m = dir.join("m.toml");
+    let expand = |extra: &[&str]| {
+        aggpack()
+            .args(["study", "expand"])
+            .arg(common::fixture("fixtures/examples/study/shape-reduced.toml"))
+            .arg("-o")
+            .arg(&m)
+            .args(extra)
+            .output()
+            .expect("aggpack runs")
+    };
+    let first = expand(&[]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(String::from_utf8_lossy(&first.stderr).contains(&format!("wrote {}", m.display())));
+    assert_eq!(std::fs::read_to_string(&m).expect("manifest"), text);
+    let again = expand(&[]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(expand(&["--force"]).status.success());
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

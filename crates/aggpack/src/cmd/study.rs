@@ -155,8 +155,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let n = s.cases()?.len();
             match output {
                 Some(p) => {
-                    std::fs::write(&p, &text).with_context(|| format!("writing {}", p.display()))?;
-                    eprintln!("study {}: {n} cases written to {}", s.name, p.display());
+                    crate::files::write_bytes(&p, text.as_bytes())?;
+                    eprintln!("study {}: {n} cases in {}", s.name, crate::files::name(&p));
                 }
                 None => crate::out::text(&text)?,
             }
