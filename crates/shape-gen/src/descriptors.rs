@@ -259,7 +259,7 @@ pub fn largest_inscribed_sphere(mesh: &TriMesh, start: [f64; 3]) -> Result<([f64
 /// the smallest within the trust box |delta|_inf <= T has the model d_f + g_f . delta, which is a
 /// lower bound of its true distance (the distance to a convex set is convex) and exact for a face
 /// touched in its interior; the small LP max t s.t. t <= every model, |delta|_inf <= T is solved
-/// by [`chebyshev_step`] with constraint generation (the 8 nearest faces, then the 8 most violated
+/// by `chebyshev_step` with constraint generation (the 8 nearest faces, then the 8 most violated
 /// ones per round), and x + delta is accepted: its exact distance is at least t, so every step is an
 /// improvement. T doubles when the step reaches the box and shrinks to twice the step otherwise;
 /// the iteration stops when the LP predicts a gain below 1e-10 of the radius (no ascent direction

@@ -7,7 +7,7 @@
 //!
 //! * [`KlField`]: the dissertation's route, Eq 5.5. The covariance matrix C_ij = C(alpha_ij) on the
 //!   mesh vertices is eigen-decomposed once per spectrum with faer (the object *is* the cache:
-//!   keep it and draw from it), and [R] = [mu] + sum_i xi_i sqrt(lambda_i) [psi_i].
+//!   keep it and draw from it), and `[R] = [mu] + sum_i xi_i sqrt(lambda_i) [psi_i]`.
 //! * [`ShField`]: the fast route. With real orthonormal spherical harmonics,
 //!   sum_m Y_lm(x) Y_lm(y) = (2l+1)/(4 pi) P_l(x . y), so drawing a_lm ~ N(0, w_l 4 pi / (2l+1)) and
 //!   r = 1 + sum a_lm Y_lm gives exactly the covariance C on any point set, without the n x n

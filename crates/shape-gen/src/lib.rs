@@ -15,7 +15,7 @@
 //!    spherical-harmonic route ([`field::ShField`]), which draws the same random field.
 //! 4. [`particle::Generator`]: seeded particles (`Pcg64`, one stream per particle), rejection of
 //!    draws whose radius is not positive.
-//! 5. [`descriptors`]: flatness, elongation (Eq 5.1), roundness (Eq 5.2, curvature form),
+//! 5. [`descriptors`](mod@descriptors): flatness, elongation (Eq 5.1), roundness (Eq 5.2, curvature form),
 //!    regularity (Eq 5.3, area form, clamped), sphericity (Eq 5.4), with volume, centroid,
 //!    inertia and principal axes from [`mesh::TriMesh::mass_properties`].
 //! 6. [`classes`] (Tables 5.1-5.3), [`inverse`] (targets -> spectrum), [`export`] (OBJ, STL, VTK),

@@ -109,7 +109,7 @@ pub struct MassProperties {
 /// Principal frame of a solid: axes sorted from the longest (largest second moment) to the shortest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PrincipalFrame {
-    /// Unit axes, rows: [0] the long (L) axis, [1] intermediate (I), [2] short (S).
+    /// Unit axes, rows: `[0]` the long (L) axis, `[1]` intermediate (I), `[2]` short (S).
     pub axes: [[f64; 3]; 3],
     /// Principal moments of inertia about those axes (smallest first, matching the long axis).
     pub moments: [f64; 3],

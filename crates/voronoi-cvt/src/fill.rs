@@ -296,7 +296,7 @@ pub fn best_centre(cell: &Cell, rotation: &Rotation, vertices: &[[f64; 3]]) -> O
     Some((c, max_scale(cell, c, rotation, vertices)))
 }
 
-/// The rotation exp([omega]) R0 of the rotation vector omega (Rodrigues' formula).
+/// The rotation `exp([omega]) R0` of the rotation vector omega (Rodrigues' formula).
 pub fn rotation_from_vector(omega: [f64; 3], r0: &Rotation) -> Rotation {
     let t = (omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2]).sqrt();
     let e = if t < 1e-300 {
