@@ -259,10 +259,10 @@ fn our_text(cells: &[CellSummary]) -> String {
         let _ = write!(s, "{} {}", c.seed, c.volume);
         for (nb, _) in &c.faces {
             match nb {
-                voronoi_cvt::Neighbor::Seed(j) => {
+                voronoi_cvt::Neighbour::Seed(j) => {
                     let _ = write!(s, " {j}");
                 }
-                voronoi_cvt::Neighbor::Wall(w) => {
+                voronoi_cvt::Neighbour::Wall(w) => {
                     let _ = write!(s, " -{}", w + 1);
                 }
             }
@@ -318,7 +318,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         let mut max_dv = 0.0f64;
         for c in &cells {
             let (v, nb) = voro.get(&c.seed).with_context(|| format!("voro++ has no cell {}", c.seed))?;
-            if *nb != c.neighbors() {
+            if *nb != c.neighbours() {
                 mismatch += 1;
             }
             max_dv = max_dv.max((c.volume - v).abs() / v);

@@ -74,7 +74,7 @@ fn cells<'py>(
         &dom,
         cells.iter().map(|c| c.volume).collect(),
         cells.iter().map(|c| c.centroid).collect(),
-        cells.iter().map(Cell::neighbors).collect(),
+        cells.iter().map(Cell::neighbours).collect(),
     )?;
     rec.get().dict(py).set_item("faces", faces)?;
     Ok(rec)
@@ -130,7 +130,7 @@ fn cvt<'py>(
         &dom,
         r.cells.iter().map(|c| c.volume).collect(),
         r.cells.iter().map(|c| c.centroid).collect(),
-        r.cells.iter().map(CellSummary::neighbors).collect(),
+        r.cells.iter().map(CellSummary::neighbours).collect(),
     )?;
     let d = rec.get().dict(py);
     d.set_item("seeds", array_n3(py, &r.seeds)?)?;

@@ -7,7 +7,7 @@
 //! (Eqs 5.10-5.12, Table 5.4), and Hertz-Mindlin as LIGGGHTS formulates it for the peer benchmark.
 //!
 //! ## Structure (YADE's words)
-//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the [`NeighborList`] with per-contact
+//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the [`NeighbourList`] with per-contact
 //!   history; parameters in the [`Scene`].
 //! - Stages of [`Scene::step`]: `NewtonIntegrator` (first half) -> `Collider` -> `InteractionLoop` ->
 //!   `ForceGather` + `WallLoop` + gravity -> `NewtonIntegrator` (second half) -> clump stage. A scene without
@@ -118,7 +118,7 @@ pub mod io;
 pub mod law;
 pub mod material;
 pub mod math;
-pub mod neighbor;
+pub mod neighbour;
 pub mod particles;
 pub mod scene;
 pub mod scene_file;
@@ -131,7 +131,7 @@ pub use crew::CrewTimes;
 pub use error::DemError;
 pub use law::ContactLaw;
 pub use material::{Material, PairOverride, PairProperty};
-pub use neighbor::NeighborList;
+pub use neighbour::NeighbourList;
 pub use particles::Spheres;
 pub use scene::{
     ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport, ThreadTeam,

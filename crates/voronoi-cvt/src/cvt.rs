@@ -19,7 +19,7 @@
 //! `E = sum_i |v_(i) - t_(i)| / sum_i t_i`, which is 0 only for the exact distribution. The
 //! two-sample Kolmogorov-Smirnov distance is offered as the alternative ([`DistributionError`]).
 
-use crate::tessellate::{tessellate_with, validate_seeds, CellSummary, Neighbor, Power, Setup, Voronoi, Workspace};
+use crate::tessellate::{tessellate_with, validate_seeds, CellSummary, Neighbour, Power, Setup, Voronoi, Workspace};
 use crate::{Domain, TessellationParams, VoronoiError};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -279,8 +279,8 @@ pub fn random_moves<E: DistributionError>(
             continue;
         };
         affected.clear();
-        affected.extend(cells[k].neighbors());
-        affected.extend(moved.neighbors());
+        affected.extend(cells[k].neighbours());
+        affected.extend(moved.neighbours());
         affected.sort_unstable();
         affected.dedup();
         affected.retain(|&j| j != k);
@@ -471,7 +471,7 @@ pub fn power_newton<E: DistributionError>(
             let mut diag = vec![0.0; n];
             for (i, c) in cells.iter().enumerate() {
                 for &(nb, area) in &c.faces {
-                    if let Neighbor::Seed(j) = nb {
+                    if let Neighbour::Seed(j) = nb {
                         let d = crate::clip::sub(seeds[j], seeds[i]);
                         let dist = crate::clip::dot(d, d).sqrt();
                         let coef = area / (2.0 * dist);

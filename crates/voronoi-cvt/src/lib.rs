@@ -71,8 +71,8 @@ mod tessellate;
 pub use domain::{Domain, DomainShape, WallPlane};
 pub use error::VoronoiError;
 pub use tessellate::{
-    tessellate, tessellate_power, tessellate_with, Cell, CellOutput, CellSummary, ClippedCell, Diagram, Face, Neighbor,
-    Power, TessellationParams, Voronoi,
+    tessellate, tessellate_power, tessellate_with, Cell, CellOutput, CellSummary, ClippedCell, Diagram, Face,
+    Neighbour, Power, TessellationParams, Voronoi,
 };
 
 /// The README's example, compiled and run as a doctest.

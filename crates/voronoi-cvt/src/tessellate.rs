@@ -14,21 +14,21 @@ use rayon::prelude::*;
 
 /// What lies on the other side of a face.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Neighbor {
+pub enum Neighbour {
     /// The cell of this seed (0-based seed index).
     Seed(usize),
     /// A wall of the domain (its index in [`Domain::walls`]).
     Wall(usize),
 }
 
-impl Neighbor {
+impl Neighbour {
     fn from_tag(tag: i64) -> Self {
         if tag >= 0 {
-            Neighbor::Seed(tag as usize)
+            Neighbour::Seed(tag as usize)
         } else if tag == BOUNDING_TAG {
-            Neighbor::Wall(usize::MAX)
+            Neighbour::Wall(usize::MAX)
         } else {
-            Neighbor::Wall((-tag - 1) as usize)
+            Neighbour::Wall((-tag - 1) as usize)
         }
     }
 }
@@ -118,7 +118,7 @@ impl Default for TessellationParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Face {
     /// The neighbouring seed or wall.
-    pub neighbor: Neighbor,
+    pub neighbour: Neighbour,
     /// Area (length units squared).
     pub area: f64,
     /// Outward unit normal.
@@ -154,13 +154,13 @@ impl Cell {
     }
 
     /// The neighbouring seeds (walls left out), sorted.
-    pub fn neighbors(&self) -> Vec<usize> {
+    pub fn neighbours(&self) -> Vec<usize> {
         let mut v: Vec<usize> = self
             .faces
             .iter()
-            .filter_map(|f| match f.neighbor {
-                Neighbor::Seed(j) => Some(j),
-                Neighbor::Wall(_) => None,
+            .filter_map(|f| match f.neighbour {
+                Neighbour::Seed(j) => Some(j),
+                Neighbour::Wall(_) => None,
             })
             .collect();
         v.sort_unstable();
@@ -184,18 +184,18 @@ pub struct CellSummary {
     /// Centroid (absolute coordinates).
     pub centroid: [f64; 3],
     /// `(neighbour, face area)` for each face.
-    pub faces: Vec<(Neighbor, f64)>,
+    pub faces: Vec<(Neighbour, f64)>,
 }
 
 impl CellSummary {
     /// The neighbouring seeds (walls left out), sorted.
-    pub fn neighbors(&self) -> Vec<usize> {
+    pub fn neighbours(&self) -> Vec<usize> {
         let mut v: Vec<usize> = self
             .faces
             .iter()
             .filter_map(|f| match f.0 {
-                Neighbor::Seed(j) => Some(j),
-                Neighbor::Wall(_) => None,
+                Neighbour::Seed(j) => Some(j),
+                Neighbour::Wall(_) => None,
             })
             .collect();
         v.sort_unstable();
@@ -290,7 +290,7 @@ impl CellOutput for Cell {
             .faces
             .iter()
             .map(|(g, first, n)| Face {
-                neighbor: Neighbor::from_tag(g.tag),
+                neighbour: Neighbour::from_tag(g.tag),
                 area: g.area,
                 normal: g.unit_normal,
                 offset: g.height + dot(g.unit_normal, position),
@@ -312,7 +312,7 @@ impl CellOutput for Cell {
 impl CellOutput for CellSummary {
     fn build(seed: usize, position: [f64; 3], c: &mut ClippedCell<'_>) -> Self {
         let (volume, centroid) = c.faces();
-        let faces = c.scratch.faces.iter().map(|(g, _, _)| (Neighbor::from_tag(g.tag), g.area)).collect();
+        let faces = c.scratch.faces.iter().map(|(g, _, _)| (Neighbour::from_tag(g.tag), g.area)).collect();
         CellSummary { seed, volume, centroid: add(centroid, position), faces }
     }
 }
@@ -603,7 +603,7 @@ pub fn tessellate_with<D: Diagram, C: CellOutput>(
 /// let seeds = [[0.25, 0.5, 0.5], [0.75, 0.5, 0.5]];
 /// let cells: Vec<Cell> = tessellate(&domain, &seeds, &TessellationParams::default()).unwrap();
 /// assert!((cells[0].volume - 0.5).abs() < 1e-15);
-/// assert_eq!(cells[0].neighbors(), vec![1]);
+/// assert_eq!(cells[0].neighbours(), vec![1]);
 /// ```
 pub fn tessellate<C: CellOutput>(
     domain: &Domain,

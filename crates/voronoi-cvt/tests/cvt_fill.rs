@@ -62,7 +62,7 @@ fn random_moves_lower_the_error_monotonically_and_match_a_full_rebuild() {
     let full: Vec<CellSummary> = tessellate(&d, &r.seeds, &tp()).unwrap();
     for (a, b) in r.cells.iter().zip(&full) {
         assert_relative_eq!(a.volume, b.volume, max_relative = 1e-12);
-        assert_eq!(a.neighbors(), b.neighbors());
+        assert_eq!(a.neighbours(), b.neighbours());
     }
     // Same seed, same result.
     let again = random_moves(&d, &seeds, &t, &Wasserstein, &p, &tp()).unwrap();

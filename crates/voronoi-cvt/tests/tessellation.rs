@@ -7,7 +7,7 @@ use rand_pcg::Pcg64;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use voronoi_cvt::{
-    tessellate, tessellate_power, Cell, CellSummary, Domain, Neighbor, TessellationParams, VoronoiError,
+    tessellate, tessellate_power, Cell, CellSummary, Domain, Neighbour, TessellationParams, VoronoiError,
 };
 
 fn params() -> TessellationParams {
@@ -30,10 +30,10 @@ fn check_tiling(domain: &Domain, seeds: &[[f64; 3]], centroid: Option<[f64; 3]>)
     let mut area: HashMap<(usize, usize), f64> = HashMap::new();
     for c in &cells {
         for f in &c.faces {
-            if let Neighbor::Seed(j) = f.neighbor {
+            if let Neighbour::Seed(j) = f.neighbour {
                 area.insert((c.seed, j), f.area);
             }
-            assert_ne!(f.neighbor, Neighbor::Wall(usize::MAX), "a bounding-box face survived");
+            assert_ne!(f.neighbour, Neighbour::Wall(usize::MAX), "a bounding-box face survived");
         }
     }
     let l2 = domain.length_scale().powi(2);
@@ -50,7 +50,7 @@ fn single_seed_is_the_box_and_two_seeds_split_at_the_bisector() {
     let cells: Vec<Cell> = tessellate(&d, &[[0.3, 0.2, 0.9]], &params()).unwrap();
     assert_relative_eq!(cells[0].volume, 6.0, max_relative = 1e-15);
     assert_eq!(cells[0].faces.len(), 6);
-    assert!(cells[0].neighbors().is_empty());
+    assert!(cells[0].neighbours().is_empty());
     // Seeds at x = 0.2 and 1.0: the bisector is x = 0.6, so the volumes are 0.6*3 and 1.4*3.
     let cells: Vec<Cell> = tessellate(&d, &[[0.2, 0.5, 1.0], [1.0, 0.1, 2.0]], &params()).unwrap();
     let x_mid = {
@@ -63,7 +63,7 @@ fn single_seed_is_the_box_and_two_seeds_split_at_the_bisector() {
     assert_relative_eq!(cells[0].volume, 1.8, max_relative = 1e-14);
     assert_relative_eq!(cells[1].volume, 4.2, max_relative = 1e-14);
     assert_relative_eq!(cells[0].centroid[0], 0.3, max_relative = 1e-14);
-    assert_eq!(cells[0].neighbors(), vec![1]);
+    assert_eq!(cells[0].neighbours(), vec![1]);
 }
 
 #[test]
@@ -91,7 +91,7 @@ fn perfect_grid_is_degenerate_but_tiles() {
         assert_relative_eq!(c.volume, 1.0 / 216.0, max_relative = 1e-12);
         // Only the 6 face neighbours share a face of positive area.
         assert!(c.faces.iter().all(|f| f.area > 1e-3), "cell {} has a zero-area face", c.seed);
-        assert!(c.neighbors().len() <= 6);
+        assert!(c.neighbours().len() <= 6);
     }
 }
 
@@ -106,8 +106,8 @@ fn seeds_on_walls_corners_and_one_plane() {
     let flat: Vec<[f64; 3]> = d.random_seeds(50, &mut rng).into_iter().map(|p| [p[0], p[1], 0.5]).collect();
     let cells = check_tiling(&d, &flat, Some([0.5; 3]));
     for c in &cells {
-        assert!(c.faces.iter().any(|f| f.neighbor == Neighbor::Wall(4)));
-        assert!(c.faces.iter().any(|f| f.neighbor == Neighbor::Wall(5)));
+        assert!(c.faces.iter().any(|f| f.neighbour == Neighbour::Wall(4)));
+        assert!(c.faces.iter().any(|f| f.neighbour == Neighbour::Wall(5)));
     }
 }
 
@@ -232,7 +232,7 @@ fn neighbour_sets_and_volumes_equal_voro_plus_plus() {
         let (domain, seeds, voro) = load_fixture(name);
         let cells: Vec<CellSummary> = tessellate(&domain, &seeds, &params()).unwrap();
         for (c, (v, nb)) in cells.iter().zip(&voro) {
-            assert_eq!(&c.neighbors(), nb, "{name}: cell {} neighbours differ from voro++", c.seed);
+            assert_eq!(&c.neighbours(), nb, "{name}: cell {} neighbours differ from voro++", c.seed);
             // voro++ prints volumes with %g (6 significant digits): 5e-6 relative at worst.
             assert_relative_eq!(c.volume, *v, max_relative = 1e-5);
         }
@@ -252,7 +252,7 @@ fn power_cells_with_equal_weights_are_voronoi_cells() {
     let p: Vec<CellSummary> = tessellate_power(&d, &seeds, &vec![0.37; 300], &params()).unwrap();
     for (a, b) in v.iter().zip(&p) {
         assert_relative_eq!(a.volume, b.volume, max_relative = 1e-12);
-        assert_eq!(a.neighbors(), b.neighbors());
+        assert_eq!(a.neighbours(), b.neighbours());
     }
 }
 

@@ -80,7 +80,7 @@ pub fn report(args: &Args) -> Result<VoronoiReport> {
                 seed_index: c.seed,
                 volume: c.volume,
                 centroid: c.centroid,
-                neighbours: c.neighbors(),
+                neighbours: c.neighbours(),
                 faces: c.faces.len(),
             })
             .collect(),

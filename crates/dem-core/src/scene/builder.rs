@@ -10,7 +10,7 @@ use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
 use crate::law::{ContactLaw, CriticalDt};
 use crate::material::Material;
 use crate::math::{quat_rotate_inv, sub, V3};
-use crate::neighbor::NeighborList;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Spheres, FREE};
 use crate::walls::{Wall, WallRadius};
 
@@ -373,7 +373,7 @@ impl SceneBuilder {
             wall_ref_c: [0.0; 3],
             wall_ref_r: 0.0,
             wall_shape_prev,
-            nl: NeighborList::new(skin),
+            nl: NeighbourList::new(skin),
             user_of: (0..n as u32).collect(),
             n_user,
             spacer: usize::MAX,

@@ -4,7 +4,7 @@
 use super::{storage::TAIL_BYTES, team::run_blocks, Scene, BLOCK, SPACER_SLOTS};
 use crate::law::ContactLaw;
 use crate::math::{add, dot, scale, sub};
-use crate::neighbor::BuildInput;
+use crate::neighbour::BuildInput;
 
 impl<L: ContactLaw> Scene<L> {
     /// A neighbour pair whose centres coincide (storage order), if any.

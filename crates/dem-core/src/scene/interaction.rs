@@ -4,7 +4,7 @@ use super::{block_span, storage::pad_tail, Partial, Shared};
 use crate::law::lanes::{cross3, dot3, neg, splat, GeomLanes, L as Lane, L3, LANES};
 use crate::law::ContactLaw;
 use crate::math::{scale, V3};
-use crate::neighbor::NeighborList;
+use crate::neighbour::NeighbourList;
 use crate::particles::Spheres;
 use crate::touch_scan;
 
@@ -12,7 +12,7 @@ use crate::touch_scan;
 pub(super) struct PairCtx<'a, L: ContactLaw> {
     pub(super) law: &'a L,
     pub(super) sp: &'a Spheres,
-    pub(super) nl: &'a NeighborList,
+    pub(super) nl: &'a NeighbourList,
     pub(super) hist: Shared<L::History>,
     pub(super) pf: Shared<V3>,
     pub(super) pt: Shared<V3>,

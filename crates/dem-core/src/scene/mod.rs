@@ -33,7 +33,7 @@ use crate::clump::Clumps;
 use crate::law::{ContactLaw, CriticalDt};
 use crate::material::Material;
 use crate::math::V3;
-use crate::neighbor::NeighborList;
+use crate::neighbour::NeighbourList;
 use crate::particles::Spheres;
 use crate::walls::{Wall, WallLoad, WallShape};
 
@@ -172,7 +172,7 @@ pub struct Scene<L: ContactLaw> {
     pub(crate) wall_ref_r: f64,
     /// Wall shapes the last force evaluation used (to bound edits made through `wall_mut`).
     pub(crate) wall_shape_prev: Vec<WallShape>,
-    pub(crate) nl: NeighborList,
+    pub(crate) nl: NeighbourList,
     /// User index (order of addition) of the sphere stored at each position: the storage is sorted spatially
     /// (see [`SORT_INTERVAL_STEPS`]); every public output is in user order.
     pub(crate) user_of: Vec<u32>,
@@ -354,7 +354,7 @@ impl<L: ContactLaw> Scene<L> {
     /// The neighbour list (sphere indices are the engine's storage order, not the user's). With a spacer block
     /// ([`SPACER_MIN_SPHERES`]) its first entry holds [`SPACER_SLOTS`] slots with itself as partner, which no step
     /// evaluates; no other slot has a spacer entry as partner.
-    pub fn neighbour_list(&self) -> &NeighborList {
+    pub fn neighbour_list(&self) -> &NeighbourList {
         &self.nl
     }
 

@@ -39,11 +39,11 @@ impl<L: ContactLaw> Scene<L> {
         let (real, spacers): (Vec<u32>, Vec<u32>) =
             (0..self.spheres.len() as u32).partition(|&k| (self.user_of[k as usize] as usize) < n_user);
         let order = if spacers.is_empty() {
-            crate::neighbor::spatial_order(&self.spheres.pos, &self.spheres.radius, self.nl.skin_m)
+            crate::neighbour::spatial_order(&self.spheres.pos, &self.spheres.radius, self.nl.skin_m)
         } else {
             let pos: Vec<V3> = real.iter().map(|&k| self.spheres.pos[k as usize]).collect();
             let rad: Vec<f64> = real.iter().map(|&k| self.spheres.radius[k as usize]).collect();
-            let sorted: Vec<u32> = crate::neighbor::spatial_order(&pos, &rad, self.nl.skin_m)
+            let sorted: Vec<u32> = crate::neighbour::spatial_order(&pos, &rad, self.nl.skin_m)
                 .into_iter()
                 .map(|o| real[o as usize])
                 .collect();

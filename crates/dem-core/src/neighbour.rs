@@ -21,7 +21,7 @@ use crate::math::V3;
 
 /// A half neighbour list in compressed-row form, plus its reverse index.
 #[derive(Debug, Clone, Default)]
-pub struct NeighborList {
+pub struct NeighbourList {
     /// Skin distance (m).
     pub skin_m: f64,
     /// `start[i]..start[i+1]` are the slots owned by sphere i.
@@ -148,10 +148,10 @@ pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
     order
 }
 
-impl NeighborList {
+impl NeighbourList {
     /// An empty list with skin `skin_m`.
     pub fn new(skin_m: f64) -> Self {
-        NeighborList { skin_m, ..Default::default() }
+        NeighbourList { skin_m, ..Default::default() }
     }
 
     /// Number of slots (candidate pairs).
@@ -449,7 +449,7 @@ mod tests {
         let kept: Vec<usize> = (0..n).filter(|k| !skip.contains(k)).collect();
         let kpos: Vec<V3> = kept.iter().map(|&k| pos[k]).collect();
         let krad: Vec<f64> = kept.iter().map(|&k| rad[k]).collect();
-        let mut full = NeighborList::new(0.001);
+        let mut full = NeighbourList::new(0.001);
         let pad = 9;
         full.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: skip.clone(), pad }, |_, _| {});
         let pairs: Vec<(u32, u32)> = (0..n)
@@ -480,7 +480,7 @@ mod tests {
         let pos: Vec<V3> = (0..700).map(|_| std::array::from_fn(|_| rng.random::<f64>() * 0.05)).collect();
         let rad: Vec<f64> = (0..700).map(|_| 0.001 + 0.002 * rng.random::<f64>()).collect();
         let inp = BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: 0..0, pad: 0 };
-        let mut serial = NeighborList::new(0.001);
+        let mut serial = NeighbourList::new(0.001);
         serial.build(&inp, |_, _| {});
         // A second build, moved a little, carries histories: compare the carry maps too.
         let moved: Vec<V3> = pos.iter().map(|p| [p[0] + 1e-4, p[1], p[2] - 1e-4]).collect();
@@ -511,7 +511,7 @@ mod tests {
             pos.push([rng.random::<f64>() * 0.2, rng.random::<f64>() * 0.2, rng.random::<f64>() * 0.2]);
             rad.push(if k % 50 == 0 { 0.05 } else { 0.0005 + 0.002 * rng.random::<f64>() });
         }
-        let mut nl = NeighborList::new(0.001);
+        let mut nl = NeighbourList::new(0.001);
         nl.build(&BuildInput { pos: &pos, radius: &rad, body: &[], tie: &[], skip: 0..0, pad: 0 }, |_, _| {});
         let mut got = vec![];
         for i in 0..pos.len() {
