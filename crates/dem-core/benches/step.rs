@@ -13,7 +13,10 @@
 //! * `law_variants_5000/*`: one bed, five laws: Hertz-Mindlin, frictionless Hertz, linear Coulomb, frictionless
 //!   linear, Burgers (Table 5.4 constants). Their bytes per contact are printed at set-up (what item 6 of the
 //!   issue asks to show: a frictionless scene carries no tangential history).
-//! * `clumps/1000x2`: 1000 rigid two-sphere clumps (r = 1 mm, centres 1 mm apart) settled in a box.
+//! * `clumps/*`: 1000 rigid two-sphere clumps (r = 1 mm, centres 1 mm apart) settled in a box, with
+//!   Hertz-Mindlin and with Burgers (Table 5.4) contacts, beside the 2000-sphere settled bed with both laws: four
+//!   scenes of 2000 spheres, so the clump + Burgers step is compared with the sphere Hertz-Mindlin step at equal
+//!   sphere count.
 //!
 //! Throughput is reported as elements = particles, so criterion's "elem/s" is particle-steps per second.
 //! The machine is shared: compare ratios within one run (`docs/PERFORMANCE.md`).
@@ -224,44 +227,76 @@ fn bench_variants(c: &mut Criterion) {
     g.finish();
 }
 
-fn bench_clumps(c: &mut Criterion) {
-    // 1000 clumps of two r = 1 mm spheres with centres 1 mm apart (bounding radius 1.5 mm), random axes,
-    // RSA-placed in the 2000-sphere settle box and settled for 5000 steps at set-up.
-    let nc = 1000;
+/// The settle box with `clumps` (members in world coordinates), gravity and the 0.5 mm skin; dt not set.
+fn clump_builder(nc: usize, clumps: &[Vec<([f64; 3], f64)>]) -> SceneBuilder {
     let (side, cloud_h, height) = settle_box(2 * nc);
-    let centres = rsa(nc, [1.5e-3; 3], [side - 1.5e-3, side - 1.5e-3, cloud_h * 1.5], 3.0001e-3, SEED);
-    let mut rng = Pcg64::seed_from_u64(SEED + 1);
     let mut b = SceneBuilder::new();
     let m = b.material(material());
     b.gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.0).skin_m(0.25 * D).threads(1);
     b.clump_quadrature(ClumpQuadrature { points_per_min_radius: 8 });
-    for p in &centres {
-        let u: [f64; 3] = loop {
-            let u: [f64; 3] = std::array::from_fn(|_| 2.0 * rng.random::<f64>() - 1.0);
-            let l2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            if l2 > 1e-4 && l2 <= 1.0 {
-                let l = l2.sqrt();
-                break [u[0] / l, u[1] / l, u[2] / l];
-            }
-        };
-        let h = 0.5e-3;
-        b.clump(ClumpSpec {
-            members: vec![
-                ([p[0] + h * u[0], p[1] + h * u[1], p[2] + h * u[2]], R),
-                ([p[0] - h * u[0], p[1] - h * u[1], p[2] - h * u[2]], R),
-            ],
-            vel_m_s: [0.0; 3],
-            material: m,
-        });
+    for members in clumps {
+        b.clump(ClumpSpec { members: members.clone(), vel_m_s: [0.0; 3], material: m });
     }
     six_walls(&mut b, side, height.max(cloud_h * 1.5 + 3e-3), m);
+    b
+}
+
+fn bench_clumps(c: &mut Criterion) {
+    // 1000 clumps of two r = 1 mm spheres with centres 1 mm apart (bounding radius 1.5 mm), random axes,
+    // RSA-placed in the 2000-sphere settle box and settled for 5000 Hertz-Mindlin steps at set-up; the same
+    // packing is then rebuilt with the Burgers law. Beside them the 2000-sphere settled bed with both laws:
+    // the four entries have 2000 spheres each, so their times per step compare sphere-steps per second at
+    // equal sphere count (clumps against spheres, Burgers against Hertz-Mindlin).
+    let nc = 1000;
+    let (side, cloud_h, _) = settle_box(2 * nc);
+    let centres = rsa(nc, [1.5e-3; 3], [side - 1.5e-3, side - 1.5e-3, cloud_h * 1.5], 3.0001e-3, SEED);
+    let mut rng = Pcg64::seed_from_u64(SEED + 1);
+    let cloud: Vec<Vec<([f64; 3], f64)>> = centres
+        .iter()
+        .map(|p| {
+            let u: [f64; 3] = loop {
+                let u: [f64; 3] = std::array::from_fn(|_| 2.0 * rng.random::<f64>() - 1.0);
+                let l2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                if l2 > 1e-4 && l2 <= 1.0 {
+                    let l = l2.sqrt();
+                    break [u[0] / l, u[1] / l, u[2] / l];
+                }
+            };
+            let h = 0.5e-3;
+            vec![
+                ([p[0] + h * u[0], p[1] + h * u[1], p[2] + h * u[2]], R),
+                ([p[0] - h * u[0], p[1] - h * u[1], p[2] - h * u[2]], R),
+            ]
+        })
+        .collect();
+    let mut b = clump_builder(nc, &cloud);
     b.dt_s(0.3 * rayleigh_dt());
     let mut s = b.build(HertzMindlin::from_materials(&[material()])).expect("clump scene builds");
     let rep = s.run(5000);
     assert!(rep.stop.is_none(), "clump settling stopped: {:?}", rep.stop);
+    let sp = s.spheres();
+    let cl = s.clumps().expect("clumps");
+    let settled: Vec<Vec<([f64; 3], f64)>> = (0..cl.len())
+        .map(|k| {
+            let m = &cl.members[cl.member_start[k] as usize..cl.member_start[k + 1] as usize];
+            m.iter().map(|&i| (sp.pos[i as usize], sp.radius[i as usize])).collect()
+        })
+        .collect();
+    let burgers = || BurgersLaw::new(&BurgersParams::table_5_4_example(), &[material()]).expect("Table 5.4 law");
+    let mut b = clump_builder(nc, &settled);
+    b.dt_s(0.3 * b.critical_dt(&burgers()).expect("critical dt").dt_s);
+    let mut sb = b.build(burgers()).expect("Burgers clump scene builds");
+    let rep = sb.run(20);
+    assert!(rep.stop.is_none(), "Burgers clump warm-up stopped: {:?}", rep.stop);
+    let bed = settled_bed(2 * nc);
     let mut g = c.benchmark_group("clumps");
     g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    let mut h = bed_scene(2 * nc, &bed, 1, HertzMindlin::from_materials(&[material()]), None);
+    time_steps(&mut g, BenchmarkId::from_parameter("spheres_2000_hertz_mindlin"), &mut h, 1);
+    let mut hb = bed_scene(2 * nc, &bed, 1, burgers(), Some(0.3));
+    time_steps(&mut g, BenchmarkId::from_parameter("spheres_2000_burgers"), &mut hb, 1);
     time_steps(&mut g, BenchmarkId::from_parameter("1000x2_hertz_mindlin"), &mut s, 1);
+    time_steps(&mut g, BenchmarkId::from_parameter("1000x2_burgers"), &mut sb, 1);
     g.finish();
 }
 

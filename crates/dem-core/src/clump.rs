@@ -16,6 +16,21 @@
 use crate::error::DemError;
 use crate::math::{quat_normalize, Quat, V3};
 
+/// Which radius a clump member brings to a contact's mean radius R_ave, the length that scales every constant
+/// of the Burgers law (Eqs 5.11-5.12: K = E R_ave, C = eta R_ave; the other laws use R* and do not read it).
+/// The dissertation defines R_ave as "the mean radius of the two particles"; for a clump the particle is the
+/// clump, so `Clump` reads it as the clump's volume-equivalent radius (3 V / 4 pi)^(1/3) of the union volume,
+/// `Member` as the touching member sphere's radius (what a sphere-based engine does with clump members).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClumpRAve {
+    /// The member sphere's own radius (the default: every clump scene's figures were made with it).
+    #[default]
+    Member,
+    /// The clump's volume-equivalent radius, for each of its members.
+    Clump,
+}
+
 /// Resolution of the union-volume quadrature.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClumpQuadrature {

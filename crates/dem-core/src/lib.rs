@@ -125,7 +125,7 @@ pub mod scene_file;
 mod touch_scan;
 pub mod walls;
 
-pub use clump::{ClumpQuadrature, Clumps, MassProperties};
+pub use clump::{ClumpQuadrature, ClumpRAve, Clumps, MassProperties};
 pub use contacts::{ContactForce, WallContactForce};
 pub use crew::CrewTimes;
 pub use error::DemError;

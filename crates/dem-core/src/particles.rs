@@ -32,6 +32,10 @@ pub struct Spheres {
     pub material: Vec<u16>,
     /// Clump index or [`FREE`]; empty in a sphere-only scene (no clump bookkeeping).
     pub body: Vec<u32>,
+    /// Radius each sphere brings to a contact's mean radius R_ave (Eqs 5.11-5.12): its clump's
+    /// volume-equivalent radius for members under [`ClumpRAve::Clump`](crate::ClumpRAve::Clump), its own radius
+    /// for free spheres; empty when every sphere brings its own radius (then R_ave = (r_i + r_j) / 2).
+    pub r_ave_radius: Vec<f64>,
 }
 
 impl Spheres {
@@ -71,6 +75,9 @@ impl Spheres {
             if !self.body.is_empty() {
                 self.body.push(FREE);
             }
+            if !self.r_ave_radius.is_empty() {
+                self.r_ave_radius.push(radius);
+            }
         }
     }
 
@@ -87,6 +94,7 @@ impl Spheres {
         self.inv_inertia.truncate(n);
         self.material.truncate(n);
         self.body.truncate(n);
+        self.r_ave_radius.truncate(n);
     }
 
     /// Re-orders the storage: the sphere at `order[k]` moves to `k`.
@@ -107,6 +115,7 @@ impl Spheres {
         perm(&mut self.inv_inertia, order);
         perm(&mut self.material, order);
         perm(&mut self.body, order);
+        perm(&mut self.r_ave_radius, order);
     }
 
     /// A copy in another order: the sphere stored at `k` goes to `dest[k]` (a permutation).
@@ -132,6 +141,17 @@ impl Spheres {
             inv_inertia: scat(&self.inv_inertia, dest),
             material: scat(&self.material, dest),
             body: scat(&self.body, dest),
+            r_ave_radius: scat(&self.r_ave_radius, dest),
+        }
+    }
+
+    /// The radius sphere `k` brings to R_ave (m): [`Self::r_ave_radius`] where set, else its radius.
+    #[inline(always)]
+    pub fn r_ave_radius_of(&self, k: usize) -> f64 {
+        if self.r_ave_radius.is_empty() {
+            self.radius[k]
+        } else {
+            self.r_ave_radius[k]
         }
     }
 

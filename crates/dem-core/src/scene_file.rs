@@ -19,6 +19,7 @@
 //!                        # | frictionless_hertz | burgers
 //! kt_over_kn = 0.3       # linear_coulomb only; in (0, 1]
 //! # [contact.burgers]    # burgers only: e_agg_pa, nu_agg, nu_mastic, e_m_pa, eta_m_pa_s, e_k_pa, eta_k_pa_s
+//! clump_r_ave = "member" # burgers with clumps: R_ave from the member spheres, or "clump" (equivalent radii)
 //!
 //! [[materials]]
 //! density_kg_m3 = 2600.0
@@ -125,6 +126,9 @@ pub struct ContactSection {
     /// Burgers parameters of `burgers`.
     #[serde(default)]
     pub burgers: Option<BurgersParams>,
+    /// Which radius clump members bring to the Burgers R_ave (`member`, the default, or `clump`).
+    #[serde(default)]
+    pub clump_r_ave: crate::ClumpRAve,
 }
 
 /// `[particles.generate]`: random sequential addition of equal spheres in a box.
@@ -465,7 +469,8 @@ impl SceneFile {
         b.threads(s.threads.unwrap_or(1))
             .allow_unsafe_dt(s.allow_unsafe_dt)
             .track_dissipation(s.track_dissipation)
-            .wall_radius(s.wall_radius);
+            .wall_radius(s.wall_radius)
+            .clump_r_ave(self.contact.clump_r_ave);
         if let Some(v) = s.skin_m {
             b.skin_m(v);
         }

@@ -2,7 +2,7 @@
 
 use dem_core::law::burgers::{creep_compliance, relaxation_force, BurgersPropagator};
 use dem_core::law::{BurgersLaw, BurgersParams};
-use dem_core::{Material, SceneBuilder, SphereSpec, StopReason};
+use dem_core::{ClumpRAve, ClumpSpec, Material, SceneBuilder, SphereSpec, StopReason, Wall};
 
 /// Relaxation after a displacement step, propagated with the exact one-step map at several dt, including a
 /// Kelvin time constant eta_k/E_k = 1e-6 s far below dt. The propagator must equal the Laplace-inverted analytic
@@ -130,4 +130,50 @@ fn extreme_constants_are_refused_or_finite() {
             assert!(pr.phi[0][0].abs() <= 1.0 + 1e-12 && pr.eigenvalues.iter().all(|&l| l < 0.0), "{pr:?}");
         }
     }
+}
+
+/// `ClumpRAve::Clump`: clump members bring their clump's volume-equivalent radius r_eq = (3 V / 4 pi)^(1/3) to
+/// R_ave, free spheres their own. Every Burgers constant is proportional to R_ave (Eqs 5.11-5.12), so at the
+/// same overlaps and dt the forces and stiffnesses of the first evaluation are `Member`'s times R_ave's ratio:
+/// r_eq / r at the plate and between members of two clumps, (r_eq + r) / 2r between a member and a free sphere.
+#[test]
+fn clump_r_ave_is_the_clumps_equivalent_radius() {
+    let mat = Material { friction_coefficient: 0.5, ..Material::settle_benchmark() };
+    let p = BurgersParams::table_5_4_example();
+    let r = 1e-3;
+    let (za, zb) = (r - 5e-5, 3.0 * r - 9e-5);
+    let build = |mode| {
+        let mut b = SceneBuilder::new();
+        let id = b.material(mat);
+        // Free sphere 0 beside clump B's first member; clump A (spheres 1, 2) 50 um into the plate; clump B
+        // (spheres 3, 4) 40 um into A.
+        b.sphere(SphereSpec { pos_m: [-2.0 * r + 3e-5, 0.0, zb], vel_m_s: [0.0; 3], radius_m: r, material: id });
+        for z in [za, zb] {
+            b.clump(ClumpSpec { members: vec![([0.0, 0.0, z], r), ([r, 0.0, z], r)], vel_m_s: [0.0; 3], material: id });
+        }
+        b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]).with_material(id));
+        b.gravity_m_s2([0.0; 3]).cundall_damping(0.0).clump_r_ave(mode).dt_s(1e-8);
+        b.build(BurgersLaw::new(&p, &[mat]).unwrap()).unwrap()
+    };
+    let (member, clump) = (build(ClumpRAve::Member), build(ClumpRAve::Clump));
+    let cl = clump.clumps().unwrap();
+    let r_eq = (3.0 * cl.mass_kg[0] / mat.density_kg_m3 / (4.0 * std::f64::consts::PI)).cbrt();
+    // Two spheres r at distance r: V = 27 pi r^3 / 12 in closed form; the union quadrature is within 1e-3.
+    assert!((r_eq / (27.0 / 16.0f64).cbrt() / r - 1.0).abs() < 1e-3, "r_eq {r_eq}");
+    let k_m = p.normal_per_r()[0];
+    let (wm, wc) = (member.wall_load(0).unwrap(), clump.wall_load(0).unwrap());
+    assert_eq!((wm.contacts, wc.contacts), (2, 2));
+    assert!((wm.stiffness_n_m / (2.0 * k_m * r) - 1.0).abs() < 1e-12, "{wm:?}");
+    assert!((wc.stiffness_n_m / (2.0 * k_m * r_eq) - 1.0).abs() < 1e-12, "{wc:?}");
+    assert!((wc.force_n[2] / wm.force_n[2] - r_eq / r).abs() < 1e-9, "{wm:?} {wc:?}");
+    let (cm, cc) = (member.contact_forces(), clump.contact_forces());
+    assert_eq!(cm.len(), 3, "{cm:?}");
+    assert_eq!(cc.len(), 3, "{cc:?}");
+    for (a, b) in cm.iter().zip(&cc) {
+        assert_eq!((a.i, a.j), (b.i, b.j));
+        let ratio = if a.i == 0 { 0.5 * (r_eq + r) / r } else { r_eq / r };
+        assert!((b.normal_magnitude_n / a.normal_magnitude_n - ratio).abs() < 1e-9, "{a:?} {b:?}");
+    }
+    // The critical step follows the larger R_ave.
+    assert!(clump.critical_dt().dt_s < member.critical_dt().dt_s);
 }

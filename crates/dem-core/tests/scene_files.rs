@@ -289,3 +289,23 @@ fn a_body_naming_a_missing_template_is_refused() {
     assert!(e.contains("exactly one of `cloud`"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn clump_r_ave_is_read_from_the_contact_section() {
+    let path = examples().join("clumps_in_a_box.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("law = \"hertz_mindlin\"", "law = \"burgers\"\nclump_r_ave = \"clump\"")
+        .replace("dt_s = 4e-6", "dt_s = 1e-7");
+    let f = SceneFile::parse(&text, &path).unwrap();
+    assert_eq!(f.contact.clump_r_ave, dem_core::ClumpRAve::Clump);
+    let s = f.build().unwrap();
+    let sp = s.spheres();
+    // Every member brings its clump's equivalent radius, larger than the member's own (the members overlap
+    // but each clump's union is larger than its largest member).
+    assert_eq!(sp.r_ave_radius.len(), sp.len());
+    assert!(sp.r_ave_radius.iter().zip(&sp.radius).all(|(ra, r)| ra > r), "{:?}", sp.r_ave_radius);
+    let bad = text.replace("clump_r_ave = \"clump\"", "clump_r_ave = \"spheres\"");
+    let e = SceneFile::parse(&bad, &path).unwrap_err().to_string();
+    assert!(e.contains("clump_r_ave") && e.contains("spheres"), "{e}");
+}

@@ -569,6 +569,7 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
     b.gravity_m_s2([0.0, 0.0, -GRAVITY])
         .cundall_damping(spec.material.cundall_damping)
         .wall_radius(spec.material.wall_radius)
+        .clump_r_ave(spec.material.clump_r_ave)
         .threads(spec.threads)
         .overlap_limit(spec.material.overlap_limit);
     let crit = b.critical_dt(&law).map_err(|e| SgcError::Data { what: "scene", detail: e.to_string() })?;

@@ -161,6 +161,11 @@ pub struct MaterialSpec {
     /// the machine at `S = 1` (notes-sgc 3.3; time-temperature superposition of the whole test). `false` keeps
     /// the dashpots, which makes the mastic `S` times more viscous relative to the gyration.
     pub burgers_keep_deborah: bool,
+    /// Which radius a clump member brings to the Burgers R_ave (Eqs 5.11-5.12, [`dem_core::ClumpRAve`]):
+    /// `member` (its own sphere radius, the default) or `clump` (its clump's volume-equivalent radius, the
+    /// dissertation's "mean radius of the two particles" read with the clump as the particle). Ignored by the
+    /// other contact models and by sphere specimens.
+    pub clump_r_ave: dem_core::ClumpRAve,
 }
 
 impl MaterialSpec {
@@ -213,6 +218,7 @@ impl Default for MaterialSpec {
             overlap_limit: 0.5,
             burgers: None,
             burgers_keep_deborah: true,
+            clump_r_ave: dem_core::ClumpRAve::Member,
         }
     }
 }

@@ -247,9 +247,9 @@ impl NormalPart for BurgersNormal {
         f * f / (2.0 * self.k_per_r[0] * g.r_ave_m) + 0.5 * self.k_per_r[2] * g.r_ave_m * s[1] * s[1]
     }
     fn critical_dt(&self, sp: &Spheres, _m: &[Material]) -> CriticalDt {
-        let (_, r_max) = sp.radius_range();
+        let r_max = (0..sp.len()).map(|i| sp.r_ave_radius_of(i)).fold(0.0f64, f64::max);
         let dt = (0..sp.len())
-            .map(|i| (sp.mass_kg[i] / (self.k_per_r[0] * 0.5 * (sp.radius[i] + r_max))).sqrt())
+            .map(|i| (sp.mass_kg[i] / (self.k_per_r[0] * 0.5 * (sp.r_ave_radius_of(i) + r_max))).sqrt())
             .fold(f64::INFINITY, f64::min);
         CriticalDt { dt_s: dt, default_safety: 0.3, criterion: "Burgers Maxwell spring sqrt(m/K_mn)" }
     }

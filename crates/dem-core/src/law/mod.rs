@@ -77,7 +77,8 @@ pub struct ContactGeom {
     /// Effective radius R* = r_i r_j / (r_i + r_j), or at a wall r_i (r_i / 2 with
     /// [`WallRadius::EqualSphere`](crate::WallRadius::EqualSphere)) (m).
     pub r_eff_m: f64,
-    /// Mean radius (r_i + r_j)/2, or r_i for a wall (m): the R_ave of Eqs 5.11-5.12.
+    /// Mean radius (r_i + r_j)/2, or r_i for a wall (m): the R_ave of Eqs 5.11-5.12 (clump members bring their
+    /// clump's equivalent radius under [`ClumpRAve::Clump`](crate::ClumpRAve::Clump)).
     pub r_ave_m: f64,
     /// Effective mass m* = m_i m_j / (m_i + m_j), or m_i for a wall (kg).
     pub m_eff_kg: f64,

@@ -5,7 +5,7 @@ use super::{
     report::EnergyLedger, report::StepReport, report::StopReason, report::StopReport, Partial, Scene, BLOCK,
     MAX_THREADS, SORT_INTERVAL_STEPS, SPACER_MIN_SPHERES,
 };
-use crate::clump::{mass_properties, ClumpQuadrature, Clumps};
+use crate::clump::{mass_properties, ClumpQuadrature, ClumpRAve, Clumps};
 use crate::error::{finite_vec, in_range, non_negative, positive, DemError};
 use crate::law::{ContactLaw, CriticalDt};
 use crate::material::Material;
@@ -58,6 +58,7 @@ pub struct SceneBuilder {
     track_dissipation: bool,
     wall_radius: WallRadius,
     quadrature: ClumpQuadrature,
+    r_ave: ClumpRAve,
     /// Unit tests only: build without the spacer block, to compare against.
     #[cfg(test)]
     pub(crate) no_spacer: bool,
@@ -171,6 +172,13 @@ impl SceneBuilder {
         self
     }
 
+    /// Which radius clump members bring to R_ave (the Burgers law's length, Eqs 5.11-5.12); default
+    /// [`ClumpRAve::Member`].
+    pub fn clump_r_ave(&mut self, r: ClumpRAve) -> &mut Self {
+        self.r_ave = r;
+        self
+    }
+
     /// Resolution of the clump union-volume quadrature.
     pub fn clump_quadrature(&mut self, q: ClumpQuadrature) -> &mut Self {
         self.quadrature = q;
@@ -212,6 +220,9 @@ impl SceneBuilder {
             return Ok((sp, None));
         }
         sp.body = vec![FREE; sp.len()];
+        if self.r_ave == ClumpRAve::Clump {
+            sp.r_ave_radius = sp.radius.clone();
+        }
         let mut cl = Clumps::default();
         cl.member_start.push(0);
         for (c, spec) in self.clumps.iter().enumerate() {
@@ -234,12 +245,16 @@ impl SceneBuilder {
             cl.principal_kg_m2.push(mp.principal_kg_m2);
             cl.force.push([0.0; 3]);
             cl.torque.push([0.0; 3]);
+            let r_eq = (3.0 * mp.volume_m3 / (4.0 * std::f64::consts::PI)).cbrt();
             for (x, r) in &spec.members {
                 let idx = sp.len();
                 sp.push(*x, spec.vel_m_s, *r, mp.mass_kg, spec.material);
                 sp.inv_mass[idx] = 0.0;
                 sp.inv_inertia[idx] = 0.0;
                 sp.body.push(c as u32);
+                if self.r_ave == ClumpRAve::Clump {
+                    sp.r_ave_radius.push(r_eq);
+                }
                 cl.members.push(idx as u32);
                 cl.member_offset.push(quat_rotate_inv(mp.orientation, sub(*x, mp.centre_m)));
             }

@@ -156,6 +156,7 @@ impl<L: ContactLaw> Scene<L> {
             dt,
             pos: &self.spheres.pos,
             radius: &self.spheres.radius,
+            r_ave_radius: &self.spheres.r_ave_radius,
             mass: &self.spheres.mass_kg,
             material: &self.spheres.material,
         };

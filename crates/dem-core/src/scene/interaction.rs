@@ -296,7 +296,13 @@ pub(super) unsafe fn pair_block<L: ContactLaw, const TALLY: bool, const SCATTER:
             en,
             overlap_m: delta,
             r_eff_m: ri * rj / radsum,
-            r_ave_m: splat(0.5) * radsum,
+            r_ave_m: if sp.r_ave_radius.is_empty() {
+                splat(0.5) * radsum
+            } else {
+                // SAFETY: every i and j is < n = r_ave_radius.len() (set for every sphere when set at all).
+                let ra = |ix: &[usize; LANES]| Lane::new(ix.map(|i| unsafe { *sp.r_ave_radius.get_unchecked(i) }));
+                splat(0.5) * (ra(&is) + ra(&js))
+            },
             m_eff_kg: mi * mj / (mi + mj),
             vn,
             vtr,

@@ -22,6 +22,8 @@ pub(super) struct WallCtx<'a, L: ContactLaw> {
     pub(super) dt: f64,
     pub(super) pos: &'a [V3],
     pub(super) radius: &'a [f64],
+    /// [`crate::Spheres::r_ave_radius`]: empty, or the radius each sphere brings to R_ave.
+    pub(super) r_ave_radius: &'a [f64],
     pub(super) mass: &'a [f64],
     pub(super) material: &'a [u16],
 }
@@ -53,6 +55,7 @@ pub(super) unsafe fn wall_contacts<L: ContactLaw, const TALLY: bool>(
     let (wall_r_eff, pos, radius, mass, material) = (c.r_eff, c.pos, c.radius, c.mass, c.material);
     let x = pos[k];
     let r = radius[k];
+    let r_ave = if c.r_ave_radius.is_empty() { r } else { c.r_ave_radius[k] };
     for cidx in wall_cand_start[k] as usize..wall_cand_start[k + 1] as usize {
         let wi = wall_cand[cidx] as usize;
         let wall = &walls[wi];
@@ -73,7 +76,7 @@ pub(super) unsafe fn wall_contacts<L: ContactLaw, const TALLY: bool>(
             en,
             overlap_m: delta,
             r_eff_m: wall_r_eff * r,
-            r_ave_m: r,
+            r_ave_m: r_ave,
             m_eff_kg: mass[k],
             vn,
             vtr,
