@@ -58,7 +58,11 @@ pub struct BenchPeersArgs {
     /// A polydisperse variant of the scene: radii uniform in [q, 1] mm (q in [0.1, 1]; 1 is the benchmark).
     #[arg(long, default_value_t = 1.0)]
     pub radius_ratio: f64,
-    /// Override the settle segment's step count (default 10,000).
+    /// The clump variant: every two spheres one rigid dimer (two r = 1 mm spheres 1 mm apart), on YADE and
+    /// dem-core (the codes default to those two).
+    #[arg(long)]
+    pub clumps: bool,
+    /// Override the settle segment's step count (default 10,000; 20,000 with --clumps).
     #[arg(long)]
     pub settle_steps: Option<u64>,
     /// Override the dense segment's step count (default 40,000 / 5,000 / 2,000 by N).
@@ -72,6 +76,10 @@ pub struct BenchPeersArgs {
     pub from_json: Vec<PathBuf>,
 }
 
+fn spheres() -> String {
+    "spheres".into()
+}
+
 /// One run of one code.
 #[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Run {
@@ -82,6 +90,9 @@ pub struct Run {
     pub threads: usize,
     /// Number of spheres.
     pub n: usize,
+    /// `spheres`, or `dimers` (`--clumps`: n / 2 rigid two-sphere clumps).
+    #[serde(default = "spheres")]
+    pub scene: String,
     /// Repeat index.
     pub rep: usize,
     /// Steps of the settle segment.
@@ -236,7 +247,9 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
     } else {
         vec![1000, 5000, 20000]
     };
-    let codes: Vec<Code> = if a.codes.is_empty() {
+    let codes: Vec<Code> = if a.codes.is_empty() && a.clumps {
+        vec![Code::Peer(Peer::Yade), Code::DemCore, Code::DemCoreIndependent]
+    } else if a.codes.is_empty() {
         vec![
             Code::Peer(Peer::Liggghts),
             Code::Peer(Peer::Lammps),
@@ -261,10 +274,15 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
     for &n in &sizes {
         let sc = match &a.cloud_dir {
             Some(_) if a.radius_ratio != 1.0 => bail!("--radius-ratio applies to generated clouds, not --cloud-dir"),
+            _ if a.clumps && (a.cloud_dir.is_some() || a.radius_ratio != 1.0) => {
+                bail!("--clumps generates its dimer cloud: it takes neither --cloud-dir nor --radius-ratio")
+            }
+            None if a.clumps => SettleScene::generate_dimers(n, a.seed)?,
             Some(d) => SettleScene::read_cloud(&d.join(format!("cloud_{n}.txt")))?,
             None => SettleScene::generate_polydisperse(n, a.seed, a.radius_ratio)?,
         };
-        let s1 = a.settle_steps.unwrap_or(scene::SETTLE_STEPS);
+        // The dimer cloud is 1.5 times as tall: twice the settle segment brings it to rest.
+        let s1 = a.settle_steps.unwrap_or(if a.clumps { 2 * scene::SETTLE_STEPS } else { scene::SETTLE_STEPS });
         let s2 = a.dense_steps.unwrap_or_else(|| scene::dense_steps(n));
         if s1 == 0 || s2 == 0 {
             bail!("segment step counts must be positive (settle {s1}, dense {s2})");
@@ -313,11 +331,13 @@ pub fn bench_peers(a: BenchPeersArgs) -> Result<()> {
                     };
                     let cpu = cpu_s() - cpu0;
                     let rtt = rtt0.zip(core_round_trip_ns()).map(|(a, b)| [a, b]);
-                    let rep_ = analysis::analyse(&fin, sc.box_side_m).with_context(|| format!("analysing {tag}"))?;
+                    let rep_ =
+                        analysis::analyse(&fin, &sc.body, sc.box_side_m).with_context(|| format!("analysing {tag}"))?;
                     let run = Run {
                         code: code.name().to_string(),
                         threads: t,
                         n,
+                        scene: if sc.body.is_empty() { "spheres" } else { "dimers" }.to_string(),
                         rep,
                         settle_steps: s1,
                         dense_steps: s2,
@@ -388,15 +408,16 @@ pub fn report(runs: &[Run]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "\n| N | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | \
+        "\n| N | scene | code | workers | rep | dense psps | per worker | dense psps per CPU-s | settle psps | \
             wall s / cpu s | phi_central | Z | load1 | core round trip ns (before / after) | waiting % per thread |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {} | {:.3e} | {:.1} / {:.1} | {:.4} | {:.3} | {:.2} | {} | {} |",
             r.n,
+            r.scene,
             r.code,
             r.threads,
             r.rep,
@@ -488,6 +509,7 @@ mod tests {
             code: code.into(),
             threads,
             n: 1000,
+            scene: spheres(),
             rep: 0,
             settle_steps: 10,
             dense_steps: 10,

@@ -149,7 +149,7 @@ pub fn settle(sc: &scene::SettleScene, dt_s: f64, dt_b: f64, sim_time_s: f64, th
     let stopped = rep.stop.map(|st| format!("{:?} at step {}", st.reason, st.step));
     let sp = s.spheres();
     let fin: Vec<[f64; 4]> = sp.pos.iter().zip(&sp.radius).map(|(p, r)| [p[0], p[1], p[2], *r]).collect();
-    let (phi, z) = match analysis::analyse(&fin, sc.box_side_m) {
+    let (phi, z) = match analysis::analyse(&fin, &sc.body, sc.box_side_m) {
         Ok(a) if stopped.is_none() => (a.packing_fraction, a.coordination_number),
         _ => (f64::NAN, f64::NAN),
     };

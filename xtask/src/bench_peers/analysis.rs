@@ -2,7 +2,8 @@
 //! fraction of a central box, computed the same way for every code from its `x y z r` output.
 //!
 //! * Z: mean number of sphere-sphere contacts per sphere, a contact being a pair with
-//!   |x_i - x_j| < r_i + r_j (overlap > 0); walls are not counted.
+//!   |x_i - x_j| < r_i + r_j (overlap > 0); walls are not counted, nor two members of one clump (in the
+//!   dimer scene Z counts each member's contacts with other clumps).
 //! * h_bed: the 99th percentile of the centre heights (linear interpolation between order
 //!   statistics) plus the largest radius.
 //! * Central box: x, y in [3d, L - 3d], z in [3d, h_bed - 3d], d the largest diameter, so that
@@ -104,11 +105,15 @@ pub fn percentile(values: &[f64], q: f64) -> f64 {
     }
 }
 
-/// Analyses spheres `[x, y, z, r]` (m) in a box of side `box_side_m`.
-pub fn analyse(spheres: &[[f64; 4]], box_side_m: f64) -> Result<PackingReport> {
+/// Analyses spheres `[x, y, z, r]` (m) in a box of side `box_side_m`; `body` is each sphere's clump (empty
+/// when every sphere is free).
+pub fn analyse(spheres: &[[f64; 4]], body: &[u32], box_side_m: f64) -> Result<PackingReport> {
     let n = spheres.len();
     if n < 2 {
         bail!("analysis needs at least 2 spheres, got {n}");
+    }
+    if !body.is_empty() && body.len() != n {
+        bail!("analysis: {} clump indices for {n} spheres", body.len());
     }
     if let Some((i, s)) = spheres.iter().enumerate().find(|(_, s)| s.iter().any(|v| !v.is_finite()) || s[3] <= 0.0) {
         bail!("sphere {i} is not finite or has a non-positive radius: {s:?}");
@@ -120,7 +125,7 @@ pub fn analyse(spheres: &[[f64; 4]], box_side_m: f64) -> Result<PackingReport> {
     let mut max_overlap = 0.0f64;
     for (i, s) in spheres.iter().enumerate() {
         grid.for_near(s, |j| {
-            if j > i {
+            if j > i && (body.is_empty() || body[i] != body[j]) {
                 let o = &spheres[j];
                 let dist = ((s[0] - o[0]).powi(2) + (s[1] - o[1]).powi(2) + (s[2] - o[2]).powi(2)).sqrt();
                 let overlap = s[3] + o[3] - dist;
@@ -185,7 +190,7 @@ mod tests {
                 }
             }
         }
-        let rep = analyse(&s, (k - 1) as f64 * a).unwrap();
+        let rep = analyse(&s, &[], (k - 1) as f64 * a).unwrap();
         // Exact mean Z of a finite k^3 simple cubic block: 6 - 6/k (surface loses one bond per face).
         assert!((rep.coordination_number - (6.0 - 6.0 / k as f64)).abs() < 1e-12);
         // Union volume per lattice cell: the sphere minus half of its 6 lens overlaps, a lens being
@@ -197,6 +202,28 @@ mod tests {
         assert!((rep.packing_fraction - phi_exact).abs() < 8e-4, "phi {} vs exact {phi_exact}", rep.packing_fraction);
     }
 
+    /// The lattice again with every pair of neighbours along x one clump: their bond is not counted, the
+    /// solid fraction is unchanged.
+    #[test]
+    fn members_of_one_clump_are_not_contacts() {
+        let (a, r, k) = (1.0, 0.5005, 10usize);
+        let mut s = Vec::new();
+        let mut body = Vec::new();
+        for i in 0..k {
+            for j in 0..k {
+                for l in 0..k {
+                    s.push([i as f64 * a, j as f64 * a, l as f64 * a, r]);
+                    body.push(((i / 2) * k * k + j * k + l) as u32);
+                }
+            }
+        }
+        let free = analyse(&s, &[], (k - 1) as f64 * a).unwrap();
+        let clumped = analyse(&s, &body, (k - 1) as f64 * a).unwrap();
+        // k^3 / 2 intra-clump bonds removed from the sum over pairs: Z drops by 2 (k^3 / 2) / k^3 = 1.
+        assert!((free.coordination_number - clumped.coordination_number - 1.0).abs() < 1e-12);
+        assert_eq!(free.packing_fraction, clumped.packing_fraction);
+    }
+
     #[test]
     fn percentile_matches_linear_interpolation() {
         let v: Vec<f64> = (0..101).map(f64::from).collect();
@@ -206,9 +233,10 @@ mod tests {
 
     #[test]
     fn refuses_bad_input() {
-        assert!(analyse(&[[0.0, 0.0, 0.0, 1.0]], 1.0).is_err());
-        assert!(analyse(&[[0.0, 0.0, f64::NAN, 1.0], [0.0, 0.0, 0.0, 1.0]], 1.0).is_err());
+        assert!(analyse(&[[0.0, 0.0, 0.0, 1.0]], &[], 1.0).is_err());
+        assert!(analyse(&[[0.0, 0.0, f64::NAN, 1.0], [0.0, 0.0, 0.0, 1.0]], &[], 1.0).is_err());
+        assert!(analyse(&[[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0]], &[0], 1.0).is_err());
         // Box too small for a central region.
-        assert!(analyse(&[[0.0, 0.0, 0.0, 1.0], [5.0, 0.0, 0.0, 1.0]], 4.0).is_err());
+        assert!(analyse(&[[0.0, 0.0, 0.0, 1.0], [5.0, 0.0, 0.0, 1.0]], &[], 4.0).is_err());
     }
 }

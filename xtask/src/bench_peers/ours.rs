@@ -3,13 +3,15 @@
 //! Hertz-Mindlin with tangential history as LIGGGHTS formulates it ([`dem_core::law::HertzMindlin`]),
 //! restitution 0.5, mu 0.7 sphere-sphere and sphere-wall, six plane walls with inward normals,
 //! gravity -z, no Cundall damping, a 0.5 mm Verlet skin (the peers' `neighbor 0.0005 bin`).
+//! In the dimer scene every pair of spheres of one body is a rigid clump (dem-core's union-volume mass
+//! properties; YADE's `appendClumped` with its own union integration).
 //! The two segments are timed with [`std::time::Instant`] around `Scene::run`, scene building
 //! excluded (as the peers' start-up is).
 
 use super::scene::{self, SettleScene};
 use anyhow::{bail, Result};
 use dem_core::law::HertzMindlin;
-use dem_core::{ContactLaw, Material, Scene, SceneBuilder, Wall};
+use dem_core::{ClumpSpec, ContactLaw, Material, Scene, SceneBuilder, Wall};
 use std::time::Instant;
 
 /// Verlet skin of every code in the benchmark (m): a quarter diameter.
@@ -32,8 +34,19 @@ pub fn builder(sc: &SettleScene, threads: usize) -> SceneBuilder {
     let mut b = SceneBuilder::new();
     let m = b.material(material());
     b.dt_s(sc.dt_s).gravity_m_s2([0.0, 0.0, -scene::GRAVITY_M_S2]).cundall_damping(0.0).skin_m(SKIN_M).threads(threads);
-    let cloud: Vec<[f64; 4]> = sc.centres_m.iter().zip(&sc.radii_m).map(|(p, &r)| [p[0], p[1], p[2], r]).collect();
-    b.cloud(&cloud, m);
+    if sc.body.is_empty() {
+        let cloud: Vec<[f64; 4]> = sc.centres_m.iter().zip(&sc.radii_m).map(|(p, &r)| [p[0], p[1], p[2], r]).collect();
+        b.cloud(&cloud, m);
+    } else {
+        // The dimer scene: consecutive spheres of one body form a rigid clump (mass and inertia of the union).
+        let mut k = 0;
+        while k < sc.n {
+            let end = (k..sc.n).find(|&j| sc.body[j] != sc.body[k]).unwrap_or(sc.n);
+            let members = (k..end).map(|j| (sc.centres_m[j], sc.radii_m[j])).collect();
+            b.clump(ClumpSpec { members, vel_m_s: [0.0; 3], material: m });
+            k = end;
+        }
+    }
     let (l, h) = (sc.box_side_m, sc.box_height_m);
     for (point, normal) in [
         ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),

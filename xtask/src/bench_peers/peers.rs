@@ -40,12 +40,16 @@ impl Peer {
             Peer::Yade => "yade",
         }
     }
-    fn template(self) -> &'static str {
-        match self {
-            Peer::Liggghts => include_str!("../../peers/settle.liggghts.in"),
-            Peer::Lammps => include_str!("../../peers/settle.lammps.in"),
-            Peer::Yade => include_str!("../../peers/settle_yade.py"),
-        }
+    /// The input template for a scene of free spheres, or of clumps (YADE only: LIGGGHTS-PUBLIC inserts
+    /// multisphere bodies only at random positions, and LAMMPS's rigid bodies are not in this benchmark).
+    fn template(self, clumps: bool) -> Result<&'static str> {
+        Ok(match (self, clumps) {
+            (Peer::Liggghts, false) => include_str!("../../peers/settle.liggghts.in"),
+            (Peer::Lammps, false) => include_str!("../../peers/settle.lammps.in"),
+            (Peer::Yade, false) => include_str!("../../peers/settle_yade.py"),
+            (Peer::Yade, true) => include_str!("../../peers/settle_clumps_yade.py"),
+            (p, true) => bail!("{}: the clump scene runs on YADE and dem-core only", p.name()),
+        })
     }
     /// Whether the executable is on PATH (and, for two workers, `mpirun` too).
     pub fn available(self, threads: usize) -> bool {
@@ -117,8 +121,13 @@ pub fn fields(sc: &SettleScene, threads: usize, settle_steps: u64, dense_steps: 
         ("height_m", format!("{:e}", sc.box_height_m)),
         ("settle_steps", settle_steps.to_string()),
         ("dense_steps", dense_steps.to_string()),
+        ("clump_discretization", CLUMP_DISCRETIZATION.to_string()),
     ]
 }
+
+/// Grid cells per diameter of YADE's union integration of a clump's mass and inertia (`appendClumped`'s
+/// `discretization`; 0 would sum the members and count every overlap twice).
+pub const CLUMP_DISCRETIZATION: u32 = 20;
 
 /// Parses the "Loop time of T on P procs for S steps" lines of a LAMMPS/LIGGGHTS log.
 pub fn loop_times(log: &str) -> Vec<(f64, u64)> {
@@ -146,7 +155,7 @@ pub fn run(
         std::fs::remove_dir_all(dir).with_context(|| format!("clearing {}", dir.display()))?;
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let input = fill(peer.template(), &fields(sc, threads, settle_steps, dense_steps))?;
+    let input = fill(peer.template(!sc.body.is_empty())?, &fields(sc, threads, settle_steps, dense_steps))?;
     let mpi = |cmd: &mut Command| {
         // Open MPI refuses root without these; harmless otherwise.
         cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
@@ -265,10 +274,13 @@ mod tests {
     fn templates_fill_completely() {
         let sc = SettleScene::generate(50, 1).unwrap();
         for p in [Peer::Liggghts, Peer::Lammps, Peer::Yade] {
-            let s = fill(p.template(), &fields(&sc, 2, 10, 20)).unwrap();
+            let s = fill(p.template(false).unwrap(), &fields(&sc, 2, 10, 20)).unwrap();
             assert!(!s.contains("{{"), "{}", p.name());
             assert!(s.contains(&format!("{:e}", sc.dt_s)));
         }
+        let s = fill(Peer::Yade.template(true).unwrap(), &fields(&sc, 1, 10, 20)).unwrap();
+        assert!(s.contains("appendClumped") && s.contains(&format!("discretization={CLUMP_DISCRETIZATION}")));
+        assert!(Peer::Liggghts.template(true).is_err() && Peer::Lammps.template(true).is_err());
         assert!(fill("a {{missing}} b", &[]).unwrap_err().to_string().contains("{{missing}}"));
     }
 

@@ -70,6 +70,8 @@ pub struct SettleScene {
     pub radii_m: Vec<f64>,
     /// Initial centres (m).
     pub centres_m: Vec<[f64; 3]>,
+    /// The clump of each sphere (the dimer scene, [`SettleScene::generate_dimers`]); empty for free spheres.
+    pub body: Vec<u32>,
     /// Where the cloud came from (seed or file), for the report.
     pub origin: String,
 }
@@ -175,7 +177,80 @@ impl SettleScene {
             dt_s: Self::dt_for(r_min),
             radii_m: radii,
             centres_m: pts,
+            body: Vec::new(),
             origin: format!("RSA, Pcg64 seed {seed}{ratio}, {tries} trials"),
+        })
+    }
+
+    /// The clump variant of the scene: `n` spheres (even) as `n / 2` rigid dimers, two r = 1 mm spheres with
+    /// centres 1 mm apart (bounding radius 1.5 mm), in the box of the `n`-sphere scene. Dimer centres by RSA
+    /// (`Pcg64::seed_from_u64(seed)`, bounding spheres no closer than `1.0001 x 3 mm`) in a cloud 1.5 times as
+    /// tall as the sphere scene's (the bounding spheres hold 1.7 times the members' volume), each dimer's axis
+    /// uniform on the sphere from the same generator; the box is raised to hold that cloud. dt as the sphere
+    /// scene's (0.3 Rayleigh steps of a member).
+    pub fn generate_dimers(n: usize, seed: u64) -> Result<Self> {
+        if n < 2 || n % 2 != 0 {
+            bail!("dimer scene: n must be an even number of spheres >= 2, got {n}");
+        }
+        let (side, cloud_height, _) = Self::dimensions(n);
+        let (rb, dmin, h) = (1.5e-3, 3.0001e-3, 0.5e-3);
+        let ext = [side, side, 1.5 * cloud_height];
+        let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / dmin).floor() as usize).max(1));
+        let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let (mut pts, mut axes): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (Vec::new(), Vec::new());
+        let mut tries = 0usize;
+        while pts.len() < n / 2 {
+            tries += 1;
+            if tries > 200 * n {
+                bail!("dimer scene: RSA failed after {tries} trials for n = {n}");
+            }
+            let p: [f64; 3] = std::array::from_fn(|k| rb + rng.random::<f64>() * (ext[k] - 2.0 * rb));
+            let c: [usize; 3] = std::array::from_fn(|k| ((p[k] / cs[k]) as usize).min(nc[k] - 1));
+            let mut ok = true;
+            'search: for i in c[0].saturating_sub(1)..=(c[0] + 1).min(nc[0] - 1) {
+                for j in c[1].saturating_sub(1)..=(c[1] + 1).min(nc[1] - 1) {
+                    for k in c[2].saturating_sub(1)..=(c[2] + 1).min(nc[2] - 1) {
+                        for &q in &cells[(i * nc[1] + j) * nc[2] + k] {
+                            let o = pts[q as usize];
+                            if (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2) < dmin * dmin {
+                                ok = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+            if !ok {
+                continue;
+            }
+            let u = loop {
+                let u: [f64; 3] = std::array::from_fn(|_| 2.0 * rng.random::<f64>() - 1.0);
+                let l2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                if l2 > 1e-4 && l2 <= 1.0 {
+                    let l = l2.sqrt();
+                    break [u[0] / l, u[1] / l, u[2] / l];
+                }
+            };
+            cells[(c[0] * nc[1] + c[1]) * nc[2] + c[2]].push(pts.len() as u32);
+            pts.push(p);
+            axes.push(u);
+        }
+        let mut centres = Vec::with_capacity(n);
+        for (p, u) in pts.iter().zip(&axes) {
+            centres.push(std::array::from_fn(|k| p[k] + h * u[k]));
+            centres.push(std::array::from_fn(|k| p[k] - h * u[k]));
+        }
+        Ok(SettleScene {
+            n,
+            box_side_m: side,
+            box_height_m: ext[2] + 2.0 * DIAMETER_M,
+            dt_s: Self::dt(),
+            radii_m: vec![DIAMETER_M / 2.0; n],
+            centres_m: centres,
+            body: (0..n as u32).map(|k| k / 2).collect(),
+            origin: format!("{} dimers by RSA, Pcg64 seed {seed}, {tries} trials", n / 2),
         })
     }
 
@@ -206,16 +281,22 @@ impl SettleScene {
             dt_s: Self::dt(),
             radii_m: vec![r; n],
             centres_m: spheres.iter().map(|s| [s[0], s[1], s[2]]).collect(),
+            body: Vec::new(),
             origin: format!("read from {}", path.display()),
         })
     }
 
-    /// The cloud as `x y z r` lines (the format of the shared clouds and of `aggpack dem run`).
+    /// The cloud as `x y z r` lines (the format of the shared clouds and of `aggpack dem run`), with a fifth
+    /// column, the clump, in the dimer scene.
     pub fn to_xyzr(&self) -> String {
         let mut s =
             format!("# L={:.9e} H_BOX={:.9e} N={} {}\n", self.box_side_m, self.box_height_m, self.n, self.origin);
-        for (p, r) in self.centres_m.iter().zip(&self.radii_m) {
-            let _ = writeln!(s, "{:.9e} {:.9e} {:.9e} {:.9e}", p[0], p[1], p[2], r);
+        for (k, (p, r)) in self.centres_m.iter().zip(&self.radii_m).enumerate() {
+            let _ = write!(s, "{:.9e} {:.9e} {:.9e} {:.9e}", p[0], p[1], p[2], r);
+            let _ = match self.body.get(k) {
+                Some(b) => writeln!(s, " {b}"),
+                None => writeln!(s),
+            };
         }
         s
     }
@@ -327,6 +408,31 @@ mod tests {
         assert_eq!(b.centres_m, c.centres_m);
         assert!(SettleScene::generate_polydisperse(10, 1, 0.05).is_err());
         assert!(SettleScene::generate_polydisperse(10, 1, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn the_dimer_scene_pairs_its_members_and_keeps_the_dimers_apart() {
+        let a = SettleScene::generate_dimers(400, 3).unwrap();
+        assert_eq!((a.centres_m.len(), a.body.len()), (400, 400));
+        let dist = |p: &[f64; 3], q: &[f64; 3]| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt();
+        for k in 0..200 {
+            assert_eq!((a.body[2 * k], a.body[2 * k + 1]), (k as u32, k as u32));
+            assert!((dist(&a.centres_m[2 * k], &a.centres_m[2 * k + 1]) - 1e-3).abs() < 1e-15);
+        }
+        // Members of different dimers do not overlap (their bounding spheres are 3 mm apart).
+        for i in 0..400 {
+            for j in 0..i {
+                if a.body[i] != a.body[j] {
+                    assert!(dist(&a.centres_m[i], &a.centres_m[j]) >= 2e-3 - 1e-12, "{i} {j}");
+                }
+            }
+            let p = a.centres_m[i];
+            assert!(p.iter().all(|&v| v >= 1e-3 - 1e-12) && p[2] <= a.box_height_m - 1e-3);
+        }
+        let rows = parse_xyzr(&a.to_xyzr()).unwrap();
+        assert_eq!(rows.len(), 400);
+        assert!(a.to_xyzr().lines().nth(2).unwrap().ends_with(" 0"));
+        assert!(SettleScene::generate_dimers(401, 3).is_err());
     }
 
     #[test]
