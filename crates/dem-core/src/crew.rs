@@ -487,7 +487,10 @@ mod tests {
     }
 
     /// Runs `stage` on a crew of two in which the leader (member 0) is slow on its first block at every step,
-    /// and returns, per block, how many times it ran and how many of those on the helper.
+    /// and returns, per block, how many times it ran and how many of those on the helper. The leader stays in
+    /// block 0 until blocks 1 and 2 have run in this stage, or for at most 200 ms: a crew that takes over
+    /// finishes them meanwhile, however loaded the host (a fixed sleep would fail when the helper is not
+    /// scheduled in time); one that does not leaves them for the leader after the wait.
     fn with_slow_leader(
         steps: usize,
         stage: impl Fn(&rayon::ThreadPool, &(dyn Fn(usize) + Sync)),
@@ -497,21 +500,26 @@ mod tests {
         let on_helper: Vec<AtomicUsize> = (0..6).map(|_| AtomicUsize::new(0)).collect();
         let leader = std::thread::current().id();
         lead(&pool, || {
-            for _ in 0..steps {
+            for k in 0..steps {
                 stage(&pool, &|b| {
                     let mine = std::thread::current().id() == leader;
                     if b == 0 && mine {
-                        std::thread::sleep(std::time::Duration::from_millis(2));
+                        let t0 = std::time::Instant::now();
+                        while (runs[1].load(Ordering::Acquire) <= k || runs[2].load(Ordering::Acquire) <= k)
+                            && t0.elapsed() < std::time::Duration::from_millis(200)
+                        {
+                            std::thread::yield_now();
+                        }
                     }
-                    runs[b].fetch_add(1, Ordering::Relaxed);
                     on_helper[b].fetch_add(!mine as usize, Ordering::Relaxed);
+                    runs[b].fetch_add(1, Ordering::Release);
                 });
             }
         });
         runs.iter().zip(&on_helper).map(|(r, h)| (r.load(Ordering::Relaxed), h.load(Ordering::Relaxed))).collect()
     }
 
-    /// Every block ran once per stage; block 0 (where the leader sleeps) stayed with the leader, and the helper
+    /// Every block ran once per stage; block 0 (where the leader waits) stayed with the leader, and the helper
     /// took blocks 2 and 1 (the end of the leader's order) in at least 90 % of the stages.
     fn assert_taken_over(counts: &[(usize, usize)], steps: usize) {
         for (b, &(runs, _)) in counts.iter().enumerate() {
@@ -526,8 +534,8 @@ mod tests {
         let counts = with_slow_leader(50, |pool, f| {
             assert!(run_if_leading(pool, &[0, 3, 6], f));
         });
-        // The leader sleeps 2 ms in block 0, so the helper (done with blocks 3, 4, 5 in microseconds) takes
-        // blocks 2 and 1 from the end of the leader's range.
+        // The leader holds block 0, so the helper (done with blocks 3, 4, 5) takes blocks 2 and 1 from the end
+        // of the leader's range.
         assert_taken_over(&counts, 50);
     }
 

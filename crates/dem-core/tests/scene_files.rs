@@ -295,7 +295,11 @@ fn clump_r_ave_is_read_from_the_contact_section() {
     let path = examples().join("clumps_in_a_box.toml");
     let text = std::fs::read_to_string(&path)
         .unwrap()
-        .replace("law = \"hertz_mindlin\"", "law = \"burgers\"\nclump_r_ave = \"clump\"")
+        .replace(
+            "law = \"hertz_mindlin\"",
+            "law = \"burgers\"\nclump_r_ave = \"clump\"\n[contact.burgers]\ne_agg_pa = 55e9\nnu_agg = 0.3\n\
+             nu_mastic = 0.5\ne_m_pa = 22.973e6\neta_m_pa_s = 1389.33e6\ne_k_pa = 21.84e6\neta_k_pa_s = 9.69e6",
+        )
         .replace("dt_s = 4e-6", "dt_s = 1e-7");
     let f = SceneFile::parse(&text, &path).unwrap();
     assert_eq!(f.contact.clump_r_ave, dem_core::ClumpRAve::Clump);
