@@ -12,7 +12,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("gradation", &["units-and-materials"]),
     ("mixdesign", &["units-and-materials"]),
     ("packing-analytic", &[]),
-    ("structure-zones", &[]),
+    ("structure-zones", &["units-and-materials"]),
     ("voronoi-cvt", &[]),
     ("shape-gen", &[]),
     ("dem-core", &[]),

@@ -3,10 +3,12 @@
 //! The combined gradation is the mass-weighted mean of the components' percent passing
 //! (AI MS-2 / SP-2 blending: `P_blend(d) = sum_i w_i P_i(d) / 100`, `w_i` in % of aggregate mass).
 //! The combined bulk specific gravity is the harmonic mean `G = 100 / sum_i (w_i / G_i)`
-//! (AASHTO R 35; notes-standards section 2.4).
+//! (AASHTO R 35; notes-standards section 2.4), computed by the workspace's one home of that formula,
+//! [`units_and_materials::materials::blend_specific_gravity`].
 
 use crate::curve::Gradation;
 use crate::error::GradationError;
+use units_and_materials::materials::{self, BlendWeights};
 
 /// Blend proportions must add to 100 % within this many percentage points.
 pub const BLEND_SUM_TOL_PCT: f64 = 0.05;
@@ -71,12 +73,8 @@ pub fn blend_named(components: &[(&str, &Gradation, f64)]) -> Result<Gradation, 
     Gradation::new(sieves, passing)
 }
 
-/// Combined bulk specific gravity of a blend: `100 / sum(w_i / G_i)`, `w_i` mass percent.
-pub fn blend_specific_gravity(components: &[(f64, f64)]) -> Result<f64, GradationError> {
-    let pcts: Vec<f64> = components.iter().map(|c| c.0).collect();
-    check_proportions(&pcts, &|i| format!("component {i}"))?;
-    let mut denom = 0.0;
-    for &(w, g) in components {
+fn check_gravities(components: &[(f64, f64)]) -> Result<(), GradationError> {
+    for &(_, g) in components {
         if !g.is_finite() || g <= 0.0 {
             return Err(GradationError::InvalidParameter {
                 field: "specific_gravity",
@@ -84,9 +82,19 @@ pub fn blend_specific_gravity(components: &[(f64, f64)]) -> Result<f64, Gradatio
                 range: "finite and > 0",
             });
         }
-        denom += w / g;
     }
-    Ok(pcts.iter().sum::<f64>() / denom)
+    Ok(())
+}
+
+/// Combined bulk specific gravity of a blend, `components` being `(mass percent w_i, specific gravity G_i)`:
+/// the percents must sum to 100 within [`BLEND_SUM_TOL_PCT`] and are divided by their sum,
+/// `G = sum w_i / sum (w_i / G_i)`, i.e. `100 / sum (w_i / G_i)` (AASHTO R 35; the mass-percent convention of
+/// [`units_and_materials::materials::blend_specific_gravity`], which computes it).
+pub fn blend_specific_gravity(components: &[(f64, f64)]) -> Result<f64, GradationError> {
+    let pcts: Vec<f64> = components.iter().map(|c| c.0).collect();
+    check_proportions(&pcts, &|i| format!("component {i}"))?;
+    check_gravities(components)?;
+    Ok(materials::blend_specific_gravity(components.iter().copied(), BlendWeights::Normalised))
 }
 
 /// Converts mass percentages to volume percentages with the specific gravities:
@@ -104,15 +112,7 @@ pub fn volume_to_mass_pct(components: &[(f64, f64)]) -> Result<Vec<f64>, Gradati
 fn convert(components: &[(f64, f64)], f: impl Fn(f64, f64) -> f64) -> Result<Vec<f64>, GradationError> {
     let pcts: Vec<f64> = components.iter().map(|c| c.0).collect();
     check_proportions(&pcts, &|i| format!("component {i}"))?;
-    for &(_, g) in components {
-        if !g.is_finite() || g <= 0.0 {
-            return Err(GradationError::InvalidParameter {
-                field: "specific_gravity",
-                value: g,
-                range: "finite and > 0",
-            });
-        }
-    }
+    check_gravities(components)?;
     let raw: Vec<f64> = components.iter().map(|&(x, g)| f(x, g)).collect();
     let s: f64 = raw.iter().sum();
     Ok(raw.iter().map(|r| 100.0 * r / s).collect())

@@ -89,7 +89,10 @@ impl RrsbFit {
     }
 }
 
-/// `100 [1 - exp(-(d/d_r)^n)]` (Eq 3.13 corrected).
+/// The RRSB law as cumulative percent passing by mass at `size_mm`, `P(d) = 100 [1 - exp(-(d/d_r)^n)]`
+/// (Eq 2.16; Eq 3.13 corrected per ERRATA), `d_r_mm` the size with 63.2 % passing and `n` the spread. The
+/// cumulative percent retained of Eqs 4.10 and 5.9, `R(d) = 100 exp(-(d/d_r)^n)`, is `100 - P(d)`. The
+/// workspace's one home of the law: the fit here and `shape-study`'s particle sizes call it.
 pub fn rrsb_passing(size_mm: f64, d_r_mm: f64, n: f64) -> f64 {
     100.0 * (1.0 - (-(size_mm / d_r_mm).powf(n)).exp())
 }

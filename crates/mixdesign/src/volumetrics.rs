@@ -11,6 +11,7 @@
 
 use crate::error::{in_range, MixDesignError};
 use serde::{Deserialize, Serialize};
+use units_and_materials::materials::{self, BlendWeights};
 
 /// Bulk specific gravity of a compacted specimen by AASHTO T 166 (SSD): Gmb = A / (B - C),
 /// A dry mass in air, B saturated-surface-dry mass in air, C mass in water (g).
@@ -50,7 +51,8 @@ pub fn gmm_t209(dry_mass_g: f64, container_water_g: f64, container_sample_water_
 }
 
 /// Combined bulk specific gravity of a blend (AASHTO R 35; MS-2): Gsb = sum P_i / sum (P_i / G_i), with
-/// P_i the blend percentages by aggregate mass (they need not add up to 100: they are normalised).
+/// P_i the blend percentages by aggregate mass (they need not add up to 100: they are normalised, the convention
+/// of [`units_and_materials::materials::blend_specific_gravity`], which computes it after the checks here).
 pub fn blend_gsb(percents: &[f64], gravities: &[f64]) -> Result<f64, MixDesignError> {
     if percents.len() != gravities.len() {
         return Err(MixDesignError::LengthMismatch {
@@ -64,13 +66,12 @@ pub fn blend_gsb(percents: &[f64], gravities: &[f64]) -> Result<f64, MixDesignEr
     if percents.is_empty() {
         return Err(MixDesignError::TooFewPoints { what: "blend Gsb".into(), needed: 1, found: 0 });
     }
-    let (mut sp, mut sv) = (0.0, 0.0);
+    let mut sp = 0.0;
     for (i, (&p, &g)) in percents.iter().zip(gravities).enumerate() {
         let ctx = format!("blend component {i}");
         in_range("percent", p, 0.0, 100.0, false, "[0, 100]", &ctx)?;
         in_range("specific_gravity", g, 1.0, 5.0, false, "[1, 5]", &ctx)?;
         sp += p;
-        sv += p / g;
     }
     if sp <= 0.0 {
         return Err(MixDesignError::OutOfRange {
@@ -80,7 +81,8 @@ pub fn blend_gsb(percents: &[f64], gravities: &[f64]) -> Result<f64, MixDesignEr
             context: "blend Gsb".into(),
         });
     }
-    Ok(sp / sv)
+    let parts = percents.iter().copied().zip(gravities.iter().copied());
+    Ok(materials::blend_specific_gravity(parts, BlendWeights::Normalised))
 }
 
 /// Air voids (R 35; MS-2): Va = 100 (Gmm - Gmb) / Gmm (% of the compacted mix volume).

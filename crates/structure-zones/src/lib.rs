@@ -50,6 +50,7 @@ pub mod calibrate;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+use units_and_materials::materials::{self, BlendWeights};
 
 /// Errors of the structure-zone model; each names the quantity and its value.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -449,10 +450,11 @@ impl StockpilePair {
 }
 
 /// Harmonic (mass-weighted) mean specific gravity of a blend of stockpiles: `1 / sum(w_i / G_i)`,
-/// mass fractions `w_i` summing to 1 (e.g. 50/50 limestone and slag of Table 4.1: 2.556).
+/// `parts` being `(mass fraction w_i, specific gravity G_i)` with the fractions summing to 1 within 1e-6 and taken
+/// as given, not normalised (e.g. 50/50 limestone and slag of Table 4.1: 2.556). The mass-fraction convention
+/// ([`BlendWeights::UnitSum`]) of [`units_and_materials::materials::blend_specific_gravity`], which computes it.
 pub fn blend_specific_gravity(parts: &[(f64, f64)]) -> Result<f64, ZonesError> {
     let mut wsum = 0.0;
-    let mut inv = 0.0;
     for &(w, g) in parts {
         finite("mass fraction", w)?;
         if w < 0.0 {
@@ -460,12 +462,11 @@ pub fn blend_specific_gravity(parts: &[(f64, f64)]) -> Result<f64, ZonesError> {
         }
         positive("specific gravity", g)?;
         wsum += w;
-        inv += w / g;
     }
     if (wsum - 1.0).abs() > 1e-6 {
         return Err(ZonesError::OutOfRange { field: "sum of mass fractions", value: wsum, range: "1 within 1e-6" });
     }
-    Ok(1.0 / inv)
+    Ok(materials::blend_specific_gravity(parts.iter().copied(), BlendWeights::UnitSum))
 }
 
 #[cfg(test)]

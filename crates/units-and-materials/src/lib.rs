@@ -7,7 +7,8 @@
 //!   water-density convention, and small newtypes where a mix-up is likely
 //!   ([`units::SieveMm`], [`units::Percent`]).
 //! * [`sieves`]: the standard sieve series (AASHTO M 92 / ASTM E11) in mm with US names.
-//! * [`materials`]: material records (aggregate stockpile, binder, mineral filler).
+//! * [`materials`]: material records (aggregate stockpile, binder, mineral filler) and the blend specific
+//!   gravity ([`materials::blend_specific_gravity`], the mass-weighted harmonic mean of AASHTO R 35 / MS-2).
 //! * [`error`]: the shared error vocabulary ([`MaterialError`]).
 //!
 //! SI inside, US customary only at the edges. Everything here is plain data and pure

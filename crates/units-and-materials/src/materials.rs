@@ -1,4 +1,4 @@
-//! Material records: aggregate stockpile, asphalt binder, mineral filler.
+//! Material records: aggregate stockpile, asphalt binder, mineral filler; the blend specific gravity.
 //!
 //! Records are plain data with a `validate` that names the failing field; the gradation of
 //! a stockpile is kept here as raw sieve readings so that this crate needs no numerical
@@ -127,6 +127,40 @@ impl MineralFiller {
     }
 }
 
+/// How [`blend_specific_gravity`] takes the weights of the components.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BlendWeights {
+    /// Masses or mass percents of any total, divided by their sum: `G = sum w_i / sum (w_i / G_i)`
+    /// (AASHTO R 35, MS-2 with the blend percents).
+    Normalised,
+    /// Mass fractions that add up to 1 already: `G = 1 / sum (w_i / G_i)`. Their sum is not formed, so a sum
+    /// a little off 1 is not corrected; with fractions summing to exactly 1 this equals [`BlendWeights::Normalised`].
+    UnitSum,
+}
+
+/// Combined specific gravity of a blend of components by mass, the mass-weighted harmonic mean
+/// `G = sum w_i / sum (w_i / G_i)`: `parts` are `(w_i, G_i)`, the mass share `w_i` in the units `weights` names
+/// and `G_i` the component's specific gravity (bulk Gsb for the blend's Gsb). Source: AASHTO R 35 (Superpave
+/// volumetric design) and the Asphalt Institute MS-2, the combined bulk specific gravity of the aggregate
+/// `Gsb = (P_1 + ... + P_n) / (P_1 / G_1 + ... + P_n / G_n)`.
+///
+/// The one home of this formula: `gradation::blend_specific_gravity` (mass percents summing to 100),
+/// `mixdesign::volumetrics::blend_gsb` (R 35 percents, any sum) and `structure_zones::blend_specific_gravity`
+/// (mass fractions summing to 1) validate their inputs and call it. It checks nothing itself: with `w_i >= 0`,
+/// `G_i > 0`, all finite and `sum w_i > 0` the result is finite and positive; otherwise it may be NaN or infinite
+/// (never a panic). The sums run in the order of `parts`.
+pub fn blend_specific_gravity(parts: impl IntoIterator<Item = (f64, f64)>, weights: BlendWeights) -> f64 {
+    let (mut mass, mut volume) = (0.0, 0.0);
+    for (w, g) in parts {
+        mass += w;
+        volume += w / g;
+    }
+    match weights {
+        BlendWeights::Normalised => mass / volume,
+        BlendWeights::UnitSum => 1.0 / volume,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -155,6 +189,23 @@ mod tests {
         let mut bad = ca();
         bad.apparent_specific_gravity = Some(2.5);
         assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn blend_gravity_is_the_mass_weighted_harmonic_mean() {
+        let parts = [(50.0, 2.681), (50.0, 2.442)];
+        let g = blend_specific_gravity(parts, BlendWeights::Normalised);
+        assert_eq!(g, 100.0 / (50.0 / 2.681 + 50.0 / 2.442));
+        // Fractions summing to exactly 1: the two conventions agree to the bit.
+        let f = [(0.5, 2.681), (0.5, 2.442)];
+        assert_eq!(
+            blend_specific_gravity(f, BlendWeights::UnitSum),
+            blend_specific_gravity(f, BlendWeights::Normalised)
+        );
+        // Percents of any total are normalised; fractions off 1 are taken as given.
+        let g = blend_specific_gravity([(30.0, 2.6), (30.0, 2.6)], BlendWeights::Normalised);
+        assert!((g - 2.6).abs() <= 4.0 * f64::EPSILON * 2.6, "{g}");
+        assert!(blend_specific_gravity([(0.4, 2.6), (0.4, 2.6)], BlendWeights::UnitSum) > 2.6);
     }
 
     #[test]
