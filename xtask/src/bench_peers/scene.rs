@@ -189,7 +189,7 @@ impl SettleScene {
     /// uniform on the sphere from the same generator; the box is raised to hold that cloud. dt as the sphere
     /// scene's (0.3 Rayleigh steps of a member).
     pub fn generate_dimers(n: usize, seed: u64) -> Result<Self> {
-        if n < 2 || n % 2 != 0 {
+        if n < 2 || !n.is_multiple_of(2) {
             bail!("dimer scene: n must be an even number of spheres >= 2, got {n}");
         }
         let (side, cloud_height, _) = Self::dimensions(n);
