@@ -164,8 +164,14 @@ pub struct MaterialSpec {
     /// Which radius a clump member brings to the Burgers R_ave (Eqs 5.11-5.12, [`dem_core::ClumpRAve`]):
     /// `member` (its own sphere radius, the default) or `clump` (its clump's volume-equivalent radius, the
     /// dissertation's "mean radius of the two particles" read with the clump as the particle). Ignored by the
-    /// other contact models and by sphere specimens.
+    /// other contact models and by sphere specimens. Left out of the serialised spec at its default, so that
+    /// specs, sweep records and checkpoints written before the key existed keep their form.
+    #[serde(skip_serializing_if = "is_member")]
     pub clump_r_ave: dem_core::ClumpRAve,
+}
+
+fn is_member(r: &dem_core::ClumpRAve) -> bool {
+    *r == dem_core::ClumpRAve::Member
 }
 
 impl MaterialSpec {
@@ -650,6 +656,18 @@ mod tests {
         assert_eq!(m.burgers_params_at(40.0).e_m_pa, p.e_m_pa);
         m.burgers_keep_deborah = false;
         assert_eq!(m.burgers_params_at(40.0), p);
+    }
+
+    #[test]
+    fn clump_r_ave_is_written_only_when_set() {
+        let mut m = MaterialSpec::default();
+        assert!(!serde_json::to_string(&m).unwrap().contains("clump_r_ave"));
+        m.clump_r_ave = dem_core::ClumpRAve::Clump;
+        let text = toml::to_string(&m).unwrap();
+        assert!(text.contains("clump_r_ave = \"clump\""), "{text}");
+        assert_eq!(toml::from_str::<MaterialSpec>(&text).unwrap(), m);
+        let e = toml::from_str::<MaterialSpec>("clump_r_ave = \"members\"").unwrap_err().to_string();
+        assert!(e.contains("members") && e.contains("clump"), "{e}");
     }
 
     /// Every example spec of fixtures/examples/sgc (the sweep manifests aside) parses and validates.
