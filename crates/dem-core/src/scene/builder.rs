@@ -1,6 +1,7 @@
 //! The builder: validates materials, spheres, clumps, walls, the time step and the threads, and makes a
 //! [`Scene`] with its forces at t = 0.
 
+use super::clump_stage::{ClumpPartial, CLUMP_BLOCK};
 use super::{
     report::EnergyLedger, report::StepReport, report::StopReason, report::StopReport, Partial, Scene, BLOCK,
     MAX_THREADS, SORT_INTERVAL_STEPS, SPACER_MIN_SPHERES,
@@ -369,6 +370,7 @@ impl SceneBuilder {
         }
         let n = sp.len();
         let nb = n.div_ceil(BLOCK);
+        let nbc = clumps.as_ref().map_or(0, |c| c.len()).div_ceil(CLUMP_BLOCK);
         for f in sp.force.iter_mut() {
             *f = [0.0; 3];
         }
@@ -414,6 +416,8 @@ impl SceneBuilder {
             threads,
             partials: vec![Partial::default(); nb],
             split: (0..=threads.max(1)).map(|t| nb * t / threads.max(1)).collect(),
+            clump_split: (0..=threads.max(1)).map(|t| nbc * t / threads.max(1)).collect(),
+            clump_parts: vec![ClumpPartial::default(); nbc],
             group_split: nb / 2,
             group_reach: [(0, 0); 2],
             group_remote: [Vec::new(), Vec::new()],

@@ -3,9 +3,8 @@
 
 use super::wall_loop::{wall_contacts, WallCtx};
 use super::{
-    block_span, clump_stage::clump_second_half, interaction::opens_group, interaction::pair_block,
-    interaction::pair_block_avx2, interaction::prefetch_rows, interaction::use_avx2, interaction::PairCtx,
-    team::run_blocks, Scene, Shared, BLOCK,
+    block_span, interaction::opens_group, interaction::pair_block, interaction::pair_block_avx2,
+    interaction::prefetch_rows, interaction::use_avx2, interaction::PairCtx, team::run_blocks, Scene, Shared, BLOCK,
 };
 use crate::law::ContactLaw;
 use crate::math::{add, axpy, dot, sub, V3};
@@ -26,15 +25,8 @@ impl<L: ContactLaw> Scene<L> {
             (true, false, true) => self.forces_impl::<true, false, true>(kick),
             (true, true, true) => self.forces_impl::<true, true, true>(kick),
         }
-        if let Some(cl) = self.clumps.as_mut() {
-            clump_second_half(
-                cl,
-                &mut self.spheres,
-                self.gravity,
-                self.cundall,
-                if kick { 0.5 * self.dt_s } else { 0.0 },
-                &mut self.partials[0],
-            );
+        if self.clumps.is_some() {
+            self.clump_second_half(if kick { 0.5 * self.dt_s } else { 0.0 });
         }
     }
 

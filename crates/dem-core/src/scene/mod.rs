@@ -227,6 +227,11 @@ pub struct Scene<L: ContactLaw> {
     partials: Vec<Partial>,
     /// Block ranges of the threads (`threads + 1` block indices), balanced by work at each neighbour rebuild.
     split: Vec<usize>,
+    /// The clump stage's block ranges of the threads (`threads + 1` indices of blocks of
+    /// [`clump_stage::CLUMP_BLOCK`] clumps; empty blocks without clumps).
+    clump_split: Vec<usize>,
+    /// Per clump block, what the clump stage found (reduced in block order into `partials[0]`).
+    clump_parts: Vec<clump_stage::ClumpPartial>,
     /// First block of the second summation group (see `rev_ft`).
     group_split: usize,
     /// Per summation group, the sphere index range holding every partner of its slots outside its own spheres
