@@ -31,6 +31,9 @@ pub enum ClumpRAve {
     Clump,
 }
 
+/// Iterations allowed to the rotation extraction of the principal axes ([`mass_properties`]).
+const ROTATION_MAX_ITER: usize = 1000;
+
 /// Resolution of the union-volume quadrature.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClumpQuadrature {
@@ -177,7 +180,18 @@ pub fn mass_properties(
         let c = -rot.column(2);
         rot.set_column(2, &c);
     }
-    let uq = nalgebra::UnitQuaternion::from_matrix(&rot);
+    // The eigenvectors are orthonormal to rounding; nalgebra's iterative extraction (Mueller et al.) polishes them
+    // into a rotation. Unbounded (its `from_matrix`) it can cycle for ever on an axisymmetric clump whose
+    // quadrature moments are not exactly symmetric; bounded, it takes the same iterations where it converges, and
+    // where it does not the eigenvector matrix itself is the rotation.
+    let polished =
+        nalgebra::Rotation3::from_matrix_eps(&rot, f64::EPSILON, ROTATION_MAX_ITER, nalgebra::Rotation3::identity());
+    let r = if (polished.matrix() - rot).norm() <= 1e-9 {
+        polished
+    } else {
+        nalgebra::Rotation3::from_matrix_unchecked(rot)
+    };
+    let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&r);
     let orientation = quat_normalize([uq.w, uq.i, uq.j, uq.k]);
     let principal = [eig.eigenvalues[idx[0]], eig.eigenvalues[idx[1]], eig.eigenvalues[idx[2]]];
     if !(vol.is_finite() && vol > 0.0) || principal.iter().any(|p| p.is_nan() || *p <= 0.0) {
@@ -237,6 +251,28 @@ impl Clumps {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Axisymmetric dimers at many positions with a coarse quadrature: the rotation extraction of the principal
+    /// axes once cycled for ever on some of them; each now returns a unit quaternion that maps the principal
+    /// axes onto the inertia tensor's eigenvectors.
+    #[test]
+    fn axisymmetric_clumps_get_their_axes_without_cycling() {
+        let q = ClumpQuadrature { points_per_min_radius: 6 };
+        for k in 0..320 {
+            let p = [
+                1.5e-3 + 2.1e-3 * (k % 8) as f64,
+                1.5e-3 + 2.1e-3 * (k / 8 % 8) as f64,
+                1.5e-3 + 2.1e-3 * (k / 64) as f64,
+            ];
+            let m = [([p[0] - 0.4e-3, p[1], p[2]], 0.6e-3), ([p[0] + 0.4e-3, p[1], p[2]], 0.6e-3)];
+            let mp = mass_properties(k, &m, 2600.0, q).unwrap();
+            let o = mp.orientation;
+            assert!(((o[0] * o[0] + o[1] * o[1] + o[2] * o[2] + o[3] * o[3]).sqrt() - 1.0).abs() < 1e-12);
+            // The smallest principal moment is about the dimer's axis, x: the rotated body x axis is +-x.
+            let ax = crate::math::quat_rotate(o, [1.0, 0.0, 0.0]);
+            assert!((ax[0].abs() - 1.0).abs() < 1e-9, "clump {k}: axis {ax:?}");
+        }
+    }
     use approx::assert_relative_eq;
 
     /// Reference by 1D quadrature of the solid of revolution (independent of the 3D grid):

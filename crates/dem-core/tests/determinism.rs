@@ -280,3 +280,51 @@ fn checkpoint_restart_is_bitwise() {
     assert_eq!(resumed.step_count(), 1200);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// 320 dimers (five blocks of the clump stage) moving fast enough to collide and re-sort: 1, 2 and 3 threads, and
+/// two threads stepped one step at a time, give the same bits.
+#[test]
+fn a_scene_of_many_clumps_is_bitwise_identical_on_any_thread_count() {
+    let build = |threads: usize| {
+        let m = Material::settle_benchmark();
+        let mut b = SceneBuilder::new();
+        let id = b.material(m);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        for iz in 0..5 {
+            for iy in 0..8 {
+                for ix in 0..8 {
+                    let p = [1.5e-3 + 2.1e-3 * ix as f64, 1.5e-3 + 2.1e-3 * iy as f64, 1.5e-3 + 2.1e-3 * iz as f64];
+                    let v = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+                    let members = vec![([p[0] - 0.4e-3, p[1], p[2]], 0.6e-3), ([p[0] + 0.4e-3, p[1], p[2]], 0.6e-3)];
+                    b.clump(ClumpSpec { members, vel_m_s: v, material: id });
+                }
+            }
+        }
+        let l = 0.018;
+        for (p, n) in [
+            ([0.0; 3], [1.0, 0.0, 0.0]),
+            ([l, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+            ([0.0; 3], [0.0, 1.0, 0.0]),
+            ([0.0, l, 0.0], [0.0, -1.0, 0.0]),
+            ([0.0; 3], [0.0, 0.0, 1.0]),
+        ] {
+            b.wall(Wall::plane(p, n));
+        }
+        b.dt_s(2e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.05).threads(threads);
+        b.clump_quadrature(dem_core::ClumpQuadrature { points_per_min_radius: 6 });
+        b.build(HertzMindlin::from_materials(&[m])).unwrap()
+    };
+    let (mut a, mut b, mut c, mut d) = (build(1), build(2), build(3), build(2));
+    assert_eq!(a.clumps().unwrap().len(), 320);
+    a.run(800);
+    b.run(800);
+    c.run(800);
+    for _ in 0..800 {
+        d.step();
+    }
+    let fa = fingerprint(&a);
+    assert_eq!(fa, fingerprint(&b), "1 vs 2 threads differ");
+    assert_eq!(fa, fingerprint(&c), "1 vs 3 threads differ");
+    assert_eq!(fa, fingerprint(&d), "run vs step on 2 threads differ");
+    assert!(a.last_report().contacts > 0, "the clumps never touched");
+}
