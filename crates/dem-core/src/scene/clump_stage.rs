@@ -132,8 +132,8 @@ impl<L: ContactLaw> Scene<L> {
             for c in b * CLUMP_BLOCK..((b + 1) * CLUMP_BLOCK).min(ncl) {
                 let mut f = scale(gravity, mass[c]);
                 let mut t = [0.0; 3];
-                for k in start[c] as usize..start[c + 1] as usize {
-                    let s = members[k] as usize;
+                for &s in &members[start[c] as usize..start[c + 1] as usize] {
+                    let s = s as usize;
                     f = add(f, sforce[s]);
                     t = add(t, add(cross(sub(pos[s], cpos[c]), sforce[s]), storque[s]));
                 }
@@ -154,8 +154,8 @@ impl<L: ContactLaw> Scene<L> {
                     *l = axpy(*l, h, t);
                     let w = body_omega(orientation[c], principal[c], *l);
                     *com.at(c) = w;
-                    for k in start[c] as usize..start[c + 1] as usize {
-                        let s = members[k] as usize;
+                    for &s in &members[start[c] as usize..start[c + 1] as usize] {
+                        let s = s as usize;
                         *vel.at(s) = add(*v, cross(w, sub(pos[s], cpos[c])));
                         *om.at(s) = w;
                     }
