@@ -16,6 +16,7 @@ mod convergence_sgc;
 mod fixtures;
 mod fuzz;
 mod kill_test;
+mod peer_compactor;
 mod peer_export;
 mod peer_trajectories;
 mod screenshots;
@@ -62,6 +63,8 @@ enum Command {
     KillTest(kill_test::KillTestArgs),
     /// Scenes exported to LIGGGHTS and LAMMPS, run under mpirun, read back, beside dem-core (needs the peers).
     PeerExport(peer_export::PeerExportArgs),
+    /// A compactor specimen exported to LIGGGHTS, run under mpirun, read back, beside dem-core (needs liggghts).
+    PeerCompactor(peer_compactor::PeerCompactorArgs),
     /// Screenshots of the mix-design page (`aggpack serve`) in docs/screenshots (needs Node.js and Chromium).
     Screenshots(screenshots::ScreenshotArgs),
     // -- further tasks: one line per module --
@@ -84,6 +87,7 @@ fn main() -> Result<()> {
         Command::Fuzz(a) => fuzz::run(a),
         Command::KillTest(a) => kill_test::run(a),
         Command::PeerExport(a) => peer_export::run(a),
+        Command::PeerCompactor(a) => peer_compactor::run(a),
         Command::Screenshots(a) => screenshots::run(a),
     }
 }

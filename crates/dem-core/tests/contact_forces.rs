@@ -223,3 +223,39 @@ fn a_plate_moved_by_editing_its_shape_is_not_passed_unseen() {
     assert!(first_contact.is_some());
     assert!(scene.spheres().vel[0][2] > -1e-2, "the plate pushes the sphere up");
 }
+
+/// `Scene::clear_contact_history`: two spheres stacked between two plates and sliding past each other build their
+/// Mindlin springs, which the clear forgets (the next step's tangential force is one step's increment again, as at
+/// the first step), while the overlaps, and so the normal forces, are kept.
+#[test]
+fn clearing_the_contact_history_forgets_the_springs_and_keeps_the_overlaps() {
+    // No dashpot (e = 1) and heavy spheres: the slip rate stays what it was set to, so the springs grow linearly.
+    let m = Material { restitution: 1.0, density_kg_m3: 1e9, ..Material::settle_benchmark() };
+    let r = 1e-3;
+    let mut b = SceneBuilder::new();
+    let id = b.material(m);
+    b.sphere(SphereSpec { pos_m: [0.0, 0.0, 0.999 * r], vel_m_s: [1e-6, 0.0, 0.0], radius_m: r, material: id });
+    b.sphere(SphereSpec { pos_m: [0.0, 0.0, 2.997 * r], vel_m_s: [-1e-6, 0.0, 0.0], radius_m: r, material: id });
+    b.wall(Wall::plane([0.0; 3], [0.0, 0.0, 1.0]));
+    b.wall(Wall::plane([0.0, 0.0, 3.996 * r], [0.0, 0.0, -1.0]));
+    b.dt_s(1e-8).gravity_m_s2([0.0; 3]).cundall_damping(0.0);
+    let mut scene: Scene<HertzMindlin> = b.build(HertzMindlin::from_materials(&[m])).unwrap();
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let ft = |s: &Scene<HertzMindlin>| {
+        let wall: f64 = s.wall_contact_forces().iter().map(|c| norm(c.tangential_force_n)).sum();
+        let pair: f64 = s.contact_forces().iter().map(|c| norm(c.tangential_force_n)).sum();
+        assert_eq!((s.wall_contact_forces().len(), s.contact_forces().len()), (2, 1));
+        (wall, pair)
+    };
+    scene.step();
+    let first = ft(&scene);
+    scene.run(20_000);
+    let built = ft(&scene);
+    assert!(built.0 > 1e3 * first.0 && built.1 > 1e3 * first.1, "{first:?} -> {built:?}");
+    let overlap = scene.contact_forces()[0].overlap_m;
+    scene.clear_contact_history();
+    scene.step();
+    let after = ft(&scene);
+    assert!(after.0 < 2.0 * first.0 && after.1 < 2.0 * first.1, "{first:?}, cleared {after:?}");
+    assert_relative_eq!(scene.contact_forces()[0].overlap_m, overlap, max_relative = 1e-2);
+}

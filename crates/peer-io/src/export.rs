@@ -129,7 +129,7 @@ fn common_notes(file: &SceneFile) -> Vec<String> {
 
 /// The data file: atoms as `id type diameter density x y z` (LIGGGHTS `atom_style granular`, LAMMPS
 /// `atom_style sphere`), velocities as `id vx vy vz wx wy wz`.
-fn data_file(m: &PeerModel) -> String {
+pub(crate) fn data_file(m: &PeerModel) -> String {
     let mut s = String::with_capacity(m.atoms.len() * 160);
     let _ = writeln!(s, "aggpack export of {}\n", m.source);
     let _ = writeln!(s, "{} atoms", m.atoms.len());

@@ -25,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod compactor;
 pub mod dump;
 pub mod export;
 pub mod lammps;

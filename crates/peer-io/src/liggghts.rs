@@ -38,7 +38,7 @@ fn pair_table(name: &str, prop: &str, n: usize, f: impl Fn(usize, usize) -> f64)
 /// The model words of `pair_style gran` and `fix wall/gran`, and the model keywords, which `pair_style gran`
 /// takes after the models and `fix wall/gran` only after the wall's geometry (before it, LIGGGHTS 3.8 refuses
 /// `primitive` and `mesh` as unknown arguments).
-fn model_words(law: Law) -> (&'static str, &'static str) {
+pub(crate) fn model_words(law: Law) -> (&'static str, &'static str) {
     match law {
         Law::Hertz { rolling: false, .. } => ("model hertz tangential history", ""),
         Law::Hertz { rolling: true, .. } => ("model hertz tangential history rolling_friction cdt", ""),
@@ -48,7 +48,7 @@ fn model_words(law: Law) -> (&'static str, &'static str) {
 
 /// A square of half-side `h` in the plane through `p` with unit normal `n`, as ASCII STL (two triangles
 /// facing `n`).
-fn plane_stl(name: &str, p: V3, n: V3, h: f64) -> String {
+pub(crate) fn plane_stl(name: &str, p: V3, n: V3, h: f64) -> String {
     let a = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
     let u = dem_core::math::cross(n, a);
     let u = dem_core::math::scale(u, 1.0 / dem_core::math::norm(u));
@@ -67,12 +67,8 @@ fn plane_stl(name: &str, p: V3, n: V3, h: f64) -> String {
     s
 }
 
-/// The deck body (after the header) and the mesh files.
-pub(crate) fn deck(
-    m: &PeerModel,
-    every: u64,
-    notes: &mut Vec<String>,
-) -> Result<(String, Vec<(String, String)>), PeerError> {
+/// The deck's settings, data file, property tables, pair style and time step: everything before the walls.
+pub(crate) fn preamble(m: &PeerModel, notes: &mut Vec<String>) -> Result<String, PeerError> {
     let n = m.types.len();
     let mut s = String::new();
     s.push_str(
@@ -130,6 +126,17 @@ pub(crate) fn deck(
     }
     let (words, keys) = model_words(m.law);
     let _ = writeln!(s, "\npair_style      gran {words}{keys}\npair_coeff      * *\ntimestep        {}\n", num(m.dt_s));
+    Ok(s)
+}
+
+/// The deck body (after the header) and the mesh files.
+pub(crate) fn deck(
+    m: &PeerModel,
+    every: u64,
+    notes: &mut Vec<String>,
+) -> Result<(String, Vec<(String, String)>), PeerError> {
+    let mut s = preamble(m, notes)?;
+    let (words, keys) = model_words(m.law);
     // Walls.
     let mut extra = Vec::new();
     let half = (0..3).map(|c| m.box_hi_m[c] - m.box_lo_m[c]).fold(0.0, f64::max);
@@ -230,6 +237,31 @@ pub(crate) fn deck(
             }
         }
     }
+    s.push_str(&gravity_and_integration(m));
+    s.push_str(&outputs(every));
+    let _ = writeln!(s, "run             {}", m.steps);
+    Ok((s, extra))
+}
+
+/// The dumps of atoms and pair contacts every `every` steps, and the thermo output.
+pub(crate) fn outputs(every: u64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "compute pairs all pair/gran/local pos id force");
+    let _ = writeln!(
+        s,
+        "dump atoms all custom {every} {ATOMS_DUMP} id type x y z radius vx vy vz fx fy fz omegax omegay omegaz"
+    );
+    let _ = writeln!(s, "dump_modify atoms sort id format \"{}\"", atoms_format());
+    let cols: Vec<String> = (1..=12).map(|i| format!("c_pairs[{i}]")).collect();
+    let _ = writeln!(s, "dump pairs all local {every} {PAIRS_DUMP} {}", cols.join(" "));
+    let _ = writeln!(s, "dump_modify pairs format \"{}\"", ["%.17g"; 12].join(" "));
+    let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
+    s
+}
+
+/// Gravity (where the model has it) and the velocity-Verlet integration of the spheres.
+pub(crate) fn gravity_and_integration(m: &PeerModel) -> String {
+    let mut s = String::new();
     let g = m.gravity_m_s2;
     let gn = dem_core::math::norm(g);
     if gn > 0.0 {
@@ -243,16 +275,5 @@ pub(crate) fn deck(
         );
     }
     s.push_str("fix integr all nve/sphere\n\n");
-    let _ = writeln!(s, "compute pairs all pair/gran/local pos id force");
-    let _ = writeln!(
-        s,
-        "dump atoms all custom {every} {ATOMS_DUMP} id type x y z radius vx vy vz fx fy fz omegax omegay omegaz"
-    );
-    let _ = writeln!(s, "dump_modify atoms sort id format \"{}\"", atoms_format());
-    let cols: Vec<String> = (1..=12).map(|i| format!("c_pairs[{i}]")).collect();
-    let _ = writeln!(s, "dump pairs all local {every} {PAIRS_DUMP} {}", cols.join(" "));
-    let _ = writeln!(s, "dump_modify pairs format \"{}\"", ["%.17g"; 12].join(" "));
-    let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
-    let _ = writeln!(s, "run             {}", m.steps);
-    Ok((s, extra))
+    s
 }

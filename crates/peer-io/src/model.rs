@@ -4,7 +4,7 @@
 use crate::{Peer, PeerError};
 use dem_core::material::{beta_from_restitution, effective_shear_modulus, effective_youngs_modulus, pair_value};
 use dem_core::math::V3;
-use dem_core::{AnyScene, Material, PairOverride, PairProperty, SceneFile, Wall, WallShape};
+use dem_core::{AnyScene, Material, PairOverride, PairProperty, SceneFile, Spheres, Wall, WallShape};
 
 /// Most atom types a deck gets (a linear law needs one per radius; beyond this the per-pair tables are too large
 /// to be useful, and the scene wants a different law).
@@ -107,7 +107,22 @@ pub struct PeerModel {
     pub source: String,
 }
 
-fn unsupported(peer: Peer, what: impl Into<String>, why: impl Into<String>) -> PeerError {
+/// What a model is built from.
+pub(crate) struct Parts<'a> {
+    pub(crate) law: Law,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) pairs: Vec<PairOverride>,
+    pub(crate) spheres: &'a Spheres,
+    pub(crate) walls: &'a [Wall],
+    pub(crate) dt_s: f64,
+    pub(crate) steps: u64,
+    pub(crate) gravity_m_s2: V3,
+    pub(crate) skin_m: Option<f64>,
+    pub(crate) wall_radius_factor: f64,
+    pub(crate) source: String,
+}
+
+pub(crate) fn unsupported(peer: Peer, what: impl Into<String>, why: impl Into<String>) -> PeerError {
     PeerError::Unsupported { peer: peer.name(), what: what.into(), why: why.into() }
 }
 
@@ -154,7 +169,31 @@ impl PeerModel {
                  implemented",
             ));
         }
-        let sp = scene.spheres();
+        PeerModel::from_parts(
+            peer,
+            Parts {
+                law,
+                materials: file.materials.clone(),
+                pairs: file.pairs.clone(),
+                spheres: scene.spheres(),
+                walls: scene.walls(),
+                dt_s: sim.dt_s,
+                steps: sim.steps,
+                gravity_m_s2: sim.gravity_m_s2,
+                skin_m: sim.skin_m,
+                wall_radius_factor: sim.wall_radius.factor(),
+                source: file
+                    .path
+                    .file_name()
+                    .map_or_else(|| file.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            },
+        )
+    }
+
+    /// The model of spheres and walls with their law and materials (a scene file's, or a compactor's).
+    pub(crate) fn from_parts(peer: Peer, p: Parts<'_>) -> Result<Self, PeerError> {
+        let law = p.law;
+        let sp = p.spheres;
         if sp.is_empty() {
             return Err(PeerError::Input { what: "particles".into(), message: "the scene has no sphere".into() });
         }
@@ -173,7 +212,7 @@ impl PeerModel {
                     if types.len() >= MAX_ATOM_TYPES {
                         return Err(unsupported(
                             peer,
-                            format!("contact.law = {:?} with more than {MAX_ATOM_TYPES} radii", scene.law_name()),
+                            format!("a linear contact law with more than {MAX_ATOM_TYPES} radii"),
                             "a linear spring takes one k_n per pair of atom types, so each radius needs its own type",
                         ));
                     }
@@ -181,7 +220,7 @@ impl PeerModel {
                     types.len() - 1
                 }
             };
-            let material = file.materials.get(sp.material[i] as usize).ok_or_else(|| PeerError::Input {
+            let material = p.materials.get(sp.material[i] as usize).ok_or_else(|| PeerError::Input {
                 what: "particles.material".into(),
                 message: format!("{} is not a material", sp.material[i]),
             })?;
@@ -196,7 +235,7 @@ impl PeerModel {
         }
         // One wall type per wall material, after the sphere types.
         let mut walls = Vec::new();
-        for w in scene.walls() {
+        for w in p.walls {
             let t = AtomType { material: w.material, radius_m: None, wall: true };
             let k = match types.iter().position(|u| *u == t) {
                 Some(k) => k,
@@ -208,25 +247,22 @@ impl PeerModel {
             walls.push((*w, k));
         }
         let r_min = sp.radius.iter().cloned().fold(f64::INFINITY, f64::min);
-        let (box_lo_m, box_hi_m) = bounding_box(&atoms, scene.walls(), sim.dt_s * sim.steps as f64);
+        let (box_lo_m, box_hi_m) = bounding_box(&atoms, p.walls, p.dt_s * p.steps as f64);
         Ok(PeerModel {
             law,
-            materials: file.materials.clone(),
-            pairs: file.pairs.clone(),
+            materials: p.materials,
+            pairs: p.pairs,
             types,
             atoms,
             walls,
-            dt_s: sim.dt_s,
-            steps: sim.steps,
-            gravity_m_s2: sim.gravity_m_s2,
-            skin_m: sim.skin_m.unwrap_or(0.5 * r_min),
-            wall_radius_factor: sim.wall_radius.factor(),
+            dt_s: p.dt_s,
+            steps: p.steps,
+            gravity_m_s2: p.gravity_m_s2,
+            skin_m: p.skin_m.unwrap_or(0.5 * r_min),
+            wall_radius_factor: p.wall_radius_factor,
             box_lo_m,
             box_hi_m,
-            source: file
-                .path
-                .file_name()
-                .map_or_else(|| file.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            source: p.source,
         })
     }
 

@@ -320,6 +320,61 @@ impl CompactorLaw for BurgersLaw {
     }
 }
 
+/// What the final measures of a sphere specimen are made of: the zone's solid fraction, CN_c with its counts, and
+/// the coarse and fine contact probabilities (section 3.3.3, gap tolerance 0.02 of the smaller diameter).
+type ZoneMeasures = (f64, Option<crate::measure::Coordination>, Vec<u32>, Option<f64>, Option<f64>);
+
+fn zone_measures(
+    pos: &[V3],
+    radii: &[f64],
+    is_coarse: &[bool],
+    pairs: &[(usize, usize)],
+    zone: &CentralZone,
+) -> Result<ZoneMeasures, SgcError> {
+    let zone_sf = solid_fraction(pos, radii, zone)?.solid_fraction;
+    let coord = coarse_coordination(pos, is_coarse, pairs, zone).ok();
+    let counts = coarse_contact_counts(pos, is_coarse, pairs, zone).unwrap_or_default();
+    let pc = contact_probability(pos, radii, is_coarse, zone, true, 0.02).ok();
+    let pf = contact_probability(pos, radii, is_coarse, zone, false, 0.02).ok();
+    Ok((zone_sf, coord, counts, pc.map(|p| p.probability), pf.map(|p| p.probability)))
+}
+
+/// The final measures of a sphere specimen from its sphere centres and radii, as [`Gyrator::finish`] takes them:
+/// the dissertation's central zone of a mould of `mould_radius_m` between plates `height_m` apart, contacts by
+/// overlap, and the specimen's solid fraction `V_solid cos(theta) / (A h)`. With the per-coarse-particle contact
+/// counts (their mean is CN_c). A peer's final frame measured by this gives what a run of ours reports.
+pub fn sphere_measures(
+    pos: &[V3],
+    radii: &[f64],
+    is_coarse: &[bool],
+    mould_radius_m: f64,
+    height_m: f64,
+    internal_angle_rad: f64,
+) -> Result<(FinalMeasures, Vec<u32>), SgcError> {
+    if pos.len() != radii.len() || pos.len() != is_coarse.len() {
+        return Err(SgcError::Data {
+            what: "particles",
+            detail: format!("{} centres, {} radii, {} coarse flags", pos.len(), radii.len(), is_coarse.len()),
+        });
+    }
+    let zone = CentralZone::dissertation([0.0, 0.0], mould_radius_m, 0.0, height_m)?;
+    let pairs = contacts_by_overlap(pos, radii, 0.0)?;
+    let (zone_sf, coord, counts, pc, pf) = zone_measures(pos, radii, is_coarse, &pairs, &zone)?;
+    let v_solid: f64 = radii.iter().map(|r| 4.0 / 3.0 * PI * r * r * r).sum();
+    let area = PI * mould_radius_m * mould_radius_m;
+    Ok((
+        FinalMeasures {
+            zone_solid_fraction: zone_sf,
+            specimen_solid_fraction: v_solid * internal_angle_rad.cos() / (area * height_m),
+            cn_c: coord.map(|c| c.cn_c),
+            coarse_contact_probability: pc,
+            fine_contact_probability: pf,
+            coarse_in_zone: coord.map_or(0, |c| c.coarse_in_zone),
+        },
+        counts,
+    ))
+}
+
 /// The aggregate and wall materials of the spec.
 fn materials(spec: &SgcSpec) -> [Material; 2] {
     let m = &spec.material;
@@ -701,6 +756,31 @@ fn load<L: CompactorLaw>(
     }
 }
 
+/// The mould and plates of a loaded specimen ([`Gyrator::mould`]): the bottom plate is the plane `z = 0`, the top
+/// plate a plane with normal `-e_z` at the loaded height, the mould a cylinder of `radius_m` and `length_m` centred
+/// on the pivot, which lies on the axis at half the loaded height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MouldGeometry {
+    /// Inner radius of the mould, m.
+    pub radius_m: f64,
+    /// Length of the mould cylinder, m (the loaded height and a margin at each end).
+    pub length_m: f64,
+    /// Fixed point of the gyration, m.
+    pub pivot_m: V3,
+    /// Plate gap after loading, before the tilt, m.
+    pub loaded_height_m: f64,
+    /// Cross-section of the mould, m2.
+    pub area_m2: f64,
+    /// Volume of the simulated particles, m3.
+    pub solid_volume_m3: f64,
+    /// Scene index of the bottom plate.
+    pub bottom_wall: usize,
+    /// Scene index of the top plate (the ram).
+    pub top_wall: usize,
+    /// Scene index of the mould cylinder.
+    pub mould_wall: usize,
+}
+
 /// A loaded specimen in the mould, gyrating: the compactor's state between steps.
 ///
 /// [`Gyrator::prepare`] builds, deposits and loads it; [`Gyrator::step`] advances one DEM step of the gyration
@@ -952,6 +1032,33 @@ impl<L: CompactorLaw> Gyrator<L> {
     pub fn dt_s(&self) -> f64 {
         self.dt
     }
+    /// The mould, the plates and the specimen as the gyration phase uses them (an export to a peer rebuilds the
+    /// same scene from these).
+    pub fn mould(&self) -> MouldGeometry {
+        MouldGeometry {
+            radius_m: self.radius,
+            length_m: self.mould_len,
+            pivot_m: self.pivot,
+            loaded_height_m: self.h0,
+            area_m2: self.area,
+            solid_volume_m3: self.v_solid,
+            bottom_wall: 0,
+            top_wall: self.ids.top,
+            mould_wall: self.ids.mould,
+        }
+    }
+    /// The prescribed motion of the mould (time 0: the start of the tilt, the first step of the gyration phase).
+    pub fn kinematics(&self) -> &Gyration {
+        &self.gyr
+    }
+    /// The ram servo of the gyration phase (its target force and speed cap).
+    pub fn servo(&self) -> &RamServo {
+        &self.servo
+    }
+    /// Whether each sphere of the scene belongs to a coarse particle (scene order).
+    pub fn sphere_coarse(&self) -> &[bool] {
+        &self.sphere_coarse
+    }
 
     /// The checkpoint: format `AGPKSGC3`, the spec key (the spec without threads, gyration count, name and
     /// output files, as JSON), the compactor state as raw `f64` bits (loaded height, step counters, servo
@@ -1088,14 +1195,7 @@ impl<L: CompactorLaw> Gyrator<L> {
         let zone = CentralZone::dissertation([0.0, 0.0], self.radius, 0.0, h)?;
         let sphere_pairs = contacts_by_overlap(&pos, &radii, 0.0)?;
         let (zone_sf, coord, coordination_counts, pc, pf) = match &self.layout {
-            None => {
-                let zone_sf = solid_fraction(&pos, &radii, &zone)?.solid_fraction;
-                let coord = coarse_coordination(&pos, &set.is_coarse, &sphere_pairs, &zone).ok();
-                let counts = coarse_contact_counts(&pos, &set.is_coarse, &sphere_pairs, &zone).unwrap_or_default();
-                let pc = contact_probability(&pos, &radii, &set.is_coarse, &zone, true, 0.02).ok();
-                let pf = contact_probability(&pos, &radii, &set.is_coarse, &zone, false, 0.02).ok();
-                (zone_sf, coord, counts, pc.map(|p| p.probability), pf.map(|p| p.probability))
-            }
+            None => zone_measures(&pos, &radii, &set.is_coarse, &sphere_pairs, &zone)?,
             Some(lay) => {
                 // Particles: free spheres and clumps (crate::clumps, "Measures").
                 let mut centres = vec![[0.0; 3]; set.radii_m.len()];

@@ -4,6 +4,10 @@
 //! `[analysis]` box of `--scene`, or `--box-min-m`/`--box-max-m`), and in a cylindrical zone the solid fraction,
 //! CN_c (Eq 3.12, with `--coarse-min-radius-m`) and the contact probabilities; with a pair dump the force PDF
 //! and its Eq 5.15 fit. The last frame by default, every frame with `--all-frames`.
+//!
+//! `aggpack import DIR`, where DIR is a compactor export (`aggpack export liggghts SPEC.toml -o DIR`, holding
+//! `compactor.toml`) after the peer's run: the compactor's report from the ram log and the last frame (height and
+//! %Gmm per gyration, the final measures of the central zone, the force PDF).
 
 use std::path::PathBuf;
 
@@ -16,8 +20,8 @@ use sgc_sim::measure::CentralZone;
 /// `aggpack import ...`
 #[derive(Parser, Debug)]
 pub struct Args {
-    /// The atoms dump (`dump custom` with id, type, x, y, z, radius columns), or an `x y z r` sphere list (YADE's
-    /// `export.text`).
+    /// The atoms dump (`dump custom` with id, type, x, y, z, radius columns), an `x y z r` sphere list (YADE's
+    /// `export.text`), or the folder of a compactor export.
     atoms: PathBuf,
     /// The pair-contact dump of the same run (`dump local` of an exported deck).
     #[arg(long)]
@@ -100,6 +104,9 @@ fn options(a: &Args) -> Result<ImportOptions> {
 
 /// Entry point.
 pub fn run(a: Args) -> Result<()> {
+    if a.atoms.is_dir() || a.atoms.file_name().is_some_and(|n| n == peer_io::compactor::RUN_FILE) {
+        return compactor(&a);
+    }
     let opts = options(&a)?;
     let apath = a.atoms.display().to_string();
     let text = std::fs::read_to_string(&a.atoms).with_context(|| format!("reading {apath}"))?;
@@ -176,6 +183,57 @@ pub fn run(a: Args) -> Result<()> {
             (None, Some(n)) => println!("  force PDF: {n}"),
             _ => {}
         }
+    }
+    Ok(())
+}
+
+/// A compactor export's folder after the peer's run.
+fn compactor(a: &Args) -> Result<()> {
+    let dir = if a.atoms.is_dir() { a.atoms.clone() } else { a.atoms.parent().map(PathBuf::from).unwrap_or_default() };
+    if !dir.join(peer_io::compactor::RUN_FILE).exists() {
+        bail!(
+            "{}: a folder without {} (a compactor export); pass an atoms dump for other runs",
+            a.atoms.display(),
+            peer_io::compactor::RUN_FILE
+        );
+    }
+    if a.pairs.is_some() || a.scene.is_some() || a.box_min_m.is_some() || a.zone_radius_m.is_some() || a.all_frames {
+        bail!("{}: a compactor export takes no --pairs, --scene, --box-*, --zone-* or --all-frames", dir.display());
+    }
+    let r = peer_io::compactor::import(&dir)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "{} on {}: {} spheres, loaded height {:.4} mm ({:.3} N at the first ram-log line), {} of {} gyrations",
+        if r.run.name.is_empty() { "compactor specimen" } else { &r.run.name },
+        r.run.peer,
+        r.run.spheres,
+        r.loaded_height_mm,
+        r.loaded_ram_force_n,
+        r.gyrations.len(),
+        r.run.gyrations
+    );
+    println!("{:>9} {:>11} {:>8} {:>11}", "gyration", "height_mm", "%Gmm", "ram_force_n");
+    for g in &r.gyrations {
+        println!("{:>9} {:>11.5} {:>8.3} {:>11.4}", g.gyration, g.height_mm, g.pct_gmm, g.ram_force_n);
+    }
+    let m = &r.measures;
+    println!(
+        "final (step {}): zone solid fraction {:.4}, specimen solid fraction {:.4}, CN_c {}",
+        r.frame_timestep,
+        m.zone_solid_fraction,
+        m.specimen_solid_fraction,
+        m.cn_c.map_or_else(|| "-".to_string(), |c| format!("{c:.3} ({} coarse)", m.coarse_in_zone))
+    );
+    match (&r.force_pdf, &r.force_pdf_note) {
+        (Some(f), _) => println!(
+            "force PDF: {} contacts, mean {:.4e} N, Eq 5.15 fit P1..P4 = {:.4} {:.4} {:.4} {:.4} (R2 {:.3})",
+            f.contacts, f.mean_force_n, f.fit.p1, f.fit.p2, f.fit.p3, f.fit.p4, f.fit.r_squared
+        ),
+        (None, Some(n)) => println!("force PDF: {n}"),
+        _ => {}
     }
     Ok(())
 }

@@ -309,6 +309,14 @@ impl<L: ContactLaw> Scene<L> {
         self.walls.get(i).map(|w| w.load)
     }
 
+    /// Forgets the history of every contact, between spheres and at walls (tangential and rolling springs, a
+    /// visco-elastic law's internal state): the state a peer engine starts from when it reads positions and
+    /// velocities only. Overlaps, and so the normal elastic forces of the next step, are kept.
+    pub fn clear_contact_history(&mut self) {
+        self.hist.fill(L::History::default());
+        self.wall_hist.fill(L::History::default());
+    }
+
     /// The materials.
     pub fn materials(&self) -> &[Material] {
         &self.materials
