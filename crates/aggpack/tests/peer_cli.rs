@@ -61,18 +61,29 @@ fn export_writes_a_deck_per_peer_and_refuses_what_it_cannot_express() {
         assert_eq!(deck, golden, "the CLI writes the library's deck (its golden copy)");
         assert!(std::fs::read_to_string(out.join("data.aggpack")).unwrap().contains("\n150 atoms\n"));
     }
-    // A compactor spec and a Burgers scene are refused, naming what is wrong.
+    // A compactor spec goes to LIGGGHTS (the library's golden deck) and is refused for LAMMPS, naming why.
     let o = aggpack()
-        .args(["export", "liggghts", "fixtures/examples/sgc/tiny.toml", "-o"])
+        .args(["export", "liggghts", "fixtures/examples/sgc/tiny.toml", "--json", "-o"])
+        .arg(dir.join("sgc"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["compactor"]["spheres"], 120);
+    let deck = std::fs::read_to_string(dir.join("sgc/in.aggpack")).unwrap();
+    let golden = std::fs::read_to_string(fixture("fixtures/peers/export/tiny.compactor.liggghts.in")).unwrap();
+    assert_eq!(deck, golden);
+    for f in ["compactor.toml", "mould.stl", "ram.stl", "data.aggpack"] {
+        assert!(dir.join("sgc").join(f).exists(), "{f}");
+    }
+    let o = aggpack()
+        .args(["export", "lammps", "fixtures/examples/sgc/tiny.toml", "-o"])
         .arg(dir.join("x"))
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("compactor specimen"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("lammps cannot express a compactor specimen"), "{err}");
     let o = aggpack()
         .args(["export", "yade", "fixtures/examples/dem/steel_mould_pairs.toml", "-o"])
         .arg(dir.join("x"))
@@ -81,4 +92,26 @@ fn export_writes_a_deck_per_peer_and_refuses_what_it_cannot_express() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("\"yade\": expected liggghts or lammps"));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn import_of_a_compactor_export_gives_the_compactors_report() {
+    let o =
+        aggpack().args(["import", "fixtures/peers/export/runs/tiny.compactor.liggghts", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["gyrations"].as_array().unwrap().len(), 2);
+    assert!(j["gyrations"][1]["pct_gmm"].as_f64().unwrap() > j["gyrations"][0]["pct_gmm"].as_f64().unwrap());
+    assert!(j["measures"]["cn_c"].as_f64().is_some());
+    let o = aggpack().args(["import", "fixtures/peers/export/runs/tiny.compactor.liggghts"]).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("2 of 2 gyrations") && text.contains("%Gmm"), "{text}");
+    // A folder that is not a compactor export, and flags a compactor import does not take, are refused.
+    let o = aggpack().args(["import", "fixtures/examples"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stderr).contains("compactor.toml"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = aggpack()
+        .args(["import", "fixtures/peers/export/runs/tiny.compactor.liggghts", "--all-frames"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
 }
