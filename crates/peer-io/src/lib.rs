@@ -8,6 +8,8 @@
 //!   what it expresses differently is stated in the deck's header and in [`Deck::notes`].
 //! - [`dump`]: the peers' text dumps (`dump custom` atoms, `dump local` pair contacts) parsed into frames,
 //!   a cut or malformed file refused naming its line.
+//! - [`compactor`]: a loaded gyratory specimen of `sgc-sim` to LIGGGHTS (mould mesh with the no-spin gyration,
+//!   servo ram, ram log) and the peer's run back as the compactor's report.
 //! - [`report`]: aggpack's measurements on a frame: packing fraction and coordination in a box, the coarse
 //!   coordination CN_c (Eq 3.12), the contact probability of section 3.3.3, the force PDF and its Eq 5.15 fit.
 //!
