@@ -6,6 +6,8 @@
 //! - [`write_vtu`]: an unstructured grid (`.vtu`); particles are vertex cells with point data (radius, velocity,
 //!   force, clump id, ...), what ParaView's Glyph filter turns into spheres;
 //! - [`write_vtp`]: polydata (`.vtp`): vertices, lines (contact force chains) or polygons (walls, meshes, cells);
+//! - [`write_vtu_to`], [`write_vtp_to`]: the same files written to any stream (stdout, a temporary file that
+//!   is renamed when complete);
 //! - [`Pvd`]: a `.pvd` collection that makes a numbered series of files one time series.
 //!
 //! [`read`] reads the files this crate writes back (the round trip the tests check, and what a user's script
@@ -22,7 +24,7 @@ mod read;
 mod write;
 
 pub use read::{read, read_bytes, Array, Piece};
-pub use write::{write_vtp, write_vtu, Cells, Field, Pvd, Topology, Values};
+pub use write::{write_vtp, write_vtp_to, write_vtu, write_vtu_to, Cells, Field, Pvd, Topology, Values};
 
 use std::path::PathBuf;
 
@@ -48,6 +50,9 @@ pub enum VtkError {
         /// The cause.
         source: std::io::Error,
     },
+    /// Writing to a stream (not a named file) failed.
+    #[error("writing the VTK XML output: {0}")]
+    Write(std::io::Error),
     /// A field or cell list does not fit the points.
     #[error("{what}: {message}")]
     Shape {

@@ -2,7 +2,6 @@
 
 use crate::{VtkError, VTK_LINE, VTK_POLYGON, VTK_POLY_LINE, VTK_TRIANGLE, VTK_VERTEX};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The numbers of one field.
@@ -201,21 +200,26 @@ impl Doc {
         }
         self.close(tag);
     }
-    fn finish(mut self, kind: &str, path: &Path) -> Result<u64, VtkError> {
+    /// Closes the document and writes it to `w`; returns the bytes written.
+    fn finish_to(mut self, kind: &str, w: &mut dyn std::io::Write) -> std::io::Result<u64> {
         self.head.push_str("    </Piece>\n");
         let _ = writeln!(self.head, "  </{kind}>");
         self.head.push_str("  <AppendedData encoding=\"raw\">\n   _");
         let tail = b"\n  </AppendedData>\n</VTKFile>\n";
+        w.write_all(self.head.as_bytes())?;
+        w.write_all(&self.body)?;
+        w.write_all(tail)?;
+        w.flush()?;
+        Ok((self.head.len() + self.body.len() + tail.len()) as u64)
+    }
+    /// Closes the document and writes it to the file `path` (creating its folder).
+    fn finish(self, kind: &str, path: &Path) -> Result<u64, VtkError> {
         let io = |source| VtkError::Io { path: path.to_path_buf(), source };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
         let mut f = std::fs::File::create(path).map_err(io)?;
-        f.write_all(self.head.as_bytes()).map_err(io)?;
-        f.write_all(&self.body).map_err(io)?;
-        f.write_all(tail).map_err(io)?;
-        f.flush().map_err(io)?;
-        Ok((self.head.len() + self.body.len() + tail.len()) as u64)
+        self.finish_to(kind, &mut f).map_err(io)
     }
 }
 
@@ -260,6 +264,27 @@ pub fn write_vtu(
     point_data: &[Field],
     cell_data: &[Field],
 ) -> Result<u64, VtkError> {
+    vtu_doc(points, topology, point_data, cell_data)?.finish("UnstructuredGrid", path)
+}
+
+/// Writes the unstructured grid of [`write_vtu`] to `w` (a buffer, stdout, a temporary file); returns the bytes
+/// written.
+pub fn write_vtu_to(
+    w: &mut dyn std::io::Write,
+    points: &[[f64; 3]],
+    topology: Topology,
+    point_data: &[Field],
+    cell_data: &[Field],
+) -> Result<u64, VtkError> {
+    vtu_doc(points, topology, point_data, cell_data)?.finish_to("UnstructuredGrid", w).map_err(VtkError::Write)
+}
+
+fn vtu_doc(
+    points: &[[f64; 3]],
+    topology: Topology,
+    point_data: &[Field],
+    cell_data: &[Field],
+) -> Result<Doc, VtkError> {
     let n = points.len();
     check_topology(&topology, n)?;
     let nc = topology.n_cells(n);
@@ -294,7 +319,7 @@ pub fn write_vtu(
     d.close("Cells");
     d.fields("PointData", point_data);
     d.fields("CellData", cell_data);
-    d.finish("UnstructuredGrid", path)
+    Ok(d)
 }
 
 /// Writes polydata (`.vtp`): the points as vertices, lines or polygons, with their data. Returns the bytes
@@ -306,6 +331,26 @@ pub fn write_vtp(
     point_data: &[Field],
     cell_data: &[Field],
 ) -> Result<u64, VtkError> {
+    vtp_doc(points, topology, point_data, cell_data)?.finish("PolyData", path)
+}
+
+/// Writes the polydata of [`write_vtp`] to `w` (a buffer, stdout, a temporary file); returns the bytes written.
+pub fn write_vtp_to(
+    w: &mut dyn std::io::Write,
+    points: &[[f64; 3]],
+    topology: Topology,
+    point_data: &[Field],
+    cell_data: &[Field],
+) -> Result<u64, VtkError> {
+    vtp_doc(points, topology, point_data, cell_data)?.finish_to("PolyData", w).map_err(VtkError::Write)
+}
+
+fn vtp_doc(
+    points: &[[f64; 3]],
+    topology: Topology,
+    point_data: &[Field],
+    cell_data: &[Field],
+) -> Result<Doc, VtkError> {
     let n = points.len();
     check_topology(&topology, n)?;
     let nc = topology.n_cells(n);
@@ -341,7 +386,7 @@ pub fn write_vtp(
     }
     d.fields("PointData", point_data);
     d.fields("CellData", cell_data);
-    d.finish("PolyData", path)
+    Ok(d)
 }
 
 /// A `.pvd` collection: files at times, one time series in ParaView.

@@ -143,3 +143,29 @@ fn a_series_lists_its_files_in_order() {
     assert!(lines[2].contains("timestep=\"1.5e-3\""));
     assert!(t.contains("type=\"Collection\"") && t.trim_end().ends_with("</VTKFile>"));
 }
+
+#[test]
+fn a_stream_gets_the_bytes_of_the_file() {
+    let (pts, r, _, _) = cloud(40);
+    let fields = [Field::scalar("radius_m", &r)];
+    let p = tmp("stream.vtu");
+    let n = write_vtu(&p, &pts, Topology::Vertices, &fields, &[]).unwrap();
+    let mut buf = Vec::new();
+    assert_eq!(vtk_xml::write_vtu_to(&mut buf, &pts, Topology::Vertices, &fields, &[]).unwrap(), n);
+    assert_eq!(buf, std::fs::read(&p).unwrap());
+    assert_eq!(read_bytes(&buf, &p).unwrap().array("PointData", "radius_m").unwrap().f64s().unwrap(), r);
+    let conn = [0, 1, 2];
+    let off = [3];
+    let tri = Topology::Polygons(Cells { connectivity: &conn, offsets: &off });
+    let q = tmp("stream.vtp");
+    let n = write_vtp(&q, &pts, tri, &[], &[]).unwrap();
+    let mut buf = Vec::new();
+    assert_eq!(vtk_xml::write_vtp_to(&mut buf, &pts, tri, &[], &[]).unwrap(), n);
+    assert_eq!(buf, std::fs::read(&q).unwrap());
+    // A bad shape is refused before anything is written.
+    let mut buf = Vec::new();
+    assert!(vtk_xml::write_vtp_to(&mut buf, &pts[..2], tri, &[], &[]).is_err() && buf.is_empty());
+    for f in [p, q] {
+        let _ = std::fs::remove_file(f);
+    }
+}
