@@ -90,7 +90,8 @@ pub struct BinaryArgs {
     /// CN_c"). Every case stores CN_c at the `CN_OVERLAP_FRACTIONS` and `CN_FORCE_FRACTIONS` anyway.
     #[arg(long)]
     contact_min_overlap: Option<f64>,
-    /// Measure the alternative CN_c criteria on a kept final snapshot (VTK) of the case `--ratios R --mff M`
+    /// Measure the alternative CN_c criteria on a kept final snapshot (`aggpack sgc run`'s `.vtu`, written with
+    /// `output.vtk_every`) of the case `--ratios R --mff M`
     /// already in the results file, store them in that case, and exit (no DEM run).
     #[arg(long)]
     remeasure_vtk: Option<PathBuf>,
@@ -386,62 +387,44 @@ fn write_study(path: &Path, f: &StudyFile) -> Result<()> {
     std::fs::write(path, serde_json::to_string_pretty(f)? + "\n").with_context(|| format!("writing {}", path.display()))
 }
 
-/// Final state read back from the last VTK snapshot of a run.
+/// Final state of a run: the spheres of its last snapshot.
 struct FinalState {
     pos: Vec<[f64; 3]>,
     radii: Vec<f64>,
     is_coarse: Vec<bool>,
 }
 
-fn read_vtk(path: &Path) -> Result<FinalState> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.lines();
-    let mut pos = Vec::new();
-    let mut radii = Vec::new();
-    let mut is_coarse = Vec::new();
-    while let Some(l) = lines.next() {
-        if let Some(n) = l.strip_prefix("POINTS ") {
-            let n: usize = n.split_whitespace().next().unwrap_or("0").parse()?;
-            for _ in 0..n {
-                let v: Vec<f64> =
-                    lines.next().unwrap_or("").split_whitespace().map(str::parse).collect::<Result<_, _>>()?;
-                if v.len() != 3 {
-                    bail!("{}: a point without 3 coordinates", path.display());
-                }
-                pos.push([v[0], v[1], v[2]]);
-            }
-        } else if l.starts_with("SCALARS radius") || l.starts_with("SCALARS coarse") {
-            let coarse = l.starts_with("SCALARS coarse");
-            lines.next(); // LOOKUP_TABLE
-            for _ in 0..pos.len() {
-                let t = lines.next().unwrap_or("").trim();
-                if coarse {
-                    is_coarse.push(t == "1");
-                } else {
-                    radii.push(t.parse()?);
-                }
-            }
-        }
+/// Reads a compactor snapshot as `aggpack sgc run` writes it (`<name>_<gyration>.vtu`: binary VTK XML vertices
+/// with `radius_m` and `coarse`).
+fn read_snapshot(path: &Path) -> Result<FinalState> {
+    let piece = vtk_xml::read(path)?;
+    let array = |name: &str| {
+        piece.array("PointData", name).with_context(|| format!("{}: no point array {name}", path.display()))
+    };
+    let radii = array("radius_m")?.f64s().with_context(|| format!("{}: radius_m is not a float", path.display()))?;
+    let coarse = array("coarse")?.i64s().with_context(|| format!("{}: coarse is not an integer", path.display()))?;
+    let pos = piece.points;
+    if pos.is_empty() || radii.len() != pos.len() || coarse.len() != pos.len() {
+        bail!(
+            "{}: incomplete snapshot ({} points, {} radii, {} coarse flags)",
+            path.display(),
+            pos.len(),
+            radii.len(),
+            coarse.len()
+        );
     }
-    if pos.is_empty() || radii.len() != pos.len() || is_coarse.len() != pos.len() {
-        bail!("{}: incomplete snapshot", path.display());
-    }
-    Ok(FinalState { pos, radii, is_coarse })
+    Ok(FinalState { pos, radii, is_coarse: coarse.iter().map(|&c| c == 1).collect() })
 }
 
-/// The last snapshot `<dir>/<name>_<gyration>.vtk`.
-fn last_vtk(dir: &Path, name: &str) -> Result<PathBuf> {
-    let mut best: Option<(u32, PathBuf)> = None;
-    for e in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
-        let p = e?.path();
-        let Some(stem) = p.file_stem().and_then(|s| s.to_str()) else { continue };
-        if let Some(num) = stem.strip_prefix(&format!("{name}_")).and_then(|n| n.parse::<u32>().ok()) {
-            if best.as_ref().is_none_or(|b| num > b.0) {
-                best = Some((num, p.clone()));
-            }
-        }
+/// Keeps the spheres of the run's last snapshot.
+#[derive(Default)]
+struct LastSnapshot(Option<FinalState>);
+
+impl sgc_sim::Observer for LastSnapshot {
+    fn snapshot(&mut self, f: &sgc_sim::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        self.0 = Some(FinalState { pos: f.centres.to_vec(), radii: f.radii.to_vec(), is_coarse: f.coarse.to_vec() });
+        Ok(())
     }
-    best.map(|b| b.1).with_context(|| format!("no snapshot of {name} in {}", dir.display()))
 }
 
 /// Runs one case and measures it (the report's CN_c, plus probabilities at several bin widths and the
@@ -453,11 +436,10 @@ fn run_case(
     mut spec: SgcSpec,
     extra_overlap: Option<f64>,
 ) -> Result<CaseResult> {
-    let dir = crate::fixtures::workspace_root().join("target").join("sgc-study-vtk");
     spec.output.vtk_every = spec.gyration.gyrations;
-    spec.output.vtk_dir = Some(dir.display().to_string());
-    let r: SgcReport = sgc_sim::run(&spec, &mut Silent)?;
-    let st = read_vtk(&last_vtk(&dir, &spec.name)?)?;
+    let mut last = LastSnapshot::default();
+    let r: SgcReport = sgc_sim::run(&spec, &mut last)?;
+    let st = last.0.context("the run handed over no final snapshot")?;
     let h = r.gyrations.last().map_or(f64::NAN, |g| g.height_mm) * 1e-3;
     let zone = CentralZone::dissertation([0.0, 0.0], 0.5e-3 * r.mould_diameter_mm, 0.0, h)?;
     let pairs = contacts_by_overlap(&st.pos, &st.radii, 0.0)?;
@@ -511,7 +493,6 @@ fn run_case(
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(CaseResult {
         key: key.into(),
         size_ratio,
@@ -766,7 +747,7 @@ fn remeasure(
 ) -> Result<()> {
     let (&[sr], &[m]) = (ratios, mff) else { bail!("--remeasure-vtk needs one --ratios and one --mff value") };
     let key = binary_key(sr, m);
-    let st = read_vtk(vtk)?;
+    let st = read_snapshot(vtk)?;
     let c = file.cases.iter_mut().find(|c| c.key == key).with_context(|| format!("no case {key} in the file"))?;
     if st.pos.len() != c.particles {
         bail!("{}: {} particles, the case {key} has {}", vtk.display(), st.pos.len(), c.particles);
@@ -1545,18 +1526,26 @@ mod tests {
     }
 
     #[test]
-    fn vtk_snapshot_reads_back() {
-        let dir = std::env::temp_dir().join(format!("xtask-sgc-vtk-{}", std::process::id()));
+    fn snapshot_reads_back() {
+        let dir = std::env::temp_dir().join(format!("xtask-sgc-vtu-{}", std::process::id()));
         let c = [[0.0, 1.0, 2.0], [1e-3, -2.5e-4, 3.0]];
-        sgc_sim::vtk::write_spheres(&dir.join("case_0001.vtk"), &c, &[5e-4, 2.5e-4], &[true, false]).unwrap();
-        sgc_sim::vtk::write_spheres(&dir.join("case_0005.vtk"), &c, &[5e-4, 2.5e-4], &[true, false]).unwrap();
-        let p = last_vtk(&dir, "case").unwrap();
-        assert!(p.ends_with("case_0005.vtk"));
-        let st = read_vtk(&p).unwrap();
+        let (r, coarse, id) = ([5e-4, 2.5e-4], [1u8, 0], [0i64, 1]);
+        let fields = [
+            vtk_xml::Field::scalar("radius_m", &r),
+            vtk_xml::Field { name: "coarse", components: 1, values: vtk_xml::Values::U8(&coarse) },
+            vtk_xml::Field { name: "particle_id", components: 1, values: vtk_xml::Values::I64(&id) },
+        ];
+        let p = dir.join("case_0005.vtu");
+        vtk_xml::write_vtu(&p, &c, vtk_xml::Topology::Vertices, &fields, &[]).unwrap();
+        let st = read_snapshot(&p).unwrap();
         assert_eq!(st.pos, c.to_vec());
-        assert_eq!(st.radii, vec![5e-4, 2.5e-4]);
+        assert_eq!(st.radii, r.to_vec());
         assert_eq!(st.is_coarse, vec![true, false]);
-        assert!(last_vtk(&dir, "other").is_err());
+        // A file without the coarse flags is refused, naming the array.
+        let q = dir.join("bare.vtu");
+        vtk_xml::write_vtu(&q, &c, vtk_xml::Topology::Vertices, &fields[..1], &[]).unwrap();
+        let e = read_snapshot(&q).err().unwrap().to_string();
+        assert!(e.contains("coarse"), "{e}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -14,10 +14,13 @@ use crate::convert::{array1, value_error};
 use crate::record::Record;
 
 /// Calls the Python callback after each gyration (re-acquiring the GIL); the first exception it raises is kept
-/// and re-raised when the run returns, and later gyrations no longer call it.
+/// and re-raised when the run returns, and later gyrations no longer call it. Writes the snapshots the spec asks
+/// for (`output.vtk_every`) as `aggpack sgc run` does: `<vtk_dir>/<name>_<gyration>.vtu` (vertices with
+/// `radius_m`, `coarse`, `particle_id`) and the series `<vtk_dir>/<name>.pvd` (time: the gyration).
 struct Progress {
     callback: Option<Py<PyAny>>,
     error: Option<PyErr>,
+    series: vtk_xml::Pvd,
 }
 
 impl Observer for Progress {
@@ -34,6 +37,21 @@ impl Observer for Progress {
         if let Err(e) = res {
             self.error = Some(e);
         }
+    }
+    fn snapshot(&mut self, f: &sgc_sim::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        use vtk_xml::{Field, Topology, Values};
+        let coarse: Vec<u8> = f.coarse.iter().map(|&c| u8::from(c)).collect();
+        let ids: Vec<i64> = f.particle_ids().into_iter().map(|i| i as i64).collect();
+        let fields = [
+            Field::scalar("radius_m", f.radii),
+            Field { name: "coarse", components: 1, values: Values::U8(&coarse) },
+            Field { name: "particle_id", components: 1, values: Values::I64(&ids) },
+        ];
+        let file = format!("{}_{:04}.vtu", f.name, f.gyration);
+        vtk_xml::write_vtu(&f.dir.join(&file), f.centres, Topology::Vertices, &fields, &[])?;
+        self.series.push(f64::from(f.gyration), 0, file);
+        self.series.write(&f.dir.join(format!("{}.pvd", f.name)))?;
+        Ok(())
     }
 }
 
@@ -86,7 +104,8 @@ fn summary<'py>(py: Python<'py>, r: &SgcReport) -> PyResult<Bound<'py, Record>> 
 /// Runs the compactor of `spec` (a dict in the SPEC.toml layout, or the path of one; see
 /// `fixtures/examples/sgc/`) as `aggpack sgc run SPEC --json` does, with the GIL released. `threads` overrides
 /// the spec's (the results do not depend on it); `seed` and `name` override the spec's. `progress`, if given,
-/// is called after each gyration with its record (`gyration`, `height_mm`, `pct_gmm`, ...). Returns the
+/// is called after each gyration with its record (`gyration`, `height_mm`, `pct_gmm`, ...). With
+/// `output.vtk_every` the snapshots are written for ParaView as `aggpack sgc run` writes them. Returns the
 /// summary: `gyrations`, `height_mm`, `pct_gmm`, `servo_mean_error`, `ram_force_n` (N) and `inertial_number`
 /// per gyration (arrays), `target_ram_force_n`, `measures`, `force_pdf`, timings, `records`.
 #[pyfunction(name = "sgc_run")]
@@ -110,7 +129,7 @@ fn run<'py>(
         spec.name = n;
     }
     spec.validate().map_err(value_error)?;
-    let mut obs = Progress { callback: progress, error: None };
+    let mut obs = Progress { callback: progress, error: None, series: vtk_xml::Pvd::new() };
     let report = py.detach(|| sgc_sim::run(&spec, &mut obs));
     if let Some(e) = obs.error {
         return Err(e);

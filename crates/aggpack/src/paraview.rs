@@ -1,7 +1,8 @@
-//! ParaView output of the CLI: dem-core spheres and walls handed to the binary VTK XML writer (`vtk-xml`), and
-//! `.pvd` series that make numbered snapshots one time series.
+//! ParaView output of the CLI, every file through the binary VTK XML writer (`vtk-xml`): dem-core spheres and
+//! walls (`dem run`), the compactor's snapshots (`sgc run`, `sweep run`, `study`) with their `.pvd` series,
+//! shape-gen meshes (`shapes generate --vtk`, `pack -o`) and Voronoi cells (`pack --cells-vtk`).
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use dem_core::math::{add, cross, norm, scale, V3};
 use dem_core::{Spheres, Wall, WallShape};
 use std::path::{Path, PathBuf};
@@ -111,6 +112,183 @@ impl Series {
         let name = file.file_name().map(PathBuf::from).unwrap_or_else(|| file.to_path_buf());
         self.pvd.push(time_s, part, name);
         self.pvd.write(&self.path).with_context(|| format!("writing {}", self.path.display()))
+    }
+}
+
+/// Refuses an output path that does not end in `.ext` (ParaView picks its reader by the extension), naming `flag`
+/// and the name to give instead; `-` (stdout) passes.
+pub fn check_extension(path: &Path, ext: &str, flag: &str) -> Result<()> {
+    if crate::files::is_std(path) || path.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
+        return Ok(());
+    }
+    let legacy = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("vtk")) {
+        " (the legacy ASCII .vtk format is no longer written)"
+    } else {
+        ""
+    };
+    bail!(
+        "{flag} {}: writes binary VTK XML (.{ext}){legacy}; give a file name ending in .{ext}, such as {}",
+        path.display(),
+        path.with_extension(ext).display()
+    )
+}
+
+/// Polygons being assembled for [`write_vtp_to`](vtk_xml::write_vtp_to): the points of every mesh, the point
+/// indices of each polygon (offset by its mesh's first point), the polygons' ends and their owners.
+#[derive(Default)]
+struct Polygons {
+    points: Vec<V3>,
+    connectivity: Vec<i64>,
+    offsets: Vec<i64>,
+    /// Owner (particle or cell id) of each polygon.
+    owner: Vec<i64>,
+}
+
+impl Polygons {
+    fn with_capacity(points: usize, indices: usize, polygons: usize) -> Self {
+        Polygons {
+            points: Vec::with_capacity(points),
+            connectivity: Vec::with_capacity(indices),
+            offsets: Vec::with_capacity(polygons),
+            owner: Vec::with_capacity(polygons),
+        }
+    }
+    fn write(&self, w: &mut dyn std::io::Write, owner: &str) -> Result<()> {
+        let cells = Cells { connectivity: &self.connectivity, offsets: &self.offsets };
+        let cd = [Field { name: owner, components: 1, values: Values::I64(&self.owner) }];
+        vtk_xml::write_vtp_to(w, &self.points, Topology::Polygons(cells), &[], &cd)?;
+        Ok(())
+    }
+}
+
+/// Triangle meshes (shape-gen particles) as polydata triangles with a `particle_id` per triangle (the mesh's
+/// index), written to `w`.
+pub fn write_meshes_to(w: &mut dyn std::io::Write, meshes: &[shape_gen::mesh::TriMesh]) -> Result<()> {
+    let nv: usize = meshes.iter().map(|m| m.vertices.len()).sum();
+    let nf: usize = meshes.iter().map(|m| m.faces.len()).sum();
+    let mut p = Polygons::with_capacity(nv, 3 * nf, nf);
+    for (k, m) in meshes.iter().enumerate() {
+        let base = p.points.len() as i64;
+        p.points.extend_from_slice(&m.vertices);
+        for f in &m.faces {
+            p.connectivity.extend(f.iter().map(|&i| base + i64::from(i)));
+            p.offsets.push(p.connectivity.len() as i64);
+            p.owner.push(k as i64);
+        }
+    }
+    p.write(w, "particle_id")
+}
+
+/// Voronoi (power) cells as polydata polygons, one per face, with the `cell_id` (the cell's seed) of each face,
+/// written to `w`.
+pub fn write_cells_to(w: &mut dyn std::io::Write, cells: &[voronoi_cvt::Cell]) -> Result<()> {
+    let nv: usize = cells.iter().map(|c| c.vertices.len()).sum();
+    let nf: usize = cells.iter().map(|c| c.faces.len()).sum();
+    let ni: usize = cells.iter().flat_map(|c| c.faces.iter().map(|f| c.face_vertices(f).len())).sum();
+    let mut p = Polygons::with_capacity(nv, ni, nf);
+    for c in cells {
+        let base = p.points.len() as i64;
+        p.points.extend_from_slice(&c.vertices);
+        for f in &c.faces {
+            p.connectivity.extend(c.face_vertices(f).iter().map(|&i| base + i64::from(i)));
+            p.offsets.push(p.connectivity.len() as i64);
+            p.owner.push(c.seed as i64);
+        }
+    }
+    p.write(w, "cell_id")
+}
+
+/// The compactor's snapshots as ParaView files in the folder the spec names (`output.vtk_dir`):
+/// `<dir>/<name>_<gyration>.vtu` (vertices with `radius_m`, `coarse` and `particle_id`) and the series
+/// `<dir>/<name>.pvd`, whose time is the gyration number, rewritten after each snapshot.
+#[derive(Default)]
+pub struct SgcSnapshots {
+    /// The folder, from the first snapshot on.
+    dir: Option<PathBuf>,
+    /// The series, from the first snapshot on.
+    series: Option<Series>,
+    /// A resumed run: its series starts with the snapshots of the run before the checkpoint found in `dir`.
+    resumed: bool,
+    /// Files written.
+    pub written: usize,
+}
+
+impl SgcSnapshots {
+    /// Snapshots of a run; `resumed` for a run continued from a checkpoint.
+    pub fn new(resumed: bool) -> Self {
+        SgcSnapshots { resumed, ..Self::default() }
+    }
+    /// The folder of the files (once one is written).
+    pub fn dir(&self) -> Option<&Path> {
+        self.dir.as_deref()
+    }
+    /// Writes one snapshot and rewrites the series.
+    pub fn write(&mut self, f: &sgc_sim::Snapshot) -> Result<()> {
+        let coarse: Vec<u8> = f.coarse.iter().map(|&c| u8::from(c)).collect();
+        let ids: Vec<i64> = f.particle_ids().into_iter().map(|i| i as i64).collect();
+        let fields = [
+            Field::scalar("radius_m", f.radii),
+            Field { name: "coarse", components: 1, values: Values::U8(&coarse) },
+            Field { name: "particle_id", components: 1, values: Values::I64(&ids) },
+        ];
+        let path = f.dir.join(format!("{}_{:04}.vtu", f.name, f.gyration));
+        write_vtu(&path, f.centres, Topology::Vertices, &fields, &[])
+            .with_context(|| format!("writing {}", path.display()))?;
+        self.written += 1;
+        if self.series.is_none() {
+            let mut s = Series::new(f.dir.join(format!("{}.pvd", f.name)));
+            if self.resumed {
+                for (n, p) in earlier(f.dir, f.name, f.gyration) {
+                    s.push(f64::from(n), 0, &p)?;
+                }
+            }
+            self.series = Some(s);
+            self.dir = Some(f.dir.to_path_buf());
+        }
+        self.series.as_mut().map_or(Ok(()), |s| s.push(f64::from(f.gyration), 0, &path))
+    }
+}
+
+/// The snapshots `<name>_<n>.vtu` in `dir` with `n < before`, by gyration (those of a run before its checkpoint).
+fn earlier(dir: &Path, name: &str, before: u32) -> Vec<(u32, PathBuf)> {
+    let prefix = format!("{name}_");
+    let mut found: Vec<(u32, PathBuf)> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            let n: u32 = p.file_name()?.to_str()?.strip_prefix(&prefix)?.strip_suffix(".vtu")?.parse().ok()?;
+            (n < before).then_some((n, p))
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// An observer that writes the compactor's snapshots ([`SgcSnapshots`]) and passes everything else on.
+pub struct WithSnapshots<'a, O: sgc_sim::Observer> {
+    /// The observer of the run (progress).
+    pub inner: &'a mut O,
+    /// The snapshot files.
+    pub out: SgcSnapshots,
+}
+
+impl<O: sgc_sim::Observer> sgc_sim::Observer for WithSnapshots<'_, O> {
+    fn plan(&mut self, dt_s: f64, phases: &[(&'static str, u64)]) {
+        self.inner.plan(dt_s, phases);
+    }
+    fn phase(&mut self, name: &str, expected_steps: u64) {
+        self.inner.phase(name, expected_steps);
+    }
+    fn progress(&mut self, steps: u64) {
+        self.inner.progress(steps);
+    }
+    fn gyration(&mut self, record: &sgc_sim::GyrationRecord) {
+        self.inner.gyration(record);
+    }
+    fn snapshot(&mut self, frame: &sgc_sim::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        self.inner.snapshot(frame)?;
+        self.out.write(frame).map_err(|e| format!("{e:#}").into())
     }
 }
 

@@ -233,7 +233,7 @@ fn volumetrics_compaction_packing_zones() {
 fn voronoi_pack_shapes() {
     page("voronoi.md", &[&["voronoi", "fixtures/voronoi/random_50_cube.seeds.csv", "--box", "0,0,0,1,1,1", "--json"]]);
     let dir = common::temp_dir("json-schema-pack");
-    let out = dir.join("p.vtk").display().to_string();
+    let out = dir.join("p.vtp").display().to_string();
     page(
         "pack.md",
         &[&[

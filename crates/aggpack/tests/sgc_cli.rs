@@ -67,3 +67,49 @@ fn sgc_run_refuses_a_bad_spec_naming_the_field() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("specimen.size_ratio"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `output.vtk_every` writes a `.vtu` snapshot per gyration and the `.pvd` series; a resumed run's series starts
+/// with the snapshots written before its checkpoint.
+#[test]
+fn sgc_run_writes_paraview_snapshots_and_their_series() {
+    let dir = common::temp_dir("sgc-cli-vtk");
+    let snaps = dir.join("snaps");
+    let tiny = std::fs::read_to_string(common::fixture("fixtures/examples/sgc/tiny.toml")).unwrap();
+    let output = format!("\n[output]\nvtk_every = 1\nvtk_dir = {:?}\n", snaps.display().to_string());
+    let (one, two) = (dir.join("one.toml"), dir.join("two.toml"));
+    std::fs::write(&one, tiny.replace("gyrations = 2", "gyrations = 1") + &output).unwrap();
+    std::fs::write(&two, tiny.clone() + &output).unwrap();
+    let ckpt = dir.join("tiny.ckpt");
+    let first = aggpack()
+        .args(["sgc", "run", "--quiet", "--checkpoint-every", "1", "--checkpoint-file"])
+        .arg(&ckpt)
+        .arg(&one)
+        .output()
+        .unwrap();
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(String::from_utf8_lossy(&first.stderr).contains("tiny.pvd"));
+    let again = aggpack().args(["sgc", "run", "--quiet", "--resume"]).arg(&ckpt).arg(&two).output().unwrap();
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    for g in ["0001", "0002"] {
+        let back = vtk_xml::read(&snaps.join(format!("tiny_{g}.vtu"))).unwrap();
+        assert_eq!(back.kind, "UnstructuredGrid");
+        assert_eq!(back.points.len(), 120);
+        let r = back.array("PointData", "radius_m").unwrap().f64s().unwrap();
+        // 2 mm coarse and 1 mm fine spheres, the coarse ones flagged.
+        let near = |x: f64, y: f64| (x / y - 1.0).abs() < 1e-12;
+        assert!(r.iter().all(|&r| near(r, 1e-3) || near(r, 5e-4)), "{r:?}");
+        let coarse = back.array("PointData", "coarse").unwrap().i64s().unwrap();
+        assert!(coarse.iter().zip(&r).all(|(&c, &r)| (c == 1) == near(r, 1e-3)));
+        assert!(coarse.contains(&0) && coarse.contains(&1));
+        let id = back.array("PointData", "particle_id").unwrap().i64s().unwrap();
+        assert_eq!(id, (0..120).collect::<Vec<i64>>());
+        // Every sphere lies in the 9 mm mould.
+        assert!(back.points.iter().all(|p| (p[0] * p[0] + p[1] * p[1]).sqrt() < 4.5e-3 && p[2] > 0.0));
+    }
+    let pvd = std::fs::read_to_string(snaps.join("tiny.pvd")).unwrap();
+    let sets: Vec<&str> = pvd.lines().filter(|l| l.contains("<DataSet")).collect();
+    assert_eq!(sets.len(), 2, "{pvd}");
+    assert!(sets[0].contains("timestep=\"1e0\"") && sets[0].contains("file=\"tiny_0001.vtu\""), "{pvd}");
+    assert!(sets[1].contains("timestep=\"2e0\"") && sets[1].contains("file=\"tiny_0002.vtu\""), "{pvd}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,7 +7,7 @@ use common::aggpack;
 fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {
     let dir = common::temp_dir("shapes");
     let obj = dir.join("p.obj");
-    let vtk = dir.join("p.vtk");
+    let vtk = dir.join("p.vtp");
     let out = aggpack()
         .args(["shapes", "generate", "--d2", "0.1", "--d3", "0.05", "--d8", "0.01", "-n", "3", "--seed", "7", "--json"])
         .arg("--obj")
@@ -28,7 +28,12 @@ fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {
     }
     let obj_text = std::fs::read_to_string(&obj).unwrap();
     assert_eq!(obj_text.lines().filter(|l| l.starts_with("v ")).count(), 3 * 2562);
-    assert!(std::fs::read_to_string(&vtk).unwrap().contains("POLYGONS 15360"));
+    // 3 particles of 5120 triangles, each with its particle's id.
+    let back = vtk_xml::read(&vtk).unwrap();
+    assert_eq!(back.points.len(), 3 * 2562);
+    let id = back.array("CellData", "particle_id").unwrap().i64s().unwrap();
+    assert_eq!(id.len(), 15360);
+    assert!((0..3).all(|k| id[5120 * k..5120 * (k + 1)].iter().all(|&i| i == k as i64)));
     // same seed, same output
     let again = aggpack()
         .args(["shapes", "generate", "--d2", "0.1", "--d3", "0.05", "--d8", "0.01", "-n", "3", "--seed", "7", "--json"])

@@ -44,7 +44,7 @@ fn refused(o: &Output, needles: &[&str]) {
 fn a_full_stdout_is_an_error_not_a_panic() {
     let dir = common::temp_dir("unix-full");
     let dem_out = dir.display().to_string();
-    let pack_out = dir.join("p.vtk").display().to_string();
+    let pack_out = dir.join("p.vtp").display().to_string();
     let cases: Vec<Vec<&str>> = vec![
         vec!["gradation", GRADATION],
         vec!["gradation", GRADATION, "--json"],
@@ -138,11 +138,11 @@ fn sizes_beyond_the_limits_are_refused_before_allocating() {
 
     let o = aggpack()
         .args(["pack", "--box", "0,0,0,1,1,1", "-n", "1000000000000", "-o"])
-        .arg(dir.join("p.vtk"))
+        .arg(dir.join("p.vtp"))
         .output()
         .unwrap();
     refused(&o, &["-n 1000000000000", "--max-cells"]);
-    assert!(!dir.join("p.vtk").exists());
+    assert!(!dir.join("p.vtp").exists());
     let o = aggpack()
         .args([
             "voronoi",
@@ -191,7 +191,7 @@ fn inputs_that_make_a_result_non_finite_are_refused() {
         .args(["pack", "--box", "0,0,0,1,1,1", "--volumes"])
         .arg(&v)
         .arg("-o")
-        .arg(dir.join("p.vtk"))
+        .arg(dir.join("p.vtp"))
         .output()
         .unwrap();
     refused(&o, &["volume"]);

@@ -61,10 +61,13 @@ fn voronoi_refuses_bad_input_with_a_message() {
 #[test]
 fn pack_writes_contained_particles() {
     let dir = common::temp_dir("pack-cli");
-    let vtk = dir.join("pack.vtk");
+    let vtk = dir.join("pack.vtp");
+    let cells = dir.join("cells.vtp");
     let out = aggpack()
         .args(["pack", "-n", "30", "--box", "0,0,0,1,1,1", "--mesh-level", "2", "--json", "-o"])
         .arg(&vtk)
+        .arg("--cells-vtk")
+        .arg(&cells)
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -74,9 +77,34 @@ fn pack_writes_contained_particles() {
     assert!(v["worst_containment_violation"].as_f64().unwrap() <= 1e-12);
     let phi = v["solid_fraction"].as_f64().unwrap();
     assert!(phi > 0.0 && phi <= 0.5 + 1e-12);
-    let text = std::fs::read_to_string(&vtk).unwrap();
-    assert!(text.starts_with("# vtk DataFile"));
-    assert!(text.contains(&format!("POINTS {} double", 30 * 162)));
+    // The particles: 30 meshes of 162 vertices and 320 triangles, each triangle with its particle's id.
+    let back = vtk_xml::read(&vtk).unwrap();
+    assert_eq!(back.kind, "PolyData");
+    assert_eq!(back.points.len(), 30 * 162);
+    assert!(back.points.iter().all(|p| p.iter().all(|x| (-1e-9..=1.0 + 1e-9).contains(x))));
+    let off = back.array("Polys", "offsets").unwrap().i64s().unwrap();
+    assert_eq!(off, (1..=30 * 320).map(|k| 3 * k).collect::<Vec<i64>>());
+    let id = back.array("CellData", "particle_id").unwrap().i64s().unwrap();
+    assert!((0..30).all(|k| id[320 * k..320 * (k + 1)].iter().all(|&i| i == k as i64)));
+    // The cells: every face a polygon of at least 3 points inside the box, with its cell's id; every cell has
+    // faces.
+    let back = vtk_xml::read(&cells).unwrap();
+    let conn = back.array("Polys", "connectivity").unwrap().i64s().unwrap();
+    let off = back.array("Polys", "offsets").unwrap().i64s().unwrap();
+    assert!(off.windows(2).all(|w| w[1] - w[0] >= 3) && off[0] >= 3 && *off.last().unwrap() == conn.len() as i64);
+    assert!(back.points.iter().all(|p| p.iter().all(|x| (-1e-9..=1.0 + 1e-9).contains(x))));
+    let id = back.array("CellData", "cell_id").unwrap().i64s().unwrap();
+    assert_eq!(id.len(), off.len());
+    assert!((0..30).all(|k| id.contains(&k)));
+    // A legacy .vtk name is refused, naming the flag and the name to give.
+    let out = aggpack()
+        .args(["pack", "-n", "3", "--box", "0,0,0,1,1,1", "--mesh-level", "1", "-o"])
+        .arg(dir.join("old.vtk"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && e.contains("-o") && e.contains("old.vtp") && e.contains("legacy"), "{e}");
+    assert!(!dir.join("old.vtk").exists() && !dir.join("old.vtp").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

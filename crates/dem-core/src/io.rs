@@ -1,10 +1,10 @@
-//! Particle files: `x y z r` clouds (the shared settle clouds), CSV state, and legacy VTK for ParaView.
+//! Particle files: `x y z r` clouds (the shared settle clouds) and CSV state. ParaView output is the CLI's, through
+//! `vtk-xml`: this crate hands it spheres and walls and knows no file format for it.
 
 use std::io::Write;
 use std::path::Path;
 
 use crate::error::DemError;
-use crate::walls::{Wall, WallShape};
 use crate::Spheres;
 
 /// Parses an `x y z r` cloud (metres; whitespace or comma separated; `#` starts a comment; blank lines skipped).
@@ -88,94 +88,6 @@ pub fn write_csv(path: &Path, sp: &Spheres) -> Result<(), DemError> {
             "{i},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
             p[0], p[1], p[2], sp.radius[i], v[0], v[1], v[2], w[0], w[1], w[2], f[0], f[1], f[2]
         ));
-    }
-    write_atomic(path, s.as_bytes())
-}
-
-/// Writes the spheres as a legacy-VTK polydata file (points with radius, velocity, angular velocity, force).
-pub fn write_vtk_particles(path: &Path, sp: &Spheres) -> Result<(), DemError> {
-    let n = sp.len();
-    let mut s = String::with_capacity(n * 200);
-    s.push_str("# vtk DataFile Version 3.0\naggpack dem-core particles\nASCII\nDATASET POLYDATA\n");
-    s.push_str(&format!("POINTS {n} double\n"));
-    for p in &sp.pos {
-        s.push_str(&format!("{:e} {:e} {:e}\n", p[0], p[1], p[2]));
-    }
-    s.push_str(&format!("VERTICES {n} {}\n", 2 * n));
-    for i in 0..n {
-        s.push_str(&format!("1 {i}\n"));
-    }
-    s.push_str(&format!("POINT_DATA {n}\nSCALARS radius double 1\nLOOKUP_TABLE default\n"));
-    for r in &sp.radius {
-        s.push_str(&format!("{r:e}\n"));
-    }
-    for (name, arr) in [("velocity", &sp.vel), ("angular_velocity", &sp.omega), ("force", &sp.force)] {
-        s.push_str(&format!("VECTORS {name} double\n"));
-        for v in arr.iter() {
-            s.push_str(&format!("{:e} {:e} {:e}\n", v[0], v[1], v[2]));
-        }
-    }
-    write_atomic(path, s.as_bytes())
-}
-
-/// Writes the walls as a legacy-VTK polydata file: planes as squares of half-size `extent_m` around their
-/// point, cylinders as 32-facet tubes.
-pub fn write_vtk_walls(path: &Path, walls: &[Wall], extent_m: f64) -> Result<(), DemError> {
-    let mut pts: Vec<[f64; 3]> = Vec::new();
-    let mut polys: Vec<Vec<usize>> = Vec::new();
-    for w in walls {
-        match w.shape {
-            WallShape::Plane { point_m, normal } => {
-                let a = if normal[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-                let u = crate::math::cross(normal, a);
-                let u = crate::math::scale(u, 1.0 / crate::math::norm(u));
-                let v = crate::math::cross(normal, u);
-                let b = pts.len();
-                for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                    pts.push(crate::math::add(
-                        point_m,
-                        crate::math::add(crate::math::scale(u, su * extent_m), crate::math::scale(v, sv * extent_m)),
-                    ));
-                }
-                polys.push(vec![b, b + 1, b + 2, b + 3]);
-            }
-            WallShape::Cylinder { base_m, axis, radius_m, length_m } => {
-                let a = if axis[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-                let u = crate::math::cross(axis, a);
-                let u = crate::math::scale(u, 1.0 / crate::math::norm(u));
-                let v = crate::math::cross(axis, u);
-                let b = pts.len();
-                let m = 32;
-                for k in 0..m {
-                    let t = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
-                    let rad = crate::math::add(
-                        crate::math::scale(u, radius_m * t.cos()),
-                        crate::math::scale(v, radius_m * t.sin()),
-                    );
-                    pts.push(crate::math::add(base_m, rad));
-                    pts.push(crate::math::add(crate::math::add(base_m, rad), crate::math::scale(axis, length_m)));
-                }
-                for k in 0..m {
-                    let k1 = (k + 1) % m;
-                    polys.push(vec![b + 2 * k, b + 2 * k1, b + 2 * k1 + 1, b + 2 * k + 1]);
-                }
-            }
-        }
-    }
-    let mut s = String::new();
-    s.push_str("# vtk DataFile Version 3.0\naggpack dem-core walls\nASCII\nDATASET POLYDATA\n");
-    s.push_str(&format!("POINTS {} double\n", pts.len()));
-    for p in &pts {
-        s.push_str(&format!("{:e} {:e} {:e}\n", p[0], p[1], p[2]));
-    }
-    let size: usize = polys.iter().map(|p| p.len() + 1).sum();
-    s.push_str(&format!("POLYGONS {} {size}\n", polys.len()));
-    for p in &polys {
-        s.push_str(&p.len().to_string());
-        for i in p {
-            s.push_str(&format!(" {i}"));
-        }
-        s.push('\n');
     }
     write_atomic(path, s.as_bytes())
 }

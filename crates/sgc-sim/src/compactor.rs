@@ -266,6 +266,12 @@ pub trait Observer {
     fn progress(&mut self, _steps: u64) {}
     /// A gyration finished.
     fn gyration(&mut self, _record: &GyrationRecord) {}
+    /// The spheres at the end of a gyration that is a multiple of `output.vtk_every` (after
+    /// [`Observer::gyration`]). The default drops it: an observer that writes files (the CLI writes ParaView
+    /// `.vtu` files and a `.pvd` series) overrides it, and its error stops the run as [`SgcError::Snapshot`].
+    fn snapshot(&mut self, _frame: &crate::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        Ok(())
+    }
 }
 
 /// An observer that ignores everything.
@@ -417,7 +423,7 @@ pub fn resume(spec: &SgcSpec, path: &Path, observer: &mut dyn Observer) -> Resul
     }
 }
 
-/// Gyrates to `spec.gyration.gyrations`, with VTK snapshots and checkpoints, then measures.
+/// Gyrates to `spec.gyration.gyrations`, with checkpoints and snapshots to the observer, then measures.
 fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Observer) -> Result<SgcReport, SgcError> {
     let n_gyr = spec.gyration.gyrations;
     if g.gyrations_done() > n_gyr {
@@ -436,21 +442,25 @@ fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Obser
     team.hold(|| -> Result<(), SgcError> {
         while g.gyrations_done() < n_gyr {
             if let Some(rec) = g.step()? {
-                let every = spec.output.vtk_every;
-                if every > 0 && rec.gyration.is_multiple_of(every) {
-                    let dir = std::path::PathBuf::from(spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into()));
-                    crate::vtk::write_spheres(
-                        &dir.join(format!("{}_{:04}.vtk", spec.name, rec.gyration)),
-                        &g.scene.spheres().pos,
-                        &g.scene.spheres().radius,
-                        &g.sphere_coarse,
-                    )?;
-                }
                 let every = spec.output.checkpoint_every;
                 if every > 0 && rec.gyration.is_multiple_of(every) {
                     g.write_checkpoint(&ckpt)?;
                 }
                 obs.gyration(&rec);
+                let every = spec.output.vtk_every;
+                if every > 0 && rec.gyration.is_multiple_of(every) {
+                    let frame = crate::Snapshot {
+                        name: &spec.name,
+                        dir: spec.output.snapshot_dir(),
+                        gyration: rec.gyration,
+                        time_s: g.scene.time_s(),
+                        centres: &g.scene.spheres().pos,
+                        radii: &g.scene.spheres().radius,
+                        coarse: &g.sphere_coarse,
+                        particle_of_sphere: g.layout.as_ref().map(|l| l.particle_of_sphere.as_slice()),
+                    };
+                    obs.snapshot(&frame).map_err(|source| SgcError::Snapshot { gyration: rec.gyration, source })?;
+                }
             }
             if g.k.is_multiple_of(1000) {
                 obs.progress(g.k);
@@ -1337,6 +1347,8 @@ gyrations = 2
     struct KeepFirst {
         from: std::path::PathBuf,
         to: std::path::PathBuf,
+        /// Gyration, time, spheres, coarse spheres and particle ids of each snapshot handed over.
+        snapshots: Vec<(u32, f64, usize, usize, Vec<usize>)>,
     }
     impl Observer for KeepFirst {
         fn gyration(&mut self, r: &GyrationRecord) {
@@ -1344,6 +1356,22 @@ gyrations = 2
             if r.gyration == 1 {
                 std::fs::copy(&self.from, &self.to).unwrap();
             }
+        }
+        fn snapshot(&mut self, f: &crate::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            assert!(
+                f.radii.len() == f.centres.len() && f.coarse.len() == f.centres.len() && f.name.starts_with("tiny")
+            );
+            let coarse = f.coarse.iter().filter(|&&c| c).count();
+            self.snapshots.push((f.gyration, f.time_s, f.centres.len(), coarse, f.particle_ids()));
+            Ok(())
+        }
+    }
+
+    /// An observer whose snapshots fail (a disk that is full).
+    struct Refuses;
+    impl Observer for Refuses {
+        fn snapshot(&mut self, _: &crate::Snapshot) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+            Err("no space left".into())
         }
     }
 
@@ -1355,7 +1383,20 @@ gyrations = 2
         let mut spec = tiny_spec();
         spec.output.checkpoint_every = 1;
         spec.output.checkpoint_file = Some(ckpt.display().to_string());
-        let a = run(&spec, &mut KeepFirst { from: ckpt.clone(), to: ckpt1.clone() }).unwrap();
+        spec.output.vtk_every = 1;
+        let mut keep = KeepFirst { from: ckpt.clone(), to: ckpt1.clone(), snapshots: Vec::new() };
+        let a = run(&spec, &mut keep).unwrap();
+        // A snapshot per gyration, of every sphere, the coarse ones flagged, each sphere its own particle.
+        let snaps = &keep.snapshots;
+        assert_eq!(snaps.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 2]);
+        assert!(snaps[0].1 > 0.0 && snaps[1].1 > snaps[0].1, "{:?}", (snaps[0].1, snaps[1].1));
+        for s in snaps {
+            assert!(s.2 == a.particles && s.3 > 0 && s.3 < s.2, "{} spheres, {} coarse", s.2, s.3);
+            assert_eq!(s.4, (0..a.particles).collect::<Vec<_>>());
+        }
+        // An observer's failed snapshot stops the run, naming the gyration and the observer's reason.
+        let e = resume(&spec, &ckpt1, &mut Refuses).unwrap_err().to_string();
+        assert!(e.contains("snapshot at gyration 2") && e.contains("no space left"), "{e}");
         eprintln!("{:?} {:?} steps {} dt {}", a.phase_times, a.measures, a.steps, a.dt_s);
         // The run resumed from the checkpoint of gyration 1, on another thread count, is the same run.
         let mut rest = spec.clone();
@@ -1492,6 +1533,7 @@ members = [[-0.4, -0.4, 0.0, 0.45], [0.4, -0.4, 0.0, 0.45], [-0.4, 0.4, 0.0, 0.4
         let ckpt = dir.join("c.sgc-checkpoint");
         spec.output.checkpoint_every = 1;
         spec.output.checkpoint_file = Some(ckpt.display().to_string());
+        spec.output.vtk_every = 1;
         let g = Gyrator::<LinearCoulomb>::prepare(&spec, &mut Silent).unwrap();
         let clumps = g.scene().clumps().map_or(0, |c| c.len());
         let n_coarse = g.set.coarse_count();
@@ -1502,8 +1544,18 @@ members = [[-0.4, -0.4, 0.0, 0.45], [0.4, -0.4, 0.0, 0.45], [-0.4, 0.4, 0.0, 0.4
         let v_coarse: f64 =
             g.set.radii_m.iter().zip(&g.set.is_coarse).filter(|x| *x.1).map(|(r, _)| 4.0 / 3.0 * PI * r.powi(3)).sum();
         assert!((v_clumps / v_coarse - 1.0).abs() < 5e-3, "{v_clumps} vs {v_coarse}");
-        let a = drive(g, &spec, &mut Silent).unwrap();
+        let mut keep = KeepFirst { from: ckpt.clone(), to: dir.join("c1.sgc-checkpoint"), snapshots: Vec::new() };
+        let a = drive(g, &spec, &mut keep).unwrap();
         eprintln!("{:?} {:?} {:?}", a.gyrations, a.measures, a.phase_times);
+        // The snapshot's spheres carry their particle: the free spheres first, one each, then the members of each
+        // clump in a row (3 or 4 of them), every clump coarse.
+        assert_eq!(keep.snapshots.len(), 1);
+        let (_, _, spheres, coarse, ids) = &keep.snapshots[0];
+        let free = a.particles - n_coarse;
+        assert_eq!(ids[..free], (0..a.particles).filter(|i| !ids[free..].contains(i)).collect::<Vec<_>>()[..]);
+        let runs: Vec<usize> = ids[free..].chunk_by(|x, y| x == y).map(<[usize]>::len).collect();
+        assert!(runs.len() == n_coarse && runs.iter().all(|&m| m == 3 || m == 4), "{runs:?}");
+        assert_eq!(*coarse, spheres - free);
         let b = run(&spec, &mut Silent).unwrap();
         assert_eq!(bits(&a), bits(&b));
         // Resuming the checkpoint after the last gyration measures the same state.

@@ -54,4 +54,13 @@ pub enum SgcError {
         /// Why.
         reason: String,
     },
+    /// The run's observer could not take a snapshot (its own error, such as a file it could not write).
+    #[error("snapshot at gyration {gyration}: {source}")]
+    Snapshot {
+        /// The gyration of the snapshot.
+        gyration: u32,
+        /// The observer's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }

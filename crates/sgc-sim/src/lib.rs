@@ -47,14 +47,15 @@ pub mod force_pdf;
 pub mod kinematics;
 pub mod measure;
 pub mod servo;
+pub mod snapshot;
 pub mod spec;
 pub mod specimen;
 pub mod sweep;
 pub mod vec3;
-pub mod vtk;
 
 pub use compactor::{resume, run, GyrationRecord, Observer, SgcReport, Silent};
 pub use error::SgcError;
+pub use snapshot::Snapshot;
 pub use spec::SgcSpec;
 
 /// The README's example, compiled and run as a doctest.

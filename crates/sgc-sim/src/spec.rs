@@ -381,9 +381,11 @@ pub struct OutputSpec {
     /// Mastic (or binder and fines) volume not represented by particles, mm3: added to the solid
     /// volume in %Gmm. 0 (the default) reports the packing of the simulated particles only.
     pub mastic_volume_mm3: f64,
-    /// Write a VTK snapshot every this many gyrations (0: none).
+    /// Hand a snapshot of the spheres to the run's observer every this many gyrations (0: none):
+    /// `aggpack sgc run` writes each as `<vtk_dir>/<name>_<gyration>.vtu` (binary VTK XML, with `radius_m`,
+    /// `coarse` and `particle_id`) and the series `<vtk_dir>/<name>.pvd` for ParaView.
     pub vtk_every: u32,
-    /// Folder of the VTK snapshots.
+    /// Folder of the snapshots (default `vtk`).
     pub vtk_dir: Option<String>,
     /// Write a checkpoint every this many gyrations (0: none; CLI `--checkpoint-every`). The file holds the
     /// compactor's state and the dem-core checkpoint, is replaced atomically (temporary file, fsync, rename),
@@ -413,6 +415,10 @@ impl OutputSpec {
     /// Where checkpoints of the run named `name` go.
     pub fn checkpoint_path(&self, name: &str) -> std::path::PathBuf {
         self.checkpoint_file.clone().unwrap_or_else(|| format!("{name}.sgc-checkpoint")).into()
+    }
+    /// The folder the snapshots are asked for in (`vtk_dir`, default `vtk`).
+    pub fn snapshot_dir(&self) -> &std::path::Path {
+        std::path::Path::new(self.vtk_dir.as_deref().unwrap_or("vtk"))
     }
 }
 

@@ -1,4 +1,5 @@
-//! Mesh export: Wavefront OBJ, ASCII STL, and legacy VTK polydata (ParaView).
+//! Mesh export: Wavefront OBJ and ASCII STL. For ParaView the CLI hands the meshes (`TriMesh::vertices` and
+//! `faces`) to `vtk-xml`; this crate writes no VTK format.
 
 use crate::error::{Result, ShapeError};
 use crate::mesh::{cross, norm, sub, TriMesh};
@@ -59,35 +60,6 @@ pub fn write_stl(meshes: &[TriMesh], mut w: impl Write) -> Result<()> {
     Ok(())
 }
 
-/// Writes the meshes as legacy-VTK polydata with a cell field `particle_id`.
-pub fn write_vtk(meshes: &[TriMesh], mut w: impl Write) -> Result<()> {
-    let e = io("VTK");
-    let nv: usize = meshes.iter().map(|m| m.vertices.len()).sum();
-    let nf: usize = meshes.iter().map(|m| m.faces.len()).sum();
-    writeln!(w, "# vtk DataFile Version 3.0\naggpack shape-gen particles\nASCII\nDATASET POLYDATA\nPOINTS {nv} double")
-        .map_err(&e)?;
-    for m in meshes {
-        for v in &m.vertices {
-            writeln!(w, "{:.9} {:.9} {:.9}", v[0], v[1], v[2]).map_err(&e)?;
-        }
-    }
-    writeln!(w, "POLYGONS {nf} {}", 4 * nf).map_err(&e)?;
-    let mut base = 0usize;
-    for m in meshes {
-        for f in &m.faces {
-            writeln!(w, "3 {} {} {}", f[0] as usize + base, f[1] as usize + base, f[2] as usize + base).map_err(&e)?;
-        }
-        base += m.vertices.len();
-    }
-    writeln!(w, "CELL_DATA {nf}\nSCALARS particle_id int 1\nLOOKUP_TABLE default").map_err(&e)?;
-    for (i, m) in meshes.iter().enumerate() {
-        for _ in &m.faces {
-            writeln!(w, "{i}").map_err(&e)?;
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,10 +77,6 @@ mod tests {
         let mut stl = Vec::new();
         write_stl(&ms, &mut stl).unwrap();
         assert_eq!(String::from_utf8(stl).unwrap().matches("facet normal").count(), 160);
-        let mut vtk = Vec::new();
-        write_vtk(&ms, &mut vtk).unwrap();
-        let v = String::from_utf8(vtk).unwrap();
-        assert!(v.contains("POINTS 84 double") && v.contains("POLYGONS 160 640") && v.contains("CELL_DATA 160"));
         assert_eq!(ms[1].vertices[0][0] - ms[0].vertices[0][0], 3.0);
     }
 }

@@ -18,7 +18,7 @@
 //! 5. [`descriptors`](mod@descriptors): flatness, elongation (Eq 5.1), roundness (Eq 5.2, curvature form),
 //!    regularity (Eq 5.3, area form, clamped), sphericity (Eq 5.4), with volume, centroid,
 //!    inertia and principal axes from [`mesh::TriMesh::mass_properties`].
-//! 6. [`classes`] (Tables 5.1-5.3), [`inverse`] (targets -> spectrum), [`export`] (OBJ, STL, VTK),
+//! 6. [`classes`] (Tables 5.1-5.3), [`inverse`] (targets -> spectrum), [`export`] (OBJ, STL),
 //!    [`clump`] (ODEC, Ferellec-McDowell: Dmax, Rmin, Pmax).
 //!
 //! ## Accuracy (tested)

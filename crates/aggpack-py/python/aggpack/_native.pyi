@@ -403,7 +403,9 @@ def sgc_run(
     progress: Optional[Callable[[Record], Any]] = None,
 ) -> Record:
     """Per-gyration arrays (``height_mm``, ``pct_gmm``, ``servo_mean_error``, ``ram_force_n`` in N, ...),
-    ``target_ram_force_n``, ``measures``, timings, ``records``. Exported as ``aggpack.sgc.run``."""
+    ``target_ram_force_n``, ``measures``, timings, ``records``. With ``output.vtk_every`` in the spec, writes
+    the ParaView snapshots ``<vtk_dir>/<name>_<gyration>.vtu`` and the series ``<vtk_dir>/<name>.pvd``.
+    Exported as ``aggpack.sgc.run``."""
 
 def sweep_cases(manifest: Path) -> Record:
     """``name``, ``hash``, ``cases`` (``index``, ``id``, ``seed``, ``spec``)."""

@@ -122,8 +122,9 @@ fn earlier_output(dir: &std::path::Path, final_cloud: Option<&std::path::Path>) 
     entries.flatten().map(|e| e.path()).find(|p| {
         let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         name == "checkpoint.bin"
+            || name == "dem.pvd"
             || ["particles_", "walls_"].iter().any(|pre| name.starts_with(pre))
-                && (name.ends_with(".vtk") || name.ends_with(".csv"))
+                && [".vtu", ".vtp", ".csv"].iter().any(|ext| name.ends_with(ext))
     })
 }
 
@@ -367,4 +368,22 @@ fn run_scene(a: RunArgs) -> Result<()> {
         bail!("the run stopped: {s}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The ParaView frames, the series and the CSV frames of a run are an earlier run's output; other files are not.
+    #[test]
+    fn frames_and_series_are_earlier_output() {
+        let dir = std::env::temp_dir().join(format!("aggpack-dem-earlier-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("notes.txt"), "").unwrap();
+        assert_eq!(super::earlier_output(&dir, None), None);
+        for f in ["walls_000000100.vtp", "dem.pvd", "particles_000000100.vtu", "particles_000000100.csv"] {
+            std::fs::write(dir.join(f), "").unwrap();
+            assert_eq!(super::earlier_output(&dir, None), Some(dir.join(f)), "{f}");
+            std::fs::remove_file(dir.join(f)).unwrap();
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -1,4 +1,4 @@
-//! `aggpack pack`: a constrained-Voronoi sample of particles, as VTK.
+//! `aggpack pack`: a constrained-Voronoi sample of particles, for ParaView.
 //!
 //! The domain (box or cylinder) is cut into `-n` cells whose volumes follow a normal
 //! distribution with `--cv` (or the volumes of `--volumes FILE`, one column `volume`), by the
@@ -6,8 +6,8 @@
 //! (`--method moves`); each cell gets one star-shaped particle from `shape-gen` (spectrum
 //! `--d2 --d3 --d8`, geodesic mesh `--mesh-level`), randomly oriented, moved and turned to be as
 //! large as the cell allows (`--optimise N` evaluations; 0: at the centroid) and scaled to
-//! `--solid-fraction`. Writes the particles (`-o`, legacy VTK polydata) and
-//! optionally the cells (`--cells-vtk`).
+//! `--solid-fraction`. Writes the particles (`-o FILE.vtp`) and optionally the cells (`--cells-vtk FILE.vtp`),
+//! both binary VTK XML polydata for ParaView (`crate::paraview`).
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, ValueEnum};
@@ -15,7 +15,6 @@ use rand::SeedableRng;
 use serde::Serialize;
 use shape_gen::mesh::TriMesh;
 use shape_gen::{Generator, Spectrum};
-use std::io::Write;
 use std::path::PathBuf;
 use voronoi_cvt::cvt::{power_newton, random_moves, PowerNewtonParams, RandomMoveParams, TargetVolumes, Wasserstein};
 use voronoi_cvt::fill::{check_particle, containment_violation, fill_cell, rotate};
@@ -92,10 +91,11 @@ pub struct Args {
     /// Seed of every random choice.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output VTK file of the particles (`-`: stdout; an existing file needs --force).
-    #[arg(short = 'o', long, default_value = "pack.vtk")]
+    /// Output file of the particles for ParaView: binary VTK XML polydata (.vtp, triangles with a `particle_id`
+    /// per triangle; `-`: stdout; an existing file needs --force).
+    #[arg(short = 'o', long, default_value = "pack.vtp")]
     pub output: PathBuf,
-    /// Also write the cells as VTK polygons.
+    /// Also write the cells for ParaView: binary VTK XML polydata (.vtp, a polygon per face with the `cell_id`).
     #[arg(long)]
     pub cells_vtk: Option<PathBuf>,
     /// Print the summary as JSON.
@@ -169,38 +169,6 @@ fn read_volumes(path: &std::path::Path, max_cells: usize) -> Result<Vec<f64>> {
     Ok(v)
 }
 
-fn write_cells_vtk(cells: &[Cell], w: &mut dyn Write) -> Result<()> {
-    let nv: usize = cells.iter().map(|c| c.vertices.len()).sum();
-    let nf: usize = cells.iter().map(|c| c.faces.len()).sum();
-    let nidx: usize = cells.iter().flat_map(|c| c.faces.iter().map(|f| c.face_vertices(f).len() + 1)).sum();
-    writeln!(w, "# vtk DataFile Version 3.0\naggpack voronoi-cvt cells\nASCII\nDATASET POLYDATA\nPOINTS {nv} double")?;
-    for c in cells {
-        for v in &c.vertices {
-            writeln!(w, "{:.9} {:.9} {:.9}", v[0], v[1], v[2])?;
-        }
-    }
-    writeln!(w, "POLYGONS {nf} {nidx}")?;
-    let mut base = 0;
-    for c in cells {
-        for f in &c.faces {
-            let idx = c.face_vertices(f);
-            write!(w, "{}", idx.len())?;
-            for k in idx {
-                write!(w, " {}", *k as usize + base)?;
-            }
-            writeln!(w)?;
-        }
-        base += c.vertices.len();
-    }
-    writeln!(w, "CELL_DATA {nf}\nSCALARS cell_id int 1\nLOOKUP_TABLE default")?;
-    for c in cells {
-        for _ in &c.faces {
-            writeln!(w, "{}", c.seed)?;
-        }
-    }
-    Ok(())
-}
-
 /// Runs `aggpack pack`.
 pub fn run(args: Args) -> Result<()> {
     let domain = super::voronoi::domain_from(&args.bounds, &args.cylinder, args.sides)?;
@@ -224,9 +192,14 @@ pub fn run(args: Args) -> Result<()> {
     if args.realisations == 0 {
         bail!("--realisations must be at least 1, got 0");
     }
+    crate::paraview::check_extension(&args.output, "vtp", "-o")?;
     crate::files::check_output(&args.output).context("-o")?;
     if let Some(p) = &args.cells_vtk {
+        crate::paraview::check_extension(p, "vtp", "--cells-vtk")?;
         crate::files::check_output(p).context("--cells-vtk")?;
+    }
+    if crate::files::is_std(&args.output) && args.cells_vtk.as_deref().is_some_and(crate::files::is_std) {
+        bail!("-o - and --cells-vtk - would both write to stdout: give one of them a file name");
     }
     if crate::files::is_std(&args.output) && args.json {
         bail!("-o - writes the particles to stdout, where --json writes the summary: give -o FILE with --json");
@@ -299,9 +272,9 @@ pub fn run(args: Args) -> Result<()> {
             [p.center[0] + p.scale * r[0], p.center[1] + p.scale * r[1], p.center[2] + p.scale * r[2]]
         }));
     }
-    crate::files::write_with(&args.output, |w| Ok(shape_gen::export::write_vtk(&meshes, w)?))?;
+    crate::files::write_with(&args.output, |w| crate::paraview::write_meshes_to(w, &meshes))?;
     if let Some(p) = &args.cells_vtk {
-        crate::files::write_with(p, |w| write_cells_vtk(&cells, w))?;
+        crate::files::write_with(p, |w| crate::paraview::write_cells_to(w, &cells))?;
     }
     let s = PackReport {
         cells: n,

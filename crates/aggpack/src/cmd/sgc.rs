@@ -1,6 +1,7 @@
 //! `aggpack sgc run SPEC.toml [--json] [--threads N] [--quiet] [--checkpoint-every K] [--checkpoint-file F]
 //! [--resume FILE]`: one virtual gyratory compaction, checkpointed and resumable (`-` reads the spec from
-//! stdin).
+//! stdin). With `output.vtk_every` it writes the compactor's snapshots for ParaView
+//! ([`crate::paraview::SgcSnapshots`]).
 
 use anyhow::Context;
 use sgc_sim::compactor::{GyrationRecord, Observer, SgcReport};
@@ -175,14 +176,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "sgc run: {}: settle, load, then {} gyrations (the time is estimated after the first steps)",
         spec.name, spec.gyration.gyrations
     ));
-    let mut obs = Bar { progress, plan: None, started: None };
+    let mut bar = Bar { progress, plan: None, started: None };
+    let snapshots = crate::paraview::SgcSnapshots::new(a.resume.is_some());
+    let mut obs = crate::paraview::WithSnapshots { inner: &mut bar, out: snapshots };
     let report = match &a.resume {
         Some(f) => {
             sgc_sim::compactor::resume(&spec, f, &mut obs).with_context(|| format!("resuming from {}", f.display()))?
         }
         None => sgc_sim::run(&spec, &mut obs)?,
     };
-    obs.progress.finish();
+    let snapshots = obs.out;
+    bar.progress.finish();
     // The checkpoint and the snapshots are the run's own files, replaced as the run passes them; they are
     // written at the gyrations that are multiples of their interval.
     let n = spec.gyration.gyrations;
@@ -194,10 +198,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             spec.output.checkpoint_path(&spec.name).display()
         );
     }
-    let every = spec.output.vtk_every;
-    if every > 0 && n >= every {
-        let dir = spec.output.vtk_dir.clone().unwrap_or_else(|| "vtk".into());
-        eprintln!("sgc run: wrote VTK snapshots every {every} gyrations to {dir}");
+    if let Some(dir) = snapshots.dir() {
+        eprintln!(
+            "sgc run: wrote {} snapshots (every {} gyrations, .vtu) and the series {} to {}",
+            snapshots.written,
+            spec.output.vtk_every,
+            format_args!("{}.pvd", spec.name),
+            dir.display()
+        );
     }
     crate::out::check_finite(&report).with_context(|| crate::files::name(&a.spec))?;
     if a.json {

@@ -1,6 +1,6 @@
 //! `aggpack shapes`: virtual aggregate particles with target shape descriptors (shape-gen).
 //!
-//! * `aggpack shapes generate --d2 .. --d3 .. --d8 .. -n N --seed S [--json] [--obj|--stl|--vtk FILE]`
+//! * `aggpack shapes generate --d2 .. --d3 .. --d8 .. -n N --seed S [--json] [--obj|--stl FILE] [--vtk FILE.vtp]`
 //!   draws N particles (Mollon & Zhao 2014 random field, fast spherical-harmonic path, 2562-vertex
 //!   mesh) and prints their flatness, elongation, roundness, sphericity and regularity with the
 //!   classes of Tables 5.1-5.3.
@@ -9,7 +9,7 @@
 
 use anyhow::{Context, Result};
 use shape_gen::classes::{form_designation, roundness_class, sphericity_class, RoundnessScheme};
-use shape_gen::export::{layout_grid, write_obj, write_stl, write_vtk};
+use shape_gen::export::{layout_grid, write_obj, write_stl};
 use shape_gen::inverse::{
     fit_observed, max_fit_evaluations, summarize, DescriptorTargets, FitParams, DESCRIPTOR_NAMES,
 };
@@ -88,7 +88,8 @@ struct GenerateArgs {
     /// Write the particles as ASCII STL.
     #[arg(long)]
     stl: Option<std::path::PathBuf>,
-    /// Write the particles as legacy VTK polydata (ParaView).
+    /// Write the particles for ParaView as binary VTK XML polydata (FILE.vtp: triangles with a `particle_id`
+    /// per triangle; `-`: stdout).
     #[arg(long)]
     vtk: Option<std::path::PathBuf>,
     /// The most particles `-n` may ask for (memory grows with them).
@@ -165,6 +166,9 @@ fn generate(a: GenerateArgs) -> Result<()> {
     if to_stdout > 1 || (to_stdout == 1 && a.json) {
         anyhow::bail!("only one of --obj, --stl, --vtk and --json can write to stdout (-)");
     }
+    if let Some(p) = &a.vtk {
+        crate::paraview::check_extension(p, "vtp", "--vtk")?;
+    }
     for (p, flag) in outputs {
         if let Some(p) = p {
             crate::files::check_output(p).context(flag)?;
@@ -184,7 +188,7 @@ fn generate(a: GenerateArgs) -> Result<()> {
     };
     write(&a.obj, &|w| Ok(write_obj(&laid, w)?))?;
     write(&a.stl, &|w| Ok(write_stl(&laid, w)?))?;
-    write(&a.vtk, &|w| Ok(write_vtk(&laid, w)?))?;
+    write(&a.vtk, &|w| crate::paraview::write_meshes_to(w, &laid))?;
     if a.json {
         crate::out::json(&population_json(&spectrum, a.seed, g.sphere().vertices.len(), &descs)?)?;
     } else {

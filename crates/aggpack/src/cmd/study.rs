@@ -170,7 +170,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     m.cases.first().map(|c| &c.id)
                 )
             })?;
-            let v = run_case(case, threads, &mut Progress)?;
+            let mut progress = Progress;
+            let mut observer = crate::paraview::WithSnapshots { inner: &mut progress, out: Default::default() };
+            let v = run_case(case, threads, &mut observer)?;
             crate::out::json(&v)?;
         }
         Action::Analyse { manifest, out, json, partial, plots, format } => {

@@ -90,7 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let rep = run_shard(&m, shard, &dir, |case| {
                 if shape_study::spec::CaseSpec::is_shape_case(&case.spec) {
                     let t0 = std::time::Instant::now();
-                    let v = super::study::run_case(case, threads, &mut sgc_sim::Silent)?;
+                    let v = super::study::run_case(case, threads, &mut snapshots(&mut sgc_sim::Silent))?;
                     eprintln!(
                         "  case {} {} in {:.1} s",
                         case.id,
@@ -106,7 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     threads: threads.unwrap_or(spec.threads),
                     ..spec
                 };
-                let r = sgc_sim::run(&spec, &mut sgc_sim::Silent)?;
+                let r = sgc_sim::run(&spec, &mut snapshots(&mut sgc_sim::Silent))?;
                 crate::out::check_finite(&r).map_err(|e| sgc_sim::SgcError::Data {
                     what: "the case's report",
                     detail: format!("case {}: {e}", case.id),
@@ -124,4 +124,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A case's observer: silent, writing the snapshots its spec asks for (`output.vtk_every`).
+fn snapshots(silent: &mut sgc_sim::Silent) -> crate::paraview::WithSnapshots<'_, sgc_sim::Silent> {
+    crate::paraview::WithSnapshots { inner: silent, out: crate::paraview::SgcSnapshots::new(false) }
 }
