@@ -9,6 +9,7 @@ use std::collections::{BTreeMap, BTreeSet};
 /// A crate missing here fails the test: a new crate states its place in the layers.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("units-and-materials", &[]),
+    ("numerics", &[]),
     ("gradation", &["units-and-materials"]),
     ("mixdesign", &["units-and-materials"]),
     ("packing-analytic", &[]),

@@ -21,6 +21,7 @@ const TEXT_ENDINGS: &[&str] = &[".rs", ".md", ".toml", ".py", ".sh", ".in", ".tx
 /// The library crates: their public items need doc comments.
 const LIBRARY_CRATES: &[&str] = &[
     "units-and-materials",
+    "numerics",
     "gradation",
     "mixdesign",
     "packing-analytic",
