@@ -94,8 +94,8 @@ pub fn nelder_mead<const N: usize>(
         }
         let mut c = [0.0; N];
         for p in &pts[..N] {
-            for k in 0..N {
-                c[k] += p.0[k] / N as f64;
+            for (ck, xk) in c.iter_mut().zip(&p.0) {
+                *ck += xk / N as f64;
             }
         }
         let worst = pts[N];
@@ -122,8 +122,8 @@ pub fn nelder_mead<const N: usize>(
             } else {
                 let best = pts[0].0;
                 for p in pts.iter_mut().skip(1) {
-                    for k in 0..N {
-                        p.0[k] = best[k] + 0.5 * (p.0[k] - best[k]);
+                    for (xk, bk) in p.0.iter_mut().zip(&best) {
+                        *xk = bk + 0.5 * (*xk - bk);
                     }
                     p.1 = eval(&p.0, &mut evals);
                 }

@@ -31,7 +31,8 @@
 
 use crate::error::{Result, ShapeError};
 use crate::mesh::{cross, dot, norm, sub, TriMesh};
-use crate::optimize::nelder_mead;
+use numerics::nelder_mead::{nelder_mead, NelderMead};
+use numerics::simplex::{maximise, Simplex};
 use parry3d_f64::math::Point;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -413,7 +414,8 @@ pub fn largest_inscribed_sphere_nelder_mead(
     let local = std::cell::RefCell::new(LocalDistance::new(&dist, start, LOCAL_BALL * d0, LOCAL_BALL * d0));
     for budget in budget {
         let f = |x: &[f64; 3]| -local.borrow_mut().distance(&dist, *x);
-        let m = nelder_mead(f, best_x, [h, -h, h], 1e-6 * d0, 1e-10 * d0, budget);
+        let settings = NelderMead { x_tol: 1e-6 * d0, f_tol: Some(1e-10 * d0), ..NelderMead::new([h, -h, h], budget) };
+        let m = nelder_mead(f, best_x, &settings);
         let gain = -m.value - best;
         if gain > 0.0 {
             best = -m.value;
@@ -451,83 +453,31 @@ struct FaceModel {
 }
 
 /// Maximises t subject to t <= d_f + g_f . delta for every model and |delta_i| <= trust: the
-/// Chebyshev centre of the linearised faces in a box, by the dense simplex method on the
-/// tableau (Dantzig 1963) with Bland's rule against cycling. Variables are shifted to be
-/// non-negative: delta = u - trust, t = s + t0 with t0 chosen so that u = s = 0 is feasible.
+/// Chebyshev centre of the linearised faces in a box, by the dense simplex method
+/// ([`numerics::simplex`]: the tableau of Dantzig 1963 with Bland's rule against cycling, ratios
+/// within 1e-15 counted as ties). Variables are shifted to be non-negative: delta = u - trust,
+/// t = s + t0 with t0 chosen so that u = s = 0 is feasible.
 /// Returns (delta, t); `None` if the pivot limit is reached (never seen; the caller stops).
 fn chebyshev_step(models: &[FaceModel], trust: f64) -> Option<([f64; 3], f64)> {
     let m = models.len();
     let rows = m + 3;
-    let cols = 4 + rows + 1; // u1 u2 u3 s | slacks | rhs
-    let rhs = cols - 1;
     let t0 = models.iter().map(|f| f.d - trust * (f.g[0] + f.g[1] + f.g[2])).fold(f64::INFINITY, f64::min);
-    let mut tab = vec![0.0; rows * cols];
-    let mut basis: Vec<usize> = (0..rows).map(|r| 4 + r).collect();
-    for (r, f) in models.iter().enumerate() {
-        let row = &mut tab[r * cols..(r + 1) * cols];
-        row[..3].copy_from_slice(&[-f.g[0], -f.g[1], -f.g[2]]);
-        row[3] = 1.0;
-        row[4 + r] = 1.0;
-        row[rhs] = (f.d - t0 - trust * (f.g[0] + f.g[1] + f.g[2])).max(0.0);
+    // columns u1 u2 u3 s
+    let mut a = Vec::with_capacity(4 * rows);
+    let mut b = Vec::with_capacity(rows);
+    for f in models {
+        a.extend_from_slice(&[-f.g[0], -f.g[1], -f.g[2], 1.0]);
+        b.push(f.d - t0 - trust * (f.g[0] + f.g[1] + f.g[2]));
     }
     for i in 0..3 {
-        let r = m + i;
-        tab[r * cols + i] = 1.0;
-        tab[r * cols + 4 + r] = 1.0;
-        tab[r * cols + rhs] = 2.0 * trust;
+        let mut row = [0.0; 4];
+        row[i] = 1.0;
+        a.extend_from_slice(&row);
+        b.push(2.0 * trust);
     }
-    // reduced costs of the maximisation of s: z_j - c_j, entering where negative
-    let mut obj = vec![0.0; cols];
-    obj[3] = -1.0;
-    let eps = 1e-12;
-    for _ in 0..(50 * rows) {
-        let Some(enter) = (0..rhs).find(|&j| obj[j] < -eps) else {
-            let mut z = [0.0; 4];
-            for (r, &b) in basis.iter().enumerate() {
-                if b < 4 {
-                    z[b] = tab[r * cols + rhs];
-                }
-            }
-            return Some(([z[0] - trust, z[1] - trust, z[2] - trust], z[3] + t0));
-        };
-        let mut leave: Option<(usize, f64)> = None;
-        for r in 0..rows {
-            let a = tab[r * cols + enter];
-            if a > eps {
-                let ratio = tab[r * cols + rhs] / a;
-                let better = match leave {
-                    None => true,
-                    Some((l, best)) => ratio < best - 1e-15 || (ratio <= best + 1e-15 && basis[r] < basis[l]),
-                };
-                if better {
-                    leave = Some((r, ratio));
-                }
-            }
-        }
-        let (lr, _) = leave?;
-        let p = tab[lr * cols + enter];
-        for c in 0..cols {
-            tab[lr * cols + c] /= p;
-        }
-        let pivot_row: Vec<f64> = tab[lr * cols..(lr + 1) * cols].to_vec();
-        for r in 0..rows {
-            if r == lr {
-                continue;
-            }
-            let f = tab[r * cols + enter];
-            if f != 0.0 {
-                for c in 0..cols {
-                    tab[r * cols + c] -= f * pivot_row[c];
-                }
-            }
-        }
-        let f = obj[enter];
-        for c in 0..cols {
-            obj[c] -= f * pivot_row[c];
-        }
-        basis[lr] = enter;
-    }
-    None
+    let settings = Simplex { pivot_tol: 1e-12, tie_tol: 1e-15, max_pivots: Some(50 * rows) };
+    let z = maximise(&a, &b, &[0.0, 0.0, 0.0, 1.0], &settings).ok()?;
+    Some(([z[0] - trust, z[1] - trust, z[2] - trust], z[3] + t0))
 }
 
 /// Point-in-mesh test by the parity of ray crossings (Moeller-Trumbore) along a fixed direction

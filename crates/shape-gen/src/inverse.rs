@@ -13,9 +13,9 @@ use crate::descriptors::ShapeDescriptors;
 use crate::error::{Result, ShapeError};
 use crate::field::ShBasis;
 use crate::mesh::{geodesic_sphere, TriMesh};
-use crate::optimize::nelder_mead;
 use crate::particle::Generator;
 use crate::spectrum::Spectrum;
+use numerics::nelder_mead::{nelder_mead, NelderMead};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -223,7 +223,9 @@ pub fn fit_observed(
             }
         }
     }
-    let m = nelder_mead(&mut objective, best.0, [0.08, 0.06, 0.04], 1e-4, 1e-8, params.max_evaluations);
+    let settings =
+        NelderMead { x_tol: 1e-4, f_tol: Some(1e-8), ..NelderMead::new([0.08, 0.06, 0.04], params.max_evaluations) };
+    let m = nelder_mead(&mut objective, best.0, &settings);
     evaluations += m.evaluations;
     let spectrum = spectrum_at(&m.x);
     let achieved = population_stats(&sphere, &basis, &spectrum, params.seed.wrapping_add(1), params.n_validation)?;

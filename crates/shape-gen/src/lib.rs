@@ -39,10 +39,10 @@
 //!
 //! ## Written by hand, and why
 //! The geodesic sphere (40 lines), the real spherical harmonics (the recurrences are 30 lines;
-//! `sphrs` adds a dependency for less control over ordering), Welzl's minimum enclosing sphere,
-//! a 3D Nelder-Mead, a dense 4-variable simplex LP for the inscribed sphere (an LP crate's model
-//! building costs more than these 10-row solves) and the ODEC clump: no maintained crate does
-//! these for f64 meshes in this form.
+//! `sphrs` adds a dependency for less control over ordering), Welzl's minimum enclosing sphere
+//! and the ODEC clump: no maintained crate does these for f64 meshes in this form. The 3D
+//! Nelder-Mead (the inverse problem, the reference inscribed sphere) and the dense 4-variable
+//! simplex LP of the inscribed sphere are the workspace's shared ones, in the `numerics` crate.
 //! Eigen-solves use faer (the 2562 x 2562 covariance) and nalgebra (3 x 3); the convex hull and the
 //! point-to-mesh distance use parry3d-f64.
 //!
@@ -69,7 +69,6 @@ pub mod export;
 pub mod field;
 pub mod inverse;
 pub mod mesh;
-pub mod optimize;
 pub mod particle;
 pub mod spectrum;
 pub mod stretch;

@@ -22,11 +22,12 @@
 //! freedom): for a fixed rotation the best centre and scale are an exact linear program, because
 //! vertex i stays in face j for all i if and only if `n_j . c + s sigma_j <= h_j` with the support
 //! value `sigma_j = max_i n_j . R q_i` ([`best_centre`]: max s over (c, s), 7 variables and one
-//! row per face); the rotation (a rotation vector applied after the best random one) is then
-//! optimised by Nelder-Mead on that LP optimum ([`optimise_placement`]). Containment stays exact
-//! (the same vertex test; tested to 1e-12).
+//! row per face, solved by `numerics::simplex`); the rotation (a rotation vector applied after the
+//! best random one) is then optimised by Nelder-Mead on that LP optimum ([`optimise_placement`]).
+//! Containment stays exact (the same vertex test; tested to 1e-12).
 
 use crate::{Cell, VoronoiError};
+use numerics::simplex::{maximise, Simplex};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -290,7 +291,10 @@ pub fn best_centre(cell: &Cell, rotation: &Rotation, vertices: &[[f64; 3]]) -> O
         a.extend_from_slice(&[n[0], n[1], n[2], -n[0], -n[1], -n[2], sigma]);
         b.push(f.offset - crate::clip::dot(n, c0));
     }
-    let x = crate::lp::maximise(&a, &b, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])?;
+    let c = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let scale = a.iter().chain(&c).fold(0.0f64, |m, x| m.max(x.abs())).max(f64::MIN_POSITIVE);
+    let settings = Simplex { pivot_tol: 1e-12 * scale, ..Simplex::default() };
+    let x = maximise(&a, &b, &c, &settings).ok()?;
     let c = [c0[0] + x[0] - x[3], c0[1] + x[1] - x[4], c0[2] + x[2] - x[5]];
     // The LP optimum is exact up to rounding; take the exact vertex-wise scale at that centre.
     Some((c, max_scale(cell, c, rotation, vertices)))

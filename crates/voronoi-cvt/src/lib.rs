@@ -65,7 +65,6 @@ pub mod cvt;
 mod domain;
 mod error;
 pub mod fill;
-mod lp;
 mod tessellate;
 
 pub use domain::{Domain, DomainShape, WallPlane};
