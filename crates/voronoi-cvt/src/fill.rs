@@ -27,6 +27,7 @@
 //! Containment stays exact (the same vertex test; tested to 1e-12).
 
 use crate::{Cell, VoronoiError};
+use numerics::nelder_mead::{nelder_mead, NelderMead};
 use numerics::simplex::{maximise, Simplex};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -324,8 +325,9 @@ pub fn rotation_from_vector(omega: [f64; 3], r0: &Rotation) -> Rotation {
     r
 }
 
-/// The best placement found from the orientation `r0`: Nelder-Mead (standard coefficients,
-/// initial steps 0.4 rad) over the rotation vector, each evaluation the exact LP
+/// The best placement found from the orientation `r0`: Nelder-Mead ([`numerics::nelder_mead`],
+/// Nelder & Mead 1965, standard coefficients, initial steps 0.4 rad, stopped when the simplex is
+/// within 1e-9 rad of its best vertex) over the rotation vector, each evaluation the exact LP
 /// [`best_centre`], `evaluations` evaluations at most. Returns (centre, rotation, s_max).
 pub fn optimise_placement(
     cell: &Cell,
@@ -339,63 +341,11 @@ pub fn optimise_placement(
             _ => f64::INFINITY,
         }
     };
-    let w = nelder_mead_3(eval, [0.0; 3], 0.4, evaluations);
+    let settings = NelderMead { x_tol: 1e-9, ..NelderMead::new([0.4; 3], evaluations) };
+    let w = nelder_mead(eval, [0.0; 3], &settings).x;
     let r = rotation_from_vector(w, r0);
     let (c, s) = best_centre(cell, &r, vertices)?;
     Some((c, r, s))
-}
-
-/// Nelder-Mead (1965) in three dimensions with coefficients 1, 2, 0.5, 0.5, from `x0` with the
-/// initial step `step` on every axis, for `max_evals` evaluations (or a simplex below 1e-9).
-fn nelder_mead_3(mut f: impl FnMut(&[f64; 3]) -> f64, x0: [f64; 3], step: f64, max_evals: usize) -> [f64; 3] {
-    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
-    pts.push((x0, f(&x0)));
-    for i in 0..3 {
-        let mut x = x0;
-        x[i] += step;
-        pts.push((x, f(&x)));
-    }
-    let mut evals = 4;
-    while evals < max_evals {
-        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let size = pts[1..]
-            .iter()
-            .map(|p| (0..3).map(|k| (p.0[k] - pts[0].0[k]).abs()).fold(0.0, f64::max))
-            .fold(0.0, f64::max);
-        if size < 1e-9 {
-            break;
-        }
-        let c = [0, 1, 2].map(|k| (pts[0].0[k] + pts[1].0[k] + pts[2].0[k]) / 3.0);
-        let worst = pts[3];
-        let lin = |t: f64| [0, 1, 2].map(|k| c[k] + t * (worst.0[k] - c[k]));
-        let xr = lin(-1.0);
-        let fr = f(&xr);
-        evals += 1;
-        if fr < pts[0].1 {
-            let xe = lin(-2.0);
-            let fe = f(&xe);
-            evals += 1;
-            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
-        } else if fr < pts[2].1 {
-            pts[3] = (xr, fr);
-        } else {
-            let xc = if fr < worst.1 { lin(-0.5) } else { lin(0.5) };
-            let fc = f(&xc);
-            evals += 1;
-            if fc < worst.1.min(fr) {
-                pts[3] = (xc, fc);
-            } else {
-                let best = pts[0].0;
-                for p in pts.iter_mut().skip(1) {
-                    p.0 = [0, 1, 2].map(|k| best[k] + 0.5 * (p.0[k] - best[k]));
-                    p.1 = f(&p.0);
-                }
-                evals += 3;
-            }
-        }
-    }
-    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-    pts[0].0
 }
 
 /// The volume of a closed triangulated surface around the origin (divergence theorem: the sum
