@@ -13,7 +13,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("gradation", &["units-and-materials"]),
     ("mixdesign", &["units-and-materials"]),
     ("packing-analytic", &[]),
-    ("structure-zones", &["units-and-materials"]),
+    ("structure-zones", &["units-and-materials", "numerics"]),
     ("voronoi-cvt", &["numerics"]),
     ("shape-gen", &["numerics"]),
     ("dem-core", &[]),

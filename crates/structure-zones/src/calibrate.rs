@@ -3,10 +3,12 @@
 //!
 //! Least squares on the MFF residuals by Nelder-Mead on (ln e_c, ln e_f), which keeps both
 //! positive; a threshold that is undefined at a trial point (CDT numerator negative) costs a
-//! fixed 100 points. Written by hand (40 lines) because the problem has two unknowns and no
-//! crate of the workspace offers a derivative-free minimiser.
+//! fixed 100 points. The minimiser is the workspace's shared one ([`numerics::nelder_mead`],
+//! Nelder & Mead 1965): initial steps 0.2 in both logarithms, stopped when the simplex is within
+//! 1e-10 of its best vertex or after 2000 iterations.
 
 use crate::{BinaryBlend, ZonesError};
+use numerics::nelder_mead::{nelder_mead, NelderMead};
 use serde::Serialize;
 
 /// Which threshold an observation is.
@@ -80,51 +82,9 @@ pub fn fit_void_ratios(
         residuals(obs, p[0].exp(), p[1].exp(), gsb_coarse, gsb_fine).iter().map(|r| r * r).sum()
     };
     let p0 = [start.0.max(1e-3).ln(), start.1.max(1e-3).ln()];
-    let mut simplex = [p0, [p0[0] + 0.2, p0[1]], [p0[0], p0[1] + 0.2]];
-    let mut f: Vec<f64> = simplex.iter().map(|&p| cost(p)).collect();
-    let mut it = 0;
-    while it < 2000 {
-        it += 1;
-        let mut idx = [0usize, 1, 2];
-        idx.sort_by(|&a, &b| f[a].total_cmp(&f[b]));
-        simplex = [simplex[idx[0]], simplex[idx[1]], simplex[idx[2]]];
-        f = vec![f[idx[0]], f[idx[1]], f[idx[2]]];
-        let size = (simplex[2][0] - simplex[0][0]).abs().max((simplex[2][1] - simplex[0][1]).abs());
-        if size < 1e-10 {
-            break;
-        }
-        let c = [(simplex[0][0] + simplex[1][0]) / 2.0, (simplex[0][1] + simplex[1][1]) / 2.0];
-        let along = |t: f64| [c[0] + t * (simplex[2][0] - c[0]), c[1] + t * (simplex[2][1] - c[1])];
-        let r = along(-1.0);
-        let fr = cost(r);
-        if fr < f[0] {
-            let e = along(-2.0);
-            let fe = cost(e);
-            if fe < fr {
-                simplex[2] = e;
-                f[2] = fe;
-            } else {
-                simplex[2] = r;
-                f[2] = fr;
-            }
-        } else if fr < f[1] {
-            simplex[2] = r;
-            f[2] = fr;
-        } else {
-            let k = if fr < f[2] { along(-0.5) } else { along(0.5) };
-            let fk = cost(k);
-            if fk < f[2].min(fr) {
-                simplex[2] = k;
-                f[2] = fk;
-            } else {
-                for i in 1..3 {
-                    simplex[i] = [(simplex[0][0] + simplex[i][0]) / 2.0, (simplex[0][1] + simplex[i][1]) / 2.0];
-                    f[i] = cost(simplex[i]);
-                }
-            }
-        }
-    }
-    let best = simplex[0];
+    let settings = NelderMead { x_tol: 1e-10, max_iterations: 2000, ..NelderMead::new([0.2, 0.2], usize::MAX) };
+    let m = nelder_mead(|p: &[f64; 2]| cost(*p), p0, &settings);
+    let (best, it) = (m.x, m.iterations);
     let (ec, ef) = (best[0].exp(), best[1].exp());
     let res = residuals(obs, ec, ef, gsb_coarse, gsb_fine);
     let rms = (res.iter().map(|r| r * r).sum::<f64>() / res.len() as f64).sqrt();
