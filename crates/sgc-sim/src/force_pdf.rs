@@ -183,30 +183,15 @@ impl ForcePdfFit {
     }
 }
 
-/// Solves the 3x3 system by Gaussian elimination with partial pivoting; `None` if singular.
-fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+/// Solves the 3x3 system by nalgebra's LU decomposition with partial pivoting (Golub & Van Loan
+/// 2013, algorithm 3.4.1); `None` if singular (a pivot at most 1e-12 of the largest entry).
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-    for col in 0..3 {
-        let piv = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[piv][col].abs() <= 1e-12 * scale {
-            return None;
-        }
-        a.swap(col, piv);
-        b.swap(col, piv);
-        for row in col + 1..3 {
-            let f = a[row][col] / a[col][col];
-            for k in col..3 {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
+    let lu = nalgebra::Matrix3::from_fn(|i, j| a[i][j]).lu();
+    if lu.u().diagonal().iter().any(|p| p.abs() <= 1e-12 * scale) {
+        return None;
     }
-    let mut x = [0.0; 3];
-    for row in (0..3).rev() {
-        let s: f64 = (row + 1..3).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
-    }
-    Some(x)
+    lu.solve(&nalgebra::Vector3::from(b)).map(Into::into)
 }
 
 /// Weighted log-space fit for a fixed P1: returns (P2, P3, P4, weighted SSE).

@@ -31,6 +31,7 @@
 
 use crate::error::{Result, ShapeError};
 use crate::mesh::{cross, dot, norm, sub, TriMesh};
+use nalgebra::{Const, DimMin, SMatrix, SVector};
 use numerics::nelder_mead::{nelder_mead, NelderMead};
 use numerics::simplex::{maximise, Simplex};
 use parry3d_f64::math::Point;
@@ -785,7 +786,7 @@ pub fn max_principal_curvatures(mesh: &TriMesh) -> Vec<f64> {
                     }
                 }
             }
-            match solve_n(m, rhs) {
+            match lu_solve(m, rhs) {
                 Some([a, b, c]) => {
                     let mean = 0.5 * (a + c);
                     let dev = (0.25 * (a - c) * (a - c) + b * b).sqrt();
@@ -883,7 +884,7 @@ fn refined_normals_with(mesh: &TriMesh, nb: &Rings) -> Vec<[f64; 3]> {
                     }
                 }
             }
-            if let Some(sol) = solve_n(m5, r5) {
+            if let Some(sol) = lu_solve(m5, r5) {
                 let t = [
                     n[0] - sol[0] * e1[0] - sol[1] * e2[0],
                     n[1] - sol[0] * e1[1] - sol[1] * e2[1],
@@ -907,37 +908,22 @@ fn tangent_frame(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     (e1, cross(n, e1))
 }
 
-/// Solves the small dense system m x = r by Gaussian elimination with partial pivoting; `None`
-/// when a pivot is below 1e-12 of the largest entry (too few neighbours, degenerate ring).
-fn solve_n<const N: usize>(mut m: [[f64; N]; N], mut r: [f64; N]) -> Option<[f64; N]> {
+/// Solves the small dense system m x = r by nalgebra's LU decomposition with partial pivoting
+/// (Golub & Van Loan 2013, algorithm 3.4.1); `None` when a pivot is at most 1e-12 of the largest
+/// entry (too few neighbours, degenerate ring).
+fn lu_solve<const N: usize>(m: [[f64; N]; N], r: [f64; N]) -> Option<[f64; N]>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     let scale = m.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
     if scale.is_nan() || scale <= 0.0 {
         return None;
     }
-    for col in 0..N {
-        let piv = (col..N).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if m[piv][col].abs() <= 1e-12 * scale {
-            return None;
-        }
-        m.swap(col, piv);
-        r.swap(col, piv);
-        for row in (col + 1)..N {
-            let f = m[row][col] / m[col][col];
-            for k in col..N {
-                m[row][k] -= f * m[col][k];
-            }
-            r[row] -= f * r[col];
-        }
+    let lu = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]).lu();
+    if lu.u().diagonal().iter().any(|p| p.abs() <= 1e-12 * scale) {
+        return None;
     }
-    let mut x = [0.0; N];
-    for row in (0..N).rev() {
-        let mut s = r[row];
-        for k in (row + 1)..N {
-            s -= m[row][k] * x[k];
-        }
-        x[row] = s / m[row][row];
-    }
-    Some(x)
+    lu.solve(&SVector::<f64, N>::from(r)).map(Into::into)
 }
 
 /// Roundness (curvature form of Wadell's, see the module docs) and the corner area fraction.

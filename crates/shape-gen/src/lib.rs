@@ -43,7 +43,8 @@
 //! and the ODEC clump: no maintained crate does these for f64 meshes in this form. The 3D
 //! Nelder-Mead (the inverse problem, the reference inscribed sphere) and the dense 4-variable
 //! simplex LP of the inscribed sphere are the workspace's shared ones, in the `numerics` crate.
-//! Eigen-solves use faer (the 2562 x 2562 covariance) and nalgebra (3 x 3); the convex hull and the
+//! Eigen-solves use faer (the 2562 x 2562 covariance) and nalgebra (3 x 3), and so do the small
+//! least-squares solves of the curvature fit (nalgebra's LU); the convex hull and the
 //! point-to-mesh distance use parry3d-f64.
 //!
 //! # Example
