@@ -1,6 +1,7 @@
 //! The dependency rules of `ARCHITECTURE.md`, checked on the manifests: each library crate may depend only
 //! on the workspace crates listed here, nothing depends on the CLI, xtask or this test package, and the
-//! rules a user relies on hold transitively (a gradation analysis never links the DEM).
+//! rules a user relies on hold transitively (a gradation analysis never links the DEM). A scan of the
+//! sources checks that the small shared numerical methods have their one home (`numerics`, nalgebra).
 
 use aggpack_integration_tests::{workspace_manifests, Manifest};
 use std::collections::{BTreeMap, BTreeSet};
@@ -114,4 +115,56 @@ fn the_python_package_is_a_thin_layer() {
     for d in &m.dependencies {
         assert!(tools.contains(&d.as_str()) || names.contains(d), "aggpack-py depends on {d}, not a binding tool");
     }
+}
+
+/// The `.rs` files under `dir`, recursively (`target` and hidden folders skipped).
+fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for p in entries.filter_map(|e| e.ok().map(|e| e.path())) {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name.starts_with('.') || name == "target" {
+            continue;
+        }
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if name.ends_with(".rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn small_numerical_methods_have_one_home() {
+    // ARCHITECTURE.md: Nelder-Mead and the simplex LP live in `numerics`, small dense solves in nalgebra's
+    // LU. The marks of a copy: the definition's name, the tableau's pivot row, an elimination's row swap.
+    let marks = [
+        ("fn nelder_mead", "a Nelder-Mead minimiser"),
+        ("pivot_row", "a simplex tableau"),
+        ("Gaussian elimination", "a hand-written Gaussian elimination"),
+        ("swap(col, piv)", "a hand-written Gaussian elimination"),
+    ];
+    let root = aggpack_integration_tests::workspace_root();
+    let mut files = Vec::new();
+    for dir in ["crates", "xtask", "tests"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    let home = root.join("crates").join("numerics");
+    let this = root.join("tests").join("architecture.rs");
+    let mut copies = Vec::new();
+    for f in files.iter().filter(|f| !f.starts_with(&home) && **f != this) {
+        let text = std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        for (k, line) in text.lines().enumerate() {
+            for (mark, what) in marks {
+                if line.contains(mark) {
+                    copies.push(format!(
+                        "{}:{}: {what} (`{mark}`)",
+                        f.strip_prefix(&root).unwrap_or(f).display(),
+                        k + 1
+                    ));
+                }
+            }
+        }
+    }
+    assert!(copies.is_empty(), "use numerics or nalgebra (ARCHITECTURE.md) instead of:\n{}", copies.join("\n"));
+    assert!(files.iter().any(|f| f.starts_with(&home)), "the scan found no file of crates/numerics");
 }
