@@ -78,6 +78,19 @@ fn ours(file: &SceneFile) -> Result<(FrameReport, f64)> {
         radius_m: sp.radius.clone(),
         force_n: None,
     };
+    if s.clumps().is_some() {
+        // dem-core's contact list: the pairs between clumps (as the peer's neighbour list excludes those inside one).
+        let pairs: Vec<peer_io::dump::PairContact> = s
+            .contact_forces()
+            .iter()
+            .map(|c| peer_io::dump::PairContact {
+                id_i: c.i as u64 + 1,
+                id_j: c.j as u64 + 1,
+                force_on_i_n: c.force_on_i_n(),
+            })
+            .collect();
+        return Ok((measure(file, &atoms, Some(&pairs))?, wall));
+    }
     // Contacts by overlap, as the peers' pair dumps list the pairs in touch.
     Ok((measure(file, &atoms, None)?, wall))
 }

@@ -14,6 +14,8 @@ pub const DATA_FILE: &str = "data.aggpack";
 pub const ATOMS_DUMP: &str = "atoms.dump";
 /// Name of the pair-contact dump the deck writes.
 pub const PAIRS_DUMP: &str = "pairs.dump";
+/// Name of the rigid-body file of a LAMMPS deck with clumps (`fix rigid/small ... infile`).
+pub const BODIES_FILE: &str = "bodies.aggpack";
 
 /// How to export.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,7 +130,9 @@ fn common_notes(file: &SceneFile) -> Vec<String> {
 }
 
 /// The data file: atoms as `id type diameter density x y z` (LIGGGHTS `atom_style granular`, LAMMPS
-/// `atom_style sphere`), velocities as `id vx vy vz wx wy wz`.
+/// `atom_style sphere`), or with clumps `id type x y z diameter density body` (LAMMPS
+/// `atom_style hybrid sphere molecular`, the body as the molecule id, 0 for a free sphere), velocities as
+/// `id vx vy vz wx wy wz`.
 pub(crate) fn data_file(m: &PeerModel) -> String {
     let mut s = String::with_capacity(m.atoms.len() * 160);
     let _ = writeln!(s, "aggpack export of {}\n", m.source);
@@ -140,18 +144,14 @@ pub(crate) fn data_file(m: &PeerModel) -> String {
     s.push_str("\nAtoms\n\n");
     let g = |x: f64| format!("{x:e}");
     for (i, a) in m.atoms.iter().enumerate() {
-        let Atom { type_index, pos_m: p, radius_m, density_kg_m3, .. } = *a;
-        let _ = writeln!(
-            s,
-            "{} {} {} {} {} {} {}",
-            i + 1,
-            type_index + 1,
-            g(2.0 * radius_m),
-            g(density_kg_m3),
-            g(p[0]),
-            g(p[1]),
-            g(p[2])
-        );
+        let Atom { type_index, pos_m: p, radius_m, density_kg_m3, mol, .. } = *a;
+        let (t, d, rho) = (type_index + 1, g(2.0 * radius_m), g(density_kg_m3));
+        let _ = if m.bodies.is_empty() {
+            writeln!(s, "{} {t} {d} {rho} {} {} {}", i + 1, g(p[0]), g(p[1]), g(p[2]))
+        } else {
+            // `atom_style hybrid sphere molecular`: the sub-styles' columns follow the position.
+            writeln!(s, "{} {t} {} {} {} {d} {rho} {mol}", i + 1, g(p[0]), g(p[1]), g(p[2]))
+        };
     }
     s.push_str("\nVelocities\n\n");
     for (i, a) in m.atoms.iter().enumerate() {

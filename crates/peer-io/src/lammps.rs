@@ -1,8 +1,13 @@
 //! The LAMMPS deck (GRANULAR package, `pair_style granular`): explicit coefficients for every pair of atom
 //! types, walls as `fix wall/gran/region` on plane and cylinder regions that move with `move`/`rotate`, one
 //! wall fix per wall and sphere type (the wall coefficients differ per type).
+//!
+//! Clumps are rigid bodies of `fix rigid/small molecule` (the RIGID package): the members carry their clump as
+//! the molecule id (`atom_style hybrid sphere molecular`), contacts within a clump are excluded from the
+//! neighbour list, and the bodies' mass, centre, inertia tensor, velocity and angular momentum are dem-core's,
+//! read from an `infile` (LAMMPS would otherwise sum the members' masses, counting their overlaps twice).
 
-use crate::export::{atoms_format, num, ATOMS_DUMP, DATA_FILE, PAIRS_DUMP};
+use crate::export::{atoms_format, num, ATOMS_DUMP, BODIES_FILE, DATA_FILE, PAIRS_DUMP};
 use crate::liggghts::axis_of;
 use crate::model::{Law, PeerModel};
 use crate::{Peer, PeerError};
@@ -69,13 +74,17 @@ pub(crate) fn deck(
         notes.push("LAMMPS's linear_history caps the tangential spring at mu |F_n| as LIGGGHTS does".into());
     }
     let ns = m.sphere_types();
+    let clumps = !m.bodies.is_empty();
     let mut s = String::new();
-    s.push_str(
-        "units           si\natom_style      sphere\natom_modify     map array\nboundary        f f f\n\
-         newton          off\ncomm_modify     vel yes\n",
+    let style = if clumps { "hybrid sphere molecular" } else { "sphere" };
+    let _ = writeln!(
+        s,
+        "units           si\natom_style      {style}\natom_modify     map array\nboundary        f f f\n\
+         newton          off\ncomm_modify     vel yes"
     );
     let _ = writeln!(s, "read_data       {DATA_FILE}");
-    let _ = writeln!(s, "neighbor        {} bin\nneigh_modify    delay 0\n", num(m.skin_m));
+    let exclude = if clumps { " exclude molecule/intra all" } else { "" };
+    let _ = writeln!(s, "neighbor        {} bin\nneigh_modify    delay 0{exclude}\n", num(m.skin_m));
     s.push_str("pair_style      granular\n");
     // Every pair of types needs coefficients; pairs of wall types (no atoms) repeat the first sphere pair's.
     let n = m.types.len();
@@ -173,20 +182,74 @@ pub(crate) fn deck(
             num(g[2] / gn)
         );
     }
-    s.push_str("fix             integr all nve/sphere\n\n");
+    let mut extra = Vec::new();
+    if clumps {
+        s.push_str("group           clumps molecule > 0\ngroup           free subtract all clumps\n");
+        let _ = writeln!(s, "fix             integr free nve/sphere");
+        let _ = writeln!(s, "fix             bodies clumps rigid/small molecule infile {BODIES_FILE}\n");
+        let mut b = format!(
+            "# aggpack clumps: ID masstotal xcm ycm zcm ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz \
+                             ixcm iycm izcm\n{}\n",
+            m.bodies.len()
+        );
+        for (k, r) in m.bodies.iter().enumerate() {
+            let i = r.inertia_kg_m2;
+            let _ = writeln!(
+                b,
+                "{} {} {} {} {} {} {} {} {} {} {} {} {} {} {} {} {} 0 0 0",
+                k + 1,
+                num(r.mass_kg),
+                num(r.xcm_m[0]),
+                num(r.xcm_m[1]),
+                num(r.xcm_m[2]),
+                num(i[0]),
+                num(i[1]),
+                num(i[2]),
+                num(i[3]),
+                num(i[4]),
+                num(i[5]),
+                num(r.vcm_m_s[0]),
+                num(r.vcm_m_s[1]),
+                num(r.vcm_m_s[2]),
+                num(r.ang_mom[0]),
+                num(r.ang_mom[1]),
+                num(r.ang_mom[2])
+            );
+        }
+        extra.push((BODIES_FILE.to_string(), b));
+        notes.push(format!(
+            "{} clumps are rigid bodies of fix rigid/small (dem-core's mass properties; the members' densities \
+             scaled to the clump's mass so that gravity sums to it); contacts inside a clump are excluded",
+            m.bodies.len()
+        ));
+    } else {
+        s.push_str("fix             integr all nve/sphere\n\n");
+    }
     // Pair rows: ids, then distance, the central force on the first atom and pair granular's extra values
     // (p1-p3 the tangential force on the first atom).
     s.push_str("compute         pid all property/local patom1 patom2\n");
     s.push_str("compute         pf all pair/local dist fx fy fz p1 p2 p3\n");
-    let _ = writeln!(
-        s,
-        "dump            atoms all custom {every} {ATOMS_DUMP} id type x y z radius vx vy vz fx fy fz omegax omegay \
-         omegaz"
-    );
-    let _ = writeln!(s, "dump_modify     atoms sort id format line \"{}\"", atoms_format());
+    if clumps {
+        let _ = writeln!(
+            s,
+            "dump            atoms all custom {every} {ATOMS_DUMP} id type x y z radius vx vy vz fx fy fz omegax \
+             omegay omegaz mol"
+        );
+        let _ = writeln!(s, "dump_modify     atoms sort id format line \"{} %d\"", atoms_format());
+    } else {
+        let _ = writeln!(
+            s,
+            "dump            atoms all custom {every} {ATOMS_DUMP} id type x y z radius vx vy vz fx fy fz omegax \
+             omegay omegaz"
+        );
+        let _ = writeln!(s, "dump_modify     atoms sort id format line \"{}\"", atoms_format());
+    }
     let _ = writeln!(s, "dump            pairs all local {every} {PAIRS_DUMP} c_pid[1] c_pid[2] c_pf[*]");
     let _ = writeln!(s, "dump_modify     pairs format line \"%.0f %.0f {}\"", ["%.17g"; 7].join(" "));
-    let _ = writeln!(s, "\nthermo_style    custom step atoms ke cpu\nthermo          {every}\nthermo_modify   norm no");
+    // `ke` asks the temperature compute, whose degrees of freedom rigid bodies leave undefined.
+    let ke = if clumps { "" } else { " ke" };
+    let _ =
+        writeln!(s, "\nthermo_style    custom step atoms{ke} cpu\nthermo          {every}\nthermo_modify   norm no");
     let _ = writeln!(s, "run             {}", m.steps);
-    Ok((s, Vec::new()))
+    Ok((s, extra))
 }

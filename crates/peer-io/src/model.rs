@@ -57,6 +57,24 @@ pub struct Atom {
     pub vel_m_s: V3,
     /// Angular velocity (rad/s).
     pub omega_rad_s: V3,
+    /// The rigid body (clump) the sphere belongs to, from 1 (`bodies[mol - 1]`); 0 for a free sphere.
+    pub mol: u32,
+}
+
+/// A clump as LAMMPS's `fix rigid/small ... infile` takes it: dem-core's mass properties (of the union of the
+/// members, not their sum) and state, in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBody {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Centre of mass (m).
+    pub xcm_m: V3,
+    /// Inertia tensor about the centre, world frame: `xx yy zz xy xz yz` (kg m2).
+    pub inertia_kg_m2: [f64; 6],
+    /// Velocity of the centre (m/s).
+    pub vcm_m_s: V3,
+    /// Angular momentum about the centre (kg m2/s).
+    pub ang_mom: V3,
 }
 
 /// Linear spring-dashpot values of a pair of atom types.
@@ -87,6 +105,8 @@ pub struct PeerModel {
     pub types: Vec<AtomType>,
     /// The spheres.
     pub atoms: Vec<Atom>,
+    /// The clumps (the members' atoms name theirs by `mol`); empty for a scene of spheres.
+    pub bodies: Vec<RigidBody>,
     /// The walls, each with its type index.
     pub walls: Vec<(Wall, usize)>,
     /// Time step (s).
@@ -160,16 +180,15 @@ impl PeerModel {
                 "the peers have no Cundall (YADE local) damping; set it to 0 or keep the scene on dem-core",
             ));
         }
-        if file.clumps.is_some() {
+        if file.clumps.is_some() && peer == Peer::Liggghts {
             return Err(unsupported(
                 peer,
                 "[clumps]",
-                "clump export is not written yet: LIGGGHTS-PUBLIC inserts multisphere bodies only at random \
-                 places (`fix insert/*`), and the LAMMPS route (`fix rigid/small` on molecule ids) is not \
-                 implemented",
+                "LIGGGHTS-PUBLIC places multisphere bodies only through its random insertion (`fix insert/*`), not \
+                 at the scene's positions and orientations; export the clumps to lammps (`fix rigid/small`)",
             ));
         }
-        PeerModel::from_parts(
+        let mut model = PeerModel::from_parts(
             peer,
             Parts {
                 law,
@@ -187,7 +206,51 @@ impl PeerModel {
                     .file_name()
                     .map_or_else(|| file.path.display().to_string(), |n| n.to_string_lossy().into_owned()),
             },
-        )
+        )?;
+        if let Some(c) = scene.clumps() {
+            model.add_bodies(c)?;
+        }
+        Ok(model)
+    }
+
+    /// Adds dem-core's clumps as rigid bodies: each member's atom names its body, and the members' densities are
+    /// scaled so that they sum to the clump's mass (the peer applies gravity per atom and sums it on the body;
+    /// overlapping members would otherwise count their overlap twice).
+    fn add_bodies(&mut self, c: &dem_core::Clumps) -> Result<(), PeerError> {
+        let sphere_mass = |a: &Atom| a.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * a.radius_m.powi(3);
+        for k in 0..c.len() {
+            let members = &c.members[c.member_start[k] as usize..c.member_start[k + 1] as usize];
+            let raw: f64 = members.iter().map(|&i| sphere_mass(&self.atoms[i as usize])).sum();
+            if !(raw > 0.0 && c.mass_kg[k] > 0.0) {
+                return Err(PeerError::Input {
+                    what: format!("clump {k}"),
+                    message: format!("mass {} kg of members {raw} kg", c.mass_kg[k]),
+                });
+            }
+            let scale = c.mass_kg[k] / raw;
+            for &i in members {
+                let a = &mut self.atoms[i as usize];
+                a.density_kg_m3 *= scale;
+                a.mol = k as u32 + 1;
+            }
+            // I_world = R diag(I_principal) R^T, R the orientation (body to world).
+            let q = c.orientation[k];
+            let axes: [V3; 3] = std::array::from_fn(|d| {
+                let mut e = [0.0; 3];
+                e[d] = 1.0;
+                dem_core::math::quat_rotate(q, e)
+            });
+            let ip = c.principal_kg_m2[k];
+            let t = |a: usize, b: usize| (0..3).map(|d| ip[d] * axes[d][a] * axes[d][b]).sum::<f64>();
+            self.bodies.push(RigidBody {
+                mass_kg: c.mass_kg[k],
+                xcm_m: c.pos[k],
+                inertia_kg_m2: [t(0, 0), t(1, 1), t(2, 2), t(0, 1), t(0, 2), t(1, 2)],
+                vcm_m_s: c.vel[k],
+                ang_mom: c.ang_mom[k],
+            });
+        }
+        Ok(())
     }
 
     /// The model of spheres and walls with their law and materials (a scene file's, or a compactor's).
@@ -231,6 +294,7 @@ impl PeerModel {
                 density_kg_m3: material.density_kg_m3,
                 vel_m_s: sp.vel[i],
                 omega_rad_s: sp.omega[i],
+                mol: 0,
             });
         }
         // One wall type per wall material, after the sphere types.
@@ -254,6 +318,7 @@ impl PeerModel {
             pairs: p.pairs,
             types,
             atoms,
+            bodies: Vec::new(),
             walls,
             dt_s: p.dt_s,
             steps: p.steps,

@@ -166,11 +166,63 @@ fn what_a_peer_cannot_express_is_refused_naming_it() {
 }
 
 #[test]
-fn clumps_are_refused_naming_the_section() {
+fn clumps_go_to_lammps_rigid_bodies_with_dem_cores_mass_properties_and_are_refused_by_liggghts() {
     let scene = root().join("fixtures/examples/dem/clumps_in_a_box.toml");
-    for peer in [Peer::Liggghts, Peer::Lammps] {
-        let e = export(&scene, peer, 10).unwrap_err().to_string();
-        assert!(e.contains("[clumps]"), "{e}");
+    let e = export(&scene, Peer::Liggghts, 10).unwrap_err().to_string();
+    assert!(e.contains("[clumps]") && e.contains("fix rigid/small"), "{e}");
+    let deck = export(&scene, Peer::Lammps, 5000).unwrap();
+    let golden = root().join("fixtures/peers/export/clumps_in_a_box.lammps.in");
+    if std::env::var_os("AGGPACK_BLESS").is_some() {
+        std::fs::write(&golden, &deck.input).unwrap();
+    } else {
+        assert_eq!(deck.input, std::fs::read_to_string(&golden).unwrap(), "AGGPACK_BLESS=1 rewrites it");
+    }
+    let f = SceneFile::load(&scene).unwrap();
+    let s = f.build().unwrap();
+    let c = s.clumps().unwrap();
+    let bodies = &deck.extra.iter().find(|(n, _)| n == peer_io::export::BODIES_FILE).unwrap().1;
+    let rows: Vec<Vec<f64>> = bodies
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), c.len());
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r.len(), 20);
+        assert_eq!(r[0] as usize, k + 1);
+        assert_eq!(r[1].to_bits(), c.mass_kg[k].to_bits());
+        // The inertia tensor's trace and determinant are the principal moments' (rotation invariants).
+        let (i, p) = (&r[5..11], c.principal_kg_m2[k]);
+        let trace = i[0] + i[1] + i[2];
+        let det = i[0] * (i[1] * i[2] - i[5] * i[5]) - i[3] * (i[3] * i[2] - i[5] * i[4])
+            + i[4] * (i[3] * i[5] - i[1] * i[4]);
+        assert!((trace / (p[0] + p[1] + p[2]) - 1.0).abs() < 1e-12);
+        assert!((det / (p[0] * p[1] * p[2]) - 1.0).abs() < 1e-9, "{det} {p:?}");
+    }
+    // Each member's atom names its clump, and the members' masses sum to the clump's.
+    let atoms: Vec<Vec<f64>> = deck
+        .data
+        .split("\nAtoms\n\n")
+        .nth(1)
+        .unwrap()
+        .split("\n\n")
+        .next()
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for k in 0..c.len() {
+        let members = &c.members[c.member_start[k] as usize..c.member_start[k + 1] as usize];
+        let mass: f64 = members
+            .iter()
+            .map(|&i| {
+                let a = &atoms[i as usize];
+                assert_eq!(a[7] as usize, k + 1);
+                a[6] * std::f64::consts::PI / 6.0 * a[5].powi(3)
+            })
+            .sum();
+        assert!((mass / c.mass_kg[k] - 1.0).abs() < 1e-12);
     }
 }
 

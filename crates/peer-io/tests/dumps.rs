@@ -156,3 +156,57 @@ fn dumps_of_real_peer_runs_read_back() {
         assert_eq!(listed, touching, "{peer}");
     }
 }
+
+/// The last frame of the clump scene run by LAMMPS on 2 ranks (`fix rigid/small`,
+/// `fixtures/peers/export/runs/clumps_in_a_box_settled.lammps`): its atoms dump carries each member's clump (`mol`),
+/// the clumps kept their members' layout (every member at its template distance from its clump's other
+/// members), and the pair dump lists exactly the overlapping pairs of spheres of different clumps.
+#[test]
+fn a_lammps_clump_run_reads_back_rigid() {
+    use peer_io::read_dump;
+    use sgc_sim::measure::contacts_by_overlap;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let scene = dem_core::SceneFile::load(&root.join("fixtures/examples/dem/clumps_in_a_box_settled.toml")).unwrap();
+    let built = scene.build().unwrap();
+    let (sp, c) = (built.spheres(), built.clumps().unwrap());
+    let dir = root.join("fixtures/peers/export/runs/clumps_in_a_box_settled.lammps");
+    let frame = read_dump(&dir.join("atoms.dump")).unwrap().pop().unwrap();
+    assert_eq!(frame.timestep, 150_000);
+    let atoms = Atoms::from_frame(&frame, "atoms.dump").unwrap();
+    let mol_col = frame.column("mol").unwrap();
+    let mol: Vec<u32> = (0..frame.rows()).map(|r| frame.row(r)[mol_col] as u32).collect();
+    for k in 0..c.len() {
+        let members = &c.members[c.member_start[k] as usize..c.member_start[k + 1] as usize];
+        for (a, &i) in members.iter().enumerate() {
+            let i = atoms.index_of(i as u64 + 1).unwrap();
+            assert_eq!(mol[i], k as u32 + 1);
+            for &j in &members[a + 1..] {
+                let j = atoms.index_of(j as u64 + 1).unwrap();
+                let d = |p: &[[f64; 3]], x: usize, y: usize| {
+                    ((0..3).map(|e| (p[x][e] - p[y][e]).powi(2)).sum::<f64>()).sqrt()
+                };
+                let (now, then) = (d(&atoms.pos_m, i, j), d(&sp.pos, i, j));
+                assert!((now - then).abs() < 1e-9 * then, "clump {k}: member distance {then} -> {now}");
+            }
+        }
+    }
+    let pf = read_dump(&dir.join("pairs.dump")).unwrap();
+    let pairs = pair_contacts(pf.iter().find(|f| f.timestep == 150_000).unwrap(), "pairs.dump").unwrap();
+    let mut listed: Vec<(usize, usize)> = pairs
+        .iter()
+        .map(|p| {
+            let (i, j) = (atoms.index_of(p.id_i).unwrap(), atoms.index_of(p.id_j).unwrap());
+            (i.min(j), i.max(j))
+        })
+        .collect();
+    listed.sort_unstable();
+    let mut touching: Vec<(usize, usize)> = contacts_by_overlap(&atoms.pos_m, &atoms.radius_m, 0.0)
+        .unwrap()
+        .into_iter()
+        .filter(|&(i, j)| mol[i] != mol[j] || mol[i] == 0)
+        .map(|(i, j)| (i.min(j), i.max(j)))
+        .collect();
+    touching.sort_unstable();
+    assert!(!listed.is_empty());
+    assert_eq!(listed, touching);
+}
