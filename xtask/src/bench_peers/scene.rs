@@ -134,9 +134,7 @@ impl SettleScene {
         let volume: f64 = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum();
         let (side, cloud_height, box_height) = Self::dimensions_for_volume(volume);
         let ext = [side, side, cloud_height];
-        let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / DIAMETER_M).floor() as usize).max(1));
-        let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
-        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
+        let mut grid = RsaGrid::new(ext, DIAMETER_M);
         let mut pts: Vec<[f64; 3]> = Vec::with_capacity(n);
         let mut tries = 0usize;
         while pts.len() < n {
@@ -146,24 +144,9 @@ impl SettleScene {
             }
             let r = radii[pts.len()];
             let p: [f64; 3] = std::array::from_fn(|k| r + rng.random::<f64>() * (ext[k] - 2.0 * r));
-            let c: [usize; 3] = std::array::from_fn(|k| ((p[k] / cs[k]) as usize).min(nc[k] - 1));
-            let mut ok = true;
-            'search: for i in c[0].saturating_sub(1)..=(c[0] + 1).min(nc[0] - 1) {
-                for j in c[1].saturating_sub(1)..=(c[1] + 1).min(nc[1] - 1) {
-                    for k in c[2].saturating_sub(1)..=(c[2] + 1).min(nc[2] - 1) {
-                        for &q in &cells[(i * nc[1] + j) * nc[2] + k] {
-                            let o = pts[q as usize];
-                            let d2 = (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2);
-                            if d2 < ((r + radii[q as usize]) * 1.0001).powi(2) {
-                                ok = false;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-            if ok {
-                cells[(c[0] * nc[1] + c[1]) * nc[2] + c[2]].push(pts.len() as u32);
+            let c = grid.cell_of(p);
+            if grid.clear(&pts, p, c, |q| ((r + radii[q]) * 1.0001).powi(2)) {
+                grid.insert(c, pts.len());
                 pts.push(p);
             }
         }
@@ -195,9 +178,7 @@ impl SettleScene {
         let (side, cloud_height, _) = Self::dimensions(n);
         let (rb, dmin, h) = (1.5e-3, 3.0001e-3, 0.5e-3);
         let ext = [side, side, 1.5 * cloud_height];
-        let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / dmin).floor() as usize).max(1));
-        let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
-        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc[0] * nc[1] * nc[2]];
+        let mut grid = RsaGrid::new(ext, dmin);
         let mut rng = Pcg64::seed_from_u64(seed);
         let (mut pts, mut axes): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (Vec::new(), Vec::new());
         let mut tries = 0usize;
@@ -207,22 +188,8 @@ impl SettleScene {
                 bail!("dimer scene: RSA failed after {tries} trials for n = {n}");
             }
             let p: [f64; 3] = std::array::from_fn(|k| rb + rng.random::<f64>() * (ext[k] - 2.0 * rb));
-            let c: [usize; 3] = std::array::from_fn(|k| ((p[k] / cs[k]) as usize).min(nc[k] - 1));
-            let mut ok = true;
-            'search: for i in c[0].saturating_sub(1)..=(c[0] + 1).min(nc[0] - 1) {
-                for j in c[1].saturating_sub(1)..=(c[1] + 1).min(nc[1] - 1) {
-                    for k in c[2].saturating_sub(1)..=(c[2] + 1).min(nc[2] - 1) {
-                        for &q in &cells[(i * nc[1] + j) * nc[2] + k] {
-                            let o = pts[q as usize];
-                            if (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2) < dmin * dmin {
-                                ok = false;
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-            if !ok {
+            let c = grid.cell_of(p);
+            if !grid.clear(&pts, p, c, |_| dmin * dmin) {
                 continue;
             }
             let u = loop {
@@ -233,7 +200,7 @@ impl SettleScene {
                     break [u[0] / l, u[1] / l, u[2] / l];
                 }
             };
-            cells[(c[0] * nc[1] + c[1]) * nc[2] + c[2]].push(pts.len() as u32);
+            grid.insert(c, pts.len());
             pts.push(p);
             axes.push(u);
         }
@@ -351,6 +318,49 @@ pub fn parse_xyzr(text: &str) -> Result<Vec<[f64; 4]>> {
         out.push([v[0], v[1], v[2], v[3]]);
     }
     Ok(out)
+}
+
+/// The points placed so far by random sequential addition, in a uniform grid over the cloud's box.
+struct RsaGrid {
+    nc: [usize; 3],
+    cs: [f64; 3],
+    cells: Vec<Vec<u32>>,
+}
+
+impl RsaGrid {
+    /// Cells of at least `min_cell` over the box `[0, ext]`.
+    fn new(ext: [f64; 3], min_cell: f64) -> Self {
+        let nc: [usize; 3] = std::array::from_fn(|k| ((ext[k] / min_cell).floor() as usize).max(1));
+        let cs: [f64; 3] = std::array::from_fn(|k| ext[k] / nc[k] as f64);
+        RsaGrid { nc, cs, cells: vec![Vec::new(); nc[0] * nc[1] * nc[2]] }
+    }
+
+    fn cell_of(&self, p: [f64; 3]) -> [usize; 3] {
+        std::array::from_fn(|k| ((p[k] / self.cs[k]) as usize).min(self.nc[k] - 1))
+    }
+
+    /// Whether every placed point `q` in the cells around `c` lies at least `sqrt(limit2(q))` from `p`.
+    fn clear(&self, pts: &[[f64; 3]], p: [f64; 3], c: [usize; 3], limit2: impl Fn(usize) -> f64) -> bool {
+        let nc = self.nc;
+        for i in c[0].saturating_sub(1)..=(c[0] + 1).min(nc[0] - 1) {
+            for j in c[1].saturating_sub(1)..=(c[1] + 1).min(nc[1] - 1) {
+                for k in c[2].saturating_sub(1)..=(c[2] + 1).min(nc[2] - 1) {
+                    for &q in &self.cells[(i * nc[1] + j) * nc[2] + k] {
+                        let o = pts[q as usize];
+                        let d2 = (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2);
+                        if d2 < limit2(q as usize) {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn insert(&mut self, c: [usize; 3], index: usize) {
+        self.cells[(c[0] * self.nc[1] + c[1]) * self.nc[2] + c[2]].push(index as u32);
+    }
 }
 
 #[cfg(test)]
