@@ -202,7 +202,9 @@ fn a_sweep_shard_killed_mid_case_keeps_its_finished_cases_and_reruns_the_interru
         assert!(child.try_wait().expect("poll").is_none(), "the shard ended before the kill");
         std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(Duration::from_secs_f64(0.3 * case_s));
+    // Early in the second case: the cases' times vary by a factor 1.3 with their seeds, and more on a loaded
+    // host, so a later kill can find the second case already written.
+    std::thread::sleep(Duration::from_secs_f64(0.05 * case_s));
     assert!(child.try_wait().expect("poll").is_none(), "the second case ended before the kill");
     child.kill().expect("SIGKILL");
     let _ = child.wait();
