@@ -19,6 +19,7 @@ mod kill_test;
 mod peer_compactor;
 mod peer_export;
 mod peer_trajectories;
+mod plan_full_size;
 mod screenshots;
 mod sgc;
 mod sgc_force_pdf;
@@ -65,6 +66,8 @@ enum Command {
     PeerExport(peer_export::PeerExportArgs),
     /// A compactor specimen exported to LIGGGHTS, run under mpirun, read back, beside dem-core (needs liggghts).
     PeerCompactor(peer_compactor::PeerCompactorArgs),
+    /// Planning figures of a full-size 150 mm specimen: counts per cut, memory, dem-core and LIGGGHTS rates.
+    PlanFullSize(plan_full_size::PlanArgs),
     /// Screenshots of the mix-design page (`aggpack serve`) in docs/screenshots (needs Node.js and Chromium).
     Screenshots(screenshots::ScreenshotArgs),
     // -- further tasks: one line per module --
@@ -88,6 +91,7 @@ fn main() -> Result<()> {
         Command::KillTest(a) => kill_test::run(a),
         Command::PeerExport(a) => peer_export::run(a),
         Command::PeerCompactor(a) => peer_compactor::run(a),
+        Command::PlanFullSize(a) => plan_full_size::run(a),
         Command::Screenshots(a) => screenshots::run(a),
     }
 }
