@@ -108,9 +108,15 @@ pub struct PlanArgs {
     /// Crossover: a workstation's memory, GiB.
     #[arg(long, default_value_t = 32.0)]
     workstation_gib: f64,
-    /// Write every measurement and figure as JSON to this file.
+    /// Speed-ups S the full-size times are given for (steps per gyration scale as 1 / S).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![800.0, 50.0])]
+    speedups: Vec<f64>,
+    /// Write every measurement as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Run nothing: the figures from the measurements of an earlier `--json` file (the counts are recomputed).
+    #[arg(long)]
+    from_json: Option<PathBuf>,
     /// Work directory (default target/plan-full-size).
     #[arg(long)]
     work_dir: Option<PathBuf>,
@@ -208,7 +214,7 @@ pub struct MemoryProbe {
 }
 
 /// One LIGGGHTS run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LiggghtsRun {
     /// Ranks.
     pub ranks: usize,
@@ -492,7 +498,10 @@ pub fn run(a: PlanArgs) -> Result<()> {
             counts.push(count(label, g, v_mm3, c)?);
         }
     }
-    println!("\n| gradation | cut mm | spheres | (geometric-mean d) | retained on 2.36 | clumps x24 | clumps x97 | d_min mm |");
+    println!(
+        "\n| gradation | cut mm | spheres | (geometric-mean d) | retained on 2.36 | clumps x24 | clumps x97 | \
+         d_min mm |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     for c in &counts {
         println!(
@@ -508,6 +517,20 @@ pub fn run(a: PlanArgs) -> Result<()> {
         );
     }
     let full: Vec<&CutCount> = counts.iter().filter(|c| c.gradation.starts_with("Vavrik")).collect();
+    if let Some(f) = &a.from_json {
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(f)?)?;
+        let mem: Vec<MemoryProbe> = serde_json::from_value(v["memory"].clone())?;
+        let probes: Vec<SgcProbe> = serde_json::from_value(v["sgc"].clone())?;
+        let pair: Vec<SgcProbe> = serde_json::from_value(v["independent"].clone())?;
+        let lig: Vec<LiggghtsRun> = serde_json::from_value(v["liggghts"].clone())?;
+        let mem_fit = fit_line(&mem.iter().map(|m| (m.n as f64, m.hwm_kb as f64 * 1024.0)).collect::<Vec<_>>());
+        let lone = probes
+            .iter()
+            .find(|r| r.threads == 1 && r.cut_mm == a.cuts[0] && Some(r.spheres) == pair.first().map(|p| p.spheres));
+        let ceiling = lone.map(|l| pair.iter().map(|r| r.particle_steps_per_s).sum::<f64>() / l.particle_steps_per_s);
+        print!("{}", report(&a, &full, &mem, mem_fit, &probes, &pair, ceiling, &lig));
+        return Ok(());
+    }
 
     // 2. Memory.
     let mut mem = Vec::new();
@@ -593,7 +616,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
 }
 
 fn hours(s: f64) -> String {
-    if s < 3600.0 {
+    if s < 60.0 {
+        format!("{s:.0} s")
+    } else if s < 3600.0 {
         format!("{:.0} min", s / 60.0)
     } else {
         format!("{:.1} h", s / 3600.0)
@@ -689,14 +714,25 @@ fn report(
 
     // Fits and extrapolation per thread count.
     let _ = writeln!(s, "\nFull-size specimen (dem-core, {} gyrations):\n", PLAN_GYRATIONS);
+    let s_meas = sgc_sim::spec::DEFAULT_SPEEDUP;
+    let heads: Vec<String> = a.speedups.iter().map(|v| format!("S = {v}: per gyration, {PLAN_GYRATIONS}")).collect();
     let _ = writeln!(
         s,
-        "| cut mm | spheres | memory GB | threads | rate fit a N^b | cut factor | psps at full size | steps / gyration | \
-         time / gyration | {} gyrations |",
-        PLAN_GYRATIONS
+        "| cut mm | spheres | memory GB | threads | rate fit a N^b | cut factor | psps at full size | {} |",
+        heads.join(" | ")
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-    let mut best: Vec<(f64, f64, f64, f64)> = Vec::new(); // (cut, a*factor, b, steps per gyration) of the fastest
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|{}", "---|".repeat(a.speedups.len()));
+    // The thread count of the crossover: the one with the highest measured rate at the largest reduced size.
+    let largest = |t: usize| {
+        probes
+            .iter()
+            .filter(|r| r.threads == t && r.cut_mm == a.cuts[0])
+            .max_by_key(|r| r.spheres)
+            .map(|r| r.particle_steps_per_s)
+    };
+    let t_best =
+        a.threads.iter().copied().max_by(|x, y| largest(*x).unwrap_or(0.0).total_cmp(&largest(*y).unwrap_or(0.0)));
+    let mut best: Vec<(f64, f64, f64, f64)> = Vec::new(); // (cut, a*factor, b, steps per gyration at the measured S)
     for &t in &a.threads {
         let pts: Vec<(f64, f64)> = probes
             .iter()
@@ -716,20 +752,24 @@ fn report(
                 if c.cut_mm == a.cuts[0] { 1.0 } else { r.particle_steps_per_s / (ca * (r.spheres as f64).powf(cb)) };
             let rate = ca * factor * c.spheres.powf(cb);
             let spg = r.period_s / r.dt_s;
-            let per = c.spheres * spg / rate;
+            let cols: Vec<String> = a
+                .speedups
+                .iter()
+                .map(|&sp| {
+                    let per = c.spheres * spg * s_meas / sp / rate;
+                    format!("{}, {}", hours(per), hours(per * PLAN_GYRATIONS))
+                })
+                .collect();
             let _ = writeln!(
                 s,
-                "| {} | {:.0} | {:.2} | {t} | {ca:.3e} N^{cb:.3} | {factor:.3} | {rate:.3e} | {spg:.0} | {} | {} |",
+                "| {} | {:.0} | {:.2} | {t} | {ca:.3e} N^{cb:.3} | {factor:.3} | {rate:.3e} | {} |",
                 c.cut_mm,
                 c.spheres,
                 (base + bps * c.spheres) / 1e9,
-                hours(per),
-                hours(per * PLAN_GYRATIONS)
+                cols.join(" | ")
             );
-            match best.iter_mut().find(|b| b.0 == c.cut_mm) {
-                Some(b) if b.1 * c.spheres.powf(b.2) >= rate => {}
-                Some(b) => *b = (c.cut_mm, ca * factor, cb, spg),
-                None => best.push((c.cut_mm, ca * factor, cb, spg)),
+            if Some(t) == t_best {
+                best.push((c.cut_mm, ca * factor, cb, spg));
             }
         }
     }
@@ -787,16 +827,28 @@ fn report(
     // 5. Crossover.
     let _ = writeln!(
         s,
-        "\nCrossover: {} gyrations over {} h on the fastest measured thread count, or VmHWM over {} GiB:\n",
-        PLAN_GYRATIONS, a.max_hours, a.workstation_gib
+        "\nCrossover: {} gyrations over {} h on {} thread(s) (the highest measured rate at the largest reduced size), \
+         or VmHWM over {} GiB:\n",
+        PLAN_GYRATIONS,
+        a.max_hours,
+        t_best.unwrap_or(0),
+        a.workstation_gib
     );
-    let _ = writeln!(s, "| smallest sphere (cut) | steps / gyration | N by time | N by memory | crossover |");
-    let _ = writeln!(s, "|---|---|---|---|---|");
+    let _ = writeln!(s, "| smallest sphere (cut) | S | steps / gyration | N by time | N by memory | crossover |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
     let n_mem = (a.workstation_gib * 1024f64.powi(3) - base) / bps;
     for (cut, ca, cb, spg) in best {
-        // N spg G / (ca N^cb) = T  =>  N = (T ca / (spg G))^(1 / (1 - cb)).
-        let n_time = (a.max_hours * 3600.0 * ca / (spg * PLAN_GYRATIONS)).powf(1.0 / (1.0 - cb));
-        let _ = writeln!(s, "| {cut} mm | {spg:.0} | {n_time:.3e} | {n_mem:.3e} | {:.3e} |", n_time.min(n_mem));
+        for &sp in &a.speedups {
+            let spg = spg * s_meas / sp;
+            // N spg G / (ca N^cb) = T  =>  N = (T ca / (spg G))^(1 / (1 - cb)); none by time for cb >= 1.
+            let n_time = if cb < 1.0 {
+                (a.max_hours * 3600.0 * ca / (spg * PLAN_GYRATIONS)).powf(1.0 / (1.0 - cb))
+            } else {
+                f64::INFINITY
+            };
+            let _ =
+                writeln!(s, "| {cut} mm | {sp} | {spg:.0} | {n_time:.3e} | {n_mem:.3e} | {:.3e} |", n_time.min(n_mem));
+        }
     }
     s
 }
