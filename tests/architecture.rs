@@ -18,7 +18,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("voronoi-cvt", &["numerics"]),
     ("shape-gen", &["numerics"]),
     ("dem-core", &[]),
-    ("sgc-sim", &["units-and-materials", "dem-core", "gradation", "mixdesign"]),
+    ("sgc-sim", &["units-and-materials", "dem-core", "gradation", "mixdesign", "voronoi-cvt", "numerics"]),
     ("shape-study", &["shape-gen", "sgc-sim", "mixdesign", "gradation"]),
     ("vtk-xml", &[]),
     ("peer-io", &["dem-core", "sgc-sim"]),

@@ -66,7 +66,7 @@ use crate::measure::{
     coarse_contact_counts, coarse_coordination, contact_probability, contacts_by_overlap, solid_fraction, CentralZone,
 };
 use crate::servo::{CreepFollower, RamServo};
-use crate::spec::{ContactModel, MaterialSpec, OutputSpec, SgcSpec};
+use crate::spec::{CloudMethod, ContactModel, MaterialSpec, OutputSpec, SgcSpec};
 use crate::specimen::{cloud, particles, ParticleSet};
 use crate::vec3::{scale, sub, V3};
 use dem_core::law::{BurgersLaw, HertzMindlin, LinearCoulomb};
@@ -585,11 +585,32 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
             expected: "> 6 largest particle radii (a clump's bounding radius)",
         });
     }
-    let bin_h = (v_solid / (area * spec.preparation.cloud_solid_fraction)).max(4.0 * r_max);
-    let centres = if templates.is_some() {
-        crate::clumps::cloud(&bodies, radius, bin_h, spec.seed)?
-    } else {
-        cloud(&set, radius, bin_h, spec.seed)?
+    let fraction = spec.preparation.cloud_solid_fraction;
+    let (bin_h, centres) = match spec.preparation.cloud {
+        CloudMethod::Rsa => {
+            let bin_h = (v_solid / (area * fraction)).max(4.0 * r_max);
+            let centres = if templates.is_some() {
+                crate::clumps::cloud(&bodies, radius, bin_h, spec.seed)?
+            } else {
+                cloud(&set, radius, bin_h, spec.seed)?
+            };
+            (bin_h, centres)
+        }
+        CloudMethod::Cvt => {
+            // The fraction is the bounding spheres' (a particle must fit its cell); where some do not, the bin
+            // grows (the fraction times 0.8 per try, down to a quarter of the spec's) until all do.
+            let v_bound: f64 = bodies.iter().map(|b| 4.0 / 3.0 * PI * crate::cvt_cloud::reach(b).powi(3)).sum();
+            let mut tries = 0;
+            loop {
+                let f = fraction * 0.8f64.powi(tries);
+                let bin_h = (v_bound / (area * f)).max(4.0 * r_max);
+                match crate::cvt_cloud::cvt_cloud(&bodies, radius, bin_h, spec.seed) {
+                    Ok(c) => break (bin_h, c),
+                    Err(e) if tries >= CVT_BIN_TRIES => return Err(e),
+                    Err(_) => tries += 1,
+                }
+            }
+        }
     };
 
     let mut b = SceneBuilder::new();
@@ -645,6 +666,8 @@ fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup), SgcError>
 }
 
 const GRAVITY: f64 = 9.81;
+/// Taller bins a CVT cloud may try (each 1/0.8 of the last: the seventh is four times the first).
+const CVT_BIN_TRIES: i32 = 6;
 
 /// The fall time `sqrt(2 h / g)` from the top of the bin, s: the settle runs at least this long.
 fn fall_time_s(su: &Setup) -> f64 {
@@ -1497,6 +1520,24 @@ force_pdf = false
     /// 4-sphere flat plate) with 20 % spherical fines, one gyration: it deposits, seats and gyrates like a sphere
     /// specimen, the same seed gives the same run bit for bit (also resumed from a checkpoint), and the solid
     /// volume is the gradation's.
+    #[test]
+    fn a_cvt_cloud_prepares_a_specimen_of_its_own_and_leaves_rsa_specs_unchanged() {
+        let mut spec = tiny_spec();
+        spec.gyration.gyrations = 1;
+        let rsa = run(&spec, &mut Silent).unwrap();
+        // The default is not written, so specs and checkpoint keys of RSA runs keep their form.
+        assert!(!serde_json::to_string(&spec).unwrap().contains("cloud\""));
+        spec.preparation.cloud = CloudMethod::Cvt;
+        assert!(serde_json::to_string(&spec).unwrap().contains("\"cloud\":\"cvt\""));
+        let a = run(&spec, &mut Silent).unwrap();
+        let b = run(&spec, &mut Silent).unwrap();
+        assert_eq!(a.pct_gmm()[0].to_bits(), b.pct_gmm()[0].to_bits());
+        assert_ne!(a.pct_gmm()[0].to_bits(), rsa.pct_gmm()[0].to_bits());
+        let g = a.pct_gmm()[0];
+        assert!(g.is_finite() && (40.0..70.0).contains(&g), "{g}");
+        assert_eq!(a.particles, rsa.particles);
+    }
+
     #[test]
     fn tiny_clump_specimen_compacts_deterministically() {
         let mut spec = SgcSpec::parse(

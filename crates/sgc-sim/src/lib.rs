@@ -42,6 +42,7 @@
 
 pub mod clumps;
 pub mod compactor;
+pub mod cvt_cloud;
 pub mod error;
 pub mod force_pdf;
 pub mod kinematics;

@@ -272,8 +272,16 @@ pub enum SpecimenSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PreparationSpec {
-    /// Solid fraction of the non-overlapping cloud in the bin above the mould.
+    /// Solid fraction of the non-overlapping cloud in the bin above the mould (with `cloud = "cvt"`, of the
+    /// particles' bounding spheres).
     pub cloud_solid_fraction: f64,
+    /// How the cloud is made: `rsa` (random sequential addition of the particles themselves, the default) or
+    /// `cvt` (section 5.3.2: a constrained tessellation of the bin, one particle in each cell,
+    /// [`crate::cvt_cloud`]; where a particle does not fit its cell the bin grows, `cloud_solid_fraction` times
+    /// 0.8 per try, at most six times). Left out of the serialised spec at its default, so that older specs and
+    /// checkpoints keep their form.
+    #[serde(skip_serializing_if = "CloudMethod::is_rsa")]
+    pub cloud: CloudMethod,
     /// At rest when the kinetic energy is below `rest_kinetic_ratio * N * m_mean * g * d_mean`.
     pub rest_kinetic_ratio: f64,
     /// Longest deposition allowed, s (simulated); beyond it the run is refused.
@@ -282,7 +290,31 @@ pub struct PreparationSpec {
 
 impl Default for PreparationSpec {
     fn default() -> Self {
-        PreparationSpec { cloud_solid_fraction: 0.2, rest_kinetic_ratio: 1e-3, max_settle_s: 3.0 }
+        PreparationSpec {
+            cloud_solid_fraction: 0.2,
+            cloud: CloudMethod::Rsa,
+            rest_kinetic_ratio: 1e-3,
+            max_settle_s: 3.0,
+        }
+    }
+}
+
+/// How the cloud above the mould is made ([`PreparationSpec::cloud`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CloudMethod {
+    /// Random sequential addition of the particles (their member spheres) in the bin.
+    #[default]
+    Rsa,
+    /// Section 5.3.2: cells of a power tessellation of the bin whose volumes follow the particles' bounding
+    /// spheres, one particle at each cell's centroid.
+    Cvt,
+}
+
+impl CloudMethod {
+    /// Whether this is the default, `rsa`.
+    pub fn is_rsa(&self) -> bool {
+        *self == CloudMethod::Rsa
     }
 }
 
