@@ -8,7 +8,8 @@
 //! * 600 kPa, 1.16 degrees, 30 gyrations per minute, 75 gyrations (N_des), N_ini 6;
 //! * speed-up [`DEFAULT_SPEEDUP`], clump time-step factor 0.5, overlap limit 0.9 of the smaller member radius;
 //! * the preparation is sgc-sim's: a non-overlapping cloud above the mould (random sequential addition of the
-//!   clumps themselves, at `preparation.cloud_solid_fraction`), gravity deposition, then the ram.
+//!   clumps themselves, at `preparation.cloud_solid_fraction`; `[compactor.preparation] cloud = "cvt"` for the
+//!   section 5.3.2 tessellation, `sgc_sim::cvt_cloud`), gravity deposition, then the ram.
 //!
 //! The initial density is %Gmm at N_ini (the solid fraction of the coarse skeleton between the plates: the
 //! fines are in the contact law, `output.mastic_volume_mm3 = 0`), the compaction slope the OLS slope of %Gmm on
