@@ -313,7 +313,7 @@ pub fn run(a: ForcePdfArgs) -> Result<()> {
         let mut spec = base(&format!("pdf-class{class}"), a.clumps, a.speedup, gyrations, a.threads, specimen, 8.0)?;
         spec.material.contact = ContactModel::Burgers;
         // The members of the flat classes are 0.1-0.3 d: Table 5.4's soft mastic at 600 kPa indents them by more
-        // than the default half radius on the plate (as the binary study's small fines, sgc.rs).
+        // than the default half radius on the plate (as the binary study's small fines, sgc/binary.rs).
         spec.material.overlap_limit = a.overlap_limit;
         spec.output.force_pdf = true;
         let clumps = ClumpTemplates {
