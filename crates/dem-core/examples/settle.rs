@@ -109,7 +109,7 @@ fn main() {
     // low percentiles compare builds on a noisy machine.
     let (mut per_step, mut rebuild_steps): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let r2 = if std::env::var_os("PCTL").is_some() {
-        let team = sc.thread_team();
+        let team = sc.crew();
         team.hold(|| {
             let mut r = sc.last_report();
             for _ in 0..s2 {

@@ -36,7 +36,7 @@ fn main() {
     }
     // Then every step timed on its own (the crew held around the loop, as `run` holds it): the 10th and 50th
     // percentiles of 50,000 steps, which a host that takes a vCPU away for a while moves less than the best run.
-    let team = sc.thread_team();
+    let team = sc.crew();
     let mut per_step: Vec<f64> = team.hold(|| {
         (0..50_000)
             .map(|_| {

@@ -133,9 +133,7 @@ pub use law::ContactLaw;
 pub use material::{Material, PairOverride, PairProperty};
 pub use neighbour::NeighbourList;
 pub use particles::Spheres;
-pub use scene::{
-    ClumpSpec, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport, ThreadTeam,
-};
+pub use scene::{ClumpSpec, Crew, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport};
 pub use scene_file::{AnyScene, SceneFile};
 pub use walls::{Wall, WallLoad, WallMotion, WallRadius, WallShape};
 

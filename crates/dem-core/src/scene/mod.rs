@@ -23,7 +23,7 @@
 //! through adjacent memory. Neither changes any result, and no output holds the spacer (only the storage views
 //! [`Scene::storage_order`] and [`Scene::neighbour_list`] show it).
 //!
-//! **Threads.** [`Scene::run`] and [`Scene::in_pool`] hold the pool's threads as a crew (`crew` module): thread
+//! **Threads.** [`Scene::run`] and [`Scene::with_crew`] hold the pool's threads as a crew (`crew` module): thread
 //! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
 //! stage that lets it fall asleep and moves blocks between cores. A lone [`Scene::step`] runs its stages as
 //! rayon parallel loops over single blocks, and so does a scene with more threads than the process has cores
@@ -51,7 +51,7 @@ mod wall_loop;
 pub use builder::{ClumpSpec, SceneBuilder, SphereSpec};
 pub(crate) use report::EnergyLedger;
 pub use report::{EnergyReport, StepReport, StopReason, StopReport};
-pub use team::ThreadTeam;
+pub use team::Crew;
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
 pub const BLOCK: usize = 128;
@@ -396,7 +396,7 @@ impl<L: ContactLaw> Scene<L> {
     ///
     /// On a pool, one step runs its stages as rayon parallel loops over single blocks (a thread that is slow to
     /// wake costs no waiting; the gather then sums the partner sides from the slots); inside [`Self::run`] or
-    /// [`Self::in_pool`] the stages go to the crew.
+    /// [`Self::with_crew`] the stages go to the crew.
     pub fn step(&mut self) -> StepReport {
         match self.pool.clone() {
             Some(p) if crate::crew::leading_members(&p) == 0 => p.install(|| self.step_here()),
@@ -404,7 +404,7 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
-    /// [`Self::step`] on the calling thread (inside [`Self::in_pool`] when there is a pool).
+    /// [`Self::step`] on the calling thread (inside [`Self::with_crew`] when there is a pool).
     fn step_here(&mut self) -> StepReport {
         if let Some(s) = self.stopped {
             return StepReport { stop: Some(s), ..self.last };
@@ -435,7 +435,7 @@ impl<L: ContactLaw> Scene<L> {
 
     /// Runs up to `n` steps; stops early if a step stops. Returns the last report.
     pub fn run(&mut self, n: u64) -> StepReport {
-        self.in_pool(|s| {
+        self.with_crew(|s| {
             let mut rep = s.last;
             for _ in 0..n {
                 rep = s.step_here();

@@ -21,7 +21,7 @@ pub(super) fn run_blocks(
     let nb = *split.last().unwrap_or(&0);
     match pool {
         None => (0..nb).for_each(f),
-        // Inside a run (`Scene::in_pool`) the crew's member t runs range t at every stage, so a block's spheres
+        // Inside a run (`Scene::with_crew`) the crew's member t runs range t at every stage, so a block's spheres
         // and slots stay in one core's cache from stage to stage and step to step; a member that finishes early
         // takes the blocks another has not reached, from the end of that range. A lone step lets rayon share
         // single blocks out (a sleeping thread then costs no wait). Which thread runs a block does not change
@@ -52,12 +52,12 @@ pub(super) fn balanced_ranges(cost: &[f64], parts: usize) -> Vec<usize> {
     cut
 }
 
-/// The threads of a scene ([`Scene::thread_team`]).
+/// The threads of a scene ([`Scene::crew`]).
 #[derive(Clone)]
-pub struct ThreadTeam(Option<std::sync::Arc<rayon::ThreadPool>>);
+pub struct Crew(Option<std::sync::Arc<rayon::ThreadPool>>);
 
-impl ThreadTeam {
-    /// Runs `f` with the threads held as a crew, as [`Scene::in_pool`] does: every [`Scene::step`] of a scene
+impl Crew {
+    /// Runs `f` with the threads held as a crew, as [`Scene::with_crew`] does: every [`Scene::step`] of a scene
     /// of this team inside `f` runs its stages on the crew. Without threads (one-thread scene), or with more
     /// threads than the process has cores, it just runs `f` (the stages then go to rayon).
     /// While `f` runs, the other threads spin (then yield) waiting for stages: hold the team around stepping
@@ -70,17 +70,17 @@ impl ThreadTeam {
     }
 }
 
-impl std::fmt::Debug for ThreadTeam {
+impl std::fmt::Debug for Crew {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "ThreadTeam({} threads)", self.0.as_ref().map_or(1, |p| p.current_num_threads()))
+        write!(f, "Crew({} threads)", self.0.as_ref().map_or(1, |p| p.current_num_threads()))
     }
 }
 
 impl<L: ContactLaw> Scene<L> {
     /// A handle on the scene's threads, to hold them as a crew around a loop that also borrows the scene
-    /// ([`ThreadTeam::hold`]; what [`Self::in_pool`] does for a closure that gets the scene).
-    pub fn thread_team(&self) -> ThreadTeam {
-        ThreadTeam(self.pool.clone())
+    /// ([`Crew::hold`]; what [`Self::with_crew`] does for a closure that gets the scene).
+    pub fn crew(&self) -> Crew {
+        Crew(self.pool.clone())
     }
 
     /// Runs `f` with the scene's threads held as a crew (directly without a pool): `f` runs on the calling
@@ -89,7 +89,7 @@ impl<L: ContactLaw> Scene<L> {
     /// data stays in one core's cache). [`Self::run`] holds the crew for its steps; a driver that steps a scene
     /// in its own loop gets the same by wrapping the loop in this (while `f` runs, the other threads spin, so
     /// keep long serial work outside). Results do not depend on it.
-    pub fn in_pool<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
+    pub fn with_crew<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
         match self.pool.clone() {
             Some(p) if crate::crew::leading_members(&p) == 0 => {
                 let (r, times) = crate::crew::with_crew_timed(&p, || f(self));
@@ -102,7 +102,7 @@ impl<L: ContactLaw> Scene<L> {
         }
     }
 
-    /// The load balance between this scene's threads: how long its [`Self::run`] and [`Self::in_pool`] calls
+    /// The load balance between this scene's threads: how long its [`Self::run`] and [`Self::with_crew`] calls
     /// held them as a crew since the scene was built, and how long each waited for the others in that time
     /// (member 0 is the calling thread). Empty on one thread, or where the pool has more threads than the
     /// process has cores (no crew is made then). A diagnostic: it does not affect any result.

@@ -153,9 +153,9 @@ fn drive<L: CompactorLaw>(mut g: Gyrator<L>, spec: &SgcSpec, obs: &mut dyn Obser
     let total_steps = (g.gyr.end_of_gyration_s(n_gyr) / g.dt).ceil() as u64;
     obs.phase("gyrate", total_steps);
     let ckpt = spec.output.checkpoint_path(&spec.name);
-    // The scene's threads are held as a crew for the whole phase (dem-core `ThreadTeam`): no per-step
+    // The scene's threads are held as a crew for the whole phase (dem-core `Crew`): no per-step
     // fork-join and no sleeping thread to wake at each stage. Results do not depend on it.
-    let team = g.scene.thread_team();
+    let team = g.scene.crew();
     team.hold(|| -> Result<(), SgcError> {
         while g.gyrations_done() < n_gyr {
             if let Some(rec) = g.step()? {
