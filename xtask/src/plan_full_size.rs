@@ -37,7 +37,7 @@ use crate::bench_peers::peers::{self, Peer};
 use crate::bench_peers::scene::SettleScene;
 use anyhow::{bail, Context, Result};
 use dem_core::law::LinearCoulomb;
-use dem_core::{Material, SceneBuilder, Wall};
+use dem_core::{SceneBuilder, Wall};
 use gradation::Gradation;
 use serde::{Deserialize, Serialize};
 use sgc_sim::{SgcSpec, Silent};
@@ -316,19 +316,6 @@ fn load1() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// The compactor's default material as a dem-core material.
-fn compactor_material() -> Material {
-    let m = sgc_sim::spec::MaterialSpec::default();
-    Material {
-        density_kg_m3: m.density_kg_m3,
-        youngs_modulus_pa: m.youngs_modulus_pa,
-        poisson_ratio: m.poisson_ratio,
-        friction_coefficient: m.friction_angle_deg.to_radians().tan(),
-        restitution: m.restitution,
-        rolling_friction: 0.0,
-    }
-}
-
 /// The memory probe (module docs, item 2), in this process.
 fn memory_probe(n: usize) -> Result<MemoryProbe> {
     let rss_start_kb = status_kb("VmRSS:");
@@ -337,7 +324,7 @@ fn memory_probe(n: usize) -> Result<MemoryProbe> {
     let nx = (n as f64).cbrt().round().max(1.0) as usize;
     let nz = n.div_ceil(nx * nx);
     let mut b = SceneBuilder::new();
-    let mat = compactor_material();
+    let [mat, _] = sgc_sim::spec::MaterialSpec::default().materials();
     let m = b.material(mat);
     let cloud: Vec<[f64; 4]> = (0..n)
         .map(|k| {

@@ -175,6 +175,24 @@ fn is_member(r: &dem_core::ClumpRAve) -> bool {
 }
 
 impl MaterialSpec {
+    /// The aggregate and the wall (mould and plates) as dem-core materials: friction coefficients `tan(phi)` of the
+    /// friction angles (the wall's is the particles' unless `wall_friction_angle_deg` is set), no rolling friction.
+    pub fn materials(&self) -> [dem_core::Material; 2] {
+        let particle = dem_core::Material {
+            density_kg_m3: self.density_kg_m3,
+            youngs_modulus_pa: self.youngs_modulus_pa,
+            poisson_ratio: self.poisson_ratio,
+            friction_coefficient: self.friction_angle_deg.to_radians().tan(),
+            restitution: self.restitution,
+            rolling_friction: 0.0,
+        };
+        let wall = dem_core::Material {
+            friction_coefficient: self.wall_friction_angle_deg.unwrap_or(self.friction_angle_deg).to_radians().tan(),
+            ..particle
+        };
+        [particle, wall]
+    }
+
     /// The Burgers parameters before time scaling (`burgers`, or Table 5.4's).
     pub fn burgers_params(&self) -> BurgersParams {
         self.burgers.unwrap_or_else(BurgersParams::table_5_4_example)

@@ -49,21 +49,3 @@ impl CompactorLaw for BurgersLaw {
         m.burgers_params().normal_per_r()[0] * r_m
     }
 }
-
-/// The aggregate and wall materials of the spec.
-pub(super) fn materials(spec: &SgcSpec) -> [Material; 2] {
-    let m = &spec.material;
-    let particle = Material {
-        density_kg_m3: m.density_kg_m3,
-        youngs_modulus_pa: m.youngs_modulus_pa,
-        poisson_ratio: m.poisson_ratio,
-        friction_coefficient: m.friction_angle_deg.to_radians().tan(),
-        restitution: m.restitution,
-        rolling_friction: 0.0,
-    };
-    let wall = Material {
-        friction_coefficient: m.wall_friction_angle_deg.unwrap_or(m.friction_angle_deg).to_radians().tan(),
-        ..particle
-    };
-    [particle, wall]
-}

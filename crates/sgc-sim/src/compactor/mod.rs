@@ -85,7 +85,6 @@ mod tests;
 
 pub use gyrator::{Gyrator, MouldGeometry};
 pub use law::CompactorLaw;
-use law::*;
 use phases::*;
 use report::*;
 pub use report::{sphere_measures, FinalMeasures, GyrationRecord, PhaseTimes, SgcReport};

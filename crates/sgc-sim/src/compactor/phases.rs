@@ -72,7 +72,7 @@ pub(super) fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup)
             ),
         });
     }
-    let mats = materials(spec);
+    let mats = spec.material.materials();
     let law = L::from_spec(spec, &mats)?;
     let set: ParticleSet = particles(&spec.specimen)?;
     let radius = 0.5e-3 * spec.mould.diameter_mm;
