@@ -17,7 +17,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("structure-zones", &["units-and-materials", "numerics"]),
     ("voronoi-cvt", &["numerics"]),
     ("shape-gen", &["numerics"]),
-    ("dem-core", &[]),
+    ("dem-core", &["numerics"]),
     ("sgc-sim", &["units-and-materials", "dem-core", "gradation", "mixdesign", "voronoi-cvt", "numerics"]),
     ("shape-study", &["shape-gen", "sgc-sim", "mixdesign", "gradation"]),
     ("vtk-xml", &[]),
@@ -92,8 +92,9 @@ fn the_rules_hold_through_every_path() {
             assert!(!r.contains(sim), "{c} reaches {sim} through {r:?}");
         }
     }
-    // dem-core stands alone (SI numbers only), and the compactor never reaches the zone model.
-    assert!(reach(&edges, "dem-core").is_empty());
+    // dem-core stands on numerics alone (SI numbers only), and the compactor never reaches the zone model.
+    let dem = reach(&edges, "dem-core");
+    assert!(dem.iter().all(|c| c == "numerics"), "dem-core reaches {dem:?}");
     assert!(!reach(&edges, "sgc-sim").contains("structure-zones"));
     // The shape study joins shapes and the compactor; neither of them knows of it.
     for c in ["shape-gen", "sgc-sim"] {
@@ -135,13 +136,17 @@ fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 
 #[test]
 fn small_numerical_methods_have_one_home() {
-    // ARCHITECTURE.md: Nelder-Mead and the simplex LP live in `numerics`, small dense solves in nalgebra's
-    // LU. The marks of a copy: the definition's name, the tableau's pivot row, an elimination's row swap.
+    // ARCHITECTURE.md: Nelder-Mead, the simplex LP and the 3-vector and quaternion helpers live in `numerics`,
+    // small dense solves in nalgebra's LU. The marks of a copy: the definition's name, the tableau's pivot row, an elimination's row swap.
     let marks = [
         ("fn nelder_mead", "a Nelder-Mead minimiser"),
         ("pivot_row", "a simplex tableau"),
         ("Gaussian elimination", "a hand-written Gaussian elimination"),
         ("swap(col, piv)", "a hand-written Gaussian elimination"),
+        ("fn cross(", "a 3-vector helper (numerics::vec3)"),
+        ("fn dot(", "a 3-vector helper (numerics::vec3)"),
+        ("fn norm(", "a 3-vector helper (numerics::vec3)"),
+        ("fn quat_rotate(", "a quaternion helper (numerics::quat)"),
     ];
     let root = aggpack_integration_tests::workspace_root();
     let mut files = Vec::new();

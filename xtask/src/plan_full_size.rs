@@ -360,7 +360,7 @@ fn memory_probe(n: usize) -> Result<MemoryProbe> {
         rss_stepped_kb: status_kb("VmRSS:"),
         hwm_kb: status_kb("VmHWM:"),
         contacts: rep.contacts,
-        slots: s.neighbour_list().len(),
+        slots: s.neighbour_slots(),
         bytes_per_contact: s.bytes_per_contact(),
     })
 }

@@ -14,7 +14,7 @@
 //! on past the end of its half into the lines the other thread is writing, and those lines then cross between
 //! the cores (figures: docs/PERFORMANCE.md, "Two threads at the cut"). Printed: ns per pass for each gap and
 //! order, and for one thread doing both halves. The scene applies this: a spacer block between the two summation
-//! groups (`dem_core::scene::SPACER_MIN_SPHERES`) and a free tail after every array a step writes.
+//! groups (`SPACER_MIN_SPHERES` in dem-core's `scene/mod.rs`) and a free tail after every array a step writes.
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 

@@ -100,7 +100,7 @@ fn main() {
         }
     }
     let t1 = t0.elapsed().as_secs_f64();
-    let b0 = sc.neighbour_list().builds;
+    let b0 = sc.neighbour_builds();
     let t0 = Instant::now();
     let c0 = cpu_s();
     // STEP=1: one `step()` call per step (rayon loops) instead of one `run()` (the crew).
@@ -154,7 +154,7 @@ fn main() {
         r2.kinetic_j,
         r2.contacts,
         r2.wall_contacts,
-        sc.neighbour_list().builds - b0,
+        sc.neighbour_builds() - b0,
         t2 * 1e9 / (n * s2 as f64),
         z.iter().map(|&v| v as f64).sum::<f64>() / n
     );
@@ -186,7 +186,7 @@ fn main() {
         );
     }
     println!("dense cpu: {:.3} s  {:.1} ns/particle-step (CPU)", c2, c2 * 1e9 / (n * s2 as f64));
-    println!("neighbour slots {} per particle {:.2}", sc.neighbour_list().len(), sc.neighbour_list().len() as f64 / n);
+    println!("neighbour slots {} per particle {:.2}", sc.neighbour_slots(), sc.neighbour_slots() as f64 / n);
     if a.len() > 5 {
         dem_core::io::write_cloud(std::path::Path::new(&a[5]), sc.spheres()).unwrap();
     }

@@ -7,7 +7,7 @@
 //! (Eqs 5.10-5.12, Table 5.4), and Hertz-Mindlin as LIGGGHTS formulates it for the peer benchmark.
 //!
 //! ## Structure (YADE's words)
-//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the [`NeighbourList`] with per-contact
+//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the neighbour list (`neighbour.rs`) with per-contact
 //!   history; parameters in the [`Scene`].
 //! - Stages of [`Scene::step`]: `NewtonIntegrator` (first half) -> `Collider` -> `InteractionLoop` ->
 //!   `ForceGather` + `WallLoop` + gravity -> `NewtonIntegrator` (second half) -> clump stage. A scene without
@@ -77,9 +77,10 @@
 //! result. [`Scene::crew_times`] tells how long each thread waited for the others (the load balance of a run).
 //!
 //! ## Hand-written parts and why
-//! The neighbour grid, the kernels and the small vector maths are written here because no crate provides a
-//! deterministic half-list DEM kernel over structure-of-arrays; rayon provides the threads, `wide` the SIMD
-//! lanes (portable, exact IEEE lane arithmetic), nalgebra the symmetric eigen-decomposition of clump inertia,
+//! The neighbour grid and the kernels are written here because no crate provides a deterministic half-list
+//! DEM kernel over structure-of-arrays; the workspace's `numerics` provides the `[f64; 3]` vector and
+//! quaternion helpers ([`math`] re-exports them), rayon the threads, `wide` the SIMD lanes (portable, exact
+//! IEEE lane arithmetic), nalgebra the symmetric eigen-decomposition of clump inertia,
 //! serde/toml the scene files. The touch pass uses `std::arch` AVX-512 or AVX2 intrinsics directly (compress
 //! stores and mask registers, or a permutation table in their place, which `wide` does not offer), with a
 //! scalar form that gives the same lists.
@@ -118,7 +119,7 @@ pub mod io;
 pub mod law;
 pub mod material;
 pub mod math;
-pub mod neighbour;
+mod neighbour;
 pub mod particles;
 pub mod scene;
 pub mod scene_file;
@@ -131,7 +132,6 @@ pub use crew::CrewTimes;
 pub use error::DemError;
 pub use law::ContactLaw;
 pub use material::{Material, PairOverride, PairProperty};
-pub use neighbour::NeighbourList;
 pub use particles::Spheres;
 pub use scene::{ClumpSpec, Crew, EnergyReport, Scene, SceneBuilder, SphereSpec, StepReport, StopReason, StopReport};
 pub use scene_file::{AnyScene, SceneFile};

@@ -21,21 +21,21 @@ use crate::math::V3;
 
 /// A half neighbour list in compressed-row form, plus its reverse index.
 #[derive(Debug, Clone, Default)]
-pub struct NeighbourList {
+pub(crate) struct NeighbourList {
     /// Skin distance (m).
-    pub skin_m: f64,
+    pub(crate) skin_m: f64,
     /// `start[i]..start[i+1]` are the slots owned by sphere i.
-    pub start: Vec<u32>,
+    pub(crate) start: Vec<u32>,
     /// Partner of each slot.
-    pub partner: Vec<u32>,
+    pub(crate) partner: Vec<u32>,
     /// `rev_start[k]..rev_start[k+1]` index `rev_slot`: the slots whose partner is k, ascending.
-    pub rev_start: Vec<u32>,
+    pub(crate) rev_start: Vec<u32>,
     /// Slots where a sphere is the partner.
-    pub rev_slot: Vec<u32>,
+    pub(crate) rev_slot: Vec<u32>,
     /// Positions at the last build.
-    pub pos_at_build: Vec<V3>,
+    pub(crate) pos_at_build: Vec<V3>,
     /// Number of builds so far.
-    pub builds: u64,
+    pub(crate) builds: u64,
     // Scratch, kept to avoid allocation.
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
@@ -45,23 +45,23 @@ pub struct NeighbourList {
 }
 
 /// Parameters of one build.
-pub struct BuildInput<'a> {
+pub(crate) struct BuildInput<'a> {
     /// Positions.
-    pub pos: &'a [V3],
+    pub(crate) pos: &'a [V3],
     /// Radii.
-    pub radius: &'a [f64],
+    pub(crate) radius: &'a [f64],
     /// Clump index per sphere (empty for a sphere-only scene): members of one clump never interact.
-    pub body: &'a [u32],
+    pub(crate) body: &'a [u32],
     /// Tie-break key for ownership between equal radii (the user's sphere index, so that ownership, and with
     /// it the sign convention of every history, does not change when the storage is re-ordered); empty: the
     /// storage index.
-    pub tie: &'a [u32],
+    pub(crate) tie: &'a [u32],
     /// Storage indices that hold no particle (the scene's spacer block): they get no slots, are nobody's
     /// partner and do not count in the grid's extent.
-    pub skip: std::ops::Range<usize>,
+    pub(crate) skip: std::ops::Range<usize>,
     /// Slots given to the first skipped index, each with that index as its own partner: storage between the
     /// slots of the spheres before and after the skipped ones (the scene's spacer slots; nothing evaluates them).
-    pub pad: usize,
+    pub(crate) pad: usize,
 }
 
 /// The cell grid of a build: lower corner, cells per axis, inverse edge.
@@ -113,7 +113,7 @@ impl Grid {
 /// A spatial order of the spheres (LAMMPS `atom_modify sort`): the storage index of the sphere to put at each
 /// position, sorted by cell of the neighbour grid (the axis with the most cells first, then the next), ties by
 /// storage index, so the result is deterministic. Spheres close in space end up close in memory.
-pub fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
+pub(crate) fn spatial_order(pos: &[V3], radius: &[f64], skin: f64) -> Vec<u32> {
     let n = pos.len();
     if n == 0 {
         return Vec::new();
@@ -159,18 +159,15 @@ impl NeighbourList {
         self.partner.len()
     }
 
-    /// True when there are no candidate pairs.
-    pub fn is_empty(&self) -> bool {
-        self.partner.is_empty()
-    }
-
     /// Whether any sphere moved more than skin/2 since the last build (given the squared maximum displacement).
     pub fn needs_rebuild(&self, max_disp2: f64) -> bool {
         self.start.is_empty() || 4.0 * max_disp2 > self.skin_m * self.skin_m
     }
 
     /// Rebuilds the list; `carry` is called as `carry(new_slot, old_slot)` for every pair present before, so the
-    /// caller can move its per-slot history (slots not carried must be reset by the caller).
+    /// caller can move its per-slot history (slots not carried must be reset by the caller). Serial: the scene
+    /// calls [`Self::build_chunked`] on its threads; the tests compare the two.
+    #[cfg(test)]
     pub fn build(&mut self, inp: &BuildInput, carry: impl FnMut(usize, Option<usize>)) {
         self.build_chunked(inp, usize::MAX, |nc, f| (0..nc).for_each(f), carry)
     }

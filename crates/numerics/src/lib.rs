@@ -12,6 +12,10 @@
 //!   best centre and scale of a particle in a cell) and `shape-gen` (the Chebyshev centre of the
 //!   linearised faces, the step of the inscribed-sphere search) call it.
 //!
+//! * [`vec3`] and [`quat`]: 3-vector arithmetic on plain `[f64; 3]` and unit quaternions, the
+//!   geometry of every crate that works on points (the DEM kernels, the tessellation's cell
+//!   clipping, the shape meshes, the compactor's kinematics); `dem_core::math` re-exports them.
+//!
 //! Small dense linear systems are not solved here: the crates use nalgebra's LU decomposition.
 //!
 //! ## Written by hand, and why
@@ -40,7 +44,9 @@
 #![warn(missing_docs)]
 
 pub mod nelder_mead;
+pub mod quat;
 pub mod simplex;
+pub mod vec3;
 
 /// The README's example, compiled and run as a doctest.
 #[cfg(doctest)]

@@ -31,7 +31,7 @@
 
 use crate::error::SgcError;
 use crate::spec::ClumpTemplates;
-use crate::vec3::V3;
+use dem_core::math::V3;
 use dem_core::math::{quat_normalize, quat_rotate, Quat};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;

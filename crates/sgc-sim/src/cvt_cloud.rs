@@ -15,7 +15,7 @@
 //! bounding spheres' fraction of the bin).
 
 use crate::error::SgcError;
-use crate::vec3::V3;
+use dem_core::math::V3;
 use rand::SeedableRng;
 use std::collections::HashMap;
 use voronoi_cvt::cvt::{power_newton, PowerNewtonParams, TargetVolumes, Wasserstein};

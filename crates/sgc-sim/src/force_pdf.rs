@@ -21,7 +21,7 @@
 //! `0.2 < F < 3` (test below).
 
 use crate::error::SgcError;
-use crate::vec3::{add, norm, V3};
+use dem_core::math::{add, norm, V3};
 use dem_core::{ContactLaw, Scene};
 
 /// Binning of [`of_scene_with`].

@@ -38,7 +38,7 @@
 //! Time `t = 0` is the start of the tilt; gyration `N` ends at `t = t_ramp + N T`.
 
 use crate::error::SgcError;
-use crate::vec3::{cross, dot, scale, sub, V3};
+use dem_core::math::{cross, dot, scale, sub, V3};
 use std::f64::consts::PI;
 
 /// Parameters of the gyration (T 312 values by default).
@@ -208,8 +208,8 @@ impl Gyration {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vec3::{add, angle_between, norm};
     use approx::assert_abs_diff_eq;
+    use dem_core::math::{add, angle_between, norm};
 
     const EZ: V3 = [0.0, 0.0, 1.0];
 

@@ -27,7 +27,7 @@
 //! # Example
 //! ```
 //! use sgc_sim::kinematics::{Gyration, GyrationParams};
-//! use sgc_sim::vec3::{angle_between, dot};
+//! use dem_core::math::{angle_between, dot};
 //!
 //! // T 312: 1.16 deg internal angle, 30 gyrations per minute.
 //! let g = Gyration::new(&GyrationParams::default(), [0.0, 0.0, 0.0575]).unwrap();
@@ -52,7 +52,6 @@ pub mod snapshot;
 pub mod spec;
 pub mod specimen;
 pub mod sweep;
-pub mod vec3;
 
 pub use compactor::{resume, run, GyrationRecord, Observer, SgcReport, Silent};
 pub use error::SgcError;

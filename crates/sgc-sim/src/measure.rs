@@ -21,7 +21,7 @@
 //!   times `1 + tol`), with a uniform cell grid, for states whose contact list is not at hand.
 
 use crate::error::SgcError;
-use crate::vec3::V3;
+use dem_core::math::V3;
 use std::collections::HashMap;
 use std::f64::consts::PI;
 

@@ -2,7 +2,7 @@
 //! no file for ParaView (the CLI writes them with `vtk-xml`, the Python package and xtask read them from the
 //! observer), so `sgc-sim` knows no visualisation format.
 
-use crate::vec3::V3;
+use dem_core::math::V3;
 
 /// The spheres of the scene at the end of a gyration: every `output.vtk_every` gyrations the compactor calls
 /// [`crate::Observer::snapshot`] with one. Every slice holds one entry per sphere, in the order the specimen

@@ -14,7 +14,7 @@
 
 use crate::error::SgcError;
 use crate::spec::SpecimenSpec;
-use crate::vec3::V3;
+use dem_core::math::V3;
 use rand::{Rng, SeedableRng};
 use std::collections::HashMap;
 use std::f64::consts::PI;

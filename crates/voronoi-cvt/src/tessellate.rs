@@ -7,9 +7,10 @@
 //! farthest vertex `R`, i.e. `r / 2 < R` for a Voronoi cell and `(r^2 - (w_max - w_i)) / (2 r) < R`
 //! for a power cell; once a whole grid shell lies beyond that bound the cell is final.
 
-use crate::clip::{cross, dot, sub, Clip, ClipCell};
+use crate::clip::{Clip, ClipCell};
 use crate::domain::BOUNDING_TAG;
 use crate::{Domain, VoronoiError};
+use numerics::vec3::{add, cross, dot, sub};
 use rayon::prelude::*;
 
 /// What lies on the other side of a face.
@@ -275,10 +276,6 @@ impl ClippedCell<'_> {
         let centroid = if vol > 0.0 { [m[0] / vol, m[1] / vol, m[2] / vol] } else { [0.0; 3] };
         (vol, centroid)
     }
-}
-
-fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 impl CellOutput for Cell {

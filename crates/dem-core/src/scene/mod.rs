@@ -8,20 +8,20 @@
 //! Stages a scene does not need are not run: no walls, no wall loop; no clumps, no clump stage; the dissipation
 //! tally and Cundall damping are compile-time variants of the loops.
 //!
-//! **Determinism.** All parallel loops run over fixed blocks of [`BLOCK`] spheres; every block writes only its
+//! **Determinism.** All parallel loops run over fixed blocks of `BLOCK` (128) spheres; every block writes only its
 //! own spheres and its own slots; block partial sums (energies, wall loads) are reduced in block order. A
 //! sphere's force is (own slots + partner side from summation group 0) + partner side from group 1, each part
 //! summed in slot order: the two groups are contiguous block ranges chosen from the neighbour list alone (equal
 //! pair-kernel work), never from the thread count. On one thread the kernel sums both groups' partner sides as it
 //! goes; on two, each thread runs one group and sums its partner side; on more, the gather sums them from the
-//! slots, grouped the same way. So the result is bitwise the same for any thread count (`tests/determinism.rs`
+//! slots, grouped the same way. So the result is bitwise the same for any thread count (`scene/determinism_tests.rs`
 //! runs 1, 2 and 3 threads).
 //!
-//! **Storage.** The spheres are stored sorted in space (every [`SORT_INTERVAL_STEPS`]), and a scene of at least
-//! [`SPACER_MIN_SPHERES`] spheres keeps a spacer block, storage that holds no sphere, between the two summation
+//! **Storage.** The spheres are stored sorted in space (every `SORT_INTERVAL_STEPS`, 1000), and a scene of at least
+//! `SPACER_MIN_SPHERES` (256) spheres keeps a spacer block, storage that holds no sphere, between the two summation
 //! groups, and a free tail after every array a step writes (`TAIL_BYTES`): so that two threads never stream
-//! through adjacent memory. Neither changes any result, and no output holds the spacer (only the storage views
-//! [`Scene::storage_order`] and [`Scene::neighbour_list`] show it).
+//! through adjacent memory. Neither changes any result, and no output holds the spacer (only the count
+//! [`Scene::neighbour_slots`] includes its slots).
 //!
 //! **Threads.** [`Scene::run`] and [`Scene::with_crew`] hold the pool's threads as a crew (`crew` module): thread
 //! t runs the same block range at every stage and waits for the next stage spinning, instead of a fork-join per
@@ -54,7 +54,7 @@ pub use report::{EnergyReport, StepReport, StopReason, StopReport};
 pub use team::Crew;
 
 /// Spheres per parallel block (fixed, so reductions do not depend on the thread count).
-pub const BLOCK: usize = 128;
+pub(crate) const BLOCK: usize = 128;
 
 /// Scenes of at least this many spheres carry a spacer block: [`BLOCK`] storage entries that hold no particle,
 /// kept between the two summation groups' spheres (its first index is always the first sphere past group 0's
@@ -68,18 +68,18 @@ pub const BLOCK: usize = 128;
 /// The spacer lies in the storage, not in any result: it is in no block anyone runs (see `block_span`), in no
 /// neighbour list, and in no public view; the summation groups and block contents are the ones the scene has
 /// without it, so the results are the same bits.
-pub const SPACER_MIN_SPHERES: usize = 2 * BLOCK;
+pub(crate) const SPACER_MIN_SPHERES: usize = 2 * BLOCK;
 
 /// Neighbour-list slots of the spacer block (owned by its first entry, which is their partner): the same gap in
 /// every per-slot array (1 KiB of activity flags, 24 KiB of pair forces) between the two groups' slots.
-pub const SPACER_SLOTS: usize = 1024;
+pub(crate) const SPACER_SLOTS: usize = 1024;
 
 /// The most worker threads a scene accepts (each is an OS thread; results never depend on the count).
 pub const MAX_THREADS: usize = 256;
 
 /// Steps between spatial sorts of the sphere storage (done at the next neighbour rebuild; LAMMPS's default
 /// `atom_modify sort 1000`).
-pub const SORT_INTERVAL_STEPS: u64 = 1000;
+pub(crate) const SORT_INTERVAL_STEPS: u64 = 1000;
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Partial {
@@ -360,15 +360,23 @@ impl<L: ContactLaw> Scene<L> {
     /// The user index of the sphere at each storage position (the engine sorts its storage spatially every
     /// [`SORT_INTERVAL_STEPS`] steps, at a neighbour rebuild, for memory locality). Entries of
     /// `spheres().len()` and more mark the spacer block, storage that holds no sphere ([`SPACER_MIN_SPHERES`]).
-    pub fn storage_order(&self) -> &[u32] {
+    #[cfg(test)]
+    pub(crate) fn storage_order(&self) -> &[u32] {
         &self.user_of
     }
 
-    /// The neighbour list (sphere indices are the engine's storage order, not the user's). With a spacer block
-    /// ([`SPACER_MIN_SPHERES`]) its first entry holds [`SPACER_SLOTS`] slots with itself as partner, which no step
-    /// evaluates; no other slot has a spacer entry as partner.
-    pub fn neighbour_list(&self) -> &NeighbourList {
-        &self.nl
+    /// Slots in the neighbour list: the candidate pairs within the skin distance, each stored once (the memory and
+    /// the pair-kernel work of a step scale with it; see [`Self::bytes_per_contact`]). With a spacer block
+    /// (a scene of 256 spheres or more) its first entry holds 1024 slots with itself as partner, which no step
+    /// evaluates, and which this count includes.
+    pub fn neighbour_slots(&self) -> usize {
+        self.nl.len()
+    }
+
+    /// How many times the neighbour list has been built since the scene was (a rebuild follows a displacement
+    /// of half the skin distance).
+    pub fn neighbour_builds(&self) -> u64 {
+        self.nl.builds
     }
 
     /// The report of the last step.
@@ -448,5 +456,7 @@ impl<L: ContactLaw> Scene<L> {
     }
 }
 
+#[cfg(test)]
+mod determinism_tests;
 #[cfg(test)]
 mod spacer_tests;

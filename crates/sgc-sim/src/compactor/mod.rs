@@ -68,8 +68,8 @@ use crate::measure::{
 use crate::servo::{CreepFollower, RamServo};
 use crate::spec::{CloudMethod, ContactModel, MaterialSpec, OutputSpec, SgcSpec};
 use crate::specimen::{cloud, particles, ParticleSet};
-use crate::vec3::{scale, sub, V3};
 use dem_core::law::{BurgersLaw, HertzMindlin, LinearCoulomb};
+use dem_core::math::{scale, sub, V3};
 use dem_core::{ContactLaw, Material, Scene, SceneBuilder, SphereSpec, Wall, WallLoad, WallMotion, WallShape};
 use serde::Serialize;
 use std::f64::consts::PI;

@@ -162,7 +162,7 @@ pub(super) fn build<L: CompactorLaw>(spec: &SgcSpec) -> Result<(Scene<L>, Setup)
         for i in 0..n {
             if clumped[i] {
                 let members: Vec<(V3, f64)> =
-                    bodies[i].iter().map(|(c, r)| (crate::vec3::add(centres[i], *c), *r)).collect();
+                    bodies[i].iter().map(|(c, r)| (dem_core::math::add(centres[i], *c), *r)).collect();
                 for _ in &members {
                     sphere_coarse.push(true);
                     layout.particle_of_sphere.push(i);

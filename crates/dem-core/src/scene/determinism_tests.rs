@@ -1,7 +1,8 @@
-//! Determinism: 1 vs 2 threads, rerun, and checkpoint-restart, compared bit for bit.
+//! Determinism: 1 vs 2 threads, rerun, and checkpoint-restart, compared bit for bit (beside the scene, as
+//! they read its storage order and neighbour list).
 
-use dem_core::law::HertzMindlin;
-use dem_core::{ClumpSpec, Material, Scene, SceneBuilder, SphereSpec, StopReason, Wall, WallMotion};
+use crate::law::HertzMindlin;
+use crate::{ClumpSpec, Material, Scene, SceneBuilder, SphereSpec, StopReason, Wall, WallMotion};
 use rand::{Rng, SeedableRng};
 
 /// A small frictional scene with walls (one moving and rotating), clumps and more than one parallel block.
@@ -116,7 +117,7 @@ fn one_and_two_threads_and_rerun_are_bitwise_identical() {
     let fa = fingerprint(&a);
     assert_eq!(fa, fingerprint(&b), "1 vs 2 threads differ");
     assert_eq!(fa, fingerprint(&c), "rerun differs");
-    assert!(a.neighbour_list().builds > 1, "the run must cross neighbour-list rebuilds");
+    assert!(a.neighbour_builds() > 1, "the run must cross neighbour-list rebuilds");
     // The load-balance diagnostic: none on one thread; on two (where the machine has two cores) each member's
     // wait is a part of the time the crew was held.
     assert!(a.crew_times().waited_s.is_empty() && c.crew_times().held_s == 0.0);
@@ -311,7 +312,7 @@ fn a_scene_of_many_clumps_is_bitwise_identical_on_any_thread_count() {
             b.wall(Wall::plane(p, n));
         }
         b.dt_s(2e-6).gravity_m_s2([0.0, 0.0, -9.81]).cundall_damping(0.05).threads(threads);
-        b.clump_quadrature(dem_core::ClumpQuadrature { points_per_min_radius: 6 });
+        b.clump_quadrature(crate::ClumpQuadrature { points_per_min_radius: 6 });
         b.build(HertzMindlin::from_materials(&[m])).unwrap()
     };
     let (mut a, mut b, mut c, mut d) = (build(1), build(2), build(3), build(2));
