@@ -13,7 +13,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("numerics", &[]),
     ("gradation", &["units-and-materials"]),
     ("mixdesign", &["units-and-materials"]),
-    ("packing-analytic", &[]),
+    ("packing-analytic", &["numerics"]),
     ("structure-zones", &["units-and-materials", "numerics"]),
     ("voronoi-cvt", &["numerics"]),
     ("shape-gen", &["numerics"]),
@@ -136,8 +136,9 @@ fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 
 #[test]
 fn small_numerical_methods_have_one_home() {
-    // ARCHITECTURE.md: Nelder-Mead, the simplex LP and the 3-vector and quaternion helpers live in `numerics`,
-    // small dense solves in nalgebra's LU. The marks of a copy: the definition's name, the tableau's pivot row, an elimination's row swap.
+    // ARCHITECTURE.md: Nelder-Mead, the simplex LP, golden-section search and the 3-vector and quaternion helpers
+    // live in `numerics`, small dense solves in nalgebra's LU. The marks of a copy: the definition's name, the
+    // tableau's pivot row, an elimination's row swap, the golden ratio of a section search.
     let marks = [
         ("fn nelder_mead", "a Nelder-Mead minimiser"),
         ("pivot_row", "a simplex tableau"),
@@ -147,6 +148,7 @@ fn small_numerical_methods_have_one_home() {
         ("fn dot(", "a 3-vector helper (numerics::vec3)"),
         ("fn norm(", "a 3-vector helper (numerics::vec3)"),
         ("fn quat_rotate(", "a quaternion helper (numerics::quat)"),
+        ("(5f64.sqrt() - 1.0)", "a golden-section search (numerics::golden_section)"),
     ];
     let root = aggpack_integration_tests::workspace_root();
     let mut files = Vec::new();

@@ -7,8 +7,8 @@
 //! (Eqs 5.10-5.12, Table 5.4), and Hertz-Mindlin as LIGGGHTS formulates it for the peer benchmark.
 //!
 //! ## Structure (YADE's words)
-//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the neighbour list (`neighbour.rs`) with per-contact
-//!   history; parameters in the [`Scene`].
+//! - State: [`Spheres`] (structure-of-arrays), [`Clumps`], [`Wall`]s, the neighbour list (`neighbour.rs`) with
+//!   per-contact history; parameters in the [`Scene`].
 //! - Stages of [`Scene::step`]: `NewtonIntegrator` (first half) -> `Collider` -> `InteractionLoop` ->
 //!   `ForceGather` + `WallLoop` + gravity -> `NewtonIntegrator` (second half) -> clump stage. A scene without
 //!   walls runs no wall loop, a sphere-only scene no clump stage.

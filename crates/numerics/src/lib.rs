@@ -12,6 +12,8 @@
 //!   best centre and scale of a particle in a cell) and `shape-gen` (the Chebyshev centre of the
 //!   linearised faces, the step of the inscribed-sphere search) call it.
 //!
+//! * [`golden_section`]: golden-section search for the minimum or maximum of a unimodal function on
+//!   an interval (Kiefer 1953), for the one-parameter searches of `packing-analytic` and `sgc-sim`.
 //! * [`vec3`] and [`quat`]: 3-vector arithmetic on plain `[f64; 3]` and unit quaternions, the
 //!   geometry of every crate that works on points (the DEM kernels, the tessellation's cell
 //!   clipping, the shape meshes, the compactor's kinematics); `dem_core::math` re-exports them.
@@ -43,6 +45,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod golden_section;
 pub mod nelder_mead;
 pub mod quat;
 pub mod simplex;

@@ -26,8 +26,8 @@ use crate::error::{in_range, positive, PackingError};
 use crate::interaction::{
     filling_b, mixing_c, occupation_a, CCoefficients, MIXING_CUTOFF_RATIO, YU_STANDISH_LIMIT_RATIO,
 };
-use crate::optimize::golden_section_max;
 use crate::quadrature::GaussLegendre;
+use numerics::golden_section::golden_section_max;
 use serde::{Deserialize, Serialize};
 
 /// An RRSB (Rosin-Rammler-Sperling-Bennett) distribution, Eq 2.16:

@@ -12,7 +12,6 @@
 //! | [`skeleton`] | size ranges, disruption factor, Suzuki-Oshima coordination number | Eqs 2.13, 2.17-2.24 (ERRATA: Eq 2.21 rewritten) |
 //! | [`unit_weight`] | initial packing densities from unit weights | Eq 2.11 (with the chosen unit weight, as Table 2.3) |
 //! | [`cpm`] | de Larrard's compressible packing model | de Larrard (1999) |
-//! | [`optimize`] | golden-section search (predictive CPS, one-parameter fits) | Kiefer (1953) |
 //! | [`furnas`] | the exact binary limit for a size ratio -> 0 | Furnas (1931), Westman and Hugill (1930) |
 //!
 //! Every ambiguous printed equation is an explicit option with the corrected reading as the
@@ -64,7 +63,6 @@ pub mod discrete;
 pub mod error;
 pub mod furnas;
 pub mod interaction;
-pub mod optimize;
 pub mod quadrature;
 pub mod skeleton;
 pub mod unit_weight;

@@ -236,17 +236,8 @@ pub fn fit_eq_5_15(h: &Histogram) -> Result<ForcePdfFit, SgcError> {
     let n_grid = 200;
     let grid: Vec<f64> = (0..=n_grid).map(|k| lo + (hi - lo) * (k as f64 / n_grid as f64).powi(2)).collect();
     let best = (0..grid.len()).min_by(|&i, &j| obj(grid[i]).total_cmp(&obj(grid[j]))).unwrap_or(0);
-    let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..80 {
-        let (c, d) = (b - g * (b - a), a + g * (b - a));
-        if obj(c) < obj(d) {
-            b = d;
-        } else {
-            a = c;
-        }
-    }
-    let p1 = 0.5 * (a + b);
+    let (a, b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(grid.len() - 1)]);
+    let p1 = numerics::golden_section::golden_section_min(a, b, 1e-12 * (hi - lo), obj);
     let (p2, p3, p4, _) = inner_fit(&pts, p1)
         .ok_or_else(|| SgcError::Data { what: "force histogram", detail: "the Eq 5.15 fit is singular".into() })?;
     let mut fit = ForcePdfFit { p1, p2, p3, p4, r_squared: 0.0 };

@@ -7,8 +7,8 @@
 use super::Cell;
 use crate::fixtures::read_published_csv;
 use anyhow::{anyhow, Context, Result};
+use numerics::golden_section::golden_section_min;
 use packing_analytic::cpm::{compressible_packing_model, residual_packing_density, K_POURING, K_RODDING};
-use packing_analytic::optimize::golden_section_min;
 use packing_analytic::skeleton::{
     coordination_number, disruption_factor, size_ranges, CoordinationOptions, DisruptionOptions, NeighbourSet,
     VoidReading,

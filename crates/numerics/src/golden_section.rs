@@ -1,5 +1,6 @@
-//! One-dimensional golden-section search, used for the predictive CPS (the maximum of V^T(d),
-//! Eq 2.14a) and by `xtask` for one-parameter fits. Written here because it is twenty lines.
+//! One-dimensional golden-section search (Kiefer 1953): packing-analytic's predictive CPS (the
+//! maximum of V^T(d), Eq 2.14a), sgc-sim's Eq 5.15 force-PDF fit (its offset P1) and `xtask`'s
+//! one-parameter fits. Written here because it is twenty lines.
 //!
 //! The bracket shrinks by the golden ratio 0.618... per evaluation, so reaching a bracket width
 //! `tol` from `b - a` takes `log(tol / (b - a)) / log(0.618)` evaluations (about 45 from a unit
