@@ -142,18 +142,12 @@ pub fn ols(names: &[&str], columns: &[Vec<f64>], y: &[f64]) -> Result<OlsFit, Mi
     }
     let sol = qr.solve_lstsq(&ym);
     let beta: Vec<f64> = (0..p).map(|j| sol[(j, 0)] / scale[j]).collect();
-    // R^-1 by back substitution (p is small).
-    let mut rinv = vec![vec![0.0; p]; p];
-    for j in 0..p {
-        rinv[j][j] = 1.0 / r[(j, j)];
-        for i in (0..j).rev() {
-            let s: f64 = (i + 1..=j).map(|l| r[(i, l)] * rinv[l][j]).sum();
-            rinv[i][j] = -s / r[(i, i)];
-        }
-    }
+    // R^-1 (upper triangular, faer's triangular inverse; its strictly lower part stays zero).
+    let mut rinv = Mat::<f64>::zeros(p, p);
+    faer::linalg::triangular_inverse::invert_upper_triangular(rinv.as_mut(), r, faer::Par::Seq);
     // diag((X'X)^-1) of the unscaled problem: sum_l Rinv[j][l]^2 / scale_j^2.
     let diag: Vec<f64> =
-        (0..p).map(|j| (j..p).map(|l| rinv[j][l] * rinv[j][l]).sum::<f64>() / (scale[j] * scale[j])).collect();
+        (0..p).map(|j| (j..p).map(|l| rinv[(j, l)] * rinv[(j, l)]).sum::<f64>() / (scale[j] * scale[j])).collect();
     let fitted: Vec<f64> = (0..n).map(|i| (0..p).map(|j| beta[j] * col(j, i)).sum()).collect();
     let ybar = y.iter().sum::<f64>() / n as f64;
     let sse: f64 = y.iter().zip(&fitted).map(|(a, b)| (a - b) * (a - b)).sum();
