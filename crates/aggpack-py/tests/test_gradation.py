@@ -73,7 +73,7 @@ def test_bailey_design_reproduces_table_2_3_block1_luw():
     row = rows["Block1-LUW"]
     d = gradation.bailey_design(EXAMPLES / "bailey_block1_luw.toml")
     assert isinstance(d.gradation, aggpack.Gradation)
-    # The tolerances of crates/gradation/tests/table_2_3.rs (printed to 3 dp and 4 dp).
+    # The tolerances of crates/gradation/tests/analysis/table_2_3.rs (printed to 3 dp and 4 dp).
     assert abs(d.coarse_packing_density - float(row["coarse_packing_density"])) <= 0.001
     assert abs(d.fine_packing_density - float(row["fine_packing_density"])) <= 0.0006
     fit = d.gradation.rrsb()

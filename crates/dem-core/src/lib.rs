@@ -36,10 +36,10 @@
 //! ## Accuracy (tests in `tests/`)
 //! Step for step equal to LIGGGHTS-PUBLIC 3.8 within 5e-15 of each quantity's scale on four small scenes with
 //! unequal spheres, two materials, per-pair values, initial spins, a plane and rolling friction, and within 1e-15
-//! and 6e-12 on a cylinder whose surface moves and a turning mesh plane (`tests/liggghts_trajectories.rs`,
+//! and 6e-12 on a cylinder whose surface moves and a turning mesh plane (`tests/engine/liggghts_trajectories.rs`,
 //! LIGGGHTS's own output in `fixtures/peers/liggghts/`); the frictionless linear and Hertz laws equal to YADE's
 //! FrictPhys and MindlinPhys within 5e-16 of 1 mm, at YADE's walls too with [`WallRadius::EqualSphere`] (YADE's
-//! walls, R* = r / 2, are half as stiff as the default LIGGGHTS ones: `tests/yade_trajectories.rs`).
+//! walls, R* = r / 2, are half as stiff as the default LIGGGHTS ones: `tests/engine/yade_trajectories.rs`).
 //! Restitution within 1 % of e for linear and Hertz; Hertz contact time within 1 % of 2.87 (m*^2/(R* E*^2 v))^(1/5);
 //! energy drift < 1e-6 over 1e5 steps of an elastic frictionless box; Burgers relaxation equal to the
 //! analytic solution to 1e-12 relative at any dt; clump mass properties within 3e-4 (volume) of closed form.

@@ -34,13 +34,13 @@ pub enum WallShape {
 #[serde(rename_all = "snake_case")]
 pub enum WallRadius {
     /// R* = r: the wall as a sphere of infinite radius (a half-space), as LIGGGHTS's walls (`fix wall/gran`,
-    /// primitive and mesh: checked step for step, `tests/liggghts_trajectories.rs`). The default.
+    /// primitive and mesh: checked step for step, `tests/engine/liggghts_trajectories.rs`). The default.
     #[default]
     HalfSpace,
     /// R* = r / 2: the wall as a second sphere of the sphere's own radius, as YADE's `Ip2_FrictMat_FrictMat_FrictPhys`
     /// (k_n = 2 E_a R_a E_b R_b / (E_a R_a + E_b R_b), a wall's radius taken as the sphere's: k_n = E r for one
     /// material, half of `HalfSpace`'s) and `Ip2_FrictMat_FrictMat_MindlinPhys` do. Checked step for step,
-    /// frictionless, for both (`tests/yade_trajectories.rs`).
+    /// frictionless, for both (`tests/engine/yade_trajectories.rs`).
     EqualSphere,
 }
 

@@ -16,7 +16,7 @@
 //! ## The laws in the peers' definitions
 //! - Hertz-Mindlin (`hertz_mindlin`, `frictionless_hertz`, `hertz_mindlin_rolling`): LIGGGHTS
 //!   `model hertz tangential history [rolling_friction cdt]` is dem-core's law term for term (dem-core's
-//!   `tests/liggghts_trajectories.rs`); LAMMPS `pair granular hertz` with k_n = 4/3 Y*, Mindlin k_t = 8 G*
+//!   `tests/engine/liggghts_trajectories.rs`); LAMMPS `pair granular hertz` with k_n = 4/3 Y*, Mindlin k_t = 8 G*
 //!   and Tsuji damping, whose restitution approximates e (LAMMPS has no LIGGGHTS-form Hertz damping).
 //! - Linear spring (`linear_coulomb`, `frictionless_linear`): dem-core's k_n = 2 E R* changes with R*, and the
 //!   peers' linear springs take one k_n per pair of atom types, so every (material, radius) of the scene gets

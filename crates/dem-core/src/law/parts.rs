@@ -481,7 +481,7 @@ impl RollingPart for NoRolling {
 /// elastic normal force (damping left out), w_rel = w_i - w_j (w_i at a wall) and R* the particle's radius at a
 /// wall. The normal (twisting) part of the torque is removed after scaling by the whole |w_rel|, so a contact
 /// that also twists gets less rolling torque, as in LIGGGHTS. Checked against LIGGGHTS step for step
-/// (`tests/liggghts_trajectories.rs`).
+/// (`tests/engine/liggghts_trajectories.rs`).
 #[derive(Debug, Clone)]
 pub struct ConstantTorqueRolling {
     mu_r: PairTable<f64>,

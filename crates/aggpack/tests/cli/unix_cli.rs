@@ -4,8 +4,8 @@
 //! `--force` and are announced, errors name the flag typed, and long runs report progress on stderr
 //! when it is not a terminal.
 
-mod common;
-use common::{aggpack, run, text};
+use crate::common;
+use crate::common::{aggpack, run, text};
 use std::io::Write as _;
 use std::process::{Output, Stdio};
 

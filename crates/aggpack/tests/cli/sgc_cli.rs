@@ -1,7 +1,7 @@
 //! `aggpack sgc run SPEC --json` on the tiny example: the promised keys, one value per gyration.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 
 #[test]
 fn sgc_run_json_has_the_promised_keys() {

@@ -1,7 +1,7 @@
 //! `aggpack voronoi` and `aggpack pack` end to end, against the committed voro++ fixture.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 
 fn fixture(name: &str) -> std::path::PathBuf {
     common::fixture("fixtures/voronoi").join(name)

@@ -1,8 +1,8 @@
 //! The `volumetrics`, `compaction` and `plot compaction` commands on the fixtures and on bad input:
 //! every bad input exits 1 with a message naming the field or file, never a panic.
 
-mod common;
-use common::run;
+use crate::common;
+use crate::common::run;
 
 #[test]
 fn volumetrics_flags_json_keys() {

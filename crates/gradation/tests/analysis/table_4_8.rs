@@ -1,7 +1,6 @@
 //! Table 4.8: d_r and n of the 15 chapter-4 blends (Eq 4.10 on % retained, 12.5 mm dropped).
 
-mod common;
-use common::*;
+use crate::common::*;
 use gradation::bailey::{control_sieves, ControlSieveOptions};
 use gradation::rdpi::{rdpi, DiffSign};
 use gradation::rrsb::{fit, FitBasis, RrsbOptions, SieveSelection};

@@ -8,8 +8,8 @@
 //! a top-level array `[].seed`; `KEY.*` stands for an object described on another page. A page with
 //! several documents has a `## ` heading per document, which the runs below name.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 use serde_json::Value;
 use std::collections::BTreeSet;
 

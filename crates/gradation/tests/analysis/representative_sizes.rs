@@ -1,7 +1,6 @@
 //! Section 3.5 and Table 4.1 representative sizes (RRSB d_r of each stockpile).
 
-mod common;
-use common::*;
+use crate::common::*;
 use gradation::representative::{representative_size_mm, RepresentativeSizeMethod};
 
 fn rrsb(g: &gradation::Gradation) -> f64 {

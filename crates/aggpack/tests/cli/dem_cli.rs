@@ -1,7 +1,7 @@
 //! `aggpack dem run`: the JSON summary of a small scene and a clear error on a bad file.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 
 #[test]
 fn dem_run_json_summary() {

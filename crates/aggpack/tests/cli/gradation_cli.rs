@@ -2,8 +2,8 @@
 //! bad-input table `fixtures/examples/bad/cases.csv` through the binary: exit code 1 with the
 //! message on stderr, 2 for usage errors, never a panic.
 
-mod common;
-use common::{output, text};
+use crate::common;
+use crate::common::{output, text};
 
 #[test]
 fn no_arguments_runs_the_demo() {

@@ -1,8 +1,8 @@
 //! `aggpack study`: a study file expands into a sweep manifest, the committed reduced study analyses into the
 //! Table 5.5-5.6 models and its figures, and a bad study file is refused naming the field.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 
 #[test]
 fn the_reduced_study_expands_into_its_cases() {

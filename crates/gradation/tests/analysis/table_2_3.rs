@@ -1,7 +1,6 @@
 //! Table 2.3: packing densities from the chosen unit weight and D_m, n of the Bailey blends.
 
-mod common;
-use common::*;
+use crate::common::*;
 use gradation::rrsb::{fit, RrsbOptions};
 
 #[test]

@@ -2,8 +2,7 @@
 //! bad input answers 400 naming the field, a large body 413, a foreign `Host` 403, and the server binds
 //! only the loopback address unless told otherwise.
 
-mod common;
-use common::{aggpack, fixture, run};
+use crate::common::{aggpack, fixture, run};
 use serde_json::Value;
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;

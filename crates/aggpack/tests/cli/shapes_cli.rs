@@ -1,7 +1,7 @@
 //! `aggpack shapes generate` and `aggpack shapes fit` end to end.
 
-mod common;
-use common::aggpack;
+use crate::common;
+use crate::common::aggpack;
 
 #[test]
 fn generate_json_has_the_five_descriptors_per_particle_and_writes_meshes() {

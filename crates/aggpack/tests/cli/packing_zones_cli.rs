@@ -1,8 +1,8 @@
 //! `aggpack packing`, `aggpack zones` and `aggpack plot zones` end to end: JSON keys the issue names,
 //! the examples in `fixtures/examples/`, and bad input (exit 1, a message naming the field, no panic).
 
-mod common;
-use common::run;
+use crate::common;
+use crate::common::run;
 
 /// The binary blend of the zone tests: void ratios and size ratio.
 const BLEND: [&str; 6] = ["--coarse-void-ratio", "0.69", "--fine-void-ratio", "0.42", "--size-ratio", "0.1435"];

@@ -2,8 +2,7 @@
 //! peer, refusals naming what a peer cannot express, committed dumps of real LIGGGHTS and LAMMPS runs read
 //! back, and the binary VTK XML snapshots read back.
 
-mod common;
-use common::{aggpack, fixture, temp_dir};
+use crate::common::{aggpack, fixture, temp_dir};
 
 #[test]
 fn dem_run_writes_a_paraview_series_that_reads_back() {

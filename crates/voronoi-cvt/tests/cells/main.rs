@@ -1,0 +1,4 @@
+//! voronoi-cvt's integration tests, one module per subject, in one binary.
+
+mod cvt_fill;
+mod tessellation;
