@@ -1,7 +1,8 @@
 """aggpack.dem: scenes from arrays equal scene files and the CLI, threads and restarts change no bit, the GIL is
 released during a run, Ctrl-C interrupts it, a blow-up raises RuntimeError, bad arrays are named."""
 
-import _thread
+import os
+import subprocess
 import threading
 import time
 
@@ -116,11 +117,15 @@ def test_run_releases_the_gil():
 
 def test_ctrl_c_interrupts_a_run():
     s = dem.Scene.from_file(CYLINDER)
-    timer = threading.Timer(0.2, _thread.interrupt_main)
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        s.run(10_000_000, chunk=100)
-    timer.join()
+    # A real SIGINT from another process, as a terminal's Ctrl-C is. (A helper thread calling
+    # _thread.interrupt_main would first need the GIL, which the run takes back after every chunk: on a
+    # loaded host that thread can wait for the whole run.)
+    killer = subprocess.Popen(["sh", "-c", f"sleep 0.2; kill -INT {os.getpid()}"])
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            s.run(10_000_000, chunk=100)
+    finally:
+        killer.wait()
     assert 0 < s.step_count < 10_000_000 and s.step_count % 100 == 0
 
 
