@@ -2,6 +2,7 @@
 released during a run, Ctrl-C interrupts it, a blow-up raises RuntimeError, bad arrays are named."""
 
 import os
+import signal
 import subprocess
 import threading
 import time
@@ -117,15 +118,17 @@ def test_run_releases_the_gil():
 
 def test_ctrl_c_interrupts_a_run():
     s = dem.Scene.from_file(CYLINDER)
-    # A real SIGINT from another process, as a terminal's Ctrl-C is. (A helper thread calling
-    # _thread.interrupt_main would first need the GIL, which the run takes back after every chunk: on a
-    # loaded host that thread can wait for the whole run.)
+    # A real SIGINT from another process, as a terminal's Ctrl-C is, with Python's own handler in place:
+    # a process started in the background by a non-interactive shell inherits SIGINT ignored, and Python
+    # then installs no handler (neither a signal nor _thread.interrupt_main would reach the run).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     killer = subprocess.Popen(["sh", "-c", f"sleep 0.2; kill -INT {os.getpid()}"])
     try:
         with pytest.raises(KeyboardInterrupt):
             s.run(10_000_000, chunk=100)
     finally:
         killer.wait()
+        signal.signal(signal.SIGINT, previous)
     assert 0 < s.step_count < 10_000_000 and s.step_count % 100 == 0
 
 
