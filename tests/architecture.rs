@@ -28,6 +28,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
 /// tests).
 const TOP: &[&str] = &["aggpack", "aggpack-py", "xtask", "aggpack-integration-tests"];
 
+/// The package that only unifies dependency features (`workspace-hack/`): the CLI and the Python package use it,
+/// no library crate does, and it uses no workspace crate.
+const HACK: &str = "aggpack-workspace-hack";
+
 fn graph() -> (BTreeMap<String, BTreeSet<String>>, BTreeSet<String>) {
     let manifests: Vec<Manifest> = workspace_manifests().unwrap_or_else(|e| panic!("reading the manifests: {e}"));
     let names: BTreeSet<String> = manifests.iter().map(|m| m.name.clone()).collect();
@@ -60,9 +64,13 @@ fn every_library_crate_uses_only_the_layers_below_it() {
     let allowed: BTreeMap<&str, BTreeSet<&str>> =
         ALLOWED.iter().map(|(c, a)| (*c, a.iter().copied().collect())).collect();
     // The workspace is what the rules talk about: the library crates and the four at the top.
-    assert_eq!(names.len(), ALLOWED.len() + TOP.len(), "crates without a rule here: {names:?}");
+    assert_eq!(names.len(), ALLOWED.len() + TOP.len() + 1, "crates without a rule here: {names:?}");
     for (name, deps) in &edges {
         if TOP.contains(&name.as_str()) {
+            continue;
+        }
+        if name == HACK {
+            assert!(deps.is_empty(), "{HACK} depends on {deps:?}");
             continue;
         }
         let ok =
@@ -115,6 +123,46 @@ fn the_python_package_is_a_thin_layer() {
     let tools = ["pyo3", "numpy", "pythonize", "serde", "serde_json", "toml"];
     for d in &m.dependencies {
         assert!(tools.contains(&d.as_str()) || names.contains(d), "aggpack-py depends on {d}, not a binding tool");
+    }
+}
+
+/// Each package `cargo tree` lists for the selection `args`, with the features it is built with (a package built
+/// twice, for the host and the target, has both sets).
+fn feature_sets(args: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let out = std::process::Command::new(cargo)
+        .current_dir(aggpack_integration_tests::workspace_root())
+        .args(["tree", "--locked", "--prefix", "none", "--format", "{p}|{f}"])
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("running cargo tree: {e}"));
+    assert!(out.status.success(), "cargo tree {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let mut sets: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let line = line.trim_end_matches(" (*)");
+        if let Some((package, features)) = line.split_once('|') {
+            sets.entry(package.to_string()).or_default().insert(features.to_string());
+        }
+    }
+    sets
+}
+
+#[test]
+fn the_cli_and_the_tests_build_each_dependency_once() {
+    // The README's two commands, `cargo run -p aggpack` and `cargo test --workspace`, share every dependency's
+    // build only if each gets the same features in both; so does maturin's build of the Python package.
+    let workspace = feature_sets(&["--workspace", "--edges", "normal,build,dev"]);
+    for top in ["aggpack", "aggpack-py"] {
+        let own = feature_sets(&["--package", top, "--edges", "normal,build"]);
+        assert!(own.len() > 50, "cargo tree listed {} packages for {top}", own.len());
+        let drift: Vec<String> = own
+            .iter()
+            .filter_map(|(p, f)| {
+                let w = workspace.get(p)?;
+                (w != f).then(|| format!("{p}: {f:?} for {top}, {w:?} for the workspace"))
+            })
+            .collect();
+        assert!(drift.is_empty(), "features differ (ask for them in workspace-hack/Cargo.toml): {drift:#?}");
     }
 }
 

@@ -53,5 +53,6 @@ pub fn workspace_manifests() -> Result<Vec<Manifest>, String> {
     paths.sort();
     paths.push(root.join("xtask").join("Cargo.toml"));
     paths.push(root.join("tests").join("Cargo.toml"));
+    paths.push(root.join("workspace-hack").join("Cargo.toml"));
     paths.iter().map(|p| read_manifest(p)).collect()
 }
