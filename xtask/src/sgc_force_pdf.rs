@@ -181,17 +181,7 @@ fn class_templates(target: [f64; 3], k: usize, max_spheres: usize) -> Result<Cla
     let (mut ach, mut members, mut verr, mut dev) = ([0.0; 3], 0.0, 0.0, 0.0);
     for j in 0..k {
         let (particle, _) = generator.generate(SEED, j as u64)?;
-        let mp = particle.mesh.mass_properties()?;
-        let (c, mut ax) = (mp.centroid, mp.principal_frame().axes);
-        // A right-handed frame (a reflection would turn the mesh inside out).
-        let det = ax[0][0] * (ax[1][1] * ax[2][2] - ax[1][2] * ax[2][1])
-            - ax[0][1] * (ax[1][0] * ax[2][2] - ax[1][2] * ax[2][0])
-            + ax[0][2] * (ax[1][0] * ax[2][1] - ax[1][1] * ax[2][0]);
-        if det < 0.0 {
-            ax[2] = [-ax[2][0], -ax[2][1], -ax[2][2]];
-        }
-        let dot = |a: [f64; 3], v: [f64; 3]| a[0] * (v[0] - c[0]) + a[1] * (v[1] - c[1]) + a[2] * (v[2] - c[2]);
-        let principal: TriMesh = particle.mesh.mapped(|v| [dot(ax[0], v), dot(ax[1], v), dot(ax[2], v)]);
+        let principal: TriMesh = shape_gen::stretch::to_principal_frame(&particle.mesh)?;
         let (mut a_i, mut a_s) = (e_t, f_t * e_t);
         let mut mesh = principal.mapped(|v| [v[0], a_i * v[1], a_s * v[2]]);
         for _ in 0..6 {
