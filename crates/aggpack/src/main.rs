@@ -103,7 +103,7 @@ fn main() {
         Some(Command::Serve(a)) => cmd::serve::run(a),
     };
     if let Err(e) = result {
-        eprintln!("error: {}", error_chain(&e));
+        eprintln!("error: {}", aggpack::error_chain(&e));
         std::process::exit(1);
     }
 }
@@ -119,20 +119,6 @@ fn parse_cli(args: impl IntoIterator<Item = std::ffi::OsString>) -> Cli {
     Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }
 
-/// The error and its causes joined by ": ", leaving out a cause whose text the message already holds (errors
-/// that name their source in their own message would otherwise print it twice).
-fn error_chain(e: &anyhow::Error) -> String {
-    let mut msg = e.to_string();
-    for cause in e.chain().skip(1) {
-        let c = cause.to_string();
-        if !msg.contains(&c) {
-            msg.push_str(": ");
-            msg.push_str(&c);
-        }
-    }
-    msg
-}
-
 #[cfg(test)]
 mod tests {
     /// A negative number is an option's value, not an unknown flag.
@@ -141,14 +127,5 @@ mod tests {
         let args = ["aggpack", "shapes", "generate", "--d2", "-0.1"].map(std::ffi::OsString::from);
         let cli = super::parse_cli(args);
         assert!(cli.command.is_some());
-    }
-
-    #[test]
-    fn a_cause_already_in_the_message_is_not_repeated() {
-        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
-        let e = anyhow::Error::new(dem_core::DemError::io(std::path::Path::new("nope.txt"), io));
-        assert_eq!(super::error_chain(&e), "nope.txt: No such file or directory (os error 2)");
-        let e = anyhow::anyhow!("inner").context("reading x.toml");
-        assert_eq!(super::error_chain(&e), "reading x.toml: inner");
     }
 }

@@ -100,21 +100,8 @@ impl Fault {
     }
 }
 
-/// The message of an error and its causes (as the CLI prints them).
-fn chain(e: &anyhow::Error) -> String {
-    let mut msg = e.to_string();
-    for cause in e.chain().skip(1) {
-        let c = cause.to_string();
-        if !msg.contains(&c) {
-            msg.push_str(": ");
-            msg.push_str(&c);
-        }
-    }
-    msg
-}
-
 fn body_fault(e: anyhow::Error) -> Fault {
-    Fault { field: "body".into(), message: chain(&e) }
+    Fault { field: "body".into(), message: crate::error_chain(&e) }
 }
 
 /// Query parameters of a URL, percent-decoded; a parameter not in `known` is refused.
