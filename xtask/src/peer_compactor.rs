@@ -1,7 +1,9 @@
 //! `cargo xtask peer-compactor [SPECS...]`: a compactor specimen prepared by `sgc-sim`, exported to LIGGGHTS
 //! (`peer_io::compactor`), run under `mpirun -np N` for each rank count (dev only: `scripts/install-peers.sh`) and
 //! read back, beside dem-core's gyrations of the same loaded specimen: with its contact history (the compactor's
-//! own run) and with the history cleared (`Scene::clear_contact_history`, the state the peer starts from).
+//! own run), with the history cleared (`Scene::clear_contact_history`, the state the peer starts from), and from
+//! that state with the servo the peer runs (`Gyrator::hold_servo_gain`: LIGGGHTS's proportional controller at the
+//! seated plate stiffness, no creep feed-forward), which separates the two codes from their two servos.
 //!
 //! Prints %Gmm per gyration, the final height, CN_c and the zone solid fraction of each run, and the spread of
 //! the peer over rank counts (its run-to-run floor: the rank count changes the summation order). LIGGGHTS writes
@@ -22,6 +24,8 @@ use std::time::Instant;
 const NUDGE: f64 = 1e-12;
 /// The name of that run.
 const NUDGED: &str = "dem-core, history cleared, ram moved 1e-12 h";
+/// dem-core from the peer's state with the peer's servo.
+const PEER_SERVO: &str = "dem-core, history cleared, LIGGGHTS's servo";
 
 /// Arguments.
 #[derive(Parser, Debug)]
@@ -68,8 +72,18 @@ fn ours_run(spec: &str, code: &str, r: &SgcReport, wall_s: f64) -> Run {
 /// Gyrates a copy of the prepared specimen (restored from its checkpoint bytes: the same bits) to the end, with
 /// the contact history cleared or not, and the ram moved down by `nudge` times the loaded height (a round-off
 /// sized change whose growth over the run is dem-core's run-to-run floor, as the rank count is the peer's).
-fn gyrate<L: CompactorLaw>(spec: &SgcSpec, bytes: &[u8], clear: bool, nudge: f64) -> Result<(SgcReport, f64)> {
+/// With `hold`, the servo's gain is held at that plate stiffness (the peer's controller).
+fn gyrate<L: CompactorLaw>(
+    spec: &SgcSpec,
+    bytes: &[u8],
+    clear: bool,
+    nudge: f64,
+    hold: Option<f64>,
+) -> Result<(SgcReport, f64)> {
     let mut g = Gyrator::<L>::from_checkpoint_bytes(spec, bytes, Path::new("prepared"))?;
+    if let Some(k) = hold {
+        g.hold_servo_gain(k)?;
+    }
     if clear {
         g.scene_mut().clear_contact_history();
     }
@@ -115,13 +129,17 @@ fn compare<L: CompactorLaw>(path: &Path, spec: &SgcSpec, a: &PeerCompactorArgs, 
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let g = Gyrator::<L>::prepare(spec, &mut sgc_sim::Silent)?;
     let every = ((g.kinematics().period_s() / g.dt_s()).ceil() as u64).max(1);
-    let (deck, _) =
+    let (deck, info) =
         peer_io::compactor::export_compactor(spec, &g, &ExportOptions { peer: Peer::Liggghts, dump_every: every })?;
     let bytes = g.checkpoint_bytes();
-    for (code, clear, nudge) in
-        [("dem-core", false, 0.0), ("dem-core, history cleared", true, 0.0), (NUDGED, true, NUDGE)]
-    {
-        let (r, w) = gyrate::<L>(spec, &bytes, clear, nudge)?;
+    let k_c = Some(info.seated_plate_stiffness_n_m);
+    for (code, clear, nudge, hold) in [
+        ("dem-core", false, 0.0, None),
+        ("dem-core, history cleared", true, 0.0, None),
+        (NUDGED, true, NUDGE, None),
+        (PEER_SERVO, true, 0.0, k_c),
+    ] {
+        let (r, w) = gyrate::<L>(spec, &bytes, clear, nudge, hold)?;
         runs.push(ours_run(&stem, code, &r, w));
     }
     for &n in &a.ranks {
@@ -205,6 +223,15 @@ pub fn run(a: PeerCompactorArgs) -> Result<()> {
         let ours_floor = (0..n).map(|k| (c.pct_gmm[k] - p.pct_gmm[k]).abs()).fold(0.0, f64::max);
         let mean = |k: usize| peer.iter().map(|r| r.pct_gmm[k]).sum::<f64>() / peer.len() as f64;
         let gap = (0..n).map(|k| (c.pct_gmm[k] - mean(k)).abs()).fold(0.0, f64::max);
+        if let Some(h) = of(PEER_SERVO).first().filter(|h| h.pct_gmm.len() >= n) {
+            let gap_servo = (0..n).map(|k| (h.pct_gmm[k] - mean(k)).abs()).fold(0.0, f64::max);
+            println!(
+                "{spec}: dem-core from the peer's state with the peer's servo against the LIGGGHTS mean: largest \
+                 {gap_servo:.3}, first gyration {:+.3}, last {:+.3}",
+                h.pct_gmm[0] - mean(0),
+                h.pct_gmm[n - 1] - mean(n - 1)
+            );
+        }
         let cn = |r: &&Run| r.cn_c.unwrap_or(f64::NAN);
         let peer_cn: Vec<f64> = peer.iter().map(cn).collect();
         let peer_cn_mean = peer_cn.iter().sum::<f64>() / peer_cn.len() as f64;

@@ -61,6 +61,8 @@ pub struct Gyrator<L: CompactorLaw> {
     pub(super) err_over: f64,
     pub(super) speed_sum: f64,
     pub(super) follower: CreepFollower,
+    /// Set by [`Gyrator::hold_servo_gain`]: the plate stiffness at which the servo's gain is held.
+    pub(super) held_gain_stiffness_n_m: Option<f64>,
     pub(super) count: u64,
     pub(super) times: PhaseTimes,
     /// Gyration and total wall time of the run before it was resumed from a checkpoint, s.
@@ -171,6 +173,7 @@ impl<L: CompactorLaw> Gyrator<L> {
             err_over: 0.0,
             speed_sum: 0.0,
             follower: CreepFollower::new(spec.loading.creep_filter_steps)?,
+            held_gain_stiffness_n_m: None,
             count: 0,
             times,
             gyrate_before_s: 0.0,
@@ -191,8 +194,13 @@ impl<L: CompactorLaw> Gyrator<L> {
         let load = self.scene.wall_load(self.ids.top).unwrap_or_default();
         let (f, kc) = (load.force_n[2], load.stiffness_n_m);
         let ls = &self.spec.loading;
-        let u = if ls.follow_creep { self.follower.observe(f, kc, dt) } else { 0.0 };
-        let v = self.servo.plate_speed_following(f, kc, dt, u, ls.follow_overshoot_bound);
+        let v = match self.held_gain_stiffness_n_m {
+            Some(k) => self.servo.plate_speed(f, k, dt),
+            None => {
+                let u = if ls.follow_creep { self.follower.observe(f, kc, dt) } else { 0.0 };
+                self.servo.plate_speed_following(f, kc, dt, u, ls.follow_overshoot_bound)
+            }
+        };
         self.follower.applied(v);
         let (pivot, radius, mould_len) = (self.pivot, self.radius, self.mould_len);
         if let Some(w) = self.scene.wall_mut(self.ids.mould) {
@@ -300,6 +308,19 @@ impl<L: CompactorLaw> Gyrator<L> {
     /// The ram servo of the gyration phase (its target force and speed cap).
     pub fn servo(&self) -> &RamServo {
         &self.servo
+    }
+    /// From the next step on, the ram servo holds its gain at `alpha / (K dt)` for the plate stiffness
+    /// `stiffness_n_m` and feeds nothing forward: `v = alpha (F_t - F) / (K dt)`, capped at the speed cap. This is
+    /// LIGGGHTS's proportional servo as `peer_io::compactor` exports it (`k_p = alpha F_t / (K_c dt v_max)`, with
+    /// `K_c` the seated plate stiffness), for comparing the two codes with one controller; the compactor's own
+    /// servo tracks the plate contacts' stiffness each step and follows the specimen's creep. A run-time choice:
+    /// a checkpoint does not keep it. Refuses a stiffness that is not finite and positive.
+    pub fn hold_servo_gain(&mut self, stiffness_n_m: f64) -> Result<(), SgcError> {
+        if !(stiffness_n_m.is_finite() && stiffness_n_m > 0.0) {
+            return Err(SgcError::Param { field: "servo stiffness", value: stiffness_n_m, expected: "> 0 N/m" });
+        }
+        self.held_gain_stiffness_n_m = Some(stiffness_n_m);
+        Ok(())
     }
     /// Whether each sphere of the scene belongs to a coarse particle (scene order).
     pub fn sphere_coarse(&self) -> &[bool] {

@@ -333,3 +333,35 @@ fn burgers_compaction_is_finite_at_the_builders_dt() {
     assert!(rec.kinetic_j.is_finite() && rec.elastic_j.is_finite() && rec.pct_gmm > 40.0 && rec.pct_gmm < 74.05);
     assert!(rec.servo_mean_error.abs() < 0.01 && rec.servo_max_abs_error < 0.05, "{rec:?}");
 }
+
+/// `Gyrator::hold_servo_gain` (LIGGGHTS's proportional servo) refuses a stiffness that is not positive and
+/// finite; held at the seated plate stiffness it gyrates the same specimen to a different curve from the
+/// compactor's own stiffness-tracking servo, and holds the load within 3 % on average.
+#[test]
+fn a_held_servo_gain_is_another_controller_that_still_holds_the_load() {
+    let mut spec = tiny_spec();
+    spec.gyration.gyrations = 1;
+    let g = Gyrator::<LinearCoulomb>::prepare(&spec, &mut Silent).unwrap();
+    let bytes = g.checkpoint_bytes();
+    let k_c = g.scene().wall_load(g.mould().top_wall).unwrap_or_default().stiffness_n_m;
+    assert!(k_c > 0.0, "{k_c}");
+    let gyrate = |hold: Option<f64>| {
+        let mut g = Gyrator::<LinearCoulomb>::from_checkpoint_bytes(&spec, &bytes, Path::new("x")).unwrap();
+        if let Some(k) = hold {
+            g.hold_servo_gain(k).unwrap();
+        }
+        while g.gyrations_done() < spec.gyration.gyrations {
+            g.step().unwrap();
+        }
+        g.finish(false).unwrap()
+    };
+    let (own, held) = (gyrate(None), gyrate(Some(k_c)));
+    let (a, b) = (&own.gyrations[0], &held.gyrations[0]);
+    assert!(a.height_mm.to_bits() != b.height_mm.to_bits(), "{a:?}\n{b:?}");
+    assert!(b.height_mm.is_finite() && b.servo_mean_error.abs() < 0.03, "{b:?}");
+    let mut g = Gyrator::<LinearCoulomb>::from_checkpoint_bytes(&spec, &bytes, Path::new("x")).unwrap();
+    for k in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = g.hold_servo_gain(k).unwrap_err().to_string();
+        assert!(e.contains("servo stiffness"), "{e}");
+    }
+}
