@@ -41,6 +41,20 @@ fn the_reduced_study_expands_into_its_cases() {
 }
 
 #[test]
+fn the_committed_300_clump_manifest_is_its_study_file_expanded() {
+    let out = aggpack()
+        .args(["study", "expand"])
+        .arg(common::fixture("fixtures/examples/study/shape-300.toml"))
+        .output()
+        .expect("aggpack runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let committed =
+        std::fs::read_to_string(common::fixture("fixtures/studies/shape-300/manifest.toml")).expect("manifest");
+    assert_eq!(String::from_utf8(out.stdout).expect("UTF-8"), committed);
+    assert_eq!(committed.matches("[[case]]").count(), 20);
+}
+
+#[test]
 fn the_committed_study_analyses_into_the_three_models_and_draws_its_figures() {
     let dir = common::temp_dir("study-cli-figures");
     let out = aggpack()
