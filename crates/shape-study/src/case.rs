@@ -105,8 +105,10 @@ pub struct CaseRecord {
     pub steps: u64,
     /// Wall time: templates, build, deposition, loading, gyration, total (s).
     pub wall_time_s: WallTimes,
-    /// Particle (sphere)-steps per wall second in the gyration.
-    pub sphere_steps_per_s: Option<f64>,
+    /// Particle-steps per wall second in the gyration phase, a particle being one clump (`sgc_sim`'s
+    /// `SgcReport::particle_steps_per_s`); times `spheres / particles` it is the member spheres' sphere-steps.
+    #[serde(alias = "sphere_steps_per_s")]
+    pub particle_steps_per_s: Option<f64>,
     /// Threads of the compactor.
     pub threads: usize,
 }
@@ -271,7 +273,7 @@ pub fn run(
         dt_s: None,
         steps: 0,
         wall_time_s: WallTimes { templates: templates_s, ..Default::default() },
-        sphere_steps_per_s: None,
+        particle_steps_per_s: None,
         threads: spec.threads,
     };
     if spec.gyration.gyrations <= c.n_ini {
@@ -312,7 +314,7 @@ pub fn run(
     }
     record.dt_s = Some(report.dt_s);
     record.steps = report.steps;
-    record.sphere_steps_per_s = Some(report.particle_steps_per_s);
+    record.particle_steps_per_s = Some(report.particle_steps_per_s);
     let pt = &report.phase_times;
     record.wall_time_s = WallTimes {
         templates: templates_s,
