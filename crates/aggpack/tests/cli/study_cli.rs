@@ -41,17 +41,19 @@ fn the_reduced_study_expands_into_its_cases() {
 }
 
 #[test]
-fn the_committed_300_clump_manifest_is_its_study_file_expanded() {
-    let out = aggpack()
-        .args(["study", "expand"])
-        .arg(common::fixture("fixtures/examples/study/shape-300.toml"))
-        .output()
-        .expect("aggpack runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let committed =
-        std::fs::read_to_string(common::fixture("fixtures/studies/shape-300/manifest.toml")).expect("manifest");
-    assert_eq!(String::from_utf8(out.stdout).expect("UTF-8"), committed);
-    assert_eq!(committed.matches("[[case]]").count(), 20);
+fn the_committed_300_and_2000_clump_manifests_are_their_study_files_expanded() {
+    for name in ["shape-300", "shape-2000"] {
+        let out = aggpack()
+            .args(["study", "expand"])
+            .arg(common::fixture(&format!("fixtures/examples/study/{name}.toml")))
+            .output()
+            .expect("aggpack runs");
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let committed = std::fs::read_to_string(common::fixture(&format!("fixtures/studies/{name}/manifest.toml")))
+            .expect("manifest");
+        assert_eq!(String::from_utf8(out.stdout).expect("UTF-8"), committed, "{name}");
+        assert_eq!(committed.matches("[[case]]").count(), 20, "{name}");
+    }
 }
 
 #[test]
