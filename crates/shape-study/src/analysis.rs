@@ -80,7 +80,8 @@ pub struct Analysis {
     pub failed: Vec<(String, String)>,
     /// Descriptor names, in the order of the matrices.
     pub descriptors: Vec<String>,
-    /// Pearson correlation of the specimen-mean descriptors (Figure 5.15), 5 x 5.
+    /// Pearson correlation of the specimen-mean descriptors (Figure 5.15), 5 x 5; all zero (not computed) with
+    /// fewer than [`MIN_CORRELATION_CASES`] shape-map cases, as in an F&E-only study.
     pub correlation: Vec<Vec<f64>>,
     /// Correlation of each descriptor with the initial density.
     pub correlation_with_id: Vec<f64>,
@@ -161,6 +162,9 @@ pub struct Coordination {
     /// Mean and std of CN elsewhere, and the count.
     pub below_075: (f64, f64, usize),
 }
+
+/// Shape-map cases below which the descriptor correlations are not computed.
+pub const MIN_CORRELATION_CASES: usize = 3;
 
 /// Pearson correlation; NaN-free: a constant column gives 0.
 pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
@@ -338,7 +342,11 @@ pub fn analyse(records: &[(String, CaseRecord)]) -> Result<Analysis, StudyError>
         spectrum.iter().filter_map(|r| r.compaction_slope.map(|d| (r.descriptors.mean, d))).unzip();
     let col_of = |x: &[[f64; 5]], k: usize| -> Vec<f64> { x.iter().map(|r| r[k]).collect() };
     let col = |k: usize| col_of(&x, k);
-    let correlation = (0..5).map(|i| (0..5).map(|j| pearson(&col(i), &col(j))).collect()).collect();
+    let correlation = if x.len() < MIN_CORRELATION_CASES {
+        vec![vec![0.0; 5]; 5]
+    } else {
+        (0..5).map(|i| (0..5).map(|j| pearson(&col(i), &col(j))).collect()).collect()
+    };
     let models = if x.is_empty() {
         Vec::new()
     } else {
@@ -435,22 +443,30 @@ impl Analysis {
             let _ = writeln!(s, "  failed {id}: {why}");
         }
         let short = ["F", "E", "R", "S", "Reg"];
-        let _ = writeln!(s, "\ndescriptor correlations (Figure 5.15), and with ID and CS:");
-        let _ = writeln!(
-            s,
-            "{:>6} {}",
-            "",
-            short.iter().map(|n| format!("{n:>7}")).collect::<String>() + "      ID      CS"
-        );
-        for (i, row) in self.correlation.iter().enumerate() {
+        if self.cases_ok[0] < MIN_CORRELATION_CASES {
             let _ = writeln!(
                 s,
-                "{:>6} {}{:>8.3}{:>8.3}",
-                short[i],
-                row.iter().map(|v| format!("{v:>7.3}")).collect::<String>(),
-                self.correlation_with_id[i],
-                self.correlation_with_cs[i]
+                "\ndescriptor correlations (Figure 5.15): not computed, {} shape-map cases (needs {})",
+                self.cases_ok[0], MIN_CORRELATION_CASES
             );
+        } else {
+            let _ = writeln!(s, "\ndescriptor correlations (Figure 5.15), and with ID and CS:");
+            let _ = writeln!(
+                s,
+                "{:>6} {}",
+                "",
+                short.iter().map(|n| format!("{n:>7}")).collect::<String>() + "      ID      CS"
+            );
+            for (i, row) in self.correlation.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "{:>6} {}{:>8.3}{:>8.3}",
+                    short[i],
+                    row.iter().map(|v| format!("{v:>7.3}")).collect::<String>(),
+                    self.correlation_with_id[i],
+                    self.correlation_with_cs[i]
+                );
+            }
         }
         for m in &self.models {
             let _ = writeln!(s, "\n{}", m.name);

@@ -41,8 +41,8 @@ fn the_reduced_study_expands_into_its_cases() {
 }
 
 #[test]
-fn the_committed_300_and_2000_clump_manifests_are_their_study_files_expanded() {
-    for name in ["shape-300", "shape-2000"] {
+fn the_committed_300_2000_and_fe_manifests_are_their_study_files_expanded() {
+    for name in ["shape-300", "shape-2000", "fe-300"] {
         let out = aggpack()
             .args(["study", "expand"])
             .arg(common::fixture(&format!("fixtures/examples/study/{name}.toml")))
@@ -53,6 +53,26 @@ fn the_committed_300_and_2000_clump_manifests_are_their_study_files_expanded() {
             .expect("manifest");
         assert_eq!(String::from_utf8(out.stdout).expect("UTF-8"), committed, "{name}");
         assert_eq!(committed.matches("[[case]]").count(), 20, "{name}");
+    }
+}
+
+#[test]
+fn the_committed_fe_study_analyses_into_four_curves_without_a_shape_map() {
+    let out = aggpack()
+        .args(["study", "analyse"])
+        .arg(common::fixture("fixtures/studies/fe-300/manifest.toml"))
+        .arg("--out")
+        .arg(common::fixture("fixtures/studies/fe-300/out"))
+        .output()
+        .expect("aggpack runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).expect("UTF-8");
+    assert!(text.contains("cases run to their end: 0 shape, 18 flat-and-elongated; failed: 2"), "{text}");
+    // No shape-map cases: no correlation matrix of zeros, and no model fitted.
+    assert!(text.contains("descriptor correlations (Figure 5.15): not computed, 0 shape-map cases"), "{text}");
+    assert!(!text.contains("ID ~ F + E"), "{text}");
+    for ratio in ["2:1", "3:1", "4:1", "5:1"] {
+        assert!(text.contains(&format!("flat and elongated {ratio} (Figure 5.19)")), "{ratio}: {text}");
     }
 }
 
